@@ -1,0 +1,576 @@
+//! Body tensors: the 6×6 generalized mass matrix `[[M, S], [Sᵀ, I]]` relating the
+//! momenta `(P, L)` to the velocities `(U, Ω)` (paper §2, eq. kirchAJconst), and the
+//! ellipsoid body of Lamb (Hydrodynamics, Arts. 114, 115, 118; paper §2.1).
+//!
+//! Lamb's coefficients are Carlson integrals:
+//! `α = abc ∫₀^∞ dλ / ((a²+λ) Δ) = ⅔ abc R_D(b², c², a²)` and cyclic, with
+//! `Δ = √((a²+λ)(b²+λ)(c²+λ))`; `α + β + γ = 2`.
+//!
+//! The fluid moment of inertia `(b²−c²)²(γ−β) / (2(b²−c²) + (b²+c²)(β−γ))` is 0/0 for a
+//! spheroid. Writing `γ − β = (b²−c²) J_bc` with
+//! `J_bc = abc ∫₀^∞ dλ / ((b²+λ)(c²+λ)Δ)` removes the cancellation:
+//! `I_fluid,a = (4π/15) ρ_f abc (b²−c²)² J_bc / (2 − (b²+c²) J_bc)`, finite (and zero) for
+//! `b = c`. `J` is computed by double-exponential quadrature; the tests check it against
+//! the Carlson form where that does not cancel.
+
+use crate::DynamicsError;
+
+/// A 3-vector.
+pub type Vec3 = [f64; 3];
+/// A 3×3 matrix, row major.
+pub type Mat3 = [[f64; 3]; 3];
+/// A state `x = (P, L)` or a velocity `(U, Ω)`.
+pub type State = [f64; 6];
+
+/// Semiaxes and densities of a uniform ellipsoid.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ellipsoid {
+    /// Semiaxis along the body's `a` (first) axis.
+    pub a: f64,
+    /// Semiaxis along `b`.
+    pub b: f64,
+    /// Semiaxis along `c`.
+    pub c: f64,
+    /// Solid density `ρ_s`.
+    pub rho_s: f64,
+    /// Fluid density `ρ_f`.
+    pub rho_f: f64,
+}
+
+impl Default for Ellipsoid {
+    /// The paper's body (§2.1): `a, b, c = 1, 0.8, 0.6`, `ρ_s = ρ_f = 1`.
+    fn default() -> Self {
+        Self {
+            a: 1.0,
+            b: 0.8,
+            c: 0.6,
+            rho_s: 1.0,
+            rho_f: 1.0,
+        }
+    }
+}
+
+/// A rigid body in an ideal fluid: its generalized mass matrix and what it came from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Body {
+    m: Mat3,
+    i: Mat3,
+    s: Mat3,
+    /// Inverse of the 6×6 generalized mass matrix.
+    kinv: [[f64; 6]; 6],
+    /// `Some((1/M, 1/I))` when `M`, `I` are diagonal and `S = 0` (the fast path).
+    diag_inv: Option<(Vec3, Vec3)>,
+    solid_mass: Option<f64>,
+    abg: Option<Vec3>,
+    ellipsoid: Option<Ellipsoid>,
+}
+
+fn check_positive(name: &'static str, value: f64) -> Result<(), DynamicsError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(DynamicsError::InvalidParameter {
+            name,
+            value,
+            allowed: "a finite number > 0",
+        })
+    }
+}
+
+/// `∫₀^∞ f(λ) dλ` by the exp-sinh rule `λ = exp(π/2 · sinh t)`, step `h = 1/64`.
+/// The integrands here are smooth, positive and decay like `λ^{-5/2}` or faster, for
+/// which the rule converges to rounding error (tested against Carlson's `R_D`).
+fn exp_sinh_quadrature(f: impl Fn(f64) -> f64, scale: f64) -> f64 {
+    let h = 1.0 / 64.0;
+    let half_pi = std::f64::consts::FRAC_PI_2;
+    let mut sum = 0.0;
+    let n = (5.0 / h) as i32;
+    for j in -n..=n {
+        let t = j as f64 * h;
+        let lam = scale * (half_pi * t.sinh()).exp();
+        let w = half_pi * t.cosh() * lam;
+        let term = f(lam) * w;
+        if term.is_finite() {
+            sum += term;
+        }
+    }
+    sum * h
+}
+
+/// Lamb's `α, β, γ` for semiaxes `a, b, c` (Carlson form, `α + β + γ = 2`).
+pub fn lamb_coefficients(a: f64, b: f64, c: f64) -> Vec3 {
+    let (a2, b2, c2) = (a * a, b * b, c * c);
+    let abc = a * b * c;
+    let rd = |x: f64, y: f64, z: f64| ellip::elliprd(x, y, z).expect("R_D arguments are positive");
+    [
+        2.0 / 3.0 * abc * rd(b2, c2, a2),
+        2.0 / 3.0 * abc * rd(c2, a2, b2),
+        2.0 / 3.0 * abc * rd(a2, b2, c2),
+    ]
+}
+
+/// `J_yz = abc ∫₀^∞ dλ / ((y+λ)(z+λ)Δ)` for squared semiaxes `x2, y2, z2` (see module docs).
+fn lamb_cross_integral(abc: f64, x2: f64, y2: f64, z2: f64) -> f64 {
+    let scale = (x2 * y2 * z2).cbrt();
+    abc * exp_sinh_quadrature(
+        |l| 1.0 / ((y2 + l) * (z2 + l) * ((x2 + l) * (y2 + l) * (z2 + l)).sqrt()),
+        scale,
+    )
+}
+
+impl Body {
+    /// The body of a uniform ellipsoid in a fluid (paper §2.1, Lamb Arts. 114–118).
+    /// Any positive semiaxes (spheroids and spheres included) and positive densities.
+    pub fn ellipsoid(e: Ellipsoid) -> Result<Self, DynamicsError> {
+        check_positive("a", e.a)?;
+        check_positive("b", e.b)?;
+        check_positive("c", e.c)?;
+        check_positive("rho_s", e.rho_s)?;
+        check_positive("rho_f", e.rho_f)?;
+        let (a, b, c) = (e.a, e.b, e.c);
+        let (a2, b2, c2) = (a * a, b * b, c * c);
+        let abc = a * b * c;
+        let vol = 4.0 * std::f64::consts::PI / 3.0 * abc;
+        let abg = lamb_coefficients(a, b, c);
+        let mut m = [[0.0; 3]; 3];
+        for n in 0..3 {
+            m[n][n] = e.rho_s * vol + e.rho_f * vol * abg[n] / (2.0 - abg[n]);
+        }
+        // (axis, the other two squared semiaxes y², z², and x² of the axis itself)
+        let sq = [a2, b2, c2];
+        let mut inertia = [[0.0; 3]; 3];
+        for n in 0..3 {
+            let (y2, z2, x2) = (sq[(n + 1) % 3], sq[(n + 2) % 3], sq[n]);
+            let solid = e.rho_s * vol / 5.0 * (y2 + z2);
+            let j = lamb_cross_integral(abc, x2, y2, z2);
+            let d = y2 - z2;
+            let fluid = e.rho_f * vol / 5.0 * d * d * j / (2.0 - (y2 + z2) * j);
+            inertia[n][n] = solid + fluid;
+        }
+        let mut body = Self::from_tensors(m, inertia, [[0.0; 3]; 3])?;
+        body.solid_mass = Some(e.rho_s * vol);
+        body.abg = Some(abg);
+        body.ellipsoid = Some(e);
+        Ok(body)
+    }
+
+    /// The paper's body (§2.1).
+    pub fn paper() -> Self {
+        Self::ellipsoid(Ellipsoid::default()).expect("the paper's body is valid")
+    }
+
+    /// A body from explicit tensors: `M`, `I` symmetric, `S` arbitrary, such that the
+    /// 6×6 matrix `[[M, S], [Sᵀ, I]]` is symmetric positive definite.
+    pub fn from_tensors(m: Mat3, i: Mat3, s: Mat3) -> Result<Self, DynamicsError> {
+        for (name, t) in [("M", &m), ("I", &i), ("S", &s)] {
+            for row in t {
+                for &v in row {
+                    if !v.is_finite() {
+                        return Err(DynamicsError::InvalidTensor {
+                            name,
+                            reason: format!("entry {v} is not finite"),
+                        });
+                    }
+                }
+            }
+        }
+        for (name, t) in [("M", &m), ("I", &i)] {
+            let scale = t.iter().flatten().fold(0.0f64, |a, v| a.max(v.abs()));
+            for r in 0..3 {
+                for c in 0..r {
+                    if (t[r][c] - t[c][r]).abs() > 1e-12 * scale {
+                        return Err(DynamicsError::InvalidTensor {
+                            name,
+                            reason: format!(
+                                "not symmetric: [{r}][{c}] = {} but [{c}][{r}] = {}",
+                                t[r][c], t[c][r]
+                            ),
+                        });
+                    }
+                }
+            }
+        }
+        let mut k = [[0.0; 6]; 6];
+        for r in 0..3 {
+            for c in 0..3 {
+                k[r][c] = 0.5 * (m[r][c] + m[c][r]);
+                k[r + 3][c + 3] = 0.5 * (i[r][c] + i[c][r]);
+                k[r][c + 3] = s[r][c];
+                k[c + 3][r] = s[r][c];
+            }
+        }
+        let kinv = spd_inverse(&k).ok_or_else(|| DynamicsError::InvalidTensor {
+            name: "[[M, S], [S^T, I]]",
+            reason: "the generalized mass matrix is not positive definite".into(),
+        })?;
+        let diagonal = (0..3).all(|r| {
+            (0..3).all(|c| (r == c || (m[r][c] == 0.0 && i[r][c] == 0.0)) && s[r][c] == 0.0)
+        });
+        let diag_inv = diagonal.then(|| {
+            (
+                [1.0 / m[0][0], 1.0 / m[1][1], 1.0 / m[2][2]],
+                [1.0 / i[0][0], 1.0 / i[1][1], 1.0 / i[2][2]],
+            )
+        });
+        let sym = |t: &Mat3| {
+            let mut o = *t;
+            for r in 0..3 {
+                for c in 0..3 {
+                    o[r][c] = 0.5 * (t[r][c] + t[c][r]);
+                }
+            }
+            o
+        };
+        Ok(Self {
+            m: sym(&m),
+            i: sym(&i),
+            s,
+            kinv,
+            diag_inv,
+            solid_mass: None,
+            abg: None,
+            ellipsoid: None,
+        })
+    }
+
+    /// A body with diagonal `M = diag(m)`, `I = diag(i)` and `S = 0`.
+    pub fn diagonal(m: Vec3, i: Vec3) -> Result<Self, DynamicsError> {
+        let d = |v: Vec3| [[v[0], 0.0, 0.0], [0.0, v[1], 0.0], [0.0, 0.0, v[2]]];
+        Self::from_tensors(d(m), d(i), [[0.0; 3]; 3])
+    }
+
+    /// The mass tensor `M`.
+    pub fn m(&self) -> &Mat3 {
+        &self.m
+    }
+    /// The inertia tensor `I`.
+    pub fn i(&self) -> &Mat3 {
+        &self.i
+    }
+    /// The propeller tensor `S`.
+    pub fn s(&self) -> &Mat3 {
+        &self.s
+    }
+    /// Diagonal of `M`.
+    pub fn m_diag(&self) -> Vec3 {
+        [self.m[0][0], self.m[1][1], self.m[2][2]]
+    }
+    /// Diagonal of `I`.
+    pub fn i_diag(&self) -> Vec3 {
+        [self.i[0][0], self.i[1][1], self.i[2][2]]
+    }
+    /// Whether `M`, `I` are diagonal and `S = 0` (planar modes exist in the paper's form).
+    pub fn is_diagonal(&self) -> bool {
+        self.diag_inv.is_some()
+    }
+    /// Solid mass `M_s = ρ_s·(4π/3)abc` for an ellipsoid.
+    pub fn solid_mass(&self) -> Option<f64> {
+        self.solid_mass
+    }
+    /// Lamb's `(α, β, γ)` for an ellipsoid.
+    pub fn lamb_abg(&self) -> Option<Vec3> {
+        self.abg
+    }
+    /// The ellipsoid this body was made from.
+    pub fn ellipsoid_params(&self) -> Option<Ellipsoid> {
+        self.ellipsoid
+    }
+
+    /// Velocities `(U, Ω) = K⁻¹ (P, L)`.
+    #[inline]
+    pub fn velocities(&self, x: &State) -> State {
+        if let Some((im, ii)) = &self.diag_inv {
+            [
+                x[0] * im[0],
+                x[1] * im[1],
+                x[2] * im[2],
+                x[3] * ii[0],
+                x[4] * ii[1],
+                x[5] * ii[2],
+            ]
+        } else {
+            let mut v = [0.0; 6];
+            for r in 0..6 {
+                v[r] = (0..6).map(|c| self.kinv[r][c] * x[c]).sum();
+            }
+            v
+        }
+    }
+
+    /// The Kirchhoff equations (paper eq. kirch): `Ṗ = P × Ω`, `L̇ = L × Ω + P × U`.
+    #[inline]
+    pub fn rhs(&self, x: &State) -> State {
+        let v = self.velocities(x);
+        let (p, l) = ([x[0], x[1], x[2]], [x[3], x[4], x[5]]);
+        let (u, w) = ([v[0], v[1], v[2]], [v[3], v[4], v[5]]);
+        let pw = cross(&p, &w);
+        let lw = cross(&l, &w);
+        let pu = cross(&p, &u);
+        [
+            pw[0],
+            pw[1],
+            pw[2],
+            lw[0] + pu[0],
+            lw[1] + pu[1],
+            lw[2] + pu[2],
+        ]
+    }
+
+    /// The Jacobian `∂ẋ/∂x` of [`Body::rhs`] at `x` (row = component of ẋ).
+    /// The equations are quadratic, so the Jacobian is linear in `x`.
+    pub fn jacobian(&self, x: &State) -> [[f64; 6]; 6] {
+        let v = self.velocities(x);
+        let (p, l) = ([x[0], x[1], x[2]], [x[3], x[4], x[5]]);
+        let (u, w) = ([v[0], v[1], v[2]], [v[3], v[4], v[5]]);
+        let mut jac = [[0.0; 6]; 6];
+        for n in 0..6 {
+            let mut e = [0.0; 6];
+            e[n] = 1.0;
+            let dv = self.velocities(&e);
+            let (dp, dl) = ([e[0], e[1], e[2]], [e[3], e[4], e[5]]);
+            let (du, dw) = ([dv[0], dv[1], dv[2]], [dv[3], dv[4], dv[5]]);
+            let a = cross(&dp, &w);
+            let b = cross(&p, &dw);
+            let c1 = cross(&dl, &w);
+            let c2 = cross(&l, &dw);
+            let c3 = cross(&dp, &u);
+            let c4 = cross(&p, &du);
+            for r in 0..3 {
+                jac[r][n] = a[r] + b[r];
+                jac[r + 3][n] = c1[r] + c2[r] + c3[r] + c4[r];
+            }
+        }
+        jac
+    }
+
+    /// The three invariants at `x`.
+    pub fn invariants(&self, x: &State) -> Invariants {
+        let v = self.velocities(x);
+        Invariants {
+            energy: 0.5 * (0..6).map(|n| v[n] * x[n]).sum::<f64>(),
+            p_dot_p: x[0] * x[0] + x[1] * x[1] + x[2] * x[2],
+            l_dot_p: x[0] * x[3] + x[1] * x[4] + x[2] * x[5],
+        }
+    }
+}
+
+/// The conserved quantities of the Kirchhoff equations (paper §2).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Invariants {
+    /// `E = ½(U·P + Ω·L)`.
+    pub energy: f64,
+    /// `P·P`.
+    pub p_dot_p: f64,
+    /// `L·P`.
+    pub l_dot_p: f64,
+}
+
+impl Invariants {
+    /// Largest relative drift of each invariant from `self` to `other`, relative to
+    /// `max(|self|, scale)`; `L·P` is measured against `scale = |P|·|L|` when given,
+    /// since it may vanish.
+    pub fn drift(&self, other: &Invariants, lp_scale: f64) -> [f64; 3] {
+        let rel = |a: f64, b: f64, s: f64| (b - a).abs() / a.abs().max(s).max(f64::MIN_POSITIVE);
+        [
+            rel(self.energy, other.energy, 0.0),
+            rel(self.p_dot_p, other.p_dot_p, 0.0),
+            rel(self.l_dot_p, other.l_dot_p, lp_scale),
+        ]
+    }
+}
+
+/// `a × b`.
+#[inline]
+pub fn cross(a: &Vec3, b: &Vec3) -> Vec3 {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+/// Inverse of a symmetric positive definite 6×6 matrix by Cholesky; `None` if not SPD.
+fn spd_inverse(k: &[[f64; 6]; 6]) -> Option<[[f64; 6]; 6]> {
+    let mut lo = [[0.0; 6]; 6];
+    let scale = (0..6).fold(0.0f64, |a, n| a.max(k[n][n].abs()));
+    for r in 0..6 {
+        for c in 0..=r {
+            let mut sum = k[r][c];
+            for q in 0..c {
+                sum -= lo[r][q] * lo[c][q];
+            }
+            if r == c {
+                if !(sum > 1e-13 * scale) {
+                    return None;
+                }
+                lo[r][r] = sum.sqrt();
+            } else {
+                lo[r][c] = sum / lo[c][c];
+            }
+        }
+    }
+    let mut inv = [[0.0; 6]; 6];
+    for col in 0..6 {
+        // solve L y = e_col, then Lᵀ x = y
+        let mut y = [0.0; 6];
+        for r in 0..6 {
+            let mut s = if r == col { 1.0 } else { 0.0 };
+            for q in 0..r {
+                s -= lo[r][q] * y[q];
+            }
+            y[r] = s / lo[r][r];
+        }
+        let mut x = [0.0; 6];
+        for r in (0..6).rev() {
+            let mut s = y[r];
+            for q in r + 1..6 {
+                s -= lo[q][r] * x[q];
+            }
+            x[r] = s / lo[r][r];
+        }
+        for r in 0..6 {
+            inv[r][col] = x[r];
+        }
+    }
+    Some(inv)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testutil::assert_close;
+
+    #[test]
+    fn paper_body_values() {
+        // paper §2.1, printed to 4 decimals
+        let b = Body::paper();
+        let m = b.m_diag();
+        let i = b.i_diag();
+        for (x, y) in m.iter().zip([2.6455, 2.9464, 3.6059]) {
+            assert!((x - y).abs() <= 5e-5, "M {x} vs {y}");
+        }
+        for (x, y) in i.iter().zip([0.4275, 0.6383, 0.6769]) {
+            assert!((x - y).abs() <= 5e-5, "I {x} vs {y}");
+        }
+        assert!((b.solid_mass().unwrap() - 2.0106).abs() <= 5e-5);
+        let abg = b.lamb_abg().unwrap();
+        assert_close(abg.iter().sum::<f64>(), 2.0, 1e-14, 0.0);
+    }
+
+    #[test]
+    fn analytic_cross_integral_matches_carlson() {
+        // J_bc (b² − c²) = γ − β where the difference does not cancel badly.
+        for &(a, b, c) in &[(1.0, 0.8, 0.6), (3.0, 1.0, 0.2), (1.0, 2.0, 5.0)] {
+            let abg = lamb_coefficients(a, b, c);
+            let (a2, b2, c2) = (a * a, b * b, c * c);
+            let j = lamb_cross_integral(a * b * c, a2, b2, c2);
+            assert_close(j * (b2 - c2), abg[2] - abg[1], 1e-13, 0.0);
+        }
+    }
+
+    #[test]
+    fn analytic_sphere_and_spheroid_limits() {
+        // sphere: α = β = γ = 2/3, added mass ½ ρ_f V, no added inertia (Lamb Art. 92).
+        let s = Body::ellipsoid(Ellipsoid {
+            a: 1.5,
+            b: 1.5,
+            c: 1.5,
+            rho_s: 2.0,
+            rho_f: 1.0,
+        })
+        .unwrap();
+        let v = 4.0 / 3.0 * std::f64::consts::PI * 1.5f64.powi(3);
+        for n in 0..3 {
+            assert_close(s.m_diag()[n], 2.0 * v + 0.5 * v, 1e-14, 0.0);
+            assert_close(s.i_diag()[n], 2.0 * v / 5.0 * 2.0 * 2.25, 1e-14, 0.0);
+        }
+        // spheroid: continuous in the limit b → c, never NaN
+        let near = |eps: f64| {
+            Body::ellipsoid(Ellipsoid {
+                a: 1.0,
+                b: 0.6 + eps,
+                c: 0.6,
+                rho_s: 1.0,
+                rho_f: 1.0,
+            })
+            .unwrap()
+        };
+        let exact = near(0.0);
+        assert!(exact.i_diag().iter().all(|v| v.is_finite()));
+        for eps in [1e-4, 1e-6, 1e-9] {
+            let b = near(eps);
+            for n in 0..3 {
+                assert_close(b.i_diag()[n], exact.i_diag()[n], 20.0 * eps, 0.0);
+                assert_close(b.m_diag()[n], exact.m_diag()[n], 20.0 * eps, 0.0);
+            }
+        }
+    }
+
+    #[test]
+    fn invariant_jacobian_matches_finite_differences() {
+        let b = Body::from_tensors(
+            [[3.0, 0.2, 0.1], [0.2, 2.5, 0.0], [0.1, 0.0, 4.0]],
+            [[0.5, 0.01, 0.0], [0.01, 0.6, 0.02], [0.0, 0.02, 0.7]],
+            [[0.1, 0.0, 0.05], [0.0, -0.1, 0.0], [0.02, 0.0, 0.0]],
+        )
+        .unwrap();
+        let x = [0.3, -1.2, 0.7, 0.4, 0.1, -0.5];
+        let jac = b.jacobian(&x);
+        let h = 1e-6;
+        for n in 0..6 {
+            let (mut xp, mut xm) = (x, x);
+            xp[n] += h;
+            xm[n] -= h;
+            let (fp, fm) = (b.rhs(&xp), b.rhs(&xm));
+            for r in 0..6 {
+                // quadratic right-hand side: central differences are exact up to rounding
+                assert_close(jac[r][n], (fp[r] - fm[r]) / (2.0 * h), 1e-8, 1e-9);
+            }
+        }
+    }
+
+    #[test]
+    fn invariant_rhs_conserves_invariants() {
+        // d/dt of E, P·P, L·P along the vector field vanish (general tensors).
+        let b = Body::from_tensors(
+            [[3.0, 0.2, 0.1], [0.2, 2.5, 0.0], [0.1, 0.0, 4.0]],
+            [[0.5, 0.01, 0.0], [0.01, 0.6, 0.02], [0.0, 0.02, 0.7]],
+            [[0.1, 0.0, 0.05], [0.0, -0.1, 0.0], [0.02, 0.0, 0.0]],
+        )
+        .unwrap();
+        let x = [0.3, -1.2, 0.7, 0.4, 0.1, -0.5];
+        let f = b.rhs(&x);
+        let v = b.velocities(&x);
+        let de: f64 = (0..6).map(|n| v[n] * f[n]).sum();
+        let dpp: f64 = 2.0 * (0..3).map(|n| x[n] * f[n]).sum::<f64>();
+        let dlp: f64 = (0..3).map(|n| f[n] * x[n + 3] + x[n] * f[n + 3]).sum();
+        assert!(de.abs() < 1e-14 && dpp.abs() < 1e-14 && dlp.abs() < 1e-14);
+    }
+
+    #[test]
+    fn bad_input_is_rejected() {
+        let mut e = Ellipsoid::default();
+        e.b = -1.0;
+        assert!(matches!(
+            Body::ellipsoid(e),
+            Err(DynamicsError::InvalidParameter { name: "b", .. })
+        ));
+        e.b = f64::NAN;
+        assert!(Body::ellipsoid(e).is_err());
+        let not_spd = Body::diagonal([1.0, 1.0, -1.0], [1.0, 1.0, 1.0]);
+        assert!(matches!(not_spd, Err(DynamicsError::InvalidTensor { .. })));
+        let asym = Body::from_tensors(
+            [[1.0, 0.5, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+            [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+            [[0.0; 3]; 3],
+        );
+        assert!(asym.unwrap_err().to_string().contains("not symmetric"));
+        // S too large makes the 6×6 matrix indefinite although M and I are SPD
+        let big_s = Body::from_tensors(
+            [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+            [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+            [[2.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]],
+        );
+        assert!(big_s.is_err());
+    }
+}

@@ -1,0 +1,492 @@
+//! Floquet stability of the planar modes (paper §3.3) and linear stability of the pure
+//! modes (paper §3.1) of the Kirchhoff equations.
+//!
+//! # Planar modes
+//! The perturbation of a planar orbit of mode `(j; i, k)` splits into an in-plane part and
+//! the out-of-plane components `(p_j, l_i, l_k)` (paper eq. outofplane for `j = b`). The
+//! out-of-plane block `A(t)` of the Jacobian is taken from [`Body::jacobian`], so one
+//! code path serves all six modes; since the equations are quadratic,
+//! `A(t) = P_i(t)·A_Pi + P_k(t)·A_Pk + L_j(t)·A_Lj` with three constant matrices.
+//! The monodromy `C` is the fundamental matrix after one period `τ`, integrated
+//! alongside the base orbit (12 equations) by the order-8 integrator of
+//! `kirchhoff_dynamics::ode`, in segments whose growth is bounded (each segment starts
+//! from the identity; `C` is their product, kept with a separate scale exponent so that
+//! `Tr C` never overflows).
+//!
+//! Facts used (DESIGN.md §2): `A` is traceless, so `det C = 1`; the linear first integral
+//! `δ(L·P) = L_j p_j + P_i l_i + P_k l_k` makes one multiplier exactly 1 and the others
+//! satisfy `ℓ + 1/ℓ = Tr C − 1`. Stable iff `−1 ≤ Tr C ≤ 3`. The growth per period is
+//! `μ = ln|ℓ_max| = acosh(|t|)` with `t = (Tr C − 1)/2` (no cancellation), and the
+//! exponent `λ = μ/τ` (paper: `τλ = ln ℓ`).
+//!
+//! The paper's cubic `ℓ³ − Tr(C) ℓ² + ½[(Tr C)² − Tr(C²)] ℓ − 1 = 0` (eq. cubic) is also
+//! solved and reported; its middle coefficient cancels catastrophically when `Tr C` is
+//! large (it equals `Tr C` exactly for this system), which is why the reduced form is the
+//! one used for classification.
+
+use kirchhoff_dynamics::ode::{Control, Dop853, OdeError, OdeOptions, OdeStats, Step};
+use kirchhoff_dynamics::planar::{Mode, ModeAxes, PlanarOrbit};
+use kirchhoff_dynamics::pure::Complex;
+use kirchhoff_dynamics::{Body, DynamicsError};
+
+pub mod boundary;
+pub mod cubic;
+pub mod pure;
+
+/// Errors of the Floquet crate.
+#[derive(Debug, thiserror::Error, Clone, PartialEq)]
+#[non_exhaustive]
+pub enum FloquetError {
+    /// From the dynamics crate (bad parameters, a mode that does not exist …).
+    #[error(transparent)]
+    Dynamics(#[from] DynamicsError),
+    /// The integrator failed.
+    #[error("integration failed")]
+    Integration(#[from] OdeError),
+    /// An option out of range.
+    #[error("invalid option {name} = {value}: allowed {allowed}")]
+    InvalidOption {
+        /// Option name.
+        name: &'static str,
+        /// Offending value.
+        value: f64,
+        /// Allowed range.
+        allowed: &'static str,
+    },
+    /// A bracket for root finding that does not bracket a crossing.
+    #[error("no crossing of Tr C = {level} in [{lo}, {hi}]: Tr C − level = {f_lo:e} and {f_hi:e}")]
+    NoBracket {
+        /// Trace level (3 or −1).
+        level: f64,
+        /// Lower end of the bracket.
+        lo: f64,
+        /// Upper end.
+        hi: f64,
+        /// `Tr C − level` at `lo`.
+        f_lo: f64,
+        /// `Tr C − level` at `hi`.
+        f_hi: f64,
+    },
+}
+
+/// Options of a Floquet evaluation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FloquetOptions {
+    /// Relative tolerance of the integration, in `[1e-14, 1e-3]`. Default `1e-10`.
+    pub rtol: f64,
+    /// Absolute tolerance; `0` means `rtol` (the state is normalized so that the
+    /// fundamental matrix starts at the identity). Default `0`.
+    pub atol: f64,
+    /// A segment ends once the largest entry of its fundamental matrix exceeds this,
+    /// in `[2, 1e300]`. Default `1e3`. Use `f64::MAX` (or [`FloquetOptions::single_shot`])
+    /// for one segment.
+    pub max_segment_growth: f64,
+}
+
+impl Default for FloquetOptions {
+    fn default() -> Self {
+        Self {
+            rtol: 1e-10,
+            atol: 0.0,
+            max_segment_growth: 1e3,
+        }
+    }
+}
+
+impl FloquetOptions {
+    /// The given tolerance with default segmentation.
+    pub fn with_rtol(rtol: f64) -> Self {
+        Self {
+            rtol,
+            ..Self::default()
+        }
+    }
+
+    /// The same options without re-orthonormalization (one segment over the period).
+    pub fn single_shot(self) -> Self {
+        Self {
+            max_segment_growth: f64::MAX,
+            ..self
+        }
+    }
+
+    /// Checks every field's range.
+    pub fn validate(&self) -> Result<(), FloquetError> {
+        let bad = |name, value, allowed| {
+            Err(FloquetError::InvalidOption {
+                name,
+                value,
+                allowed,
+            })
+        };
+        if !(self.rtol >= 1e-14 && self.rtol <= 1e-3) {
+            return bad("rtol", self.rtol, "1e-14 <= rtol <= 1e-3");
+        }
+        if !(self.atol >= 0.0 && self.atol.is_finite()) {
+            return bad("atol", self.atol, "a finite number >= 0 (0 = rtol)");
+        }
+        if !(self.max_segment_growth >= 2.0) {
+            return bad("max_segment_growth", self.max_segment_growth, ">= 2");
+        }
+        Ok(())
+    }
+
+    fn ode(&self) -> OdeOptions {
+        OdeOptions {
+            rtol: self.rtol,
+            atol: if self.atol > 0.0 {
+                self.atol
+            } else {
+                self.rtol
+            },
+            ..OdeOptions::default()
+        }
+    }
+}
+
+/// Linear stability of a planar mode.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Stability {
+    /// `−1 ≤ Tr C ≤ 3`: multipliers on the unit circle.
+    Stable,
+    /// `Tr C > 3`: a real pair `ℓ > 1 > 1/ℓ`.
+    Unstable,
+    /// `Tr C < −1`: a real pair `ℓ < −1` (period-doubling kind).
+    UnstableFlip,
+}
+
+impl Stability {
+    /// `stable`, `unstable`, `unstable_flip`.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Stability::Stable => "stable",
+            Stability::Unstable => "unstable",
+            Stability::UnstableFlip => "unstable_flip",
+        }
+    }
+
+    /// Whether the mode is unstable (of either kind).
+    pub fn is_unstable(&self) -> bool {
+        !matches!(self, Stability::Stable)
+    }
+
+    /// The classification of a trace.
+    pub fn of_trace(trace: f64) -> Self {
+        if trace > 3.0 {
+            Stability::Unstable
+        } else if trace < -1.0 {
+            Stability::UnstableFlip
+        } else {
+            Stability::Stable
+        }
+    }
+}
+
+/// The out-of-plane block `A = P_i A_Pi + P_k A_Pk + L_j A_Lj`, rows and columns
+/// `(p_j, l_i, l_k)`, from the Jacobian of the full equations.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OutOfPlane {
+    /// The mode's axes.
+    pub axes: ModeAxes,
+    /// Coefficient matrices of `P_i`, `P_k`, `L_j`.
+    pub coeff: [[[f64; 3]; 3]; 3],
+}
+
+impl OutOfPlane {
+    /// Extracts the block from [`Body::jacobian`] evaluated at unit in-plane states.
+    pub fn new(body: &Body, axes: ModeAxes) -> Self {
+        let idx = Self::indices(axes);
+        let base = [axes.i, axes.k, 3 + axes.j];
+        let mut coeff = [[[0.0; 3]; 3]; 3];
+        for (n, &b) in base.iter().enumerate() {
+            let mut x = [0.0; 6];
+            x[b] = 1.0;
+            let jac = body.jacobian(&x);
+            for r in 0..3 {
+                for c in 0..3 {
+                    coeff[n][r][c] = jac[idx[r]][idx[c]];
+                }
+            }
+        }
+        Self { axes, coeff }
+    }
+
+    /// The state indices `(p_j, l_i, l_k)` of the out-of-plane perturbation.
+    pub fn indices(axes: ModeAxes) -> [usize; 3] {
+        [axes.j, 3 + axes.i, 3 + axes.k]
+    }
+
+    /// `A` at in-plane state `(P_i, P_k, L_j)`.
+    #[inline]
+    pub fn matrix(&self, base: &[f64; 3]) -> [[f64; 3]; 3] {
+        let mut a = [[0.0; 3]; 3];
+        for r in 0..3 {
+            for c in 0..3 {
+                a[r][c] = base[0] * self.coeff[0][r][c]
+                    + base[1] * self.coeff[1][r][c]
+                    + base[2] * self.coeff[2][r][c];
+            }
+        }
+        a
+    }
+}
+
+/// The 12-dimensional system: in-plane base `(P_i, P_k, L_j)` and the 3×3 fundamental
+/// matrix (row major), autonomous.
+struct Variational {
+    oop: OutOfPlane,
+    /// `1/M_i, 1/M_k, 1/I_j` and the sign `s`.
+    inv_mi: f64,
+    inv_mk: f64,
+    inv_ij: f64,
+    s: f64,
+}
+
+impl Variational {
+    fn new(body: &Body, axes: ModeAxes) -> Self {
+        Self {
+            oop: OutOfPlane::new(body, axes),
+            inv_mi: 1.0 / body.m_diag()[axes.i],
+            inv_mk: 1.0 / body.m_diag()[axes.k],
+            inv_ij: 1.0 / body.i_diag()[axes.j],
+            s: axes.s,
+        }
+    }
+}
+
+impl kirchhoff_dynamics::ode::OdeSystem<12> for Variational {
+    #[inline]
+    fn rhs(&self, _t: f64, y: &[f64; 12], dy: &mut [f64; 12]) {
+        // In-plane Kirchhoff equations about j, with s = (e_j × e_k)·e_i and ω = L_j/I_j:
+        // Ṗ_i = −s ω P_k, Ṗ_k = s ω P_i, L̇_j = s (1/M_i − 1/M_k) P_i P_k
+        // (for j = b, s = 1: the paper's eq. kirchplanar).
+        let (pi, pk, lj) = (y[0], y[1], y[2]);
+        let w = lj * self.inv_ij;
+        dy[0] = -self.s * w * pk;
+        dy[1] = self.s * w * pi;
+        dy[2] = self.s * (self.inv_mi - self.inv_mk) * pi * pk;
+        let a = self.oop.matrix(&[pi, pk, lj]);
+        for r in 0..3 {
+            for c in 0..3 {
+                dy[3 + 3 * r + c] = a[r][0] * y[3 + c] + a[r][1] * y[6 + c] + a[r][2] * y[9 + c];
+            }
+        }
+    }
+}
+
+/// The result of one Floquet evaluation of a planar mode.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FloquetResult {
+    /// The planar orbit (mode, `r`, `E`, `k`, `τ` …).
+    pub orbit: PlanarOrbit,
+    /// The monodromy matrix divided by `exp(log_scale)`, rows and columns `(p_j, l_i, l_k)`.
+    pub monodromy: [[f64; 3]; 3],
+    /// `C = exp(log_scale) · monodromy`; zero unless `C` would overflow.
+    pub log_scale: f64,
+    /// `Tr C` (may be `±inf` if it exceeds the `f64` range; `mu` stays finite).
+    pub trace: f64,
+    /// Multipliers from the reduced form: `[1, ℓ, 1/ℓ]` with `|ℓ| ≥ 1`.
+    pub multipliers: [Complex; 3],
+    /// Roots of the paper's cubic (eq. cubic), with its coefficients computed from `C`.
+    pub cubic_roots: [Complex; 3],
+    /// `μ = ln|ℓ|` per period.
+    pub mu: f64,
+    /// `λ = μ/τ`.
+    pub lambda: f64,
+    /// The classification.
+    pub stability: Stability,
+    /// `|det C − 1|` (product of the segments' determinants).
+    pub det_residual: f64,
+    /// Drift of the linear first integral `δ(L·P)`: `|w·C − w| / |w|`, relative to
+    /// `‖C‖` (max-norm), with `w = (L_j, P_i, P_k)` at `t = 0`.
+    pub first_integral_drift: f64,
+    /// How far the integrated base orbit is from its start after `τ`, relative to `|x|`.
+    pub closure_error: f64,
+    /// Number of segments.
+    pub segments: u32,
+    /// Integrator statistics summed over the segments.
+    pub stats: OdeStats,
+}
+
+fn det3(a: &[[f64; 3]; 3]) -> f64 {
+    a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1])
+        - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0])
+        + a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0])
+}
+
+fn mul3(a: &[[f64; 3]; 3], b: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
+    let mut o = [[0.0; 3]; 3];
+    for r in 0..3 {
+        for c in 0..3 {
+            o[r][c] = a[r][0] * b[0][c] + a[r][1] * b[1][c] + a[r][2] * b[2][c];
+        }
+    }
+    o
+}
+
+fn max_abs(a: &[[f64; 3]; 3]) -> f64 {
+    a.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()))
+}
+
+/// `μ = acosh(|t|)` from `t = (Tr C − 1)/2 = e^{log_scale}·t_n − ½`, accurate when huge.
+fn growth_from_trace(trace_scaled: f64, log_scale: f64) -> f64 {
+    if log_scale < 600.0 {
+        let t = (trace_scaled * log_scale.exp() - 1.0) / 2.0;
+        if t.abs() <= 1.0 { 0.0 } else { t.abs().acosh() }
+    } else {
+        // |t| = e^{log_scale}|Tr_n|/2 (the −1 is far below rounding); acosh(x) = ln(2x) + O(x⁻²)
+        log_scale + trace_scaled.abs().ln()
+    }
+}
+
+/// Multipliers `[1, ℓ, 1/ℓ]` from `t = (Tr C − 1)/2` (`ℓ + 1/ℓ = 2t`).
+pub fn multipliers_from_trace(trace: f64) -> [Complex; 3] {
+    let t = (trace - 1.0) / 2.0;
+    if !t.is_finite() {
+        let big = if t > 0.0 {
+            f64::INFINITY
+        } else {
+            f64::NEG_INFINITY
+        };
+        return [[1.0, 0.0], [big, 0.0], [0.0, 0.0]];
+    }
+    if t.abs() <= 1.0 {
+        let s = (1.0 - t * t).sqrt();
+        [[1.0, 0.0], [t, s], [t, -s]]
+    } else {
+        let l = t + t.signum() * (t * t - 1.0).sqrt();
+        [[1.0, 0.0], [l, 0.0], [1.0 / l, 0.0]]
+    }
+}
+
+/// Floquet analysis of `mode` at `r = P·P/E = ratio` and energy `E`.
+pub fn evaluate(
+    body: &Body,
+    mode: Mode,
+    ratio: f64,
+    energy: f64,
+    opts: &FloquetOptions,
+) -> Result<FloquetResult, FloquetError> {
+    opts.validate()?;
+    let orbit = PlanarOrbit::new(body, mode, ratio, energy)?;
+    monodromy(body, &orbit, opts)
+}
+
+/// The monodromy of a given planar orbit (see [`evaluate`]).
+pub fn monodromy(
+    body: &Body,
+    orbit: &PlanarOrbit,
+    opts: &FloquetOptions,
+) -> Result<FloquetResult, FloquetError> {
+    opts.validate()?;
+    let sys = Variational::new(body, orbit.axes);
+    let solver = Dop853::new(opts.ode())?;
+    let base0 = orbit.in_plane_at(0.0);
+    let identity = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+    let mut c = identity;
+    let mut log_scale = 0.0f64;
+    let mut det_prod = 1.0f64;
+    let mut stats = OdeStats::default();
+    let mut t = 0.0;
+    let mut base = base0;
+    let mut segments = 0u32;
+    let growth = opts.max_segment_growth;
+    while t < orbit.period {
+        let mut y = [0.0; 12];
+        y[..3].copy_from_slice(&base);
+        for n in 0..3 {
+            y[3 + 4 * n] = 1.0;
+        }
+        let mut obs = |step: &Step<'_, 12>| {
+            let y = step.y();
+            if y[3..].iter().any(|v| v.abs() > growth) {
+                Control::Stop
+            } else {
+                Control::Continue
+            }
+        };
+        let out = solver.integrate_with(&sys, t, y, orbit.period, &mut obs)?;
+        stats += out.stats;
+        segments += 1;
+        let mut phi = [[0.0; 3]; 3];
+        for r in 0..3 {
+            for col in 0..3 {
+                phi[r][col] = out.y[3 + 3 * r + col];
+            }
+        }
+        det_prod *= det3(&phi);
+        c = mul3(&phi, &c);
+        let s = max_abs(&c);
+        if s > 1e100 || (s < 1e-100 && s > 0.0) {
+            let e = s.ln();
+            for v in c.iter_mut().flatten() {
+                *v /= s;
+            }
+            log_scale += e;
+        }
+        base.copy_from_slice(&out.y[..3]);
+        t = if out.stopped { out.t } else { orbit.period };
+    }
+    let trace_scaled = c[0][0] + c[1][1] + c[2][2];
+    let trace = trace_scaled * log_scale.exp();
+    let mu = growth_from_trace(trace_scaled, log_scale);
+    let stability = if log_scale > 0.0 {
+        Stability::of_trace(trace_scaled.signum() * f64::INFINITY)
+    } else {
+        Stability::of_trace(trace)
+    };
+    // δ(L·P) covector w = (L_j, P_i, P_k) in the order (p_j, l_i, l_k)
+    let w = [base0[2], base0[0], base0[1]];
+    let wn = w.iter().map(|v| v * v).sum::<f64>().sqrt();
+    let cnorm = max_abs(&c);
+    let mut drift = 0.0f64;
+    for col in 0..3 {
+        let wc: f64 = (0..3).map(|r| w[r] * c[r][col]).sum();
+        // compare in the scaled frame: w·C_n vs w e^{−log_scale}
+        drift = drift.max((wc - w[col] * (-log_scale).exp()).abs());
+    }
+    let first_integral_drift = drift / (wn * cnorm);
+    let pscale = orbit.p.max(base0[2].abs());
+    let closure_error = (0..3)
+        .map(|n| (base[n] - base0[n]).abs())
+        .fold(0.0f64, f64::max)
+        / pscale;
+    let multipliers = multipliers_from_trace(trace);
+    let cubic_roots = if log_scale == 0.0 {
+        let c2 = mul3(&c, &c);
+        let tr2 = c2[0][0] + c2[1][1] + c2[2][2];
+        cubic::roots(1.0, -trace, 0.5 * (trace * trace - tr2), -1.0)
+    } else {
+        [[f64::NAN, f64::NAN]; 3]
+    };
+    Ok(FloquetResult {
+        orbit: *orbit,
+        monodromy: c,
+        log_scale,
+        trace,
+        multipliers,
+        cubic_roots,
+        mu,
+        lambda: mu / orbit.period,
+        stability,
+        det_residual: (det_prod - 1.0).abs(),
+        first_integral_drift,
+        closure_error,
+        segments,
+        stats,
+    })
+}
+
+#[cfg(test)]
+pub(crate) mod testutil {
+    /// Asserts `|actual − expected| ≤ atol + rtol·|expected|`.
+    #[track_caller]
+    pub fn assert_close(actual: f64, expected: f64, rtol: f64, atol: f64) {
+        let tol = atol + rtol * expected.abs();
+        assert!(
+            (actual - expected).abs() <= tol,
+            "actual {actual:e} vs expected {expected:e}: |diff| = {:e} > tol {tol:e}",
+            (actual - expected).abs()
+        );
+    }
+}

@@ -1,0 +1,75 @@
+//! Argument definitions and the thin `main`: parse → run → exit code.
+//!
+//! Exit codes: 0 success, 2 bad input (one line naming the argument), 1 anything else.
+
+use crate::UsageError;
+use crate::commands;
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Stability maps and trajectories of a rigid body in an ideal fluid (Kirchhoff equations).
+#[derive(Parser, Debug)]
+#[command(name = "kirchhoff", version, about, long_about = None)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Body tensors of an ellipsoid in a fluid (M, I, M_s, Lamb's α β γ).
+    Body(commands::body::Args),
+    /// Integrate the full Kirchhoff equations and write a Parquet time series.
+    Integrate(commands::integrate::Args),
+    /// Floquet stability of one planar mode at one ratio r = P·P/E.
+    Floquet(commands::floquet::Args),
+    /// Linear stability of a pure mode at one ratio L/P.
+    Pure(commands::pure::Args),
+}
+
+/// Runs the command line and maps errors to exit codes.
+pub fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            use clap::error::ErrorKind;
+            if matches!(
+                e.kind(),
+                ErrorKind::DisplayHelp
+                    | ErrorKind::DisplayVersion
+                    | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+            ) {
+                let _ = e.print();
+                return if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
+                    ExitCode::from(2)
+                } else {
+                    ExitCode::SUCCESS
+                };
+            }
+            let text = e.to_string();
+            let first = text.lines().next().unwrap_or("invalid arguments");
+            eprintln!("{first}");
+            return ExitCode::from(2);
+        }
+    };
+    let result = match cli.command {
+        Command::Body(a) => commands::body::run(a),
+        Command::Integrate(a) => commands::integrate::run(a),
+        Command::Floquet(a) => commands::floquet::run(a),
+        Command::Pure(a) => commands::pure::run(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            if let Some(u) = e.downcast_ref::<UsageError>() {
+                eprintln!("error: {u}");
+                ExitCode::from(2)
+            } else {
+                eprintln!("error: {e:#}");
+                ExitCode::from(1)
+            }
+        }
+    }
+}

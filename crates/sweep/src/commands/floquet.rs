@@ -1,0 +1,110 @@
+//! `kirchhoff floquet`: Floquet stability of one planar mode.
+
+use crate::commands::integrate::check_rtol;
+use crate::usage;
+use crate::util::{BodyArgs, jnum, positive};
+use anyhow::Result;
+use kirchhoff_dynamics::planar::Mode;
+use kirchhoff_floquet::{FloquetOptions, evaluate};
+
+/// Arguments of `kirchhoff floquet`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// The mode: T_a, T_b, T_c, F_bc, F_cb, F_ac (for the paper's body).
+    #[arg(long)]
+    pub mode: String,
+    /// r = P·P/E (> 0).
+    #[arg(long, allow_negative_numbers = true)]
+    pub ratio: f64,
+    /// Energy E (> 0); the trace and μ do not depend on it, λ scales with √E.
+    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    pub energy: f64,
+    /// Integration tolerance, 1e-14 ≤ rtol ≤ 1e-3.
+    #[arg(long, default_value_t = 1e-10, allow_negative_numbers = true)]
+    pub rtol: f64,
+    /// Print one JSON object.
+    #[arg(long)]
+    pub json: bool,
+    /// The ellipsoid (defaults: the paper's body).
+    #[command(flatten)]
+    pub body: BodyArgs,
+}
+
+/// Runs `kirchhoff floquet`.
+pub fn run(args: Args) -> Result<()> {
+    let body = args.body.body()?;
+    let mode = Mode::parse(&args.mode, &body).map_err(|e| usage(format!("--mode: {e}")))?;
+    let ratio = positive("--ratio", args.ratio)?;
+    let energy = positive("--energy", args.energy)?;
+    let rtol = check_rtol("--rtol", args.rtol)?;
+    let ms = body.solid_mass();
+    let (lo, hi) = mode.existence(&body);
+    let name = mode.name(&body);
+    if !(ratio > lo && ratio < hi) {
+        if args.json {
+            println!(
+                "{}",
+                serde_json::json!({
+                    "mode": name, "ratio": ratio, "energy": energy, "exists": false,
+                    "family": mode.family.as_str(), "exists_for": [lo, hi],
+                })
+            );
+        } else {
+            println!("{name} does not exist at r = {ratio}: it exists for {lo} < r < {hi}");
+        }
+        return Ok(());
+    }
+    let res = evaluate(&body, mode, ratio, energy, &FloquetOptions::with_rtol(rtol))?;
+    let o = &res.orbit;
+    if args.json {
+        let mults: Vec<[serde_json::Value; 2]> = res
+            .multipliers
+            .iter()
+            .map(|z| [jnum(z[0]), jnum(z[1])])
+            .collect();
+        let cubic: Vec<[serde_json::Value; 2]> = res
+            .cubic_roots
+            .iter()
+            .map(|z| [jnum(z[0]), jnum(z[1])])
+            .collect();
+        println!(
+            "{}",
+            serde_json::json!({
+                "mode": name, "ratio": ratio, "ratio_over_ms": ms.map(|m| ratio / m),
+                "energy": energy, "exists": true, "exists_for": [lo, hi],
+                "family": mode.family.as_str(), "k": o.k(), "m": o.m, "period": o.period,
+                "trace": jnum(res.trace), "multipliers": mults, "cubic_roots": cubic,
+                "mu": res.mu, "lambda": res.lambda, "stability": res.stability.as_str(),
+                "det_residual": res.det_residual,
+                "first_integral_drift": res.first_integral_drift,
+                "closure_error": res.closure_error,
+                "segments": res.segments, "steps": res.stats.accepted,
+                "rejected_steps": res.stats.rejected, "rhs_evals": res.stats.rhs_evals,
+                "rtol": rtol,
+            })
+        );
+    } else {
+        println!(
+            "{name} at r = P·P/E = {ratio} (E = {energy}): {}",
+            res.stability.as_str()
+        );
+        println!(
+            "  family {}, k = {:.10}, period = {:.10}",
+            mode.family.as_str(),
+            o.k(),
+            o.period
+        );
+        println!(
+            "  Tr C = {:.12e}, mu = {:.12e}, lambda = {:.12e}",
+            res.trace, res.mu, res.lambda
+        );
+        for z in &res.multipliers {
+            println!("  multiplier {:+.12e} {:+.12e}i", z[0], z[1]);
+        }
+        println!(
+            "  |det C - 1| = {:.2e}, first-integral drift = {:.2e}, {} steps in {} segment(s)",
+            res.det_residual, res.first_integral_drift, res.stats.accepted, res.segments
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,293 @@
+//! Column tables written as Parquet (ZSTD, `snake_case` columns, provenance and units in
+//! the file's key-value metadata), always to a temporary file in the destination folder
+//! that is renamed into place on success: an interrupted run never leaves a truncated
+//! table.
+
+use anyhow::{Context, Result};
+use std::fs::File;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+/// One column's data.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Column {
+    /// Non-null floats.
+    F64(Vec<f64>),
+    /// Nullable floats.
+    OptF64(Vec<Option<f64>>),
+    /// Non-null 64-bit integers.
+    I64(Vec<i64>),
+    /// Non-null strings.
+    Str(Vec<String>),
+    /// Nullable strings.
+    OptStr(Vec<Option<String>>),
+    /// Non-null booleans.
+    Bool(Vec<bool>),
+}
+
+impl Column {
+    /// Number of rows.
+    pub fn len(&self) -> usize {
+        match self {
+            Column::F64(v) => v.len(),
+            Column::OptF64(v) => v.len(),
+            Column::I64(v) => v.len(),
+            Column::Str(v) => v.len(),
+            Column::OptStr(v) => v.len(),
+            Column::Bool(v) => v.len(),
+        }
+    }
+
+    /// Whether there are no rows.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// A named column with its unit (empty for dimensionless or none).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Field {
+    /// `snake_case` name.
+    pub name: String,
+    /// Unit or meaning, recorded in the metadata key `units`.
+    pub unit: String,
+    /// The data.
+    pub data: Column,
+}
+
+/// A table: columns of equal length.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Table {
+    /// The columns in output order.
+    pub fields: Vec<Field>,
+}
+
+impl Table {
+    /// Appends a column.
+    pub fn push(&mut self, name: &str, unit: &str, data: Column) -> &mut Self {
+        self.fields.push(Field {
+            name: name.into(),
+            unit: unit.into(),
+            data,
+        });
+        self
+    }
+
+    /// Number of rows (0 for no columns).
+    pub fn rows(&self) -> usize {
+        self.fields.first().map_or(0, |f| f.data.len())
+    }
+
+    /// The units as a JSON object `{column: unit}`.
+    pub fn units_json(&self) -> String {
+        let map: serde_json::Map<String, serde_json::Value> = self
+            .fields
+            .iter()
+            .map(|f| (f.name.clone(), serde_json::Value::String(f.unit.clone())))
+            .collect();
+        serde_json::Value::Object(map).to_string()
+    }
+}
+
+/// The temporary sibling of `path` a table is first written to.
+pub fn temp_path(path: &Path) -> PathBuf {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    path.with_file_name(format!(".{name}.tmp-{}", std::process::id()))
+}
+
+/// Checks up front that a table can be written at `path` (its folder exists and is
+/// writable), so that bad output paths fail before any work. Creates nothing.
+pub fn check_writable(path: &Path, arg: &str) -> Result<()> {
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    if path.file_name().is_none() || path.is_dir() {
+        return Err(crate::usage(format!(
+            "{arg}: '{}' is not a file path",
+            path.display()
+        )));
+    }
+    let meta = std::fs::metadata(&dir)
+        .map_err(|_| crate::usage(format!("{arg}: folder '{}' does not exist", dir.display())))?;
+    if !meta.is_dir() || meta.permissions().readonly() {
+        return Err(crate::usage(format!(
+            "{arg}: folder '{}' is not writable",
+            dir.display()
+        )));
+    }
+    // permissions() does not see every case (e.g. root-owned dirs for another user):
+    // probe with a temporary file that is removed at once.
+    let probe = dir.join(format!(".kirchhoff-probe-{}", std::process::id()));
+    match File::create(&probe) {
+        Ok(_) => {
+            let _ = std::fs::remove_file(&probe);
+            Ok(())
+        }
+        Err(e) => Err(crate::usage(format!(
+            "{arg}: folder '{}' is not writable ({e})",
+            dir.display()
+        ))),
+    }
+}
+
+#[cfg(feature = "parquet")]
+mod sink {
+    use super::*;
+    use arrow_array::{ArrayRef, BooleanArray, Float64Array, Int64Array, RecordBatch, StringArray};
+    use arrow_schema::{DataType, Field as AField, Schema};
+    use parquet::arrow::ArrowWriter;
+    use parquet::basic::{Compression, ZstdLevel};
+    use parquet::file::metadata::KeyValue;
+    use parquet::file::properties::WriterProperties;
+
+    fn arrow_type(c: &Column) -> (DataType, bool) {
+        match c {
+            Column::F64(_) => (DataType::Float64, false),
+            Column::OptF64(_) => (DataType::Float64, true),
+            Column::I64(_) => (DataType::Int64, false),
+            Column::Str(_) => (DataType::Utf8, false),
+            Column::OptStr(_) => (DataType::Utf8, true),
+            Column::Bool(_) => (DataType::Boolean, false),
+        }
+    }
+
+    fn array(c: &Column) -> ArrayRef {
+        match c {
+            Column::F64(v) => Arc::new(Float64Array::from(v.clone())),
+            Column::OptF64(v) => Arc::new(Float64Array::from(v.clone())),
+            Column::I64(v) => Arc::new(Int64Array::from(v.clone())),
+            Column::Str(v) => Arc::new(StringArray::from_iter_values(v.iter())),
+            Column::OptStr(v) => Arc::new(StringArray::from(v.clone())),
+            Column::Bool(v) => Arc::new(BooleanArray::from(v.clone())),
+        }
+    }
+
+    /// Writes tables batch by batch (memory stays flat), then renames into place.
+    pub struct ParquetSink {
+        path: PathBuf,
+        tmp: PathBuf,
+        schema: Arc<Schema>,
+        writer: Option<ArrowWriter<File>>,
+        rows: usize,
+    }
+
+    impl ParquetSink {
+        /// Starts a table at `path` with the columns (names, types) of `first` and the
+        /// key-value metadata (provenance and the units of `first`).
+        pub fn create(path: &Path, first: &Table, metadata: &[(String, String)]) -> Result<Self> {
+            let fields: Vec<AField> = first
+                .fields
+                .iter()
+                .map(|f| {
+                    let (t, nullable) = arrow_type(&f.data);
+                    AField::new(&f.name, t, nullable)
+                })
+                .collect();
+            let schema = Arc::new(Schema::new(fields));
+            let mut kv: Vec<KeyValue> = metadata
+                .iter()
+                .map(|(k, v)| KeyValue::new(k.clone(), v.clone()))
+                .collect();
+            kv.push(KeyValue::new("units".to_string(), first.units_json()));
+            let props = WriterProperties::builder()
+                .set_compression(Compression::ZSTD(ZstdLevel::try_new(3)?))
+                .set_max_row_group_row_count(Some(131_072))
+                .set_key_value_metadata(Some(kv))
+                .build();
+            let tmp = temp_path(path);
+            let file =
+                File::create(&tmp).with_context(|| format!("cannot create '{}'", tmp.display()))?;
+            let writer = ArrowWriter::try_new(file, schema.clone(), Some(props))?;
+            Ok(Self {
+                path: path.to_path_buf(),
+                tmp,
+                schema,
+                writer: Some(writer),
+                rows: 0,
+            })
+        }
+
+        /// Appends a batch with the same columns as the first.
+        pub fn write(&mut self, t: &Table) -> Result<()> {
+            let cols: Vec<ArrayRef> = t.fields.iter().map(|f| array(&f.data)).collect();
+            let batch = RecordBatch::try_new(self.schema.clone(), cols)?;
+            self.rows += batch.num_rows();
+            self.writer
+                .as_mut()
+                .expect("writer open until finish")
+                .write(&batch)?;
+            Ok(())
+        }
+
+        /// Closes the file and renames it into place; returns the number of rows.
+        pub fn finish(mut self) -> Result<usize> {
+            let w = self.writer.take().expect("finish once");
+            w.close()?;
+            std::fs::rename(&self.tmp, &self.path)
+                .with_context(|| format!("cannot rename into '{}'", self.path.display()))?;
+            Ok(self.rows)
+        }
+    }
+
+    impl Drop for ParquetSink {
+        fn drop(&mut self) {
+            if self.writer.is_some() {
+                let _ = std::fs::remove_file(&self.tmp);
+            }
+        }
+    }
+}
+
+#[cfg(feature = "parquet")]
+pub use sink::ParquetSink;
+
+/// Writes one table to `path` (temporary file, then rename).
+#[cfg(feature = "parquet")]
+pub fn write_parquet(path: &Path, table: &Table, metadata: &[(String, String)]) -> Result<usize> {
+    let mut sink = ParquetSink::create(path, table, metadata)?;
+    sink.write(table)?;
+    sink.finish()
+}
+
+/// Without the `parquet` feature, tables cannot be written.
+#[cfg(not(feature = "parquet"))]
+pub fn write_parquet(
+    _path: &Path,
+    _table: &Table,
+    _metadata: &[(String, String)],
+) -> Result<usize> {
+    anyhow::bail!("this build of kirchhoff has no Parquet support (feature `parquet`)")
+}
+
+#[cfg(all(test, feature = "parquet"))]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn roundtrip_and_atomic() {
+        use parquet::file::reader::{FileReader, SerializedFileReader};
+        let dir = std::env::temp_dir().join(format!("kirchhoff-table-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("t.parquet");
+        let mut t = Table::default();
+        t.push("x", "1", Column::F64(vec![1.0, 2.0]))
+            .push("name", "", Column::Str(vec!["a".into(), "b".into()]))
+            .push("e", "", Column::OptStr(vec![None, Some("bad".into())]));
+        let n = write_parquet(&path, &t, &[("k".into(), "v".into())]).unwrap();
+        assert_eq!(n, 2);
+        assert!(!temp_path(&path).exists());
+        let r = SerializedFileReader::new(File::open(&path).unwrap()).unwrap();
+        assert_eq!(r.metadata().file_metadata().num_rows(), 2);
+        let kv = r.metadata().file_metadata().key_value_metadata().unwrap();
+        assert!(
+            kv.iter()
+                .any(|k| k.key == "k" && k.value.as_deref() == Some("v"))
+        );
+        assert!(kv.iter().any(|k| k.key == "units"));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
