@@ -8,15 +8,17 @@
 //! `m1 = 1 − m = k′²`. Every function taking `m` has a twin taking `m1`
 //! (`jacobi_m1`, `ellipk_m1`, …): near the separatrix `m → 1` the relevant
 //! information is in `m1`, which cannot be represented through `m = 1 − m1`
-//! once `m1 ≲ 1e-16`. The `_m1` twins accept any `m1 ≤ 1` (also `m1 < 0`, i.e.
-//! `m > 1`, where `1/m` is then formed without cancellation).
+//! once `m1 ≲ 1e-16`. The `_m1` twins accept any real `m1` (`m1 < 0` is
+//! `m > 1`, where `1 − 1/m = −m1/m` is then formed without cancellation;
+//! `m1 > 1` is `m < 0`).
 //!
 //! # Method
 //!
 //! For `0 < m < 1` a descending Landen (Gauss) chain is precomputed,
-//! DLMF 22.7.1–22.7.3 with `k₁ = (1 − k′)/(1 + k′)`, evaluated in the
-//! cancellation-free forms `k₁ = (k/(1 + k′))²`, `1 − k₁ = 2k′/(1 + k′)`,
-//! `k′₁ = 2√k′/(1 + k′)`; this is the AGM of DLMF 19.8.5 and 22.20(ii). The chain
+//! DLMF 22.7.1–22.7.3 with `k₁ = (1 − k′)/(1 + k′)`, in cancellation-free
+//! forms: `k′₁ = 2√k′/(1 + k′)` (which damps relative errors), `1 − k₁ =
+//! 2k′/(1 + k′)`, and `k₁ = (1 − k′)/(1 + k′)` while `k′ ≤ 1/2`, else
+//! `k₁ = k²/(1 + k′)²`; this is the AGM of DLMF 19.8.5 and §22.20(ii). The chain
 //! stops once the bottom parameter is below `1e-10` (at most 11 levels for any
 //! double `m1 ≥ 5e-324`; the fixed arrays hold 16), where the first-order series
 //! DLMF 22.10.1–22.10.3 is exact to `O(m²) < 1e-20`. The quarter period
@@ -31,14 +33,20 @@
 //! 2. for `|r| > K/2`, the quarter-period reflection `sn(K − v) = cd v`,
 //!    `cn(K − v) = k′ sd v`, `dn(K − v) = k′ nd v` (DLMF Table 22.4.3) with
 //!    `v = K − |r| ∈ [0, K/2)`, exact by Sterbenz;
-//! 3. the ascending Landen recursion from the bottom angle `w ∈ [0, ≈π/4]`:
-//!    `sn = (1 + k₁) S/(1 + k₁S²)`, `cn = C·D/(1 + k₁S²)`,
-//!    `dn = (C² + (1 − k₁) S²)/(1 + k₁S²)`. All terms are non-negative, so there is
-//!    no cancellation: `sn`, `cn` and `dn` all keep a small **relative** error,
-//!    which matters near `m → 1`, where `cn` and `dn` are tiny around `u ≈ K`.
+//! 3. the ascending Landen recursion from the bottom angle `w ∈ [0, ≈π/4]`
+//!    (DLMF 22.7.1–22.7.3 rewritten for `t = sc = sn/cn`):
+//!    `sc_n = (1 + k) sc/dn`, `dn_n = (1 + (1 − k) sc²)/(1 + (1 + k) sc²)` with
+//!    `k = k_{n+1}`. Only sums of non-negative terms occur, so `t` keeps a small
+//!    *relative* error at every level (carrying `cn ≈ 1` instead would lose the
+//!    small angle `1 − cn` at the bottom, and with it ~`2^N` ulps at the top);
+//!    finally `cn = 1/√(1 + t²)`, `sn = t·cn`, and `dn = √(1 − m sn²)` when
+//!    `m sn² ≤ 1/2`, else `dn = cn √(1 + m1 t²)` (no cancellation near `m = 1`).
+//!    Hence `sn² + cn² = 1` and `dn² + m sn² = 1` to rounding, and `sn`, `cn`,
+//!    `dn` each have a small relative error, which matters near `m → 1`, where
+//!    `cn` and `dn` are tiny around `u ≈ K`.
 //!
 //! `m = 0` is `(sin, cos, 1, u)` and `m = 1` is `(tanh, sech, sech, gd)` exactly
-//! (DLMF 22.5.3, 22.5.4). `m > 1` uses the reciprocal-parameter transformation
+//! (DLMF §22.5(ii), §22.16(i)). `m > 1` uses the reciprocal-parameter transformation
 //! DLMF 22.17.2–22.17.4, `sn(u|m) = sn(√m u | 1/m)/√m`, `cn(u|m) = dn(√m u | 1/m)`,
 //! `dn(u|m) = cn(√m u | 1/m)`. `m < 0` uses the imaginary-modulus transformation
 //! DLMF 22.17.5–22.17.8 with `μ = −m/(1 − m)`: `sn(u|m) = sd(√(1−m) u | μ)/√(1−m)`,
@@ -58,11 +66,17 @@
 //!
 //! All real `u` and all real `m` (equivalently `m1`) are accepted; the result is
 //! never NaN for finite `u` and finite `m` (unless `√|1 − m|·|u|` or `√m·|u|`
-//! overflows to infinity). Non-finite `u` or `m` give NaN. Observed accuracy (see
-//! the tests, references from mpmath at 340 digits): a few `1e-16` absolute for
-//! `|u| ≲ 10`, uniformly in `m`, including `m1 = 1e-300` and `m` on both sides of
-//! `1`; for large `u` the error grows like `|u|·ε` times the derivative bound
-//! (the unavoidable effect of rounding `u` and `K`).
+//! overflows to infinity). Non-finite `u` or `m` give NaN.
+//!
+//! Observed accuracy (tests; references from mpmath at 340 digits, `m` from 0
+//! to `1e3`, `m1` down to `1e-300` and `m1 < 0`, `u` up to `1e4`): the relative
+//! error of each of `sn`, `cn`, `dn` is at most about `2ε(1 + κ)`, where
+//! `κ = |u f′(u)/f(u)|` is the function's own condition number, i.e. the result
+//! is exact for an argument within ~2 ulp of `u`. In absolute terms: a few
+//! `1e-16` for `|u| ≲ 10` and `0 ≤ m ≤ 1` (at most `1.9e-15` for `|u| ≤ 10`), and
+//! about `|u|·g·ε` for large `u`, `g = max(1, √m, √(1 − m))` (the rounding of `K`
+//! enters the reduction; ≈ `1e-12` at `u = 1e4`). The tiny `cn`, `dn` near the
+//! separatrix (down to `1e-139`) keep full relative accuracy.
 //!
 //! No allocation anywhere; for repeated evaluation at a fixed parameter build a
 //! [`JacobiParam`] once and call [`JacobiParam::eval`].
@@ -103,6 +117,8 @@ struct Chain {
     k: [f64; MAX_LEVELS],
     /// `1 − k_n`, computed without cancellation.
     omk: [f64; MAX_LEVELS],
+    /// `m` of the top level.
+    m: f64,
     /// `m1 = 1 − m` of the top level.
     m1: f64,
     /// `k′ = √m1` of the top level.
@@ -163,6 +179,7 @@ impl Chain {
             levels,
             k: ks,
             omk: omks,
+            m,
             m1,
             kp: top_kp,
             m_bottom: mm,
@@ -210,7 +227,7 @@ impl Chain {
         let mut r = x;
         let mut odd = false;
         let mut n = 0.0;
-        if !(r.abs() <= kq) {
+        if r.abs() > kq {
             let four_k = 2.0 * two_k;
             // Exact remainder, |r| < 4K; the shifts below are exact (Sterbenz).
             r %= four_k;
@@ -232,18 +249,37 @@ impl Chain {
             n = ((x - r) / two_k).round();
         }
         let a = r.abs();
+        // dn from sn alone where that is free of cancellation (m sn² ≤ 1/2, which
+        // keeps the small 1 − dn accurate for small m), else from the
+        // complementary form (accurate near m = 1).
         let (s, c, d) = if a <= 0.5 * kq {
             let t = self.landen(a);
             let c = 1.0 / (1.0 + t * t).sqrt();
-            (t * c, c, c * (1.0 + self.m1 * t * t).sqrt())
+            let s = t * c;
+            let ms2 = self.m * s * s;
+            let d = if ms2 <= 0.5 {
+                (1.0 - ms2).sqrt()
+            } else {
+                c * (1.0 + self.m1 * t * t).sqrt()
+            };
+            (s, c, d)
         } else {
             // Quarter-period reflection, DLMF Table 22.4.3:
             // sn(K − v) = cd v, cn(K − v) = k′ sd v, dn(K − v) = k′ nd v, which in
             // terms of t = sc(v) are q, k′ t q, k′ √(1 + t²) q, q = 1/√(1 + m1 t²).
-            let v = (kq - a).max(0.0);
+            let mut v = kq - a;
+            if v < 0.0 {
+                v = 0.0;
+            }
             let t = self.landen(v);
             let q = 1.0 / (1.0 + self.m1 * t * t).sqrt();
-            (q, self.kp * t * q, self.kp * (1.0 + t * t).sqrt() * q)
+            let ms2 = self.m * q * q;
+            let d = if ms2 <= 0.5 {
+                (1.0 - ms2).sqrt()
+            } else {
+                self.kp * (1.0 + t * t).sqrt() * q
+            };
+            (q, self.kp * t * q, d)
         };
         Reduced {
             s: s.copysign(r),
@@ -613,8 +649,8 @@ mod tests {
         (3.7, 1.0, 0.9987782412811311980071, 0.04941684675665245285863, 0.04941684675665245285863, 1.521359345043397046132),
         (-7.25, 1.0, -0.9999989913051835970967, 0.00142034806133587335959, 0.00142034806133587335959, -1.569375978255994644199),
         (10.0, 1.0, 0.9999999958776927636196, 9.079985933781724408013e-5, 9.079985933781724408013e-5, 1.570705526935434033681),
-        (100.0, 1.0, 1.0, 7.440151952041671925919e-44, 7.440151952041671925919e-44, 1.570796326794896619231),
-        (1e4, 1.0, 1.0, 2.270967730629472197082e-4343, 2.270967730629472197082e-4343, 1.570796326794896619231),
+        (100.0, 1.0, 1.0, 7.440151952041671925919e-44, 7.440151952041671925919e-44, FRAC_PI_2),
+        (1e4, 1.0, 1.0, 2.270967730629472197082e-4343, 2.270967730629472197082e-4343, FRAC_PI_2),
         (0.2, 1.0 + 1e-12, 0.1973753202249027196121, 0.9803279976447255928105, 0.9803279976447057216651, 0.198679847007938365266),
         (1.0, 1.0 + 1e-12, 0.7615941559556794755733, 0.6480542736639857765011, 0.6480542736635382235364, 0.8657694832395268258437),
         (3.7, 1.0 + 1e-12, 0.9987782412808837403225, 0.04941684676165389198814, 0.04941684675155969613976, 1.521359345038389488976),
@@ -683,14 +719,14 @@ mod tests {
         (0.5, 1e-100, 0.4621171572600097585023, 0.8868188839700739086589, 0.8868188839700739086589, 0.4803810791337294486049),
         (5.0, 1e-100, 0.999909204262595131211, 0.01347528222130455730552, 0.01347528222130455730552, 1.557320636726051022182),
         (20.0, 1e-100, 0.9999999999999999915033, 4.122307244877115638419e-9, 4.122307244877115638419e-9, 1.570796322672589374354),
-        (60.0, 1e-100, 1.0, 1.751302152539304067698e-26, 1.751302152539304067698e-26, 1.570796326794896619231),
+        (60.0, 1e-100, 1.0, 1.751302152539304067698e-26, 1.751302152539304067698e-26, FRAC_PI_2),
         (300.0, 1e-100, -1.0, -1.647424071171844377034e-29, 1.647424071171844377034e-29, 4.712388980384689857694),
         (1e4, 1e-100, 0.9999999999999999956714, -2.942319120218580456837e-9, 2.942319120218580456837e-9, 133.5176877805085317549),
         (0.5, 1e-300, 0.4621171572600097585023, 0.8868188839700739086589, 0.8868188839700739086589, 0.4803810791337294486049),
         (5.0, 1e-300, 0.999909204262595131211, 0.01347528222130455730552, 0.01347528222130455730552, 1.557320636726051022182),
         (20.0, 1e-300, 0.9999999999999999915033, 4.122307244877115638419e-9, 4.122307244877115638419e-9, 1.570796322672589374354),
-        (60.0, 1e-300, 1.0, 1.751302152539304067698e-26, 1.751302152539304067698e-26, 1.570796326794896619231),
-        (300.0, 1e-300, 1.0, 1.029640044482402756231e-130, 1.029640044482402756231e-130, 1.570796326794896619231),
+        (60.0, 1e-300, 1.0, 1.751302152539304067698e-26, 1.751302152539304067698e-26, FRAC_PI_2),
+        (300.0, 1e-300, 1.0, 1.029640044482402756231e-130, 1.029640044482402756231e-130, FRAC_PI_2),
         (1e4, 1e-300, 1.0, 1.636404708069329333475e-126, 1.636404708069329333475e-126, 45.55309347705200195771),
         (0.5, -1e-12, 0.4621171572599925351796, 0.8868188839700828836515, 0.8868188839699624801109, 0.480381079133710027139),
         (5.0, -1e-12, 0.9999092042623453808888, 0.01347528223983683304277, 0.01347528220273859642146, 1.557320636707517063641),
@@ -746,25 +782,56 @@ mod tests {
 
     #[test]
     fn table_mpmath_relative_accuracy_near_separatrix() {
-        // cn and dn are tiny near u ≈ K for m → 1: check their *relative* error
-        // where the argument is well inside the first quarter period (|u| ≤ 60,
-        // no large-u rounding), against the same mpmath tables.
+        // cn and dn are tiny near u ≈ K for m → 1 (down to 1e-139 in the table):
+        // check their *relative* error against the condition number of the
+        // function w.r.t. a relative perturbation of u,
+        // κ_cn = |u sn dn / cn|, κ_dn = |m u sn cn / dn|, as c·ε·(1 + κ).
         let mut worst = 0.0_f64;
-        for &(u, m1, _sn, cn, dn, _am) in MPMATH_M1.iter().filter(|r| r.0.abs() <= 60.0) {
+        for &(u, m1, sn, cn, dn, _am) in MPMATH_M1 {
             let got = jacobi_m1(u, m1);
-            // The conditioning w.r.t. the rounding of u: |d ln cn/du| ≤ 1/|cn|·…;
-            // use u·ε·|f'|/|f| with |f'| ≤ 1 as allowance.
-            for (g, w) in [(got.cn, cn), (got.dn, dn)] {
+            let m = 1.0 - m1;
+            let k_cn = (u * sn * dn / cn).abs();
+            let k_dn = (m * u * sn * cn / dn).abs();
+            for (name, g, w, kappa) in [("cn", got.cn, cn, k_cn), ("dn", got.dn, dn, k_dn)] {
                 let rel = (g - w).abs() / w.abs();
-                let allow = 8.0 * EPS * (1.0 + u.abs() / w.abs());
+                let ratio = rel / (EPS * (1.0 + kappa));
                 assert!(
-                    rel <= allow,
-                    "u = {u}, m1 = {m1:e}: {g:e} vs {w:e}, rel {rel:e}"
+                    ratio <= 8.0,
+                    "{name}(u = {u} | m1 = {m1:e}): {g:e} vs {w:e}, rel {rel:e} = {ratio:.2} ε(1 + κ)"
                 );
-                worst = worst.max(rel / (EPS * (1.0 + u.abs() / w.abs())));
+                worst = worst.max(ratio);
             }
         }
-        println!("worst {worst:.3}");
+        println!("worst relative error {worst:.3} ε(1 + κ)");
+    }
+
+    #[test]
+    fn table_mpmath_relative_to_condition_number() {
+        // All of the m-table, relative error of sn, cn, dn against their
+        // condition numbers κ_f = |u f′(u) / f(u)| (f′ from DLMF 22.13.1-22.13.3,
+        // valid for every real m): c·ε·(1 + κ). Entries that underflow f64 are
+        // skipped (cn(1e4 | 1) = 2e-4343).
+        let mut worst = 0.0_f64;
+        for &(u, m, sn, cn, dn, _am) in MPMATH_M {
+            let got = jacobi(u, m);
+            let cases = [
+                ("sn", got.sn, sn, (u * cn * dn / sn).abs()),
+                ("cn", got.cn, cn, (u * sn * dn / cn).abs()),
+                ("dn", got.dn, dn, (m * u * sn * cn / dn).abs()),
+            ];
+            for (name, g, w, kappa) in cases {
+                if w.abs() < 1e-300 {
+                    continue;
+                }
+                let ratio = (g - w).abs() / w.abs() / (EPS * (1.0 + kappa));
+                assert!(
+                    ratio <= 8.0,
+                    "{name}(u = {u} | m = {m}): {g:e} vs {w:e}: {ratio:.2} ε(1 + κ)"
+                );
+                worst = worst.max(ratio);
+            }
+        }
+        println!("worst relative error {worst:.3} ε(1 + κ)");
     }
 
     #[test]
@@ -905,8 +972,9 @@ mod tests {
         // DLMF 19.12.1: K = Σ ((1/2)_n/n!)² m1ⁿ (ln(1/k′) + d(n)),
         // d(n) = ψ(1+n) − ψ(1/2+n): d(0) = ln 4, d(1) = ln 4 − 1, d(2) = ln 4 − 7/6.
         // Three terms leave O(m1³ ln) < 1e-17 for m1 ≤ 1e-6.
-        for e in [6, 8, 10, 12, 16, 20, 50, 100, 200, 300, 320] {
-            let m1 = 10f64.powi(-e);
+        for m1 in [
+            1e-6_f64, 1e-8, 1e-10, 1e-12, 1e-16, 1e-20, 1e-50, 1e-100, 1e-200, 1e-300, 1e-320,
+        ] {
             let l = (4.0 / m1.sqrt()).ln();
             let asym = l + 0.25 * m1 * (l - 1.0) + (9.0 / 64.0) * m1 * m1 * (l - 7.0 / 6.0);
             let k = ellipk_m1(m1);
@@ -994,39 +1062,34 @@ mod tests {
 
     #[test]
     fn identity_derivatives_by_central_differences() {
-        // d sn/du = cn dn, d cn/du = −sn dn, d dn/du = −m sn cn, d am/du = dn
-        // (DLMF 22.13.1-22.13.3, 22.16.1 and (22.16.1) am' = dn). Fourth-order
-        // central differences with h = 1e-3: truncation ~h⁴·|f⁽⁵⁾|/30.
-        let h = 1e-3;
+        // d sn/du = cn dn, d cn/du = −sn dn, d dn/du = −m sn cn (DLMF
+        // 22.13.1-22.13.3), d am/du = dn (from u = ∫₀^am dθ/√(1 − m sin²θ); for
+        // m > 1, am = asin sn gives cn dn/cn = dn as well). Fourth-order central
+        // differences with the step scaled to the frequency s = √max(1, |m|):
+        // h = 1e-3/s, truncation ~ (h s)⁴ s/30, rounding ~ ε s²/(h s).
         for m in GRID_M {
             let p = JacobiParam::new(m);
-            let g = 1.0_f64.max(m.abs());
+            let s = m.abs().max(1.0).sqrt();
+            let h = 1e-3 / s;
+            let t = 1e-10 * s * s;
             for u in grid_u().step_by(7) {
                 let f = |x: f64| p.eval(x);
                 let (a, b, c, d) = (f(u - 2.0 * h), f(u - h), f(u + h), f(u + 2.0 * h));
-                let diff = |s: fn(&Jacobi) -> f64| {
-                    (s(&a) - 8.0 * s(&b) + 8.0 * s(&c) - s(&d)) / (12.0 * h)
+                let diff = |g: fn(&Jacobi) -> f64| {
+                    (g(&a) - 8.0 * g(&b) + 8.0 * g(&c) - g(&d)) / (12.0 * h)
                 };
                 let j = p.eval(u);
-                let t = 1e-10 * g * g * g;
                 let pairs = [
-                    (diff(|j| j.sn), j.cn * j.dn),
-                    (diff(|j| j.cn), -j.sn * j.dn),
-                    (diff(|j| j.dn), -m * j.sn * j.cn),
-                    (diff(|j| j.am), j.dn),
+                    ("sn", diff(|j| j.sn), j.cn * j.dn),
+                    ("cn", diff(|j| j.cn), -j.sn * j.dn),
+                    ("dn", diff(|j| j.dn), -m * j.sn * j.cn),
+                    ("am", diff(|j| j.am), j.dn),
                 ];
-                for (k, (num, exact)) in pairs.into_iter().enumerate() {
-                    if m > 1.0 && k == 3 {
-                        continue; // am for m > 1 is asin(sn): derivative cn·dn/cn = dn too,
-                        // checked below with the same formula
-                    }
+                for (name, num, exact) in pairs {
                     assert!(
                         (num - exact).abs() <= t,
-                        "m = {m}, u = {u}, #{k}: {num} vs {exact}"
+                        "d{name}/du, m = {m}, u = {u}: {num} vs {exact}"
                     );
-                }
-                if m > 1.0 {
-                    assert!((diff(|j| j.am) - j.dn).abs() <= t, "am', m = {m}, u = {u}");
                 }
             }
         }
@@ -1035,7 +1098,7 @@ mod tests {
     #[test]
     fn identity_periodicity() {
         // sn, cn: period 4K, dn: 2K, am(u + 2K) = am(u) + π for m < 1
-        // (DLMF 22.4.1, Table 22.4.3); for m > 1 sn, dn have period 4K̃ and cn 2K̃
+        // (DLMF §22.4, Table 22.4.3); for m > 1 sn, dn have period 4K̃ and cn 2K̃
         // with K̃ = real_quarter_period(m) (through DLMF 22.17.2-22.17.4).
         for m in GRID_M {
             let p = JacobiParam::new(m);
@@ -1075,6 +1138,7 @@ mod tests {
         // sn(K/2) = 1/√(1 + k′), cn(K/2) = √(k′/(1 + k′)), dn(K/2) = √k′
         // (DLMF Table 22.5.2): checked with *relative* error, which probes the
         // accuracy of the tiny cn, dn near the separatrix.
+        let mut worst = 0.0_f64;
         for m1 in [
             1.0 - 1e-10,
             0.9,
@@ -1106,11 +1170,11 @@ mod tests {
                 rel(h.sn, 1.0 / (1.0 + kp).sqrt()) <= 3.0 * EPS,
                 "m1 = {m1:e}"
             );
-            assert!(
-                rel(h.cn, (kp / (1.0 + kp)).sqrt()) <= 4.0 * EPS,
-                "m1 = {m1:e}: {h:?}"
-            );
-            assert!(rel(h.dn, kp.sqrt()) <= 4.0 * EPS, "m1 = {m1:e}: {h:?}");
+            // relative condition of cn, dn at u = K/2 w.r.t. u is ≈ u for m → 1
+            let tol = 2.0 * EPS * (1.0 + 0.5 * k);
+            let (ec, ed) = (rel(h.cn, (kp / (1.0 + kp)).sqrt()), rel(h.dn, kp.sqrt()));
+            assert!(ec <= tol && ed <= tol, "m1 = {m1:e}: {h:?}");
+            worst = worst.max(ec.max(ed) / (EPS * (1.0 + 0.5 * k)));
             // and by symmetry at 3K and −K
             let t = p.eval(3.0 * k);
             assert!((t.sn + 1.0).abs() <= 2.0 * EPS && t.cn.abs() <= 8.0 * EPS * k * kp);
@@ -1118,6 +1182,7 @@ mod tests {
             let n = p.eval(-k);
             assert!((n.sn + 1.0).abs() <= 2.0 * EPS && (n.dn - kp).abs() <= 2.0 * EPS * kp);
         }
+        println!("worst relative error of cn, dn at K/2: {worst:.2} ε(1 + K/2)");
     }
 
     #[test]
@@ -1130,7 +1195,7 @@ mod tests {
             let j = p.eval(k);
             assert!((j.sn - 1.0 / m.sqrt()).abs() <= 4.0 * EPS, "m = {m}: {j:?}");
             assert!(
-                (j.cn - (1.0 - 1.0 / m).sqrt()).abs() <= 4.0 * EPS,
+                (j.cn - ((m - 1.0) / m).sqrt()).abs() <= 4.0 * EPS,
                 "m = {m}: {j:?}"
             );
             assert!(
@@ -1138,7 +1203,7 @@ mod tests {
                 "m = {m}: {j:?}"
             );
             assert!(
-                (j.am - (1.0 / m.sqrt()).asin()).abs() <= 8.0 * EPS,
+                (j.am - (1.0 / (m - 1.0).sqrt()).atan()).abs() <= 4.0 * EPS,
                 "m = {m}: {j:?}"
             );
             // sign change of dn at K̃
@@ -1155,7 +1220,7 @@ mod tests {
 
     #[test]
     fn analytic_limit_m_zero() {
-        // m = 0: sin, cos, 1, u (DLMF 22.5.3), exactly; m = 1e-300 within rounding.
+        // m = 0: sin, cos, 1, u (DLMF §22.5(ii)), exactly; m = 1e-300 within rounding.
         for u in grid_u().chain([100.0, 1e4, -123.456]) {
             let j = jacobi(u, 0.0);
             assert_eq!(
@@ -1188,7 +1253,8 @@ mod tests {
 
     #[test]
     fn analytic_limit_m_one() {
-        // m = 1: tanh, sech, sech, gd = 2 atan(tanh(u/2)) (DLMF 22.5.4, 4.23.39).
+        // m = 1: tanh, sech, sech, gd = 2 atan(tanh(u/2)) (DLMF §22.5(ii), §22.16(i), §4.23(viii)).
+        let mut worst = 0.0_f64;
         for u in grid_u().chain([30.0, -50.0, 100.0, 800.0, 1e4]) {
             let j = jacobi(u, 1.0);
             let sech = 1.0 / u.cosh();
@@ -1207,12 +1273,12 @@ mod tests {
             let t = jacobi_m1(u, m1);
             if u.abs() <= 100.0 {
                 assert!((t.sn - u.tanh()).abs() <= 2.0 * EPS, "u = {u}");
-                assert!(
-                    (t.cn - sech).abs() <= 4.0 * EPS * sech,
-                    "u = {u}: {} vs {sech}",
-                    t.cn
-                );
-                assert!((t.dn - sech).abs() <= 4.0 * EPS * sech, "u = {u}");
+                // relative error ≲ ε·(1 + |u|): the relative condition of sech u
+                let tol = 4.0 * EPS * (1.0 + u.abs()) * sech;
+                assert!((t.cn - sech).abs() <= tol, "u = {u}: {} vs {sech}", t.cn);
+                assert!((t.dn - sech).abs() <= tol, "u = {u}");
+                let e = (t.cn - sech).abs().max((t.dn - sech).abs());
+                worst = worst.max(e / (EPS * (1.0 + u.abs()) * sech));
                 assert!((t.am - j.am).abs() <= 4.0 * EPS, "u = {u}");
             }
         }
@@ -1231,6 +1297,7 @@ mod tests {
             );
             assert!((j.dn - dn).abs() <= 1e-15, "u = {u}");
         }
+        println!("worst relative error of cn, dn at m1 = 1e-300: {worst:.2} ε(1 + |u|)");
     }
 
     #[test]

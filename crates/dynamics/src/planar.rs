@@ -13,7 +13,7 @@
 //! (`M_i < ρ < M_k`), evaluated through the reciprocal-modulus identities.
 //! The period is `τ = 4 K(m)/η` for `m < 1` and `4 K(1/m)/(kη)` for `m > 1`.
 
-use crate::elliptic::{jacobi, real_quarter_period};
+use crate::elliptic::JacobiParam;
 use crate::{Body, DynamicsError, State};
 
 /// Axis names in body order.
@@ -158,6 +158,11 @@ pub struct PlanarOrbit {
     pub eta: f64,
     /// The parameter `m = k²`.
     pub m: f64,
+    /// `1 − m`, computed without cancellation as `(M_i − ρ)/(M_i(1 − γ))`, so that
+    /// orbits within `1e-12` (or closer) of the separatrix keep their accuracy.
+    pub m1: f64,
+    /// The parameter prepared for repeated evaluation.
+    pub param: JacobiParam,
     /// The period `τ`.
     pub period: f64,
     /// `I_j`.
@@ -202,7 +207,11 @@ impl PlanarOrbit {
         let gamma = rho / mk;
         let eta = (2.0 * energy * (1.0 - gamma) / ij).sqrt();
         let m = gamma / (1.0 - gamma) * (mk - mi) / mi;
-        let period = 4.0 * real_quarter_period(m) / eta;
+        // 1 − m = (M_i(1−γ) − γ(M_k − M_i)) / (M_i(1−γ)) = (M_i − ρ) / (M_i(1−γ)); M_i − ρ
+        // is exact in floating point near the separatrix (Sterbenz).
+        let m1 = (mi - rho) / (mi * (1.0 - gamma));
+        let param = JacobiParam::from_m1(m1);
+        let period = 4.0 * param.quarter_period() / eta;
         Ok(Self {
             mode,
             axes,
@@ -212,6 +221,8 @@ impl PlanarOrbit {
             gamma,
             eta,
             m,
+            m1,
+            param,
             period,
             inertia_j: ij,
         })
@@ -235,7 +246,7 @@ impl PlanarOrbit {
     /// The in-plane components `(P_i, P_k, L_j)` at time `t` (closed form).
     #[inline]
     pub fn in_plane_at(&self, t: f64) -> [f64; 3] {
-        let f = jacobi(self.eta * t, self.m);
+        let f = self.param.eval(self.eta * t);
         [
             -self.axes.s * self.p * f.sn,
             self.p * f.cn,

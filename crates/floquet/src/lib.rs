@@ -81,6 +81,9 @@ pub struct FloquetOptions {
     /// in `[2, 1e300]`. Default `1e3`. Use `f64::MAX` (or [`FloquetOptions::single_shot`])
     /// for one segment.
     pub max_segment_growth: f64,
+    /// Number of equally spaced checkpoints per period where a new segment starts from
+    /// the closed-form base orbit, in `[1, 1000]`. Default 4.
+    pub resync: u32,
 }
 
 impl Default for FloquetOptions {
@@ -89,6 +92,7 @@ impl Default for FloquetOptions {
             rtol: 1e-10,
             atol: 0.0,
             max_segment_growth: 1e3,
+            resync: 4,
         }
     }
 }
@@ -102,10 +106,12 @@ impl FloquetOptions {
         }
     }
 
-    /// The same options without re-orthonormalization (one segment over the period).
+    /// One segment over the period: no re-orthonormalization and no resynchronization
+    /// of the base orbit (the plain "practical numerical procedure" of the paper).
     pub fn single_shot(self) -> Self {
         Self {
             max_segment_growth: f64::MAX,
+            resync: 1,
             ..self
         }
     }
@@ -124,6 +130,9 @@ impl FloquetOptions {
         }
         if !(self.atol >= 0.0 && self.atol.is_finite()) {
             return bad("atol", self.atol, "a finite number >= 0 (0 = rtol)");
+        }
+        if !(1..=1000).contains(&self.resync) {
+            return bad("resync", self.resync as f64, "1 <= resync <= 1000");
         }
         if !(self.max_segment_growth >= 2.0) {
             return bad("max_segment_growth", self.max_segment_growth, ">= 2");
@@ -300,7 +309,8 @@ pub struct FloquetResult {
     /// Drift of the linear first integral `δ(L·P)`: `|w·C − w| / |w|`, relative to
     /// `‖C‖` (max-norm), with `w = (L_j, P_i, P_k)` at `t = 0`.
     pub first_integral_drift: f64,
-    /// How far the integrated base orbit is from its start after `τ`, relative to `|x|`.
+    /// Largest distance, relative to `max(|P|, |L_j|)`, between the integrated base orbit
+    /// at the end of a segment and the closed-form orbit there.
     pub closure_error: f64,
     /// Number of segments.
     pub segments: u32,
@@ -388,10 +398,28 @@ pub fn monodromy(
     let mut det_prod = 1.0f64;
     let mut stats = OdeStats::default();
     let mut t = 0.0;
-    let mut base = base0;
     let mut segments = 0u32;
     let growth = opts.max_segment_growth;
+    let n_sync = opts.resync.max(1);
+    let mut closure_error = 0.0f64;
+    let pscale = orbit.p.max(base0[2].abs());
+    let checkpoint = |k: u32| {
+        if k >= n_sync {
+            orbit.period
+        } else {
+            orbit.period * f64::from(k) / f64::from(n_sync)
+        }
+    };
+    let mut k_sync = 1u32;
     while t < orbit.period {
+        // Each segment starts on the closed-form orbit, so that integration error of the
+        // base orbit, amplified near the saddles of the in-plane flow, cannot accumulate
+        // over the period; it ends at the next checkpoint or once Φ has grown by `growth`.
+        let base = orbit.in_plane_at(t);
+        while k_sync < n_sync && checkpoint(k_sync) <= t {
+            k_sync += 1;
+        }
+        let t_seg_end = checkpoint(k_sync);
         let mut y = [0.0; 12];
         y[..3].copy_from_slice(&base);
         for n in 0..3 {
@@ -405,7 +433,7 @@ pub fn monodromy(
                 Control::Continue
             }
         };
-        let out = solver.integrate_with(&sys, t, y, orbit.period, &mut obs)?;
+        let out = solver.integrate_with(&sys, t, y, t_seg_end, &mut obs)?;
         stats += out.stats;
         segments += 1;
         let mut phi = [[0.0; 3]; 3];
@@ -424,8 +452,18 @@ pub fn monodromy(
             }
             log_scale += e;
         }
-        base.copy_from_slice(&out.y[..3]);
-        t = if out.stopped { out.t } else { orbit.period };
+        let t_end = if out.stopped { out.t } else { t_seg_end };
+        let exact = orbit.in_plane_at(t_end);
+        let seg_err = (0..3)
+            .map(|n| (out.y[n] - exact[n]).abs())
+            .fold(0.0f64, f64::max)
+            / pscale;
+        closure_error = closure_error.max(seg_err);
+        t = if t_end >= t_seg_end && k_sync >= n_sync {
+            orbit.period
+        } else {
+            t_end
+        };
     }
     let trace_scaled = c[0][0] + c[1][1] + c[2][2];
     let trace = trace_scaled * log_scale.exp();
@@ -446,11 +484,6 @@ pub fn monodromy(
         drift = drift.max((wc - w[col] * (-log_scale).exp()).abs());
     }
     let first_integral_drift = drift / (wn * cnorm);
-    let pscale = orbit.p.max(base0[2].abs());
-    let closure_error = (0..3)
-        .map(|n| (base[n] - base0[n]).abs())
-        .fold(0.0f64, f64::max)
-        / pscale;
     let multipliers = multipliers_from_trace(trace);
     let cubic_roots = if log_scale == 0.0 {
         let c2 = mul3(&c, &c);

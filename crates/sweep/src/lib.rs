@@ -5,6 +5,7 @@
 
 pub mod cli;
 pub mod commands;
+pub mod plot;
 pub mod provenance;
 pub mod table;
 pub mod util;

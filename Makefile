@@ -1,0 +1,58 @@
+# kirchhoff — common tasks. `make zones` runs the main job, `make test` the gates and tests.
+CARGO   ?= cargo
+PYTHON  ?= python3
+VENV    := .venv
+VPY     := $(VENV)/bin/python
+BIN     := target/release/kirchhoff
+SPEC    ?= sweeps/zones.toml
+OUT     ?= results
+# Python packages used to check that the tables open untouched in dataframe tools.
+PYDEPS  := pyarrow==26.0.1 polars==2.2.0 duckdb==2.0.1
+
+.PHONY: all build zones test lint fmt doc bench compare pycheck clean
+
+all: build
+
+build:
+	$(CARGO) build --release --workspace
+
+## The main job: the paper's eleven-zone stability diagram from the default spec.
+zones: build
+	$(BIN) zones $(SPEC) --out $(OUT)
+
+## Gates and every test (what CI runs).
+test:
+	$(CARGO) fmt --all -- --check
+	$(CARGO) clippy --workspace --all-targets --release -- -D warnings
+	$(CARGO) test --release --workspace
+	$(MAKE) pycheck
+
+## rustfmt check, clippy with -D warnings, rustdoc with -D warnings.
+lint:
+	$(CARGO) fmt --all -- --check
+	$(CARGO) clippy --workspace --all-targets --release -- -D warnings
+	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --workspace --no-deps
+
+fmt:
+	$(CARGO) fmt --all
+
+doc:
+	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --workspace --no-deps
+
+$(VENV)/.stamp:
+	$(PYTHON) -m venv $(VENV)
+	$(VPY) -m pip install --quiet --disable-pip-version-check $(PYDEPS)
+	touch $@
+
+## Opens freshly written tables with pyarrow, polars and DuckDB and checks columns,
+## types and row counts (tests/dataframes.py).
+pycheck: build $(VENV)/.stamp
+	$(VPY) tests/dataframes.py --bin $(BIN)
+
+## Criterion benchmarks (figures go to BENCHMARKS.md).
+bench:
+	$(CARGO) bench --workspace
+
+clean:
+	$(CARGO) clean
+	rm -rf $(VENV)
