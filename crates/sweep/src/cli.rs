@@ -27,6 +27,10 @@ pub enum Command {
     Floquet(commands::floquet::Args),
     /// Linear stability of a pure mode at one ratio L/P.
     Pure(commands::pure::Args),
+    /// Floquet stability over a grid (TOML spec) to one Parquet table.
+    Sweep(commands::sweep::Args),
+    /// The stability diagram: sweep, boundaries, zones, tables and figures.
+    Zones(commands::zones::Args),
 }
 
 /// Runs the command line and maps errors to exit codes.
@@ -59,6 +63,8 @@ pub fn main() -> ExitCode {
         Command::Integrate(a) => commands::integrate::run(a),
         Command::Floquet(a) => commands::floquet::run(a),
         Command::Pure(a) => commands::pure::run(a),
+        Command::Sweep(a) => commands::sweep::run(a),
+        Command::Zones(a) => commands::zones::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -5,10 +5,15 @@
 
 pub mod cli;
 pub mod commands;
+pub mod plan;
 pub mod plot;
 pub mod provenance;
+pub mod run;
+pub mod spec;
 pub mod table;
 pub mod util;
+pub mod zones;
+pub mod zones_plot;
 
 /// A usage error: bad input from the user. Printed as one line, exit code 2.
 #[derive(Debug, thiserror::Error)]

@@ -17,6 +17,8 @@ pub enum Column {
     OptF64(Vec<Option<f64>>),
     /// Non-null 64-bit integers.
     I64(Vec<i64>),
+    /// Nullable 64-bit integers.
+    OptI64(Vec<Option<i64>>),
     /// Non-null strings.
     Str(Vec<String>),
     /// Nullable strings.
@@ -32,6 +34,7 @@ impl Column {
             Column::F64(v) => v.len(),
             Column::OptF64(v) => v.len(),
             Column::I64(v) => v.len(),
+            Column::OptI64(v) => v.len(),
             Column::Str(v) => v.len(),
             Column::OptStr(v) => v.len(),
             Column::Bool(v) => v.len(),
@@ -149,6 +152,7 @@ mod sink {
             Column::F64(_) => (DataType::Float64, false),
             Column::OptF64(_) => (DataType::Float64, true),
             Column::I64(_) => (DataType::Int64, false),
+            Column::OptI64(_) => (DataType::Int64, true),
             Column::Str(_) => (DataType::Utf8, false),
             Column::OptStr(_) => (DataType::Utf8, true),
             Column::Bool(_) => (DataType::Boolean, false),
@@ -160,6 +164,7 @@ mod sink {
             Column::F64(v) => Arc::new(Float64Array::from(v.clone())),
             Column::OptF64(v) => Arc::new(Float64Array::from(v.clone())),
             Column::I64(v) => Arc::new(Int64Array::from(v.clone())),
+            Column::OptI64(v) => Arc::new(Int64Array::from(v.clone())),
             Column::Str(v) => Arc::new(StringArray::from_iter_values(v.iter())),
             Column::OptStr(v) => Arc::new(StringArray::from(v.clone())),
             Column::Bool(v) => Arc::new(BooleanArray::from(v.clone())),

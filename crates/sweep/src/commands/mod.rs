@@ -4,3 +4,5 @@ pub mod body;
 pub mod floquet;
 pub mod integrate;
 pub mod pure;
+pub mod sweep;
+pub mod zones;

@@ -1,0 +1,500 @@
+//! From a parsed spec to a validated plan of indexed points, before any work is done.
+
+use crate::spec::{Dim, GridSpec, Modes, SpecFile};
+use anyhow::Result;
+use kirchhoff_dynamics::planar::Mode;
+use kirchhoff_dynamics::{Body, Ellipsoid};
+use std::path::PathBuf;
+
+/// One body of the plan (a point of the body grid).
+#[derive(Clone, Debug)]
+pub struct BodyPoint {
+    /// Index in the body grid (row major over a, b, c, rho_s, rho_f).
+    pub index: usize,
+    /// The ellipsoid, if the body is one.
+    pub ellipsoid: Option<Ellipsoid>,
+    /// The body.
+    pub body: Body,
+    /// The modes to evaluate, in the spec's order.
+    pub modes: Vec<Mode>,
+}
+
+/// How ratios are chosen.
+#[derive(Clone, Debug, PartialEq)]
+pub enum RatioGrid {
+    /// The same ratios for every mode (points outside a mode's range become `absent` rows).
+    Global(Vec<f64>),
+    /// Per mode over its existence range: `n` equally spaced interior points, plus
+    /// `end_points` log-spaced points near each end down to `end_min` (relative).
+    Existence {
+        /// Interior points.
+        n: usize,
+        /// Points near each end.
+        end_points: usize,
+        /// Closest relative distance to an end.
+        end_min: f64,
+    },
+}
+
+/// A validated plan.
+#[derive(Clone, Debug)]
+pub struct Plan {
+    /// Run name.
+    pub name: String,
+    /// The bodies.
+    pub bodies: Vec<BodyPoint>,
+    /// Energy `E`.
+    pub energy: f64,
+    /// The ratio grid.
+    pub ratio: RatioGrid,
+    /// Floquet tolerance.
+    pub rtol: f64,
+    /// Tolerance while root finding.
+    pub boundary_rtol: f64,
+    /// Boundary location tolerance in `r`.
+    pub boundary_r_tol: f64,
+    /// Output folder.
+    pub out_dir: PathBuf,
+}
+
+/// One point to evaluate.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Point {
+    /// Row index (input order).
+    pub index: usize,
+    /// Index into [`Plan::bodies`].
+    pub body: usize,
+    /// The mode.
+    pub mode: Mode,
+    /// `r = P·P/E`.
+    pub ratio: f64,
+}
+
+fn expand(spec: &SpecFile, table: &str, key: &str, g: &GridSpec) -> Result<Vec<f64>> {
+    let given = [
+        g.linspace.is_some(),
+        g.logspace.is_some(),
+        g.values.is_some(),
+    ];
+    if given.iter().filter(|b| **b).count() != 1 {
+        return Err(spec.error_at(
+            Some(table),
+            key,
+            "give exactly one of linspace = [start, stop, n], logspace = [start, stop, n], values = [...]",
+        ));
+    }
+    let v = if let Some((a, b, n)) = g.linspace {
+        check_range(spec, table, key, a, b, n, false)?;
+        let n = n as usize;
+        (0..n)
+            .map(|k| {
+                if n == 1 {
+                    a
+                } else {
+                    a + (b - a) * k as f64 / (n - 1) as f64
+                }
+            })
+            .collect()
+    } else if let Some((a, b, n)) = g.logspace {
+        check_range(spec, table, key, a, b, n, true)?;
+        let n = n as usize;
+        (0..n)
+            .map(|k| {
+                if n == 1 {
+                    a
+                } else {
+                    (a.ln() + (b.ln() - a.ln()) * k as f64 / (n - 1) as f64).exp()
+                }
+            })
+            .collect()
+    } else {
+        let v = g.values.clone().unwrap_or_default();
+        if v.is_empty() {
+            return Err(spec.error_at(Some(table), key, "values is empty"));
+        }
+        if let Some(x) = v.iter().find(|x| !x.is_finite()) {
+            return Err(spec.error_at(Some(table), key, format!("value {x} is not finite")));
+        }
+        v
+    };
+    Ok(v)
+}
+
+fn check_range(
+    spec: &SpecFile,
+    table: &str,
+    key: &str,
+    a: f64,
+    b: f64,
+    n: u64,
+    log: bool,
+) -> Result<()> {
+    if !(a.is_finite() && b.is_finite()) {
+        return Err(spec.error_at(Some(table), key, "start and stop must be finite"));
+    }
+    if n == 0 || n > 100_000_000 {
+        return Err(spec.error_at(
+            Some(table),
+            key,
+            format!("n = {n}: allowed 1 ..= 100000000"),
+        ));
+    }
+    if b < a || (n > 1 && a == b) {
+        return Err(spec.error_at(
+            Some(table),
+            key,
+            format!("start {a} must be below stop {b} (grids run upwards)"),
+        ));
+    }
+    if log && a <= 0.0 {
+        return Err(spec.error_at(Some(table), key, "logspace needs start > 0"));
+    }
+    Ok(())
+}
+
+fn positive(spec: &SpecFile, table: Option<&str>, key: &str, v: f64) -> Result<f64> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(spec.error_at(table, key, format!("{v}: must be a finite number > 0")))
+    }
+}
+
+fn dim_values(spec: &SpecFile, key: &str, d: &Option<Dim>, default: f64) -> Result<Vec<f64>> {
+    let v = match d {
+        None => vec![default],
+        Some(Dim::Value(x)) => vec![*x],
+        Some(Dim::Grid(g)) => expand(spec, "body", key, g)?,
+    };
+    for x in &v {
+        positive(spec, Some("body"), key, *x)?;
+    }
+    Ok(v)
+}
+
+fn modes_for(spec: &SpecFile, body: &Body) -> Result<Vec<Mode>> {
+    match &spec.spec.modes {
+        Modes::All(s) if s == "all" => Ok(Mode::ALL.to_vec()),
+        Modes::All(s) => Err(spec.error_at(
+            None,
+            "modes",
+            format!("'{s}': use \"all\" or a list of mode names"),
+        )),
+        Modes::List(names) => {
+            if names.is_empty() {
+                return Err(spec.error_at(None, "modes", "the list of modes is empty"));
+            }
+            let mut out = vec![];
+            for n in names {
+                let m = Mode::parse(n, body).map_err(|e| spec.error_at(None, "modes", e))?;
+                if out.contains(&m) {
+                    return Err(spec.error_at(None, "modes", format!("mode {n} is listed twice")));
+                }
+                out.push(m);
+            }
+            Ok(out)
+        }
+    }
+}
+
+fn tolerance(
+    spec: &SpecFile,
+    key: &str,
+    v: Option<f64>,
+    default: f64,
+    lo: f64,
+    hi: f64,
+) -> Result<f64> {
+    let v = v.unwrap_or(default);
+    if v.is_finite() && v >= lo && v <= hi {
+        Ok(v)
+    } else {
+        Err(spec.error_at(
+            Some("tolerances"),
+            key,
+            format!("{v}: allowed {lo:e} ..= {hi:e}"),
+        ))
+    }
+}
+
+impl Plan {
+    /// Validates a spec into a plan. `out` overrides `[output] dir`.
+    pub fn from_spec(spec: &SpecFile, out: Option<PathBuf>) -> Result<Self> {
+        let s = &spec.spec;
+        let energy = positive(spec, None, "energy", s.energy.unwrap_or(1.0))?;
+        let mut bodies = vec![];
+        let bs = s.body.clone().unwrap_or(crate::spec::BodySpec {
+            a: None,
+            b: None,
+            c: None,
+            rho_s: None,
+            rho_f: None,
+            m: None,
+            i: None,
+        });
+        if bs.m.is_some() || bs.i.is_some() {
+            let (Some(m), Some(i)) = (bs.m, bs.i) else {
+                return Err(spec.error_at(
+                    Some("body"),
+                    if bs.m.is_some() { "m" } else { "i" },
+                    "give both m and i (diagonals of M and I)",
+                ));
+            };
+            if bs.a.is_some()
+                || bs.b.is_some()
+                || bs.c.is_some()
+                || bs.rho_s.is_some()
+                || bs.rho_f.is_some()
+            {
+                return Err(spec.error_at(
+                    Some("body"),
+                    "m",
+                    "give either semiaxes and densities or m and i, not both",
+                ));
+            }
+            let body = Body::diagonal(m, i).map_err(|e| spec.error_at(Some("body"), "m", e))?;
+            let modes = modes_for(spec, &body)?;
+            bodies.push(BodyPoint {
+                index: 0,
+                ellipsoid: None,
+                body,
+                modes,
+            });
+        } else {
+            let e0 = Ellipsoid::default();
+            let dims = [
+                dim_values(spec, "a", &bs.a, e0.a)?,
+                dim_values(spec, "b", &bs.b, e0.b)?,
+                dim_values(spec, "c", &bs.c, e0.c)?,
+                dim_values(spec, "rho_s", &bs.rho_s, e0.rho_s)?,
+                dim_values(spec, "rho_f", &bs.rho_f, e0.rho_f)?,
+            ];
+            let total: usize = dims.iter().map(Vec::len).product();
+            if total > 1_000_000 {
+                return Err(spec.error_at(
+                    Some("body"),
+                    "a",
+                    format!("{total} bodies: at most 1000000"),
+                ));
+            }
+            for idx in 0..total {
+                let mut rem = idx;
+                let mut v = [0.0; 5];
+                for d in (0..5).rev() {
+                    v[d] = dims[d][rem % dims[d].len()];
+                    rem /= dims[d].len();
+                }
+                let e = Ellipsoid {
+                    a: v[0],
+                    b: v[1],
+                    c: v[2],
+                    rho_s: v[3],
+                    rho_f: v[4],
+                };
+                let body =
+                    Body::ellipsoid(e).map_err(|err| spec.error_at(Some("body"), "a", err))?;
+                let modes = modes_for(spec, &body)?;
+                bodies.push(BodyPoint {
+                    index: idx,
+                    ellipsoid: Some(e),
+                    body,
+                    modes,
+                });
+            }
+        }
+        let r = &s.ratio;
+        let kinds = [
+            r.linspace.is_some(),
+            r.logspace.is_some(),
+            r.values.is_some(),
+            r.existence.is_some(),
+        ];
+        if kinds.iter().filter(|b| **b).count() != 1 {
+            return Err(spec.error_at(
+                Some("ratio"),
+                "linspace",
+                "[ratio] needs exactly one of linspace, logspace, values, existence",
+            ));
+        }
+        let ratio = if let Some(n) = r.existence {
+            if n == 0 || n > 10_000_000 {
+                return Err(spec.error_at(
+                    Some("ratio"),
+                    "existence",
+                    format!("{n}: allowed 1 ..= 10000000"),
+                ));
+            }
+            let end_points = r.end_points.unwrap_or(0);
+            if end_points > 1_000_000 {
+                return Err(spec.error_at(
+                    Some("ratio"),
+                    "end_points",
+                    format!("{end_points}: allowed 0 ..= 1000000"),
+                ));
+            }
+            let end_min = r.end_min.unwrap_or(1e-10);
+            if !(end_min.is_finite() && end_min >= 1e-15 && end_min < 1e-2) {
+                return Err(spec.error_at(
+                    Some("ratio"),
+                    "end_min",
+                    format!("{end_min}: allowed 1e-15 ..< 1e-2"),
+                ));
+            }
+            RatioGrid::Existence {
+                n: n as usize,
+                end_points: end_points as usize,
+                end_min,
+            }
+        } else {
+            if r.end_points.is_some() || r.end_min.is_some() {
+                let key = if r.end_points.is_some() {
+                    "end_points"
+                } else {
+                    "end_min"
+                };
+                return Err(spec.error_at(
+                    Some("ratio"),
+                    key,
+                    "end_points and end_min go with existence = n",
+                ));
+            }
+            let key = if r.linspace.is_some() {
+                "linspace"
+            } else if r.logspace.is_some() {
+                "logspace"
+            } else {
+                "values"
+            };
+            let g = GridSpec {
+                linspace: r.linspace,
+                logspace: r.logspace,
+                values: r.values.clone(),
+            };
+            let v = expand(spec, "ratio", key, &g)?;
+            if let Some(x) = v.iter().find(|x| **x <= 0.0) {
+                return Err(spec.error_at(
+                    Some("ratio"),
+                    key,
+                    format!("ratio {x}: r = P·P/E must be > 0"),
+                ));
+            }
+            // every ratio must be inside some mode's range for some body
+            let inside = |x: f64| {
+                bodies.iter().any(|b| {
+                    b.modes.iter().any(|m| {
+                        let (lo, hi) = m.existence(&b.body);
+                        x > lo && x < hi
+                    })
+                })
+            };
+            if let Some(x) = v.iter().find(|x| !inside(**x)) {
+                let hi = bodies
+                    .iter()
+                    .flat_map(|b| b.modes.iter().map(|m| m.existence(&b.body).1))
+                    .fold(0.0f64, f64::max);
+                return Err(spec.error_at(
+                    Some("ratio"),
+                    key,
+                    format!("ratio {x} is outside every mode's range (0 < r < {hi})"),
+                ));
+            }
+            RatioGrid::Global(v)
+        };
+        let t = s.tolerances.clone().unwrap_or(crate::spec::TolSpec {
+            rtol: None,
+            boundary_rtol: None,
+            boundary_r_tol: None,
+        });
+        let rtol = tolerance(spec, "rtol", t.rtol, 1e-10, 1e-14, 1e-3)?;
+        let boundary_rtol = tolerance(spec, "boundary_rtol", t.boundary_rtol, 1e-13, 1e-14, 1e-3)?;
+        let boundary_r_tol =
+            tolerance(spec, "boundary_r_tol", t.boundary_r_tol, 1e-11, 1e-15, 1e-1)?;
+        let out_dir = out
+            .or_else(|| s.output.as_ref().and_then(|o| o.dir.clone()))
+            .unwrap_or_else(|| PathBuf::from("results"));
+        let n_points: usize = bodies.iter().map(|b| b.modes.len()).sum::<usize>()
+            * match &ratio {
+                RatioGrid::Global(v) => v.len(),
+                RatioGrid::Existence { n, end_points, .. } => n + 2 * end_points,
+            };
+        if n_points > 200_000_000 {
+            return Err(spec.error_at(
+                Some("ratio"),
+                "linspace",
+                format!("{n_points} points: at most 200000000"),
+            ));
+        }
+        Ok(Self {
+            name: s.name.clone().unwrap_or_else(|| "sweep".into()),
+            bodies,
+            energy,
+            ratio,
+            rtol,
+            boundary_rtol,
+            boundary_r_tol,
+            out_dir,
+        })
+    }
+
+    /// The ratios of `mode` for body `b`, increasing.
+    pub fn ratios(&self, b: &BodyPoint, mode: Mode) -> Vec<f64> {
+        match &self.ratio {
+            RatioGrid::Global(v) => v.clone(),
+            RatioGrid::Existence {
+                n,
+                end_points,
+                end_min,
+            } => existence_grid(mode.existence(&b.body), *n, *end_points, *end_min),
+        }
+    }
+
+    /// All points in input order: bodies, then modes, then ratios.
+    pub fn points(&self) -> Vec<Point> {
+        let mut out = vec![];
+        for (bi, b) in self.bodies.iter().enumerate() {
+            for &m in &b.modes {
+                for r in self.ratios(b, m) {
+                    out.push(Point {
+                        index: out.len(),
+                        body: bi,
+                        mode: m,
+                        ratio: r,
+                    });
+                }
+            }
+        }
+        out
+    }
+}
+
+/// `n` equally spaced interior points of `(lo, hi)` and `end_points` log-spaced points
+/// near each end, from 5 % of the width down to `end_min` relative to the end (relative
+/// to the width for an end at 0), sorted and without duplicates.
+pub fn existence_grid((lo, hi): (f64, f64), n: usize, end_points: usize, end_min: f64) -> Vec<f64> {
+    let w = hi - lo;
+    if w <= 0.0 {
+        return vec![];
+    }
+    let mut v: Vec<f64> = (1..=n)
+        .map(|k| lo + w * k as f64 / (n + 1) as f64)
+        .collect();
+    for (end, dir) in [(lo, 1.0), (hi, -1.0)] {
+        let d_max = 0.05 * w;
+        let d_min = (end_min * if end > 0.0 { end } else { w }).min(d_max);
+        for k in 0..end_points {
+            let f = if end_points == 1 {
+                0.0
+            } else {
+                k as f64 / (end_points - 1) as f64
+            };
+            let d = (d_max.ln() + (d_min.ln() - d_max.ln()) * f).exp();
+            let r = end + dir * d;
+            if r > lo && r < hi {
+                v.push(r);
+            }
+        }
+    }
+    v.sort_by(f64::total_cmp);
+    v.dedup();
+    v
+}

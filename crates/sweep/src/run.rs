@@ -1,0 +1,226 @@
+//! Evaluation of plan points in parallel (rayon, input order kept), progress bars, and
+//! the stability table.
+
+use crate::plan::{Plan, Point};
+use crate::table::{Column, Table};
+use kirchhoff_dynamics::planar::Mode;
+use kirchhoff_floquet::{FloquetOptions, evaluate};
+use rayon::prelude::*;
+
+/// One evaluated point: a row of `stability.parquet`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Row {
+    /// Input order.
+    pub index: usize,
+    /// Body grid index.
+    pub body_index: usize,
+    /// Mode name.
+    pub mode: String,
+    /// Mode (for analysis).
+    pub mode_id: Mode,
+    /// `tumble` / `flutter`.
+    pub family: &'static str,
+    /// `r = P·P/E`.
+    pub ratio: f64,
+    /// `r / M_s` (ellipsoids only).
+    pub ratio_over_ms: Option<f64>,
+    /// `E`.
+    pub energy: f64,
+    /// Modulus `k`.
+    pub k: Option<f64>,
+    /// Period `τ`.
+    pub period: Option<f64>,
+    /// `Tr C` (`±inf` beyond the f64 range; see `log10_abs_trace`).
+    pub trace: Option<f64>,
+    /// `log10 |Tr C|`, finite even when `Tr C` overflows.
+    pub log10_abs_trace: Option<f64>,
+    /// `μ = ln|ℓ|`.
+    pub mu: Option<f64>,
+    /// `λ = μ/τ`.
+    pub lambda: Option<f64>,
+    /// `stable` / `unstable` / `unstable_flip`.
+    pub stability: Option<&'static str>,
+    /// `|det C − 1|`.
+    pub det_residual: Option<f64>,
+    /// Drift of the linear first integral.
+    pub first_integral_drift: Option<f64>,
+    /// Base-orbit error against the closed form.
+    pub closure_error: Option<f64>,
+    /// Accepted steps.
+    pub steps: Option<i64>,
+    /// `ok`, `absent` (mode does not exist at this ratio) or `failed`.
+    pub status: &'static str,
+    /// The error of a failed point.
+    pub error: Option<String>,
+}
+
+/// Evaluates one point; never fails (a failure is a row with `status = failed`).
+pub fn evaluate_point(plan: &Plan, p: &Point, rtol: f64) -> Row {
+    let b = &plan.bodies[p.body];
+    let body = &b.body;
+    let ms = body.solid_mass();
+    let mut row = Row {
+        index: p.index,
+        body_index: b.index,
+        mode: p.mode.name(body),
+        mode_id: p.mode,
+        family: p.mode.family.as_str(),
+        ratio: p.ratio,
+        ratio_over_ms: ms.map(|m| p.ratio / m),
+        energy: plan.energy,
+        k: None,
+        period: None,
+        trace: None,
+        log10_abs_trace: None,
+        mu: None,
+        lambda: None,
+        stability: None,
+        det_residual: None,
+        first_integral_drift: None,
+        closure_error: None,
+        steps: None,
+        status: "ok",
+        error: None,
+    };
+    let (lo, hi) = p.mode.existence(body);
+    if !(p.ratio > lo && p.ratio < hi) {
+        row.status = "absent";
+        return row;
+    }
+    match evaluate(
+        body,
+        p.mode,
+        p.ratio,
+        plan.energy,
+        &FloquetOptions::with_rtol(rtol),
+    ) {
+        Ok(res) => {
+            let tr_n: f64 = (0..3).map(|n| res.monodromy[n][n]).sum();
+            row.k = Some(res.orbit.k());
+            row.period = Some(res.orbit.period);
+            row.trace = Some(res.trace);
+            row.log10_abs_trace =
+                Some(tr_n.abs().log10() + res.log_scale / std::f64::consts::LN_10);
+            row.mu = Some(res.mu);
+            row.lambda = Some(res.lambda);
+            row.stability = Some(res.stability.as_str());
+            row.det_residual = Some(res.det_residual);
+            row.first_integral_drift = Some(res.first_integral_drift);
+            row.closure_error = Some(res.closure_error);
+            row.steps = Some(res.stats.accepted as i64);
+        }
+        Err(e) => {
+            row.status = "failed";
+            row.error = Some(format!("{e:#}"));
+        }
+    }
+    row
+}
+
+/// A progress bar on stderr with rate and ETA (hidden when stderr is not a terminal).
+pub fn progress(n: usize, what: &str) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(n as u64);
+    if let Ok(style) = indicatif::ProgressStyle::with_template(
+        "{msg:>12} [{elapsed_precise}] {wide_bar} {pos}/{len} ({per_sec}, ETA {eta})",
+    ) {
+        bar.set_style(style);
+    }
+    bar.set_message(what.to_string());
+    bar
+}
+
+/// Evaluates points in parallel, results in input order.
+pub fn evaluate_all(plan: &Plan, points: &[Point], rtol: f64, what: &str) -> Vec<Row> {
+    use indicatif::ParallelProgressIterator;
+    let bar = progress(points.len(), what);
+    let rows: Vec<Row> = points
+        .par_iter()
+        .progress_with(bar.clone())
+        .map(|p| evaluate_point(plan, p, rtol))
+        .collect();
+    bar.finish_and_clear();
+    rows
+}
+
+/// The rows as a table (the `stability.parquet` schema).
+pub fn rows_table(rows: &[Row]) -> Table {
+    let mut t = Table::default();
+    let f = |g: &dyn Fn(&Row) -> Option<f64>| Column::OptF64(rows.iter().map(g).collect());
+    t.push(
+        "index",
+        "",
+        Column::I64(rows.iter().map(|r| r.index as i64).collect()),
+    );
+    t.push(
+        "body_index",
+        "",
+        Column::I64(rows.iter().map(|r| r.body_index as i64).collect()),
+    );
+    t.push(
+        "mode",
+        "",
+        Column::Str(rows.iter().map(|r| r.mode.clone()).collect()),
+    );
+    t.push(
+        "family",
+        "",
+        Column::Str(rows.iter().map(|r| r.family.to_string()).collect()),
+    );
+    t.push(
+        "r",
+        "P.P/E (mass)",
+        Column::F64(rows.iter().map(|r| r.ratio).collect()),
+    );
+    t.push("r_over_ms", "P.P/(E M_s)", f(&|r| r.ratio_over_ms));
+    t.push(
+        "energy",
+        "energy",
+        Column::F64(rows.iter().map(|r| r.energy).collect()),
+    );
+    t.push("k", "elliptic modulus", f(&|r| r.k));
+    t.push("period", "time", f(&|r| r.period));
+    t.push("trace", "Tr C", f(&|r| r.trace));
+    t.push("log10_abs_trace", "log10|Tr C|", f(&|r| r.log10_abs_trace));
+    t.push("mu", "ln|multiplier| per period", f(&|r| r.mu));
+    t.push("lambda", "1/time", f(&|r| r.lambda));
+    t.push(
+        "stability",
+        "",
+        Column::OptStr(
+            rows.iter()
+                .map(|r| r.stability.map(str::to_string))
+                .collect(),
+        ),
+    );
+    t.push("det_residual", "|det C - 1|", f(&|r| r.det_residual));
+    t.push(
+        "first_integral_drift",
+        "relative",
+        f(&|r| r.first_integral_drift),
+    );
+    t.push("closure_error", "relative", f(&|r| r.closure_error));
+    t.push(
+        "steps",
+        "accepted steps",
+        Column::OptI64(rows.iter().map(|r| r.steps).collect()),
+    );
+    t.push(
+        "status",
+        "ok | absent | failed",
+        Column::Str(rows.iter().map(|r| r.status.to_string()).collect()),
+    );
+    t.push(
+        "error",
+        "",
+        Column::OptStr(rows.iter().map(|r| r.error.clone()).collect()),
+    );
+    t
+}
+
+/// Runs `f` on a rayon pool of `threads` threads (0 = all cores).
+pub fn with_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> anyhow::Result<T> {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()?;
+    Ok(pool.install(f))
+}

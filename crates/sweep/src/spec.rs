@@ -1,0 +1,332 @@
+//! Sweep specs (TOML): parsed with serde (unknown keys rejected), then validated into a
+//! [`Plan`](crate::plan::Plan). Every error names the file, line, column and key on one
+//! line.
+//!
+//! ```toml
+//! name = "zones"
+//! energy = 1.0
+//! modes = "all"                      # or ["T_a", "F_bc", …]
+//!
+//! [body]                             # an ellipsoid; any key may be a grid (see below)
+//! a = 1.0
+//! b = 0.8
+//! c = 0.6
+//! rho_s = 1.0
+//! rho_f = 1.0
+//! # or explicit diagonal tensors: m = [2.6, 2.9, 3.6], i = [0.43, 0.64, 0.68]
+//!
+//! [ratio]                            # the grid of r = P·P/E
+//! linspace = [0.05, 7.2, 400]        # or logspace = [start, stop, n], values = [...],
+//!                                    # or existence = 400 (per mode, over its range)
+//! end_points = 200                   # extra log-spaced points near every end of a range
+//! end_min = 1e-10                    # … down to this relative distance from the end
+//!
+//! [tolerances]
+//! rtol = 1e-10                       # Floquet integration
+//! boundary_rtol = 1e-13              # integration while root finding
+//! boundary_r_tol = 1e-11             # boundary location in r
+//!
+//! [output]
+//! dir = "results"
+//!
+//! [zones]
+//! min_width = 0.01                   # narrower intervals are fine windows (sub-zones)
+//! ```
+//!
+//! A grid dimension is a number or a table with exactly one of `linspace = [a, b, n]`,
+//! `logspace = [a, b, n]` (geometric from `a` to `b`, both > 0) or `values = [..]`.
+//! Body keys given as grids make further dimensions of the sweep (a stability atlas
+//! across shapes); [`crate::plan`] expands them in row-major order.
+
+use serde::Deserialize;
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+/// A value that is either one number or a grid.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Dim {
+    /// One value.
+    Value(f64),
+    /// A grid.
+    Grid(GridSpec),
+}
+
+/// A one-dimensional grid.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GridSpec {
+    /// `[start, stop, n]`, equally spaced, both ends included.
+    pub linspace: Option<(f64, f64, u64)>,
+    /// `[start, stop, n]`, geometric, both ends included (`start, stop > 0`).
+    pub logspace: Option<(f64, f64, u64)>,
+    /// Explicit values.
+    pub values: Option<Vec<f64>>,
+}
+
+impl<'de> Deserialize<'de> for Dim {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = Dim;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a number or a table with linspace, logspace or values")
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<Dim, E> {
+                Ok(Dim::Value(v))
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<Dim, E> {
+                Ok(Dim::Value(v as f64))
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<Dim, E> {
+                Ok(Dim::Value(v as f64))
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(self, map: A) -> Result<Dim, A::Error> {
+                GridSpec::deserialize(serde::de::value::MapAccessDeserializer::new(map))
+                    .map(Dim::Grid)
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// `modes = "all"` or a list of names.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(untagged)]
+pub enum Modes {
+    /// `"all"`.
+    All(String),
+    /// Names such as `T_a`, `F_bc`.
+    List(Vec<String>),
+}
+
+impl Default for Modes {
+    fn default() -> Self {
+        Modes::All("all".into())
+    }
+}
+
+/// The `[body]` table.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BodySpec {
+    /// Semiaxis a.
+    pub a: Option<Dim>,
+    /// Semiaxis b.
+    pub b: Option<Dim>,
+    /// Semiaxis c.
+    pub c: Option<Dim>,
+    /// Solid density.
+    pub rho_s: Option<Dim>,
+    /// Fluid density.
+    pub rho_f: Option<Dim>,
+    /// Diagonal of `M` (explicit tensors instead of an ellipsoid).
+    pub m: Option<[f64; 3]>,
+    /// Diagonal of `I`.
+    pub i: Option<[f64; 3]>,
+}
+
+/// The `[ratio]` table.
+#[derive(Clone, Debug, PartialEq, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct RatioSpec {
+    /// Equally spaced `[start, stop, n]`.
+    pub linspace: Option<(f64, f64, u64)>,
+    /// Geometric `[start, stop, n]`.
+    pub logspace: Option<(f64, f64, u64)>,
+    /// Explicit values.
+    pub values: Option<Vec<f64>>,
+    /// Per mode: `n` equally spaced points inside its existence range.
+    pub existence: Option<u64>,
+    /// Per mode and end of its range: log-spaced points near the end.
+    pub end_points: Option<u64>,
+    /// Smallest relative distance of those points from the end.
+    pub end_min: Option<f64>,
+}
+
+/// The `[tolerances]` table.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TolSpec {
+    /// Floquet integration tolerance.
+    pub rtol: Option<f64>,
+    /// Integration tolerance while locating boundaries.
+    pub boundary_rtol: Option<f64>,
+    /// Boundary location tolerance in `r`.
+    pub boundary_r_tol: Option<f64>,
+}
+
+/// The `[output]` table.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSpec {
+    /// Output folder (relative to the working directory).
+    pub dir: Option<PathBuf>,
+}
+
+/// A whole spec file.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Spec {
+    /// A name for the run (recorded in the metadata).
+    pub name: Option<String>,
+    /// Energy `E` (> 0), default 1.
+    pub energy: Option<f64>,
+    /// The modes, default all six.
+    #[serde(default)]
+    pub modes: Modes,
+    /// The body, default the paper's.
+    pub body: Option<BodySpec>,
+    /// The ratio grid.
+    #[serde(default)]
+    pub ratio: RatioSpec,
+    /// Tolerances.
+    pub tolerances: Option<TolSpec>,
+    /// Output.
+    pub output: Option<OutputSpec>,
+    /// Zone numbering (`kirchhoff zones`).
+    pub zones: Option<ZonesSpec>,
+}
+
+/// The `[zones]` table.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ZonesSpec {
+    /// Intervals narrower than this in `r` are fine windows (sub-zones). Default 0.01.
+    pub min_width: Option<f64>,
+}
+
+/// A spec with its source text and path, for error locations and provenance.
+#[derive(Clone, Debug)]
+pub struct SpecFile {
+    /// Where it was read from.
+    pub path: PathBuf,
+    /// The text.
+    pub text: String,
+    /// The parsed spec.
+    pub spec: Spec,
+}
+
+/// 1-based line and column of a byte offset.
+fn line_col(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let col = before
+        .rfind('\n')
+        .map_or(before.len(), |p| before.len() - p - 1)
+        + 1;
+    (line, col)
+}
+
+/// The key on the line containing `offset` (text before `=`), if any.
+fn key_at(text: &str, offset: usize) -> Option<String> {
+    let start = text[..offset.min(text.len())]
+        .rfind('\n')
+        .map_or(0, |p| p + 1);
+    let line = text[start..].lines().next().unwrap_or("");
+    let (k, _) = line.split_once('=')?;
+    let k = k.trim();
+    (!k.is_empty() && !k.starts_with('[')).then(|| k.to_string())
+}
+
+impl SpecFile {
+    /// Reads and parses a spec; errors are usage errors with file:line:column and key.
+    pub fn read(path: &Path) -> anyhow::Result<Self> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| crate::usage(format!("SPEC: cannot read '{}': {e}", path.display())))?;
+        Self::parse(path, text)
+    }
+
+    /// Parses spec text (see [`SpecFile::read`]).
+    pub fn parse(path: &Path, text: String) -> anyhow::Result<Self> {
+        match toml::from_str::<Spec>(&text) {
+            Ok(spec) => Ok(Self {
+                path: path.to_path_buf(),
+                text,
+                spec,
+            }),
+            Err(e) => {
+                let msg = e.message().replace('\n', " ");
+                let (loc, key) = match e.span() {
+                    Some(s) => {
+                        let (l, c) = line_col(&text, s.start);
+                        let key = unknown_key(&msg).or_else(|| key_at(&text, s.start));
+                        (format!("{l}:{c}"), key)
+                    }
+                    None => ("1:1".into(), None),
+                };
+                let key = key.map(|k| format!(" key `{k}`:")).unwrap_or_default();
+                Err(crate::usage(format!(
+                    "{}:{loc}:{key} {msg}",
+                    path.display()
+                )))
+            }
+        }
+    }
+
+    /// A usage error located at `key` (searched after the header `[table]`, or at the top
+    /// level for `table = None`).
+    pub fn error_at(
+        &self,
+        table: Option<&str>,
+        key: &str,
+        msg: impl fmt::Display,
+    ) -> anyhow::Error {
+        let start = table
+            .and_then(|t| self.text.find(&format!("[{t}]")))
+            .unwrap_or(0);
+        let pos = self.text[start..]
+            .match_indices(key)
+            .map(|(p, _)| start + p)
+            .find(|&p| {
+                let rest = self.text[p + key.len()..].trim_start();
+                let line_start = self.text[..p].rfind('\n').map_or(0, |q| q + 1);
+                rest.starts_with('=') && self.text[line_start..p].trim().is_empty()
+            });
+        let (l, c) = pos.map_or((1, 1), |p| line_col(&self.text, p));
+        let shown = match table {
+            Some(t) => format!("{t}.{key}"),
+            None => key.to_string(),
+        };
+        crate::usage(format!(
+            "{}:{l}:{c}: key `{shown}`: {msg}",
+            self.path.display()
+        ))
+    }
+}
+
+/// The key named in an "unknown field `x`" message.
+fn unknown_key(msg: &str) -> Option<String> {
+    let rest = msg.strip_prefix("unknown field `")?;
+    Some(rest.split('`').next()?.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn err(text: &str) -> String {
+        SpecFile::parse(Path::new("s.toml"), text.into())
+            .unwrap_err()
+            .to_string()
+    }
+
+    #[test]
+    fn parses_dims_and_rejects_unknown_keys() {
+        let s = SpecFile::parse(
+            Path::new("s.toml"),
+            "energy = 2\n[body]\na = { linspace = [1.0, 2.0, 3] }\nb = 0.8\n[ratio]\nvalues = [1.0, 2.0]\n".into(),
+        )
+        .unwrap();
+        let body = s.spec.body.unwrap();
+        assert_eq!(body.b, Some(Dim::Value(0.8)));
+        assert!(matches!(body.a, Some(Dim::Grid(_))));
+        let e = err("energy = 1\n[body]\nfoo = 1\n");
+        assert!(
+            e.starts_with("s.toml:3:1: key `foo`: unknown field `foo`"),
+            "{e}"
+        );
+        let e = err("energy = \"high\"\n");
+        assert!(e.starts_with("s.toml:1:10: key `energy`:"), "{e}");
+        assert_eq!(e.lines().count(), 1);
+    }
+}

@@ -1,0 +1,387 @@
+//! The stability diagram (paper Fig. "bifurcation", §3.3): every mode swept over its
+//! existence range (uniform in `r` and log-spaced near every end), every change of
+//! stability located by root finding, the closed-form limits merged in, and the zones
+//! numbered in order of `r`.
+//!
+//! Zones: the cuts (existence limits, tumble/flutter transitions, stability boundaries)
+//! split `(0, r_max)` into intervals with a constant character (which modes exist, which
+//! are unstable). Intervals narrower than `min_width` in `r` are fine windows (sub-zones
+//! such as `9a`), attached to the zone they lie in; what remains, with neighbours of equal
+//! character merged, are the numbered zones. For the paper's body this gives its eleven
+//! zones with the characters of §3.3 and §5 (tested).
+
+use crate::plan::Plan;
+use crate::run::{Row, evaluate_all};
+use kirchhoff_dynamics::Body;
+use kirchhoff_dynamics::planar::Mode;
+use kirchhoff_floquet::boundary::{find_crossing, trace_minus};
+use kirchhoff_floquet::{FloquetOptions, Stability, evaluate};
+use rayon::prelude::*;
+
+/// A boundary in `r`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Boundary {
+    /// Mode name.
+    pub mode: String,
+    /// The mode.
+    pub mode_id: Mode,
+    /// `r` of the boundary.
+    pub r: f64,
+    /// `existence`, `transition` or `stability`.
+    pub kind: &'static str,
+    /// Trace level of a stability boundary (3 or −1).
+    pub level: Option<f64>,
+    /// Bracket width left by the root finder.
+    pub bracket: Option<f64>,
+    /// Offset `h` of the independent check.
+    pub check_offset: Option<f64>,
+    /// `Tr C − level` at `r − h`.
+    pub check_below: Option<f64>,
+    /// `Tr C − level` at `r + h`.
+    pub check_above: Option<f64>,
+}
+
+/// A zone or fine window.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Zone {
+    /// `1`, `2`, … or `9a` for a fine window inside zone 9.
+    pub zone: String,
+    /// The zone number (also for windows).
+    pub number: u32,
+    /// Whether this is a fine window (sub-zone).
+    pub window: bool,
+    /// Lower end in `r`.
+    pub r_lo: f64,
+    /// Upper end in `r`.
+    pub r_hi: f64,
+    /// Modes that exist.
+    pub present: Vec<String>,
+    /// Modes that are unstable.
+    pub unstable: Vec<String>,
+}
+
+/// Everything `kirchhoff zones` computes.
+#[derive(Clone, Debug)]
+pub struct ZoneMap {
+    /// The sweep rows.
+    pub rows: Vec<Row>,
+    /// All boundaries, sorted by `r` then mode.
+    pub boundaries: Vec<Boundary>,
+    /// Zones and windows in order of `r`.
+    pub zones: Vec<Zone>,
+}
+
+/// Sign of `Tr C − level` that treats overflowed traces correctly.
+fn excess(row: &Row, level: f64) -> f64 {
+    row.trace.map_or(f64::NAN, |t| t - level)
+}
+
+/// Golden-section search for the extreme of `Tr C` in `[a, b]` (max if `maximize`).
+fn extreme(
+    body: &Body,
+    mode: Mode,
+    a: f64,
+    b: f64,
+    maximize: bool,
+    opts: &FloquetOptions,
+) -> Option<(f64, f64)> {
+    let f = |r: f64| {
+        trace_minus(body, mode, r, 0.0, opts)
+            .ok()
+            .map(|t| if maximize { -t } else { t })
+    };
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut a, mut b) = (a, b);
+    let mut c = b - g * (b - a);
+    let mut d = a + g * (b - a);
+    let (mut fc, mut fd) = (f(c)?, f(d)?);
+    for _ in 0..60 {
+        if (b - a).abs() <= 1e-12 * b.abs().max(1.0) {
+            break;
+        }
+        if fc < fd {
+            b = d;
+            d = c;
+            fd = fc;
+            c = b - g * (b - a);
+            fc = f(c)?;
+        } else {
+            a = c;
+            c = d;
+            fc = fd;
+            d = a + g * (b - a);
+            fd = f(d)?;
+        }
+    }
+    let (x, fx) = if fc < fd { (c, fc) } else { (d, fd) };
+    Some((x, if maximize { -fx } else { fx }))
+}
+
+/// Brackets `(lo, hi, level)` of stability changes of one mode from its sorted samples,
+/// including windows that open and close between two samples (found at local extrema of
+/// `Tr C` close to a level).
+fn brackets(body: &Body, mode: Mode, rows: &[&Row], opts: &FloquetOptions) -> Vec<(f64, f64, f64)> {
+    let mut out = vec![];
+    for w in rows.windows(2) {
+        for level in [3.0, -1.0] {
+            let (a, b) = (excess(w[0], level), excess(w[1], level));
+            if a.is_finite() || b.is_finite() {
+                if a.signum() != b.signum() && a != 0.0 {
+                    out.push((w[0].ratio, w[1].ratio, level));
+                }
+            }
+        }
+    }
+    // local extrema near a level: the trace may cross and come back between samples
+    let noise = 1e3 * opts.rtol;
+    for w in rows.windows(3) {
+        let t: Vec<f64> = w.iter().map(|r| r.trace.unwrap_or(f64::NAN)).collect();
+        if t.iter().any(|x| !x.is_finite()) {
+            continue;
+        }
+        let (a, b) = (w[0].ratio, w[2].ratio);
+        if t[1] >= t[0] && t[1] >= t[2] && t[1] <= 3.0 && t[1] > 3.0 - 0.5 {
+            if let Some((x, fx)) = extreme(body, mode, a, b, true, opts) {
+                // a touch within the integration noise is a tangency, not a window
+                if fx > 3.0 + noise {
+                    out.push((a, x, 3.0));
+                    out.push((x, b, 3.0));
+                }
+            }
+        }
+        if t[1] <= t[0] && t[1] <= t[2] && t[1] >= -1.0 && t[1] < -1.0 + 0.5 {
+            if let Some((x, fx)) = extreme(body, mode, a, b, false, opts) {
+                if fx < -1.0 - noise {
+                    out.push((a, x, -1.0));
+                    out.push((x, b, -1.0));
+                }
+            }
+        }
+    }
+    out.sort_by(|p, q| p.0.total_cmp(&q.0));
+    out.dedup();
+    out
+}
+
+/// Computes the zone map of the plan's single body.
+pub fn zone_map(plan: &Plan, min_width: f64) -> anyhow::Result<ZoneMap> {
+    let bp = &plan.bodies[0];
+    let body = &bp.body;
+    let points = plan.points();
+    let rows = evaluate_all(plan, &points, plan.rtol, "sweep");
+    let bopts = FloquetOptions::with_rtol(plan.boundary_rtol);
+    // stability crossings per mode
+    let mut jobs = vec![];
+    for &m in &bp.modes {
+        let mut mr: Vec<&Row> = rows
+            .iter()
+            .filter(|r| r.mode_id == m && r.status == "ok")
+            .collect();
+        mr.sort_by(|a, b| a.ratio.total_cmp(&b.ratio));
+        for (lo, hi, level) in brackets(body, m, &mr, &bopts) {
+            jobs.push((m, lo, hi, level));
+        }
+    }
+    let bar = crate::run::progress(jobs.len(), "boundaries");
+    let mut boundaries: Vec<Boundary> = jobs
+        .par_iter()
+        .filter_map(|&(m, lo, hi, level)| {
+            let c = find_crossing(body, m, level, lo, hi, plan.boundary_r_tol, &bopts).ok();
+            bar.inc(1);
+            c.map(|c| Boundary {
+                mode: m.name(body),
+                mode_id: m,
+                r: c.ratio,
+                kind: "stability",
+                level: Some(level),
+                bracket: Some(c.bracket),
+                check_offset: None,
+                check_below: None,
+                check_above: None,
+            })
+        })
+        .collect();
+    bar.finish_and_clear();
+    // independent check on both sides: h = 1e-8, or a quarter of the distance to the
+    // nearest other boundary of the same mode where windows are narrower
+    let snapshot = boundaries.clone();
+    boundaries.par_iter_mut().for_each(|b| {
+        let nearest = snapshot
+            .iter()
+            .filter(|o| o.mode_id == b.mode_id && o.r != b.r)
+            .map(|o| (o.r - b.r).abs())
+            .fold(f64::INFINITY, f64::min);
+        let h = 1e-8f64.min(0.25 * nearest);
+        let level = b.level.unwrap_or(3.0);
+        b.check_offset = Some(h);
+        b.check_below = trace_minus(body, b.mode_id, b.r - h, level, &bopts).ok();
+        b.check_above = trace_minus(body, b.mode_id, b.r + h, level, &bopts).ok();
+    });
+    // closed-form limits
+    for &m in &bp.modes {
+        let (lo, hi) = m.existence(body);
+        let name = m.name(body);
+        let t = m.transition(body);
+        for (r, kind) in [(lo, "existence"), (hi, "existence")] {
+            if r > 0.0 {
+                let kind = if r == t { "transition" } else { kind };
+                boundaries.push(Boundary {
+                    mode: name.clone(),
+                    mode_id: m,
+                    r,
+                    kind,
+                    level: None,
+                    bracket: None,
+                    check_offset: None,
+                    check_below: None,
+                    check_above: None,
+                });
+            }
+        }
+    }
+    boundaries.sort_by(|a, b| a.r.total_cmp(&b.r).then(a.mode.cmp(&b.mode)));
+    let zones = number_zones(plan, body, &bp.modes, &boundaries, min_width);
+    Ok(ZoneMap {
+        rows,
+        boundaries,
+        zones,
+    })
+}
+
+/// Character of an interval: (present, unstable) mode names, evaluated at `r`.
+fn character(plan: &Plan, body: &Body, modes: &[Mode], r: f64) -> (Vec<String>, Vec<String>) {
+    let mut present = vec![];
+    let mut unstable = vec![];
+    for &m in modes {
+        let (lo, hi) = m.existence(body);
+        if r > lo && r < hi {
+            present.push(m.name(body));
+            if let Ok(res) = evaluate(
+                body,
+                m,
+                r,
+                1.0,
+                &FloquetOptions::with_rtol(plan.boundary_rtol),
+            ) {
+                if res.stability != Stability::Stable {
+                    unstable.push(m.name(body));
+                }
+            }
+        }
+    }
+    (present, unstable)
+}
+
+fn number_zones(
+    plan: &Plan,
+    body: &Body,
+    modes: &[Mode],
+    boundaries: &[Boundary],
+    min_width: f64,
+) -> Vec<Zone> {
+    let r_max = modes
+        .iter()
+        .map(|m| m.existence(body).1)
+        .fold(0.0f64, f64::max);
+    let mut cuts: Vec<f64> = boundaries
+        .iter()
+        .map(|b| b.r)
+        .filter(|r| *r > 0.0 && *r < r_max)
+        .collect();
+    cuts.push(0.0);
+    cuts.push(r_max);
+    cuts.sort_by(f64::total_cmp);
+    cuts.dedup();
+    let intervals: Vec<(f64, f64)> = cuts.windows(2).map(|w| (w[0], w[1])).collect();
+    let chars: Vec<(Vec<String>, Vec<String>)> = intervals
+        .par_iter()
+        .map(|&(lo, hi)| character(plan, body, modes, 0.5 * (lo + hi)))
+        .collect();
+    // major intervals merged by character; windows attached to the zone they lie in
+    let mut zones: Vec<Zone> = vec![];
+    let mut pending_windows: Vec<Zone> = vec![];
+    let mut number = 0u32;
+    for (k, &(lo, hi)) in intervals.iter().enumerate() {
+        let (present, unstable) = chars[k].clone();
+        let z = Zone {
+            zone: String::new(),
+            number: 0,
+            window: hi - lo < min_width,
+            r_lo: lo,
+            r_hi: hi,
+            present,
+            unstable,
+        };
+        if z.window {
+            pending_windows.push(z);
+            continue;
+        }
+        let same = zones
+            .iter()
+            .rev()
+            .find(|q| !q.window)
+            .is_some_and(|q| q.present == z.present && q.unstable == z.unstable);
+        if same {
+            let last = zones.iter_mut().rev().find(|q| !q.window).expect("checked");
+            last.r_hi = hi;
+            let n = last.number;
+            for mut w in pending_windows.drain(..) {
+                w.number = n;
+                zones.push(w);
+            }
+        } else {
+            // windows between two different zones belong to the zone on their left,
+            // unless only the zone on the right has the same modes present (then they
+            // lie beyond an existence limit, on the right zone's side)
+            let left = zones
+                .iter()
+                .rev()
+                .find(|q| !q.window)
+                .map(|q| (q.number, q.present.clone()));
+            number += 1;
+            for mut w in pending_windows.drain(..) {
+                w.number = match &left {
+                    Some((n, p)) if *p == w.present || w.present != z.present => *n,
+                    _ => number,
+                };
+                zones.push(w);
+            }
+            zones.push(Zone { number, ..z });
+        }
+    }
+    let last = zones
+        .iter()
+        .rev()
+        .find(|q| !q.window)
+        .map_or(1, |q| q.number);
+    for mut w in pending_windows.drain(..) {
+        w.number = last;
+        zones.push(w);
+    }
+    zones.sort_by(|a, b| a.r_lo.total_cmp(&b.r_lo));
+    // names: "n" for zones, "na", "nb", … for windows in order
+    let mut counts = std::collections::HashMap::new();
+    for z in &mut zones {
+        if z.window {
+            let c = counts.entry(z.number).or_insert(0u32);
+            z.zone = format!("{}{}", z.number, window_suffix(*c));
+            *c += 1;
+        } else {
+            z.zone = z.number.to_string();
+        }
+    }
+    zones
+}
+
+/// `a`, `b`, …, `z`, `aa`, `ab`, …
+fn window_suffix(mut k: u32) -> String {
+    let mut s = String::new();
+    loop {
+        s.insert(0, (b'a' + (k % 26) as u8) as char);
+        if k < 26 {
+            break;
+        }
+        k = k / 26 - 1;
+    }
+    s
+}

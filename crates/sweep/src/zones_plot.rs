@@ -1,0 +1,148 @@
+//! The zone diagram figure, drawn like the paper's Fig. "bifurcation": the largest
+//! Floquet exponent `λ` against `r = P·P/E` for the six modes (tumbling in blues,
+//! fluttering in reds), zone boundaries as vertical lines with the zone numbers,
+//! tumble/flutter transitions dashed, and a second axis in `r/M_s`.
+
+use crate::plot::{FONT, Figure};
+use crate::zones::ZoneMap;
+use anyhow::{Result, anyhow};
+use kirchhoff_dynamics::Body;
+use kirchhoff_dynamics::planar::{Family, Mode};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+/// The zone diagram.
+pub struct ZoneFigure<'a> {
+    map: &'a ZoneMap,
+    body: &'a Body,
+}
+
+impl<'a> ZoneFigure<'a> {
+    /// A figure of `map` for `body`.
+    pub fn new(map: &'a ZoneMap, body: &'a Body) -> Self {
+        Self { map, body }
+    }
+}
+
+fn mode_color(m: Mode) -> RGBColor {
+    match (m.family, m.axis) {
+        (Family::Tumble, 0) => RGBColor(8, 48, 107),
+        (Family::Tumble, 1) => RGBColor(33, 113, 181),
+        (Family::Tumble, _) => RGBColor(107, 174, 214),
+        (Family::Flutter, 0) => RGBColor(103, 0, 13),
+        (Family::Flutter, 1) => RGBColor(203, 24, 29),
+        (Family::Flutter, _) => RGBColor(251, 106, 74),
+    }
+}
+
+impl Figure for ZoneFigure<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()>
+    where
+        DB::ErrorType: 'static,
+    {
+        let e = |x: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("plot: {x}");
+        root.fill(&WHITE).map_err(e)?;
+        let map = self.map;
+        let r_max = map.zones.iter().map(|z| z.r_hi).fold(0.0f64, f64::max);
+        let lam_max = map
+            .rows
+            .iter()
+            .filter_map(|r| r.lambda)
+            .filter(|l| l.is_finite())
+            .fold(0.0f64, f64::max)
+            .max(1e-3)
+            * 1.08;
+        let ms = self.body.solid_mass().unwrap_or(1.0);
+        let mut chart = ChartBuilder::on(root)
+            .caption(
+                "Largest Floquet exponent of the planar modes (E = 1)",
+                (FONT, 24),
+            )
+            .margin(20)
+            .x_label_area_size(45)
+            .y_label_area_size(70)
+            .top_x_label_area_size(45)
+            .build_cartesian_2d(0f64..r_max, 0f64..lam_max)
+            .map_err(e)?
+            .set_secondary_coord(0f64..r_max / ms, 0f64..lam_max);
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc("r = P·P / E")
+            .y_desc("max Re λ")
+            .label_style((FONT, 16))
+            .axis_desc_style((FONT, 18))
+            .draw()
+            .map_err(e)?;
+        chart
+            .configure_secondary_axes()
+            .x_desc("r / M_s")
+            .label_style((FONT, 16))
+            .axis_desc_style((FONT, 18))
+            .draw()
+            .map_err(e)?;
+        // zone boundaries and numbers
+        let grey = RGBColor(150, 150, 150);
+        for z in map.zones.iter().filter(|z| !z.window) {
+            if z.r_lo > 0.0 {
+                chart
+                    .draw_series(LineSeries::new(
+                        [(z.r_lo, 0.0), (z.r_lo, lam_max)],
+                        grey.stroke_width(1),
+                    ))
+                    .map_err(e)?;
+            }
+            let x = 0.5 * (z.r_lo + z.r_hi);
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    z.zone.clone(),
+                    (x, lam_max * 0.96),
+                    (FONT, 16).into_font().color(&BLACK),
+                )))
+                .map_err(e)?;
+        }
+        // tumble/flutter transitions, dashed red
+        for b in map.boundaries.iter().filter(|b| b.kind == "transition") {
+            chart
+                .draw_series(DashedLineSeries::new(
+                    [(b.r, 0.0), (b.r, lam_max)],
+                    6,
+                    4,
+                    RED.stroke_width(1),
+                ))
+                .map_err(e)?;
+        }
+        // λ of each mode
+        let mut modes: Vec<Mode> = map.rows.iter().map(|r| r.mode_id).collect();
+        modes.sort();
+        modes.dedup();
+        for m in modes {
+            let mut pts: Vec<(f64, f64)> = map
+                .rows
+                .iter()
+                .filter(|r| r.mode_id == m && r.status == "ok")
+                .filter_map(|r| {
+                    r.lambda
+                        .filter(|l| l.is_finite())
+                        .map(|l| (r.ratio, l.min(lam_max)))
+                })
+                .collect();
+            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let c = mode_color(m);
+            chart
+                .draw_series(LineSeries::new(pts, c.stroke_width(2)))
+                .map_err(e)?
+                .label(m.name(self.body))
+                .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], c.stroke_width(2)));
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperLeft)
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font((FONT, 16))
+            .draw()
+            .map_err(e)?;
+        Ok(())
+    }
+}
