@@ -106,7 +106,7 @@ pub fn find_crossing(
             return Ok(Crossing {
                 ratio: b,
                 level,
-                bracket: (c - b).abs(),
+                bracket: if fb == 0.0 { 0.0 } else { (c - b).abs() },
                 evaluations: evals,
             });
         }
