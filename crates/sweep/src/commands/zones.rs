@@ -92,7 +92,7 @@ pub fn zones_table(map: &ZoneMap, ms: Option<f64>) -> Table {
         Column::I64(z.iter().map(|x| i64::from(x.number)).collect()),
     );
     t.push(
-        "window",
+        "fine_window",
         "fine window (sub-zone)",
         Column::Bool(z.iter().map(|x| x.window).collect()),
     );

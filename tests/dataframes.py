@@ -1,0 +1,108 @@
+#!/usr/bin/env python3
+"""The tables open untouched in pyarrow, polars and DuckDB (issue: outputs that feed
+dataframes). Writes fresh tables with the kirchhoff binary into a temporary folder, then
+checks columns, types and row counts with each library. Run by `make pycheck`
+(part of `make test`), which installs the libraries into .venv from PyPI."""
+
+import argparse
+import json
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import duckdb
+import polars as pl
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+EXPECTED = {
+    "stability.parquet": {
+        "index": pa.int64(), "body_index": pa.int64(), "mode": pa.string(),
+        "family": pa.string(), "r": pa.float64(), "r_over_ms": pa.float64(),
+        "energy": pa.float64(), "k": pa.float64(), "period": pa.float64(),
+        "trace": pa.float64(), "log10_abs_trace": pa.float64(), "mu": pa.float64(),
+        "lambda": pa.float64(), "stability": pa.string(), "det_residual": pa.float64(),
+        "first_integral_drift": pa.float64(), "closure_error": pa.float64(),
+        "steps": pa.int64(), "status": pa.string(), "error": pa.string(),
+    },
+    "zone-boundaries.parquet": {
+        "mode": pa.string(), "r": pa.float64(), "r_over_ms": pa.float64(),
+        "kind": pa.string(), "level": pa.float64(), "bracket": pa.float64(),
+        "check_offset": pa.float64(), "check_below": pa.float64(),
+        "check_above": pa.float64(),
+    },
+    "zones.parquet": {
+        "zone": pa.string(), "number": pa.int64(), "fine_window": pa.bool_(),
+        "r_lo": pa.float64(), "r_hi": pa.float64(), "r_lo_over_ms": pa.float64(),
+        "r_hi_over_ms": pa.float64(), "modes_present": pa.string(),
+        "modes_unstable": pa.string(),
+    },
+    "trajectory.parquet": {
+        "t": pa.float64(), "p_a": pa.float64(), "p_b": pa.float64(), "p_c": pa.float64(),
+        "l_a": pa.float64(), "l_b": pa.float64(), "l_c": pa.float64(),
+        "energy": pa.float64(), "p_dot_p": pa.float64(), "l_dot_p": pa.float64(),
+    },
+}
+
+passed = 0
+failed = 0
+
+
+def check(cond, what):
+    global passed, failed
+    if cond:
+        passed += 1
+    else:
+        failed += 1
+        print(f"FAIL: {what}", file=sys.stderr)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--bin", required=True)
+    args = ap.parse_args()
+    with tempfile.TemporaryDirectory() as d:
+        d = Path(d)
+        subprocess.run([args.bin, "zones", "--out", str(d), "--no-plot"], check=True,
+                       stdout=subprocess.DEVNULL)
+        subprocess.run([args.bin, "integrate", "--p", "2,0,0.0001", "--l", "0.0001,0.0001,1",
+                        "--t-end", "50", "--samples", "501", "--out", str(d / "trajectory.parquet")],
+                       check=True, stdout=subprocess.DEVNULL)
+        rows = {}
+        for name, cols in EXPECTED.items():
+            path = d / name
+            # pyarrow
+            t = pq.read_table(path)
+            check(t.schema.names == list(cols), f"{name}: pyarrow columns {t.schema.names}")
+            for c, ty in cols.items():
+                check(t.schema.field(c).type == ty, f"{name}.{c}: pyarrow type {t.schema.field(c).type}")
+            meta = pq.read_metadata(path).metadata
+            for key in [b"tool_version", b"git_commit", b"created", b"units"]:
+                check(key in meta, f"{name}: metadata key {key}")
+            json.loads(meta[b"units"])
+            rows[name] = t.num_rows
+            check(t.num_rows > 0, f"{name}: rows")
+            # polars
+            df = pl.read_parquet(path)
+            check(df.columns == list(cols), f"{name}: polars columns")
+            check(df.height == t.num_rows, f"{name}: polars rows {df.height}")
+            # DuckDB
+            n = duckdb.sql(f"SELECT count(*) FROM read_parquet('{path}')").fetchall()[0][0]
+            check(n == t.num_rows, f"{name}: duckdb rows {n}")
+            names = [r[0] for r in duckdb.sql(f"DESCRIBE SELECT * FROM read_parquet('{path}')").fetchall()]
+            check(names == list(cols), f"{name}: duckdb columns {names}")
+        # a query a user would write: the eleven zones and their unstable modes
+        z = duckdb.sql(f"SELECT zone, modes_unstable FROM read_parquet('{d / 'zones.parquet'}') "
+                       "WHERE NOT fine_window ORDER BY r_lo").fetchall()
+        check(len(z) == 11, f"eleven zones, got {len(z)}")
+        check(z[0] == ("1", "T_b"), f"zone 1 {z[0]}")
+        check(rows["trajectory.parquet"] == 501, "trajectory rows")
+        st = pl.read_parquet(d / "stability.parquet")
+        check(st.filter(pl.col("status") == "ok").height == st.height, "every sweep row ok")
+    print(f"dataframes: {passed} passed, {failed} failed")
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
