@@ -454,3 +454,46 @@ fn analytic_limits_transition_and_existence() {
             .is_finite()
     );
 }
+
+#[test]
+fn invariant_half_period_symmetry_equals_full_period() {
+    // C = S Φ(τ/2)⁻¹ S Φ(τ/2) (reversing symmetry) against the integration over the whole
+    // period, every mode, across its range: entries agree to 100·rtol·‖C‖.
+    let b = body();
+    for m in Mode::ALL {
+        let (lo, hi) = m.existence(&b);
+        for frac in [0.02, 0.25, 0.5, 0.75, 0.98] {
+            let r = lo + frac * (hi - lo);
+            let opts = FloquetOptions::with_rtol(1e-12);
+            let half = evaluate(&b, m, r, 1.0, &opts).unwrap();
+            let full = evaluate(
+                &b,
+                m,
+                r,
+                1.0,
+                &FloquetOptions {
+                    symmetry: false,
+                    ..opts
+                },
+            )
+            .unwrap();
+            assert!(half.half_period && !full.half_period);
+            let scale = full
+                .monodromy
+                .iter()
+                .flatten()
+                .fold(1.0f64, |a, v| a.max(v.abs()));
+            for i in 0..3 {
+                for j in 0..3 {
+                    assert_close(
+                        half.monodromy[i][j],
+                        full.monodromy[i][j],
+                        0.0,
+                        100.0 * 1e-12 * scale,
+                    );
+                }
+            }
+            assert!(half.stats.accepted < full.stats.accepted);
+        }
+    }
+}

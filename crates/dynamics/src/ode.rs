@@ -631,6 +631,9 @@ pub struct Outcome<const N: usize> {
     pub stats: OdeStats,
     /// `true` if the observer returned [`Control::Stop`] (possibly on the last step).
     pub stopped: bool,
+    /// The step size the controller proposed after the last accepted step: a good
+    /// `h_init` for a continuation of this integration.
+    pub h_next: f64,
 }
 
 /// The DOP853 integrator with validated options.
@@ -939,6 +942,7 @@ impl Dop853 {
                         y,
                         stats,
                         stopped: control == Control::Stop,
+                        h_next: h_new.abs().min(o.h_max),
                     });
                 }
                 if h_new.abs() > h_max {

@@ -84,6 +84,9 @@ pub struct FloquetOptions {
     /// Number of equally spaced checkpoints per period where a new segment starts from
     /// the closed-form base orbit, in `[1, 1000]`. Default 4.
     pub resync: u32,
+    /// Use the reversing symmetry of the orbit: integrate half a period and build `C`
+    /// from it (see [`monodromy`]). Default `true`.
+    pub symmetry: bool,
 }
 
 impl Default for FloquetOptions {
@@ -93,6 +96,7 @@ impl Default for FloquetOptions {
             atol: 0.0,
             max_segment_growth: 1e3,
             resync: 4,
+            symmetry: true,
         }
     }
 }
@@ -112,6 +116,7 @@ impl FloquetOptions {
         Self {
             max_segment_growth: f64::MAX,
             resync: 1,
+            symmetry: false,
             ..self
         }
     }
@@ -241,9 +246,12 @@ impl OutOfPlane {
 }
 
 /// The 12-dimensional system: in-plane base `(P_i, P_k, L_j)` and the 3×3 fundamental
-/// matrix (row major), autonomous.
+/// matrix (row major), autonomous. The out-of-plane block has six non-zero entries, each
+/// proportional to one base component; they are kept as a sparse list.
 struct Variational {
-    oop: OutOfPlane,
+    /// `(row, column, base component, coefficient)` of the non-zero entries of `A`.
+    entries: [(usize, usize, usize, f64); 9],
+    nnz: usize,
     /// `1/M_i, 1/M_k, 1/I_j` and the sign `s`.
     inv_mi: f64,
     inv_mk: f64,
@@ -252,9 +260,26 @@ struct Variational {
 }
 
 impl Variational {
-    fn new(body: &Body, axes: ModeAxes) -> Self {
+    fn new(body: &Body, oop: &OutOfPlane) -> Self {
+        let axes = oop.axes;
+        let mut entries = [(0, 0, 0, 0.0); 9];
+        let mut nnz = 0;
+        for r in 0..3 {
+            for c in 0..3 {
+                for n in 0..3 {
+                    let v = oop.coeff[n][r][c];
+                    if v != 0.0 {
+                        // each entry depends on one base component (tested)
+                        entries[nnz.min(8)] = (r, c, n, v);
+                        nnz += 1;
+                    }
+                }
+            }
+        }
+        assert!(nnz <= 9, "out-of-plane block with {nnz} terms");
         Self {
-            oop: OutOfPlane::new(body, axes),
+            entries,
+            nnz,
             inv_mi: 1.0 / body.m_diag()[axes.i],
             inv_mk: 1.0 / body.m_diag()[axes.k],
             inv_ij: 1.0 / body.i_diag()[axes.j],
@@ -269,18 +294,38 @@ impl kirchhoff_dynamics::ode::OdeSystem<12> for Variational {
         // In-plane Kirchhoff equations about j, with s = (e_j × e_k)·e_i and ω = L_j/I_j:
         // Ṗ_i = −s ω P_k, Ṗ_k = s ω P_i, L̇_j = s (1/M_i − 1/M_k) P_i P_k
         // (for j = b, s = 1: the paper's eq. kirchplanar).
-        let (pi, pk, lj) = (y[0], y[1], y[2]);
-        let w = lj * self.inv_ij;
-        dy[0] = -self.s * w * pk;
-        dy[1] = self.s * w * pi;
-        dy[2] = self.s * (self.inv_mi - self.inv_mk) * pi * pk;
-        let a = self.oop.matrix(&[pi, pk, lj]);
-        for r in 0..3 {
-            for c in 0..3 {
-                dy[3 + 3 * r + c] = a[r][0] * y[3 + c] + a[r][1] * y[6 + c] + a[r][2] * y[9 + c];
+        let base = [y[0], y[1], y[2]];
+        let w = base[2] * self.inv_ij;
+        dy[0] = -self.s * w * base[1];
+        dy[1] = self.s * w * base[0];
+        dy[2] = self.s * (self.inv_mi - self.inv_mk) * base[0] * base[1];
+        // Φ' = A Φ with the sparse A
+        dy[3..].fill(0.0);
+        for &(r, c, n, v) in &self.entries[..self.nnz] {
+            let a = v * base[n];
+            for q in 0..3 {
+                dy[3 + 3 * r + q] += a * y[3 + 3 * c + q];
             }
         }
     }
+}
+
+/// The reversing symmetry of the out-of-plane system: the base orbit through
+/// `P_i = 0` satisfies `(P_i, P_k, L_j)(−t) = (−P_i, P_k, L_j)(t)`, and with
+/// `S = diag(1, −1, 1)` on `(p_j, l_i, l_k)`, `S A(t) S = −A(−t)` when `S` commutes with
+/// the `P_i` part and anticommutes with the `P_k` and `L_j` parts (checked on the
+/// coefficient matrices). Then `Φ(−t) = S Φ(t) S` and the monodromy from 0 is
+/// `C = S Φ(τ/2)⁻¹ S Φ(τ/2)`: half a period suffices.
+fn reversible(oop: &OutOfPlane) -> bool {
+    let sgn = [1.0, -1.0, 1.0];
+    (0..3).all(|r| {
+        (0..3).all(|c| {
+            let ss = sgn[r] * sgn[c];
+            oop.coeff[0][r][c] * ss == oop.coeff[0][r][c]
+                && oop.coeff[1][r][c] * ss == -oop.coeff[1][r][c]
+                && oop.coeff[2][r][c] * ss == -oop.coeff[2][r][c]
+        })
+    })
 }
 
 /// The result of one Floquet evaluation of a planar mode.
@@ -304,7 +349,8 @@ pub struct FloquetResult {
     pub lambda: f64,
     /// The classification.
     pub stability: Stability,
-    /// `|det C − 1|` (product of the segments' determinants).
+    /// `|det Φ − 1|` of the integrated fundamental matrix (the product of the segments'
+    /// determinants; over the half period when the symmetry is used).
     pub det_residual: f64,
     /// Drift of the linear first integral `δ(L·P)`: `|w·C − w| / |w|`, relative to
     /// `‖C‖` (max-norm), with `w = (L_j, P_i, P_k)` at `t = 0`.
@@ -314,6 +360,8 @@ pub struct FloquetResult {
     pub closure_error: f64,
     /// Number of segments.
     pub segments: u32,
+    /// Whether the reversing symmetry was used (half a period integrated).
+    pub half_period: bool,
     /// Integrator statistics summed over the segments.
     pub stats: OdeStats,
 }
@@ -389,68 +437,82 @@ pub fn monodromy(
     opts: &FloquetOptions,
 ) -> Result<FloquetResult, FloquetError> {
     opts.validate()?;
-    let sys = Variational::new(body, orbit.axes);
-    let solver = Dop853::new(opts.ode())?;
+    let oop = OutOfPlane::new(body, orbit.axes);
+    let sys = Variational::new(body, &oop);
+    let half = opts.symmetry && reversible(&oop);
+    let t_span = if half {
+        0.5 * orbit.period
+    } else {
+        orbit.period
+    };
     let base0 = orbit.in_plane_at(0.0);
-    let identity = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-    let mut c = identity;
-    let mut log_scale = 0.0f64;
-    let mut det_prod = 1.0f64;
-    let mut stats = OdeStats::default();
-    let mut t = 0.0;
-    let mut segments = 0u32;
-    let growth = opts.max_segment_growth;
-    let n_sync = opts.resync.max(1);
-    let mut closure_error = 0.0f64;
     let pscale = orbit.p.max(base0[2].abs());
+    let n_sync = if half {
+        opts.resync.div_ceil(2).max(1)
+    } else {
+        opts.resync.max(1)
+    };
     let checkpoint = |k: u32| {
         if k >= n_sync {
-            orbit.period
+            t_span
         } else {
-            orbit.period * f64::from(k) / f64::from(n_sync)
+            t_span * f64::from(k) / f64::from(n_sync)
         }
     };
+    let growth = opts.max_segment_growth;
+    let identity = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+    // Φ over the span (scaled by e^{ls_phi}) and, for the half period, its inverse
+    // (scaled by e^{ls_inv}), both as products of segment matrices.
+    let (mut phi_acc, mut ls_phi) = (identity, 0.0f64);
+    let (mut inv_acc, mut ls_inv) = (identity, 0.0f64);
+    let mut det_prod = 1.0f64;
+    let mut stats = OdeStats::default();
+    let mut segments = 0u32;
+    let mut closure_error = 0.0f64;
+    let mut ode = opts.ode();
+    let mut t = 0.0;
     let mut k_sync = 1u32;
-    while t < orbit.period {
+    while t < t_span {
         // Each segment starts on the closed-form orbit, so that integration error of the
-        // base orbit, amplified near the saddles of the in-plane flow, cannot accumulate
-        // over the period; it ends at the next checkpoint or once Φ has grown by `growth`.
-        let base = orbit.in_plane_at(t);
+        // base orbit, amplified near the saddles of the in-plane flow, cannot accumulate;
+        // it ends at the next checkpoint or once Φ has grown by `growth`.
         while k_sync < n_sync && checkpoint(k_sync) <= t {
             k_sync += 1;
         }
         let t_seg_end = checkpoint(k_sync);
         let mut y = [0.0; 12];
-        y[..3].copy_from_slice(&base);
+        y[..3].copy_from_slice(&orbit.in_plane_at(t));
         for n in 0..3 {
             y[3 + 4 * n] = 1.0;
         }
         let mut obs = |step: &Step<'_, 12>| {
-            let y = step.y();
-            if y[3..].iter().any(|v| v.abs() > growth) {
+            if step.y()[3..].iter().any(|v| v.abs() > growth) {
                 Control::Stop
             } else {
                 Control::Continue
             }
         };
-        let out = solver.integrate_with(&sys, t, y, t_seg_end, &mut obs)?;
+        let out = Dop853::new(ode)?.integrate_with(&sys, t, y, t_seg_end, &mut obs)?;
+        ode.h_init = out.h_next;
         stats += out.stats;
         segments += 1;
-        let mut phi = [[0.0; 3]; 3];
+        let mut seg = [[0.0; 3]; 3];
         for r in 0..3 {
             for col in 0..3 {
-                phi[r][col] = out.y[3 + 3 * r + col];
+                seg[r][col] = out.y[3 + 3 * r + col];
             }
         }
-        det_prod *= det3(&phi);
-        c = mul3(&phi, &c);
-        let s = max_abs(&c);
-        if s > 1e100 || (s < 1e-100 && s > 0.0) {
-            let e = s.ln();
-            for v in c.iter_mut().flatten() {
-                *v /= s;
+        let d = det3(&seg);
+        det_prod *= d;
+        phi_acc = mul3(&seg, &phi_acc);
+        rescale(&mut phi_acc, &mut ls_phi);
+        if half {
+            let mut adj = adjugate3(&seg);
+            for v in adj.iter_mut().flatten() {
+                *v /= d;
             }
-            log_scale += e;
+            inv_acc = mul3(&inv_acc, &adj);
+            rescale(&mut inv_acc, &mut ls_inv);
         }
         let t_end = if out.stopped { out.t } else { t_seg_end };
         let exact = orbit.in_plane_at(t_end);
@@ -460,11 +522,25 @@ pub fn monodromy(
             / pscale;
         closure_error = closure_error.max(seg_err);
         t = if t_end >= t_seg_end && k_sync >= n_sync {
-            orbit.period
+            t_span
         } else {
             t_end
         };
     }
+    let (mut c, mut log_scale) = if half {
+        // C = S Φ⁻¹ S Φ with S = diag(1, −1, 1)
+        let sgn = [1.0, -1.0, 1.0];
+        let mut sis = inv_acc;
+        for r in 0..3 {
+            for col in 0..3 {
+                sis[r][col] *= sgn[r] * sgn[col];
+            }
+        }
+        (mul3(&sis, &phi_acc), ls_phi + ls_inv)
+    } else {
+        (phi_acc, ls_phi)
+    };
+    rescale(&mut c, &mut log_scale);
     let trace_scaled = c[0][0] + c[1][1] + c[2][2];
     let trace = trace_scaled * log_scale.exp();
     let mu = growth_from_trace(trace_scaled, log_scale);
@@ -506,8 +582,32 @@ pub fn monodromy(
         first_integral_drift,
         closure_error,
         segments,
+        half_period: half,
         stats,
     })
+}
+
+/// Keeps a matrix product in range: divides by its largest entry once that leaves
+/// `[1e-100, 1e100]` and adds the logarithm to `log_scale`.
+fn rescale(a: &mut [[f64; 3]; 3], log_scale: &mut f64) {
+    let s = max_abs(a);
+    if s > 1e100 || (s < 1e-100 && s > 0.0) {
+        for v in a.iter_mut().flatten() {
+            *v /= s;
+        }
+        *log_scale += s.ln();
+    }
+}
+
+/// The adjugate (transposed cofactor matrix) of a 3×3 matrix: `A·adj(A) = det(A)·1`.
+fn adjugate3(a: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
+    let m =
+        |r0: usize, r1: usize, c0: usize, c1: usize| a[r0][c0] * a[r1][c1] - a[r0][c1] * a[r1][c0];
+    [
+        [m(1, 2, 1, 2), -m(0, 2, 1, 2), m(0, 1, 1, 2)],
+        [-m(1, 2, 0, 2), m(0, 2, 0, 2), -m(0, 1, 0, 2)],
+        [m(1, 2, 0, 1), -m(0, 2, 0, 1), m(0, 1, 0, 1)],
+    ]
 }
 
 #[cfg(test)]
