@@ -450,20 +450,45 @@ impl Plan {
 
     /// All points in input order: bodies, then modes, then ratios.
     pub fn points(&self) -> Vec<Point> {
-        let mut out = vec![];
-        for (bi, b) in self.bodies.iter().enumerate() {
-            for &m in &b.modes {
-                for r in self.ratios(b, m) {
-                    out.push(Point {
-                        index: out.len(),
-                        body: bi,
-                        mode: m,
-                        ratio: r,
-                    });
+        self.point_chunks(usize::MAX).flatten().collect()
+    }
+
+    /// The points in input order, in chunks of at most `size`, generated lazily so that
+    /// memory stays flat however large the grid.
+    pub fn point_chunks(&self, size: usize) -> impl Iterator<Item = Vec<Point>> + '_ {
+        let size = size.max(1);
+        let mut groups = self
+            .bodies
+            .iter()
+            .enumerate()
+            .flat_map(|(bi, b)| b.modes.iter().map(move |&m| (bi, b, m)));
+        let mut current: Option<(usize, Mode, Vec<f64>, usize)> = None;
+        let mut index = 0usize;
+        std::iter::from_fn(move || {
+            let mut chunk = Vec::new();
+            while chunk.len() < size {
+                if current.as_ref().is_none_or(|c| c.3 >= c.2.len()) {
+                    match groups.next() {
+                        Some((bi, b, m)) => current = Some((bi, m, self.ratios(b, m), 0)),
+                        None => break,
+                    }
+                    continue;
                 }
+                let c = current.as_mut().expect("set above");
+                let take = (size - chunk.len()).min(c.2.len() - c.3);
+                for &ratio in &c.2[c.3..c.3 + take] {
+                    chunk.push(Point {
+                        index,
+                        body: c.0,
+                        mode: c.1,
+                        ratio,
+                    });
+                    index += 1;
+                }
+                c.3 += take;
             }
-        }
-        out
+            (!chunk.is_empty()).then_some(chunk)
+        })
     }
 }
 

@@ -64,15 +64,20 @@ pub fn run(args: Args) -> Result<()> {
     let spec = SpecFile::read(&args.spec)?;
     let plan = Plan::from_spec(&spec, args.out.clone())?;
     prepare_out_dir(&plan.out_dir)?;
-    let points = plan.points();
+    let plan_ref = &plan;
+    let total: usize = plan
+        .bodies
+        .iter()
+        .flat_map(|b| b.modes.iter().map(move |&m| plan_ref.ratios(b, m).len()))
+        .sum();
     let meta = plan_metadata(&spec, &plan);
     let path = plan.out_dir.join("stability.parquet");
     let n = with_threads(args.threads, || -> Result<usize> {
         let mut sink: Option<ParquetSink> = None;
-        let bar_total = points.len();
+        let bar_total = total;
         let mut done = 0;
-        for chunk in points.chunks(BATCH) {
-            let rows = evaluate_all(&plan, chunk, plan.rtol, "sweep");
+        for chunk in plan.point_chunks(BATCH) {
+            let rows = evaluate_all(&plan, &chunk, plan.rtol, "sweep");
             done += rows.len();
             let t = rows_table(&rows);
             match &mut sink {
