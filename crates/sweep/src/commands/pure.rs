@@ -8,12 +8,22 @@ use kirchhoff_floquet::pure::analyse;
 /// Arguments of `kirchhoff pure`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// Axis of translation and rotation: a, b or c.
+    /// Axis of translation and rotation: a, b or c (or `all` with --range).
     #[arg(long)]
     pub axis: String,
     /// L/P along the axis (finite; any sign).
-    #[arg(long, allow_negative_numbers = true)]
-    pub ratio: f64,
+    #[arg(long, allow_negative_numbers = true, required_unless_present = "range")]
+    pub ratio: Option<f64>,
+    /// A sweep instead of one ratio: START,STOP,N equally spaced values of L/P
+    /// (with --out, and optionally --plot).
+    #[arg(long, conflicts_with = "ratio", requires = "out")]
+    pub range: Option<String>,
+    /// Output Parquet table of the sweep (with --range).
+    #[arg(long)]
+    pub out: Option<std::path::PathBuf>,
+    /// Figure of max Re λ against L/P, like the paper's Fig. PmodeB (.svg or .png).
+    #[arg(long, requires = "range")]
+    pub plot: Option<std::path::PathBuf>,
     /// Linear momentum P (> 0); eigenvalues scale with it.
     #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
     pub p: f64,
@@ -28,20 +38,23 @@ pub struct Args {
 /// Runs `kirchhoff pure`.
 pub fn run(args: Args) -> Result<()> {
     let body = args.body.body()?;
+    if let Some(range) = &args.range {
+        return run_range(&args, &body, range);
+    }
     let axis = match args.axis.as_str() {
         "a" => 0,
         "b" => 1,
         "c" => 2,
         other => return Err(usage(format!("--axis: must be a, b or c, got '{other}'"))),
     };
-    if !args.ratio.is_finite() {
+    let ratio = args.ratio.unwrap_or(f64::NAN);
+    if !ratio.is_finite() {
         return Err(usage(format!(
-            "--ratio: must be a finite number, got {}",
-            args.ratio
+            "--ratio: must be a finite number, got {ratio}"
         )));
     }
     let p = positive("--p", args.p)?;
-    let r = analyse(&body, axis, args.ratio, p).map_err(|e| usage(e.to_string()))?;
+    let r = analyse(&body, axis, ratio, p).map_err(|e| usage(e.to_string()))?;
     let crit = if axis == 0 {
         kirchhoff_dynamics::pure::paper_critical_ratio_sq(&body).map(f64::sqrt)
     } else {
@@ -51,7 +64,7 @@ pub fn run(args: Args) -> Result<()> {
         println!(
             "{}",
             serde_json::json!({
-                "axis": args.axis, "ratio": args.ratio, "p": p,
+                "axis": args.axis, "ratio": ratio, "p": p,
                 "eigenvalues": r.eigenvalues, "numeric_eigenvalues": r.numeric_eigenvalues,
                 "max_re_lambda": r.max_re_lambda, "stable": r.stable,
                 "closed_vs_numeric": r.closed_vs_numeric, "critical_ratio": crit,
@@ -61,7 +74,7 @@ pub fn run(args: Args) -> Result<()> {
         println!(
             "pure {}-axis mode at L/P = {} (P = {p}): {}",
             args.axis,
-            args.ratio,
+            ratio,
             if r.stable {
                 "stable (marginally)"
             } else {
@@ -77,4 +90,164 @@ pub fn run(args: Args) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// `--range START,STOP,N`: the eigenvalues over a grid of `L/P`, as a table and a figure.
+fn run_range(args: &Args, body: &kirchhoff_dynamics::Body, range: &str) -> Result<()> {
+    use crate::table::{Column, Table, check_writable, write_parquet};
+    let axes: Vec<usize> = match args.axis.as_str() {
+        "a" => vec![0],
+        "b" => vec![1],
+        "c" => vec![2],
+        "all" => vec![0, 1, 2],
+        other => {
+            return Err(usage(format!(
+                "--axis: must be a, b, c or all, got '{other}'"
+            )));
+        }
+    };
+    let parts: Vec<&str> = range.split(',').map(str::trim).collect();
+    let bad = || {
+        usage(format!(
+            "--range: expected START,STOP,N with START < STOP and N >= 2, got '{range}'"
+        ))
+    };
+    if parts.len() != 3 {
+        return Err(bad());
+    }
+    let (a, b) = (
+        parts[0].parse::<f64>().map_err(|_| bad())?,
+        parts[1].parse::<f64>().map_err(|_| bad())?,
+    );
+    let n = parts[2].parse::<usize>().map_err(|_| bad())?;
+    if !(a.is_finite() && b.is_finite() && a < b && (2..=10_000_000).contains(&n)) {
+        return Err(bad());
+    }
+    let p = positive("--p", args.p)?;
+    let out = args.out.clone().expect("clap: --range requires --out");
+    check_writable(&out, "--out")?;
+    if let Some(plot) = &args.plot {
+        crate::plot::format_of(plot, "--plot")?;
+        check_writable(plot, "--plot")?;
+    }
+    let mut rows = vec![];
+    for &axis in &axes {
+        for k in 0..n {
+            let ratio = a + (b - a) * k as f64 / (n - 1) as f64;
+            rows.push(analyse(body, axis, ratio, p).map_err(|e| usage(e.to_string()))?);
+        }
+    }
+    let mut t = Table::default();
+    let names = ['a', 'b', 'c'];
+    t.push(
+        "axis",
+        "",
+        Column::Str(rows.iter().map(|r| names[r.axis].to_string()).collect()),
+    );
+    t.push(
+        "ratio",
+        "L/P (1/length)",
+        Column::F64(rows.iter().map(|r| r.ratio).collect()),
+    );
+    for q in 0..4 {
+        t.push(
+            &format!("re_{q}"),
+            "1/time",
+            Column::F64(rows.iter().map(|r| r.eigenvalues[q][0]).collect()),
+        );
+        t.push(
+            &format!("im_{q}"),
+            "1/time",
+            Column::F64(rows.iter().map(|r| r.eigenvalues[q][1]).collect()),
+        );
+    }
+    t.push(
+        "max_re_lambda",
+        "1/time",
+        Column::F64(rows.iter().map(|r| r.max_re_lambda).collect()),
+    );
+    t.push(
+        "closed_vs_numeric",
+        "1/time",
+        Column::F64(rows.iter().map(|r| r.closed_vs_numeric).collect()),
+    );
+    t.push(
+        "stable",
+        "",
+        Column::Bool(rows.iter().map(|r| r.stable).collect()),
+    );
+    let mut meta = crate::provenance::base_metadata();
+    meta.push(("body".into(), crate::util::body_json(body).to_string()));
+    meta.push(("p".into(), p.to_string()));
+    write_parquet(&out, &t, &meta)?;
+    if let Some(plot) = &args.plot {
+        let fig = PureFigure {
+            rows: &rows,
+            axes: &axes,
+        };
+        crate::plot::render(plot, (1200, 380 * axes.len() as u32), &fig)?;
+    }
+    let worst = rows
+        .iter()
+        .map(|r| r.closed_vs_numeric)
+        .fold(0.0f64, f64::max);
+    println!(
+        "wrote {} rows to {}; largest |closed form − faer| = {worst:.2e}",
+        rows.len(),
+        out.display()
+    );
+    Ok(())
+}
+
+/// max Re λ against L/P, one panel per axis (paper Fig. PmodeB).
+struct PureFigure<'a> {
+    rows: &'a [kirchhoff_floquet::pure::PureResult],
+    axes: &'a [usize],
+}
+
+impl crate::plot::Figure for PureFigure<'_> {
+    fn draw<DB: plotters::prelude::DrawingBackend>(
+        &self,
+        root: &plotters::prelude::DrawingArea<DB, plotters::coord::Shift>,
+    ) -> Result<()>
+    where
+        DB::ErrorType: 'static,
+    {
+        use plotters::prelude::*;
+        let e = |x: DrawingAreaErrorKind<DB::ErrorType>| anyhow::anyhow!("plot: {x}");
+        root.fill(&WHITE).map_err(e)?;
+        let panels = root.split_evenly((self.axes.len(), 1));
+        for (panel, &axis) in panels.iter().zip(self.axes) {
+            let pts: Vec<(f64, f64)> = self
+                .rows
+                .iter()
+                .filter(|r| r.axis == axis)
+                .map(|r| (r.ratio, r.max_re_lambda.max(0.0)))
+                .collect();
+            let x0 = pts.first().map_or(0.0, |p| p.0);
+            let x1 = pts.last().map_or(1.0, |p| p.0);
+            let ymax = pts.iter().map(|p| p.1).fold(0.0f64, f64::max).max(1e-3) * 1.1;
+            let name = ['a', 'b', 'c'][axis];
+            let mut chart = ChartBuilder::on(panel)
+                .caption(format!("pure {name}-axis mode"), (crate::plot::FONT, 20))
+                .margin(12)
+                .x_label_area_size(40)
+                .y_label_area_size(60)
+                .build_cartesian_2d(x0..x1, 0.0..ymax)
+                .map_err(e)?;
+            chart
+                .configure_mesh()
+                .disable_mesh()
+                .x_desc(format!("L_{name} / P_{name}"))
+                .y_desc("max Re λ")
+                .label_style((crate::plot::FONT, 14))
+                .axis_desc_style((crate::plot::FONT, 16))
+                .draw()
+                .map_err(e)?;
+            chart
+                .draw_series(LineSeries::new(pts, RGBColor(33, 113, 181).stroke_width(2)))
+                .map_err(e)?;
+        }
+        Ok(())
+    }
 }
