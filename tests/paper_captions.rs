@@ -13,7 +13,6 @@ use kirchhoff_dynamics::planar::{Family, Mode, PlanarOrbit};
 use kirchhoff_dynamics::{Body, State};
 use kirchhoff_floquet::{FloquetOptions, evaluate};
 use serde_json::Value;
-use std::collections::BTreeSet;
 use std::time::Instant;
 
 fn body_ref() -> Value {
@@ -91,7 +90,7 @@ fn rounds_to(value: f64, printed: &str) -> bool {
 fn paper_body_matches_mpmath() {
     // Reference: tests/data/body.json, mpmath at 30 digits (Carlson R_D, checked against
     // quadrature of Lamb's integrals). Observed with this build: largest relative error
-    // 2.6e-16 (one or two ulps), printed by the test.
+    // 4.5e-16 (two ulps), printed by the test.
     let b = Body::paper();
     let r = body_ref();
     let mut worst = 0.0f64;
@@ -148,13 +147,23 @@ fn paper_caption_invariants() {
         let ratio = inv.p_dot_p / inv.energy;
         for (ours, key) in [
             (inv.p_dot_p, "p_dot_p"),
-            (inv.l_dot_p, "l_dot_p"),
             (inv.energy, "energy"),
             (ratio, "ratio_pp_over_e"),
             (ratio / b.solid_mass().unwrap(), "ratio_pp_over_e_ms"),
         ] {
             assert_close(ours, c[key].as_f64().unwrap(), 1e-12, 0.0);
         }
+        // L·P to 1e-12 relative too, except where it cancels: the IC's components are
+        // binary64 roundings of the printed decimals, so L·P is only defined to
+        // ~ε·Σ|P_n L_n| (zone5fol light brown: L·P = 1.7e-4 from terms of size 14).
+        let x = state(e);
+        let lp_scale: f64 = (0..3).map(|n| (x[n] * x[3 + n]).abs()).sum();
+        assert_close(
+            inv.l_dot_p,
+            c["l_dot_p"].as_f64().unwrap(),
+            1e-12,
+            4.0 * f64::EPSILON * lp_scale,
+        );
         // Each printed quantity: consistent ones round to the printed value at the
         // printed precision; the data file's inconsistent ones really do not (so that
         // captions.json stays honest). The printed ratio is read as P·P/E (DESIGN.md §1).
@@ -242,7 +251,9 @@ fn invariant_caption_orbits_conserve() {
     // Over t = 0…1000 at rtol = atol = 1e-12 from every caption IC, the relative drift of
     // E and P·P (relative to their values at t = 0) and of L·P (relative to
     // max(|L·P|, |P||L|) at t = 0, since L·P vanishes or nearly so for most captions)
-    // stays below 1e-9, checked after every accepted step.
+    // stays below 1e-9, checked after every accepted step. Observed: worst 4.9e-10 for
+    // P·P and 4.4e-10 for E (zone7fol dark grey, |P| = 21, 77 402 steps), 9.6e-11 for L·P;
+    // 1.87e6 steps in all, about 0.5 s.
     let b = Body::paper();
     let data = captions();
     let sol = solver(1e-12);
@@ -297,12 +308,22 @@ fn invariant_caption_orbits_conserve() {
     );
 }
 
-/// Integrated orbit vs closed form: the raw error, the error after aligning the phase,
-/// the largest phase shift, all relative to `max(|P|, |L_j|)`.
+/// Integrated orbit vs closed form; distances relative to `scale = max(|P|, |L_j|)`.
 struct PlanarComparison {
+    /// `max |x(t) − x_an(t)|∞ / scale` over the samples.
     raw: f64,
+    /// The same after aligning the phase: `max min_δ |x(t) − x_an(t + δ)|∞ / scale`.
     aligned: f64,
+    /// The largest phase shift `|δ|` (time units).
     phase: f64,
+    /// Largest relative error of `r = P·P/E` along the integrated orbit, at least 4ε
+    /// (the initial state is rounded, and `r` is evaluated in floating point).
+    eps_r: f64,
+    /// Largest relative error of `E`.
+    eps_e: f64,
+    /// `max |ẋ|∞ / scale` along the orbit.
+    speed: f64,
+    /// Accepted steps.
     steps: u64,
 }
 
@@ -324,6 +345,8 @@ fn align_phase(b: &Body, orbit: &PlanarOrbit, x: &State, t: f64, guess: f64) -> 
     d
 }
 
+/// Integrates the full 6D equations from the orbit's initial state over `periods` periods
+/// and compares with the closed form at `n + 1` equally spaced times.
 fn compare_planar(
     b: &Body,
     orbit: &PlanarOrbit,
@@ -339,30 +362,81 @@ fn compare_planar(
     let (xs, stats) = integrate_sampled(&solver(rtol), &sys, 0.0, x0, &times).unwrap();
     let scale = orbit.p.max(orbit.inertia_j * orbit.eta);
     let dist = |a: &State, c: &State| (0..6).map(|q| (a[q] - c[q]).abs()).fold(0.0, f64::max);
-    let (mut raw, mut aligned, mut phase) = (0.0f64, 0.0f64, 0.0f64);
+    let mut c = PlanarComparison {
+        raw: 0.0,
+        aligned: 0.0,
+        phase: 0.0,
+        eps_r: 4.0 * f64::EPSILON,
+        eps_e: 0.0,
+        speed: 0.0,
+        steps: stats.accepted,
+    };
     let mut guess = 0.0;
+    let ax = orbit.axes;
     for (t, x) in times.iter().zip(&xs) {
-        raw = raw.max(dist(x, &orbit.state_at(*t)) / scale);
+        let xa = orbit.state_at(*t);
+        c.raw = c.raw.max(dist(x, &xa) / scale);
         let d = align_phase(b, orbit, x, *t, guess);
         guess = d;
-        aligned = aligned.max(dist(x, &orbit.state_at(t + d)) / scale);
-        phase = phase.max(d.abs());
-        // out-of-plane components stay exactly zero (the plane is invariant)
-        let ax = orbit.axes;
+        c.aligned = c.aligned.max(dist(x, &orbit.state_at(t + d)) / scale);
+        c.phase = c.phase.max(d.abs());
+        let inv = b.invariants(x);
+        c.eps_r = c
+            .eps_r
+            .max((inv.p_dot_p / inv.energy - orbit.ratio).abs() / orbit.ratio);
+        c.eps_e = c
+            .eps_e
+            .max((inv.energy - orbit.energy).abs() / orbit.energy);
+        let speed = b.rhs(&xa).iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        c.speed = c.speed.max(speed / scale);
+        // The out-of-plane components stay exactly zero (the plane is invariant).
         assert_eq!((x[ax.j], x[3 + ax.i], x[3 + ax.k]), (0.0, 0.0, 0.0));
     }
-    PlanarComparison {
-        raw,
-        aligned,
-        phase,
-        steps: stats.accepted,
-    }
+    c
+}
+
+/// `|d ln τ / d ln r|` of the closed-form period, by central differences that stay on the
+/// orbit's side of the separatrix.
+fn period_sensitivity(b: &Body, orbit: &PlanarOrbit) -> f64 {
+    let r = orbit.ratio;
+    let h = 1e-3 * (r - orbit.mode.transition(b)).abs() / r;
+    let tau = |x: f64| {
+        PlanarOrbit::new(b, orbit.mode, x, orbit.energy)
+            .unwrap()
+            .period
+    };
+    (tau(r * (1.0 + h)) - tau(r * (1.0 - h))).abs() / (2.0 * h * orbit.period)
 }
 
 #[test]
 fn analytic_planar_orbits_match_elliptic_functions() {
+    // The full 6D equations integrated at rtol = atol = 1e-12 from the closed-form initial
+    // state, against the closed form (paper eq. solb; planar.rs) at 201 times over 10
+    // periods, for all six modes at 10 %, 50 %, 90 % of their range and near the
+    // separatrix r_sep = 2M_i at |r − r_sep|/r_sep = 1e-6 and 1e-9 (tumbling below it,
+    // flutter above: both sides of the three separatrices).
+    //
+    // What limits the agreement, and what is asserted. ε_r, ε_E are the largest relative
+    // errors of the integrated orbit's r = P·P/E and E (ε_r ≥ 4ε: the initial state is
+    // rounded); S = |d ln τ/d ln r|, ≈ 1/(δ ln(16/|1−m|)) at relative distance δ from the
+    // separatrix (≈ 0.05–17 inside the ranges, 7e4 at δ = 1e-6, 5e7 at δ = 1e-9).
+    // 1. Shape: after aligning the phase, the distance to the closed-form orbit is
+    //    ≤ 20·(rtol + ε_r/√|1−m|). Near the saddle the level curves of E on the P·P
+    //    cylinder crowd together: a change ε of r moves the curve by ~ε/√|1−m| there.
+    //    (Observed: ≤ 0.4 of this bound; ≤ 7.1e-11 absolute.)
+    // 2. Phase: |δ| ≤ 20·t_end·(rtol + S·ε_r + ε_E/2). Since τ = 4K(m(r))/η(r, E) with
+    //    η ∝ √E, an orbit whose r and E are off by ε_r, ε_E has its period off by
+    //    S·ε_r + ε_E/2; the integrator's own phase error grows like rtol·t. Near the
+    //    separatrix S·ε_r dominates: at δ = 1e-9 the rounding of the initial state alone
+    //    (ε_r ≈ 1e-15) shifts the phase by ~1e-7 of a period in 10 periods, a property of
+    //    the problem that no integrator beats. (Observed: ≤ 0.04 of this bound.)
+    // 3. Raw, without alignment: ≤ shape bound + max|ẋ|·phase bound (to first order), and
+    //    for the orbits inside the ranges directly ≤ 100·rtol (10 periods of phase error
+    //    of ~rtol each). (Observed: 3e-5 at δ = 1e-9, ≤ 5.4e-11 inside the ranges.)
     let b = Body::paper();
     let rtol = 1e-12;
+    let mut worst = [0.0f64; 3];
+    let mut worst_interior = 0.0f64;
     for mode in Mode::ALL {
         let (lo, hi) = mode.existence(&b);
         let sep = mode.transition(&b);
@@ -371,28 +445,55 @@ fn analytic_planar_orbits_match_elliptic_functions() {
         } else {
             1.0
         };
-        let mut ratios: Vec<(f64, String)> = [0.1, 0.5, 0.9]
+        let mut ratios: Vec<(f64, bool)> = [0.1, 0.5, 0.9]
             .iter()
-            .map(|f| (lo + f * (hi - lo), format!("{f} of range")))
+            .map(|f| (lo + f * (hi - lo), true))
             .collect();
         for d in [1e-6, 1e-9] {
-            ratios.push((sep * (1.0 + side * d), format!("sep {side:+}{d:e}")));
+            ratios.push((sep * (1.0 + side * d), false));
         }
-        for (r, why) in ratios {
+        for (r, interior) in ratios {
             let orbit = PlanarOrbit::new(&b, mode, r, 1.0).unwrap();
             let c = compare_planar(&b, &orbit, rtol, 10.0, 200);
+            let s = period_sensitivity(&b, &orbit);
+            let t_end = 10.0 * orbit.period;
+            let shape_tol = 20.0 * (rtol + c.eps_r / orbit.m1.abs().sqrt());
+            let phase_tol = 20.0 * t_end * (rtol + s * c.eps_r + 0.5 * c.eps_e);
+            let raw_tol = shape_tol + c.speed * phase_tol;
+            let label = format!("{} at r = {r:.12} (1−m = {:.2e})", mode.name(&b), orbit.m1);
             eprintln!(
-                "{:5} {why:18} m1 {:9.2e} tau {:8.3} raw {:9.2e} aligned {:9.2e} phase/tau {:9.2e} steps {}",
-                mode.name(&b),
-                orbit.m1,
-                orbit.period,
-                c.raw / rtol,
-                c.aligned / rtol,
-                c.phase / orbit.period / rtol,
+                "{label:42} S {s:7.1e} eps_r {:7.1e} eps_E {:7.1e} | raw {:7.1e} aligned {:7.1e} \
+                 phase/tau {:7.1e} | of bound: shape {:5.3} phase {:5.3} raw {:5.3} | {} steps",
+                c.eps_r,
+                c.eps_e,
+                c.raw,
+                c.aligned,
+                c.phase / orbit.period,
+                c.aligned / shape_tol,
+                c.phase / phase_tol,
+                c.raw / raw_tol,
                 c.steps
             );
+            assert!(c.aligned <= shape_tol, "{label}: shape {:e}", c.aligned);
+            assert!(c.phase <= phase_tol, "{label}: phase {:e}", c.phase);
+            assert!(c.raw <= raw_tol, "{label}: raw {:e}", c.raw);
+            if interior {
+                assert!(c.raw <= 100.0 * rtol, "{label}: raw {:e}", c.raw);
+                worst_interior = worst_interior.max(c.raw);
+            }
+            for (w, v) in worst
+                .iter_mut()
+                .zip([c.raw, c.aligned, c.phase / orbit.period])
+            {
+                *w = w.max(v);
+            }
         }
     }
+    eprintln!(
+        "worst: raw {:.2e} ({worst_interior:.2e} inside the ranges), aligned {:.2e}, \
+         phase/period {:.2e}",
+        worst[0], worst[1], worst[2]
+    );
 }
 
 /// What a zone of the paper's stability diagram says about a planar mode.
@@ -497,49 +598,84 @@ fn zones_with(ch: &[Char; 6]) -> Vec<u32> {
 
 #[test]
 fn paper_zone_membership_of_captions() {
+    // For every caption example of §4–5 with a zone (45 ICs), the character of the six
+    // planar modes at the IC's own ratio r = P·P/E (not the printed ratio, which differs
+    // for several captions: captions.json) equals the character of the zone it names.
+    //
+    // Three do not, each an IC whose printed E (and hence the printed ratio, which is the
+    // printed P·P over the printed E) is inconsistent with the printed components beyond
+    // rounding (captions.json: "not explained by rounding"); at the printed ratio each
+    // matches its zone, so the zone is the paper's intent and the components are misprinted:
+    // - zone2fol (a) silver-blue: r = 3.0513 (printed 2.3): only T_c unstable (zones 3/5);
+    // - zone2fol (c) black: r = 5.1000 (printed 2.34): all tumbling unstable (zone 7); this
+    //   IC is the one of Figure doublebhomo, whose caption says Zone 7, r = 5.1;
+    // - zone5fol dark grey: r = 5.7340 (printed 4.8): T_a stable, F_bc and F_cb unstable
+    //   (zone 9).
+    // The other ratio mismatches (tcflipreg 2.6761 vs 2.6667, tcflipchao 3.8294 vs 3.9231,
+    // tbhomo, tapmtb, zone8fol silver-blue 5.4193 vs 5.31) stay inside their zones.
     let b = Body::paper();
     let data = captions();
     let names: Vec<String> = Mode::ALL.iter().map(|m| m.name(&b)).collect();
     assert_eq!(names, ["T_a", "T_b", "T_c", "F_bc", "F_cb", "F_ac"]);
-    let mut matched = 0;
-    let mut mismatches: Vec<String> = vec![];
+    let start = Instant::now();
+    let mut checked = 0;
+    let mut mismatches: Vec<(String, Vec<u32>)> = vec![];
+    let mut min_margin = (f64::INFINITY, String::new());
     for e in initial_conditions(&data) {
         let Some(zone) = e["zone"].as_u64() else {
             continue;
         };
+        checked += 1;
         let zone = zone as u32;
         let expected = ZONES.iter().find(|z| z.0 == zone).unwrap();
         let inv = b.invariants(&state(e));
         let r = inv.p_dot_p / inv.energy;
         let (ch, margin) = character(&b, r);
-        // No classification sits on a knife edge at this tolerance.
+        // No classification sits on a knife edge: every Tr C is well away from −1 and 3.
         assert!(
             margin > 1e-6,
             "{}: Tr C within {margin:e} of a limit",
             name(e)
         );
-        let unstable: BTreeSet<&str> = (0..6)
+        if margin < min_margin.0 {
+            min_margin = (margin, name(e));
+        }
+        if ch == expected.1 {
+            continue;
+        }
+        let unstable: Vec<&str> = (0..6)
             .filter(|&n| ch[n] == Char::Unstable)
             .map(|n| names[n].as_str())
             .collect();
-        if ch == expected.1 {
-            matched += 1;
-            continue;
-        }
         let printed = e["ratio"].as_f64().unwrap();
-        let (ch_p, _) = character(&b, printed);
-        let line = format!(
-            "{}: zone {zone} named, r = {r:.6} has unstable {unstable:?} = zone {:?}; \
-             printed r = {printed} gives zone {:?}",
+        let (ch_printed, _) = character(&b, printed);
+        eprintln!(
+            "{}: names zone {zone} ({}); at the IC's r = {r:.6} unstable {unstable:?} = \
+             zone {:?}; at the printed r = {printed}: zone {:?}",
             name(e),
+            expected.2,
             zones_with(&ch),
-            zones_with(&ch_p)
+            zones_with(&ch_printed)
         );
-        eprintln!("{line}");
-        mismatches.push(line);
+        // At the printed ratio the caption is in its zone.
+        assert_eq!(ch_printed, expected.1, "{}", name(e));
+        mismatches.push((name(e), zones_with(&ch)));
     }
+    assert_eq!(checked, 45);
+    assert_eq!(
+        mismatches,
+        [
+            ("zone2fol (a) silver-blue".to_string(), vec![3, 5]),
+            ("zone2fol (c) black".to_string(), vec![7]),
+            ("zone5fol dark grey".to_string(), vec![9]),
+        ]
+    );
     eprintln!(
-        "{matched} captions match their zone, {} do not",
-        mismatches.len()
+        "{checked} caption examples, {} in their zone at the IC's ratio; smallest distance \
+         of a Tr C to −1 or 3: {:.2e} ({}); {:.2} s",
+        checked - mismatches.len(),
+        min_margin.0,
+        min_margin.1,
+        start.elapsed().as_secs_f64()
     );
 }

@@ -549,8 +549,10 @@ mod tests {
 
     #[test]
     fn bad_input_is_rejected() {
-        let mut e = Ellipsoid::default();
-        e.b = -1.0;
+        let mut e = Ellipsoid {
+            b: -1.0,
+            ..Ellipsoid::default()
+        };
         assert!(matches!(
             Body::ellipsoid(e),
             Err(DynamicsError::InvalidParameter { name: "b", .. })

@@ -69,6 +69,10 @@ pub enum FloquetError {
     },
 }
 
+/// The uncertainty of `Tr C` in units of `rtol·max(1, ‖C‖_max)` (the reference tests
+/// observe ≤ 3).
+pub const TRACE_TOL_FACTOR: f64 = 100.0;
+
 /// Options of a Floquet evaluation.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FloquetOptions {
@@ -184,11 +188,18 @@ impl Stability {
         !matches!(self, Stability::Stable)
     }
 
-    /// The classification of a trace.
+    /// The classification of a trace (exact levels).
     pub fn of_trace(trace: f64) -> Self {
-        if trace > 3.0 {
+        Self::of_trace_within(trace, 0.0)
+    }
+
+    /// The classification of a trace known to `±tol`: within `tol` of the levels 3 and −1
+    /// the multipliers are on the unit circle to the accuracy of the computation
+    /// (marginal), which counts as stable.
+    pub fn of_trace_within(trace: f64, tol: f64) -> Self {
+        if trace > 3.0 + tol {
             Stability::Unstable
-        } else if trace < -1.0 {
+        } else if trace < -1.0 - tol {
             Stability::UnstableFlip
         } else {
             Stability::Stable
@@ -347,8 +358,11 @@ pub struct FloquetResult {
     pub mu: f64,
     /// `λ = μ/τ`.
     pub lambda: f64,
-    /// The classification.
+    /// The classification, within `trace_tolerance` of the levels.
     pub stability: Stability,
+    /// The uncertainty of `Tr C` used to classify: `100·rtol·max(1, ‖C‖, ‖Φ‖‖Φ⁻¹‖)`
+    /// (max-norms; `Φ` over the half period when the symmetry is used).
+    pub trace_tolerance: f64,
     /// `|det Φ − 1|` of the integrated fundamental matrix (the product of the segments'
     /// determinants; over the half period when the symmetry is used).
     pub det_residual: f64,
@@ -544,10 +558,21 @@ pub fn monodromy(
     let trace_scaled = c[0][0] + c[1][1] + c[2][2];
     let trace = trace_scaled * log_scale.exp();
     let mu = growth_from_trace(trace_scaled, log_scale);
+    // The trace is a sum of entries each known to ~rtol·‖C‖ (a Jordan block of the
+    // degenerate, e.g. spheroidal, cases has ‖C‖ ≫ |Tr C|): classify within that.
+    // With the half period, C = S Φ⁻¹ S Φ amplifies the errors of Φ by up to ‖Φ‖‖Φ⁻¹‖.
+    let amplification = if half {
+        (max_abs(&phi_acc) * max_abs(&inv_acc)).ln() + ls_phi + ls_inv
+    } else {
+        f64::NEG_INFINITY
+    };
+    let trace_tolerance = TRACE_TOL_FACTOR
+        * opts.rtol
+        * (max_abs(&c).ln() + log_scale).max(amplification).max(0.0).exp();
     let stability = if log_scale > 0.0 {
         Stability::of_trace(trace_scaled.signum() * f64::INFINITY)
     } else {
-        Stability::of_trace(trace)
+        Stability::of_trace_within(trace, trace_tolerance)
     };
     // δ(L·P) covector w = (L_j, P_i, P_k) in the order (p_j, l_i, l_k)
     let w = [base0[2], base0[0], base0[1]];
@@ -578,6 +603,7 @@ pub fn monodromy(
         mu,
         lambda: mu / orbit.period,
         stability,
+        trace_tolerance,
         det_residual: (det_prod - 1.0).abs(),
         first_integral_drift,
         closure_error,
@@ -608,18 +634,4 @@ fn adjugate3(a: &[[f64; 3]; 3]) -> [[f64; 3]; 3] {
         [-m(1, 2, 0, 2), m(0, 2, 0, 2), -m(0, 1, 0, 2)],
         [m(1, 2, 0, 1), -m(0, 2, 0, 1), m(0, 1, 0, 1)],
     ]
-}
-
-#[cfg(test)]
-pub(crate) mod testutil {
-    /// Asserts `|actual − expected| ≤ atol + rtol·|expected|`.
-    #[track_caller]
-    pub fn assert_close(actual: f64, expected: f64, rtol: f64, atol: f64) {
-        let tol = atol + rtol * expected.abs();
-        assert!(
-            (actual - expected).abs() <= tol,
-            "actual {actual:e} vs expected {expected:e}: |diff| = {:e} > tol {tol:e}",
-            (actual - expected).abs()
-        );
-    }
 }

@@ -31,6 +31,16 @@ pub enum Command {
     Sweep(commands::sweep::Args),
     /// The stability diagram: sweep, boundaries, zones, tables and figures.
     Zones(commands::zones::Args),
+    /// One trajectory (from --p/--l or a figure caption of the paper) to Parquet and a figure.
+    Trajectory(commands::trajectory::Args),
+    /// Initial conditions on the manifold of given P·P, E, L·P (solve for marked components).
+    Ic(commands::ic::Args),
+    /// Many trajectories from a TOML spec in parallel, with Lyapunov exponents and an overlay plot.
+    Ensemble(commands::ensemble::Args),
+    /// Poincaré section: crossings of a plane in (P, L) space to Parquet and a scatter plot.
+    Poincare(commands::poincare::Args),
+    /// Largest Lyapunov exponent of a trajectory (Benettin's method).
+    Lyapunov(commands::lyapunov::Args),
 }
 
 /// Runs the command line and maps errors to exit codes.
@@ -52,8 +62,18 @@ pub fn main() -> ExitCode {
                     ExitCode::SUCCESS
                 };
             }
+            // one line: clap's first line, plus the list it puts below a trailing ':'
+            // (e.g. the missing required arguments)
             let text = e.to_string();
-            let first = text.lines().next().unwrap_or("invalid arguments");
+            let mut lines = text.lines();
+            let mut first = lines.next().unwrap_or("error: invalid arguments").to_string();
+            if first.ends_with(':') {
+                let items: Vec<&str> = lines
+                    .take_while(|l| !l.trim().is_empty())
+                    .map(str::trim)
+                    .collect();
+                first = format!("{} {}", first, items.join(", "));
+            }
             eprintln!("{first}");
             return ExitCode::from(2);
         }
@@ -65,6 +85,11 @@ pub fn main() -> ExitCode {
         Command::Pure(a) => commands::pure::run(a),
         Command::Sweep(a) => commands::sweep::run(a),
         Command::Zones(a) => commands::zones::run(a),
+        Command::Trajectory(a) => commands::trajectory::run(a),
+        Command::Ic(a) => commands::ic::run(a),
+        Command::Ensemble(a) => commands::ensemble::run(a),
+        Command::Poincare(a) => commands::poincare::run(a),
+        Command::Lyapunov(a) => commands::lyapunov::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -7,6 +7,7 @@ pub mod cli;
 pub mod commands;
 pub mod plan;
 pub mod plot;
+pub mod plot_trajectory;
 pub mod provenance;
 pub mod run;
 pub mod spec;

@@ -333,7 +333,7 @@ impl Plan {
                 ));
             }
             let end_min = r.end_min.unwrap_or(1e-10);
-            if !(end_min.is_finite() && end_min >= 1e-15 && end_min < 1e-2) {
+            if !(1e-15..1e-2).contains(&end_min) {
                 return Err(spec.error_at(
                     Some("ratio"),
                     "end_min",

@@ -40,6 +40,8 @@ pub struct Row {
     pub lambda: Option<f64>,
     /// `stable` / `unstable` / `unstable_flip`.
     pub stability: Option<&'static str>,
+    /// Uncertainty of `Tr C` (within it of 3 or −1 counts as marginal: stable).
+    pub trace_tol: Option<f64>,
     /// `|det C − 1|`.
     pub det_residual: Option<f64>,
     /// Drift of the linear first integral.
@@ -75,6 +77,7 @@ pub fn evaluate_point(plan: &Plan, p: &Point, rtol: f64) -> Row {
         mu: None,
         lambda: None,
         stability: None,
+        trace_tol: None,
         det_residual: None,
         first_integral_drift: None,
         closure_error: None,
@@ -104,6 +107,7 @@ pub fn evaluate_point(plan: &Plan, p: &Point, rtol: f64) -> Row {
             row.mu = Some(res.mu);
             row.lambda = Some(res.lambda);
             row.stability = Some(res.stability.as_str());
+            row.trace_tol = Some(res.trace_tolerance);
             row.det_residual = Some(res.det_residual);
             row.first_integral_drift = Some(res.first_integral_drift);
             row.closure_error = Some(res.closure_error);
@@ -192,6 +196,7 @@ pub fn rows_table(rows: &[Row]) -> Table {
                 .collect(),
         ),
     );
+    t.push("trace_tol", "uncertainty of Tr C", f(&|r| r.trace_tol));
     t.push("det_residual", "|det C - 1|", f(&|r| r.det_residual));
     t.push(
         "first_integral_drift",

@@ -39,19 +39,19 @@ pub fn positive(arg: &str, v: f64) -> Result<f64> {
 #[derive(clap::Args, Clone, Debug)]
 pub struct BodyArgs {
     /// Semiaxis a.
-    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
     pub a: f64,
     /// Semiaxis b.
-    #[arg(long, default_value_t = 0.8, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.8, allow_hyphen_values = true)]
     pub b: f64,
     /// Semiaxis c.
-    #[arg(long, default_value_t = 0.6, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.6, allow_hyphen_values = true)]
     pub c: f64,
     /// Solid density.
-    #[arg(long = "rho-s", default_value_t = 1.0, allow_negative_numbers = true)]
+    #[arg(long = "rho-s", default_value_t = 1.0, allow_hyphen_values = true)]
     pub rho_s: f64,
     /// Fluid density.
-    #[arg(long = "rho-f", default_value_t = 1.0, allow_negative_numbers = true)]
+    #[arg(long = "rho-f", default_value_t = 1.0, allow_hyphen_values = true)]
     pub rho_f: f64,
 }
 

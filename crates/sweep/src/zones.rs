@@ -122,40 +122,50 @@ fn extreme(
 /// `Tr C` close to a level).
 fn brackets(body: &Body, mode: Mode, rows: &[&Row], opts: &FloquetOptions) -> Vec<(f64, f64, f64)> {
     let mut out = vec![];
-    for w in rows.windows(2) {
-        for level in [3.0, -1.0] {
-            let (a, b) = (excess(w[0], level), excess(w[1], level));
-            if a.is_finite() || b.is_finite() {
-                if a.signum() != b.signum() && a != 0.0 {
-                    out.push((w[0].ratio, w[1].ratio, level));
-                }
+    // samples within their trace uncertainty of a level carry no sign: bracket between
+    // the nearest samples on either side that do
+    for level in [3.0, -1.0] {
+        let signed: Vec<(f64, f64)> = rows
+            .iter()
+            .map(|r| (r.ratio, excess(r, level), r.trace_tol.unwrap_or(0.0)))
+            .filter(|&(_, x, tol)| !x.is_nan() && x.abs() > tol)
+            .map(|(r, x, _)| (r, x))
+            .collect();
+        for w in signed.windows(2) {
+            if w[0].1.signum() != w[1].1.signum() {
+                out.push((w[0].0, w[1].0, level));
             }
         }
     }
     // local extrema near a level: the trace may cross and come back between samples
-    let noise = 1e3 * opts.rtol;
     for w in rows.windows(3) {
+        let noise = w.iter().map(|r| r.trace_tol.unwrap_or(0.0)).fold(1e3 * opts.rtol, f64::max);
         let t: Vec<f64> = w.iter().map(|r| r.trace.unwrap_or(f64::NAN)).collect();
         if t.iter().any(|x| !x.is_finite()) {
             continue;
         }
         let (a, b) = (w[0].ratio, w[2].ratio);
-        if t[1] >= t[0] && t[1] >= t[2] && t[1] <= 3.0 && t[1] > 3.0 - 0.5 {
-            if let Some((x, fx)) = extreme(body, mode, a, b, true, opts) {
-                // a touch within the integration noise is a tangency, not a window
-                if fx > 3.0 + noise {
-                    out.push((a, x, 3.0));
-                    out.push((x, b, 3.0));
-                }
-            }
+        // (a sample within the noise of the level is marginal: nothing to search)
+        if t[1] >= t[0]
+            && t[1] >= t[2]
+            && t[1] < 3.0 - noise
+            && t[1] > 3.0 - 0.5
+            && let Some((x, fx)) = extreme(body, mode, a, b, true, opts)
+            // a touch within the integration noise is a tangency, not a window
+            && fx > 3.0 + noise
+        {
+            out.push((a, x, 3.0));
+            out.push((x, b, 3.0));
         }
-        if t[1] <= t[0] && t[1] <= t[2] && t[1] >= -1.0 && t[1] < -1.0 + 0.5 {
-            if let Some((x, fx)) = extreme(body, mode, a, b, false, opts) {
-                if fx < -1.0 - noise {
-                    out.push((a, x, -1.0));
-                    out.push((x, b, -1.0));
-                }
-            }
+        if t[1] <= t[0]
+            && t[1] <= t[2]
+            && t[1] > -1.0 + noise
+            && t[1] < -1.0 + 0.5
+            && let Some((x, fx)) = extreme(body, mode, a, b, false, opts)
+            && fx < -1.0 - noise
+        {
+            out.push((a, x, -1.0));
+            out.push((x, b, -1.0));
         }
     }
     out.sort_by(|p, q| p.0.total_cmp(&q.0));
@@ -256,16 +266,11 @@ fn character(plan: &Plan, body: &Body, modes: &[Mode], r: f64) -> (Vec<String>, 
         let (lo, hi) = m.existence(body);
         if r > lo && r < hi {
             present.push(m.name(body));
-            if let Ok(res) = evaluate(
-                body,
-                m,
-                r,
-                1.0,
-                &FloquetOptions::with_rtol(plan.boundary_rtol),
-            ) {
-                if res.stability != Stability::Stable {
-                    unstable.push(m.name(body));
-                }
+            let opts = FloquetOptions::with_rtol(plan.boundary_rtol);
+            if let Ok(res) = evaluate(body, m, r, 1.0, &opts)
+                && res.stability != Stability::Stable
+            {
+                unstable.push(m.name(body));
             }
         }
     }

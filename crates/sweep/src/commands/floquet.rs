@@ -14,13 +14,13 @@ pub struct Args {
     #[arg(long)]
     pub mode: String,
     /// r = P·P/E (> 0).
-    #[arg(long, allow_negative_numbers = true)]
+    #[arg(long, allow_hyphen_values = true)]
     pub ratio: f64,
     /// Energy E (> 0); the trace and μ do not depend on it, λ scales with √E.
-    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
     pub energy: f64,
     /// Integration tolerance, 1e-14 ≤ rtol ≤ 1e-3.
-    #[arg(long, default_value_t = 1e-10, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 1e-10, allow_hyphen_values = true)]
     pub rtol: f64,
     /// Print one JSON object.
     #[arg(long)]

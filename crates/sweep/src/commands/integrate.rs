@@ -20,13 +20,13 @@ pub struct Args {
     #[arg(long, allow_hyphen_values = true)]
     pub l: String,
     /// End time (> 0).
-    #[arg(long = "t-end", allow_negative_numbers = true)]
+    #[arg(long = "t-end", allow_hyphen_values = true)]
     pub t_end: f64,
     /// Relative (and absolute) tolerance, 1e-14 ≤ rtol ≤ 1e-3.
-    #[arg(long, default_value_t = 1e-10, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 1e-10, allow_hyphen_values = true)]
     pub rtol: f64,
     /// Number of equally spaced output samples including t = 0 and t_end (≥ 2).
-    #[arg(long, default_value_t = 1001)]
+    #[arg(long, default_value_t = 1001, allow_hyphen_values = true)]
     pub samples: usize,
     /// Output Parquet file.
     #[arg(long)]

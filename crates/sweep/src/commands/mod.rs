@@ -1,8 +1,13 @@
 //! One module per subcommand: `Args` (clap) and `run`.
 
 pub mod body;
+pub mod ensemble;
 pub mod floquet;
+pub mod ic;
 pub mod integrate;
+pub mod lyapunov;
+pub mod poincare;
 pub mod pure;
 pub mod sweep;
+pub mod trajectory;
 pub mod zones;

@@ -12,11 +12,16 @@ pub struct Args {
     #[arg(long)]
     pub axis: String,
     /// L/P along the axis (finite; any sign).
-    #[arg(long, allow_negative_numbers = true, required_unless_present = "range")]
+    #[arg(long, allow_hyphen_values = true, required_unless_present = "range")]
     pub ratio: Option<f64>,
     /// A sweep instead of one ratio: START,STOP,N equally spaced values of L/P
     /// (with --out, and optionally --plot).
-    #[arg(long, conflicts_with = "ratio", requires = "out")]
+    #[arg(
+        long,
+        conflicts_with = "ratio",
+        requires = "out",
+        allow_hyphen_values = true
+    )]
     pub range: Option<String>,
     /// Output Parquet table of the sweep (with --range).
     #[arg(long)]
@@ -25,7 +30,7 @@ pub struct Args {
     #[arg(long, requires = "range")]
     pub plot: Option<std::path::PathBuf>,
     /// Linear momentum P (> 0); eigenvalues scale with it.
-    #[arg(long, default_value_t = 1.0, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
     pub p: f64,
     /// Print one JSON object.
     #[arg(long)]

@@ -1,0 +1,493 @@
+//! `kirchhoff trajectory`: one trajectory of the full system from `--p`/`--l` or from a
+//! figure caption of the paper (`--figure NAME[:LABEL]`), to a Parquet time series
+//! (momenta, invariants and, with `--body-frame`, the orientation quaternion and the
+//! centre of mass in the lab frame) and optionally a figure like the paper's.
+//!
+//! The caption presets come from `tests/data/captions.json` (embedded at build time):
+//! every initial condition printed in the paper's captions, with its figure label,
+//! colour label, zone and the printed invariants. It is the one source of truth for
+//! `--figure`.
+
+use crate::commands::integrate::{
+    Sampled, check_rtol, initial_condition, max_drift, sample_trajectory, trajectory_table,
+};
+use crate::plot::{format_of, render};
+use crate::plot_trajectory::TrajectoryFigure;
+use crate::provenance::base_metadata;
+use crate::table::{Column, check_writable, write_parquet};
+use crate::usage;
+use crate::util::{BodyArgs, body_json, jnum, positive};
+use anyhow::Result;
+use kirchhoff_dynamics::ode::OdeOptions;
+use kirchhoff_dynamics::trajectory::{IDENTITY, sample_body_frame};
+use kirchhoff_dynamics::{Body, State};
+use serde::Deserialize;
+use std::path::PathBuf;
+use std::sync::OnceLock;
+
+/// The paper's caption data (see `tests/data/README.md`).
+const CAPTIONS_JSON: &str = include_str!("../../../../tests/data/captions.json");
+
+/// One initial condition printed in a figure caption of the paper.
+#[derive(Clone, Debug, Deserialize)]
+pub struct Preset {
+    /// The figure's LaTeX label, e.g. `tcflipreg`.
+    pub figure: String,
+    /// The curve's label (a colour, panel-prefixed for `zone2fol`), `main` if alone.
+    pub label: String,
+    /// The zone as printed (`null` for the pure-mode figures).
+    pub zone: Option<i64>,
+    /// Printed `P`.
+    pub p: [f64; 3],
+    /// Printed `L`.
+    pub l: [f64; 3],
+    /// Printed `P·P`.
+    pub p_dot_p: f64,
+    /// Printed `L·P`.
+    pub l_dot_p: f64,
+    /// Printed `E`.
+    pub energy: f64,
+    /// Printed ratio (the paper's `P·P/(E M_s)` axis, numerically `P·P/E`).
+    pub ratio: Option<f64>,
+    /// The printed strings (they carry the number of decimals).
+    pub printed_text: PrintedText,
+    /// Per printed quantity: does the computed value round to the printed one.
+    pub consistent: std::collections::BTreeMap<String, bool>,
+    /// Explanation of mismatches, if any.
+    pub note: Option<String>,
+}
+
+/// Printed strings of a caption IC.
+#[derive(Clone, Debug, Deserialize)]
+pub struct PrintedText {
+    /// Components of `P` as printed.
+    pub p: [String; 3],
+    /// Components of `L` as printed.
+    pub l: [String; 3],
+}
+
+impl Preset {
+    /// The state `(P, L)`.
+    pub fn state(&self) -> State {
+        [
+            self.p[0], self.p[1], self.p[2], self.l[0], self.l[1], self.l[2],
+        ]
+    }
+
+    /// `figure:label` with the label normalised (lower case, letters and digits).
+    pub fn id(&self) -> String {
+        format!("{}:{}", self.figure, normalize(&self.label))
+    }
+
+    /// Whether the printed `P·P`, `L·P` and `E` are all consistent with the printed IC.
+    pub fn invariants_consistent(&self) -> bool {
+        ["p_dot_p", "l_dot_p", "energy"]
+            .iter()
+            .all(|k| self.consistent.get(*k).copied().unwrap_or(true))
+    }
+}
+
+#[derive(Deserialize)]
+struct CaptionsFile {
+    entries: Vec<serde_json::Value>,
+}
+
+/// Lower case letters and digits only: `(a) reddish-brown` → `areddishbrown`.
+pub fn normalize(s: &str) -> String {
+    s.chars()
+        .filter(|c| c.is_ascii_alphanumeric())
+        .map(|c| c.to_ascii_lowercase())
+        .collect()
+}
+
+/// Every caption initial condition, in caption order.
+pub fn presets() -> &'static [Preset] {
+    static P: OnceLock<Vec<Preset>> = OnceLock::new();
+    P.get_or_init(|| {
+        let f: CaptionsFile =
+            serde_json::from_str(CAPTIONS_JSON).expect("captions.json is valid JSON");
+        f.entries
+            .into_iter()
+            .filter(|e| e["kind"] == "initial_condition")
+            .map(|e| serde_json::from_value(e).expect("caption entry matches Preset"))
+            .collect()
+    })
+}
+
+/// The preset named `NAME[:LABEL]` (figure label, then the curve label normalised as
+/// in [`normalize`]; a unique substring of the label is enough; the label may be
+/// omitted when the figure has one initial condition).
+pub fn find_preset(spec: &str) -> Result<&'static Preset> {
+    let (fig, label) = match spec.split_once(':') {
+        Some((f, l)) => (f.trim(), Some(normalize(l))),
+        None => (spec.trim(), None),
+    };
+    let all = presets();
+    let of_fig: Vec<&Preset> = all
+        .iter()
+        .filter(|p| p.figure.eq_ignore_ascii_case(fig))
+        .collect();
+    if of_fig.is_empty() {
+        let mut figs: Vec<&str> = all.iter().map(|p| p.figure.as_str()).collect();
+        figs.dedup();
+        return Err(usage(format!(
+            "--figure: unknown figure '{fig}'; the captions have: {}",
+            figs.join(", ")
+        )));
+    }
+    let labels = || {
+        of_fig
+            .iter()
+            .map(|p| normalize(&p.label))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    match label {
+        None if of_fig.len() == 1 => Ok(of_fig[0]),
+        None => Err(usage(format!(
+            "--figure: {fig} has {} initial conditions: use {fig}:LABEL with LABEL one of {}",
+            of_fig.len(),
+            labels()
+        ))),
+        Some(l) => {
+            if let Some(p) = of_fig.iter().find(|p| normalize(&p.label) == l) {
+                return Ok(p);
+            }
+            let hits: Vec<&&Preset> = of_fig
+                .iter()
+                .filter(|p| normalize(&p.label).contains(&l))
+                .collect();
+            match hits.as_slice() {
+                [one] => Ok(one),
+                _ => Err(usage(format!(
+                    "--figure: {fig} has no unique label '{l}'; labels: {}",
+                    labels()
+                ))),
+            }
+        }
+    }
+}
+
+/// The initial condition arguments shared by `trajectory`, `poincare` and `lyapunov`.
+#[derive(clap::Args, Clone, Debug)]
+pub struct IcArgs {
+    /// Initial linear momentum Pa,Pb,Pc (with --l).
+    #[arg(long, allow_hyphen_values = true, conflicts_with = "figure")]
+    pub p: Option<String>,
+    /// Initial angular momentum La,Lb,Lc (with --p).
+    #[arg(long, allow_hyphen_values = true, conflicts_with = "figure")]
+    pub l: Option<String>,
+    /// A caption initial condition of the paper, `NAME[:LABEL]`, e.g. tcflipreg or
+    /// zone7fol:dark-grey (see --list-figures).
+    #[arg(long)]
+    pub figure: Option<String>,
+}
+
+impl IcArgs {
+    /// The initial state and the preset it came from.
+    pub fn resolve(&self) -> Result<(State, Option<&'static Preset>)> {
+        match (&self.figure, &self.p, &self.l) {
+            (Some(f), _, _) => {
+                let p = find_preset(f)?;
+                Ok((p.state(), Some(p)))
+            }
+            (None, Some(p), Some(l)) => Ok((initial_condition(p, l)?, None)),
+            (None, Some(_), None) => Err(usage("--l: missing (give --p and --l, or --figure)")),
+            (None, None, Some(_)) => Err(usage("--p: missing (give --p and --l, or --figure)")),
+            (None, None, None) => Err(usage(
+                "--p, --l: give an initial condition (--p Pa,Pb,Pc --l La,Lb,Lc) or --figure NAME[:LABEL]",
+            )),
+        }
+    }
+}
+
+/// Provenance entries describing an initial condition.
+pub fn ic_metadata(x0: &State, preset: Option<&Preset>) -> Vec<(String, String)> {
+    let mut m = vec![(
+        "initial_state".to_string(),
+        serde_json::json!({"p": &x0[..3], "l": &x0[3..]}).to_string(),
+    )];
+    if let Some(p) = preset {
+        m.push(("figure".into(), p.figure.clone()));
+        m.push(("figure_label".into(), p.label.clone()));
+        m.push((
+            "caption".into(),
+            serde_json::json!({
+                "zone": p.zone, "p_dot_p": p.p_dot_p, "l_dot_p": p.l_dot_p,
+                "energy": p.energy, "ratio": p.ratio, "note": p.note,
+            })
+            .to_string(),
+        ));
+    }
+    m
+}
+
+/// One line describing the preset and its printed invariants.
+pub fn describe(body: &Body, x0: &State, preset: Option<&Preset>) -> String {
+    let inv = body.invariants(x0);
+    let mut s = format!(
+        "initial state P = {:?}, L = {:?}: E = {:.10}, P·P = {:.10}, L·P = {:.10}",
+        &x0[..3],
+        &x0[3..],
+        inv.energy,
+        inv.p_dot_p,
+        inv.l_dot_p
+    );
+    if let Some(p) = preset {
+        s = format!(
+            "figure {} ({}), zone {}: {s}; printed E = {}, P·P = {}, L·P = {}",
+            p.figure,
+            p.label,
+            p.zone.map_or("-".to_string(), |z| z.to_string()),
+            p.energy,
+            p.p_dot_p,
+            p.l_dot_p
+        );
+        if let Some(n) = &p.note {
+            s.push_str(&format!(" (caption check: {n})"));
+        }
+    }
+    s
+}
+
+/// Prints the caption presets.
+pub fn list_figures() {
+    println!("figure:label  zone  P  L  (printed E, P·P, L·P)");
+    for p in presets() {
+        println!(
+            "{}  {}  P = {:?}  L = {:?}  (E = {}, P·P = {}, L·P = {})",
+            p.id(),
+            p.zone.map_or("-".to_string(), |z| z.to_string()),
+            p.p,
+            p.l,
+            p.energy,
+            p.p_dot_p,
+            p.l_dot_p
+        );
+    }
+}
+
+/// Checks `--samples`.
+pub fn check_samples(n: usize) -> Result<usize> {
+    if (2..=100_000_000).contains(&n) {
+        Ok(n)
+    } else {
+        Err(usage(format!(
+            "--samples: must be between 2 and 100000000, got {n}"
+        )))
+    }
+}
+
+/// Arguments of `kirchhoff trajectory`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// The initial condition.
+    #[command(flatten)]
+    pub ic: IcArgs,
+    /// Print the caption presets usable with --figure and exit.
+    #[arg(long = "list-figures")]
+    pub list_figures: bool,
+    /// End time (> 0).
+    #[arg(long = "t-end", allow_hyphen_values = true)]
+    pub t_end: Option<f64>,
+    /// Relative (and absolute) tolerance, 1e-14 ≤ rtol ≤ 1e-3.
+    #[arg(long, default_value_t = 1e-12, allow_hyphen_values = true)]
+    pub rtol: f64,
+    /// Number of equally spaced output samples including t = 0 and t_end (≥ 2).
+    #[arg(long, default_value_t = 10001)]
+    pub samples: usize,
+    /// Also integrate the body's orientation (quaternion q_w..q_z) and its centre of
+    /// mass x, y, z in the lab frame (body starts at the origin, axes along the lab's).
+    #[arg(long = "body-frame")]
+    pub body_frame: bool,
+    /// Output Parquet file.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Figure (.svg or .png): L and P space, time series, motion in space.
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
+    /// The ellipsoid (defaults: the paper's body).
+    #[command(flatten)]
+    pub body: BodyArgs,
+}
+
+/// Runs `kirchhoff trajectory`.
+pub fn run(args: Args) -> Result<()> {
+    if args.list_figures {
+        list_figures();
+        return Ok(());
+    }
+    let body = args.body.body()?;
+    let (x0, preset) = args.ic.resolve()?;
+    let t_end = positive(
+        "--t-end",
+        args.t_end
+            .ok_or_else(|| usage("--t-end: missing (the end time, > 0)"))?,
+    )?;
+    let rtol = check_rtol("--rtol", args.rtol)?;
+    let samples = check_samples(args.samples)?;
+    let out = args
+        .out
+        .as_ref()
+        .ok_or_else(|| usage("--out: missing (the output Parquet file)"))?;
+    check_writable(out, "--out")?;
+    if let Some(p) = &args.plot {
+        format_of(p, "--plot")?;
+        check_writable(p, "--plot")?;
+    }
+    let opts = OdeOptions {
+        rtol,
+        atol: rtol,
+        ..OdeOptions::default()
+    };
+    let (sampled, frame) = if args.body_frame {
+        let times: Vec<f64> = (0..samples)
+            .map(|n| t_end * n as f64 / (samples - 1) as f64)
+            .collect();
+        let f = sample_body_frame(&body, x0, IDENTITY, [0.0; 3], &times, opts)?;
+        let s = Sampled {
+            t: f.t.clone(),
+            x: f.x.clone(),
+            steps: f.stats.accepted,
+        };
+        (s, Some(f))
+    } else {
+        (sample_trajectory(&body, x0, t_end, rtol, samples)?, None)
+    };
+    let mut table = trajectory_table(&body, &sampled);
+    if let Some(f) = &frame {
+        for (k, name) in ["q_w", "q_x", "q_y", "q_z"].iter().enumerate() {
+            table.push(
+                name,
+                "unit quaternion (body to lab)",
+                Column::F64(f.q.iter().map(|q| q[k]).collect()),
+            );
+        }
+        for (k, name) in ["x", "y", "z"].iter().enumerate() {
+            table.push(
+                name,
+                "length (centre of mass, lab frame)",
+                Column::F64(f.r.iter().map(|r| r[k]).collect()),
+            );
+        }
+    }
+    let drift = max_drift(&body, &sampled.x);
+    let mut meta = base_metadata();
+    meta.extend(ic_metadata(&x0, preset));
+    meta.push(("body".into(), body_json(&body).to_string()));
+    meta.push(("rtol".into(), format!("{rtol:e}")));
+    meta.push(("atol".into(), format!("{rtol:e}")));
+    meta.push(("t_end".into(), t_end.to_string()));
+    meta.push(("samples".into(), samples.to_string()));
+    meta.push(("steps".into(), sampled.steps.to_string()));
+    meta.push((
+        "max_relative_drift".into(),
+        serde_json::json!({"energy": jnum(drift[0]), "p_dot_p": jnum(drift[1]), "l_dot_p": jnum(drift[2])})
+            .to_string(),
+    ));
+    if let Some(f) = &frame {
+        meta.push((
+            "max_quaternion_defect".into(),
+            f.max_quat_defect.to_string(),
+        ));
+        meta.push((
+            "body_frame".into(),
+            "orientation q: body to lab, q(0) = 1; centre of mass x(0) = 0; q' = q (0, Omega)/2, x' = R U".into(),
+        ));
+    }
+    println!("{}", describe(&body, &x0, preset));
+    write_parquet(out, &table, &meta)?;
+    println!(
+        "wrote {} samples to {} ({} steps)",
+        sampled.t.len(),
+        out.display(),
+        sampled.steps
+    );
+    println!(
+        "max relative drift: energy {:.3e}, p_dot_p {:.3e}, l_dot_p {:.3e}",
+        drift[0], drift[1], drift[2]
+    );
+    if let Some(f) = &frame {
+        println!(
+            "max quaternion defect | |q| - 1 |: {:.3e} (steps), {:.3e} (dense output, normalised on output)",
+            f.max_quat_defect, f.max_sample_defect
+        );
+    }
+    if let Some(path) = &args.plot {
+        let title = match preset {
+            Some(p) => format!("Figure {} ({}), t ∈ [0, {t_end}]", p.figure, p.label),
+            None => format!("P = {:?}, L = {:?}, t ∈ [0, {t_end}]", &x0[..3], &x0[3..]),
+        };
+        let fig = TrajectoryFigure {
+            title,
+            t: &sampled.t,
+            x: &sampled.x,
+            body_frame: frame.as_ref().map(|f| (f.q.as_slice(), f.r.as_slice())),
+        };
+        render(path, fig.size(), &fig)?;
+        println!("wrote {}", path.display());
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn presets_parse_and_resolve() {
+        let all = presets();
+        assert_eq!(all.len(), 47);
+        let p = find_preset("tcflipreg").unwrap();
+        assert_eq!(p.p, [2.0, 0.0, 0.0001]);
+        let p = find_preset("zone7fol:dark-grey").unwrap();
+        assert_eq!(p.l, [2.9133, 0.0, 0.02]);
+        let p = find_preset("zone7fol:upper").unwrap();
+        assert_eq!(p.p[0], -11.4025);
+        let p = find_preset("zone2fol:(a) black").unwrap();
+        assert_eq!(p.l, [0.0, -0.01, 3.38]);
+        for bad in ["nosuch", "zone7fol", "zone7fol:grey", "zone7fol:nosuch"] {
+            assert!(find_preset(bad).is_err(), "{bad}");
+        }
+        // ids are unique
+        let mut ids: Vec<String> = all.iter().map(|p| p.id()).collect();
+        ids.sort();
+        let n = ids.len();
+        ids.dedup();
+        assert_eq!(ids.len(), n);
+    }
+
+    #[test]
+    fn invariant_every_preset_with_body_frame() {
+        // Acceptance: the invariants of every caption preset stay within 1e-9
+        // (relative; L·P relative to |P||L|) over t = 1000 at rtol 1e-12, and the
+        // integrated quaternion stays unit to 1e-12.
+        let body = Body::paper();
+        let opts = OdeOptions {
+            rtol: 1e-12,
+            atol: 1e-12,
+            ..OdeOptions::default()
+        };
+        let times: Vec<f64> = (0..=1000).map(|n| n as f64).collect();
+        let mut worst = (0.0f64, 0.0f64, String::new());
+        for p in presets() {
+            let f = sample_body_frame(&body, p.state(), IDENTITY, [0.0; 3], &times, opts).unwrap();
+            let d = max_drift(&body, &f.x);
+            let m = d.iter().fold(0.0f64, |a, v| a.max(*v));
+            assert!(m <= 1e-9, "{}: drift {d:?}", p.id());
+            assert!(
+                f.max_quat_defect <= 1e-12,
+                "{}: {}",
+                p.id(),
+                f.max_quat_defect
+            );
+            if m > worst.0 {
+                worst = (m, f.max_quat_defect, p.id());
+            }
+        }
+        println!(
+            "worst drift {:e} ({}), its quaternion defect {:e}",
+            worst.0, worst.2, worst.1
+        );
+    }
+}
