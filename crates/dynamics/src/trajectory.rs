@@ -435,6 +435,9 @@ pub struct Unknown {
     pub sign: Sign,
     /// A name for messages, e.g. `L_c` or `|L|`.
     pub name: String,
+    /// `true` if the unknown is the magnitude of a whole vector (`P = s d̂` or
+    /// `L = s d̂`): the fixed components of that vector are then ignored.
+    pub whole_vector: bool,
 }
 
 impl Unknown {
@@ -447,6 +450,7 @@ impl Unknown {
             direction,
             sign,
             name: COMPONENT_NAMES[index].into(),
+            whole_vector: false,
         }
     }
 
@@ -470,6 +474,7 @@ impl Unknown {
             direction,
             sign: Sign::Positive,
             name: name.into(),
+            whole_vector: true,
         }
     }
 }
@@ -477,7 +482,8 @@ impl Unknown {
 /// An initial-condition problem: fixed components, unknowns and targets.
 #[derive(Clone, Debug, PartialEq)]
 pub struct IcProblem {
-    /// The fixed components (entries along the unknowns' directions are ignored).
+    /// The fixed components (entries along component unknowns, and the whole vector of
+    /// a magnitude unknown, are ignored).
     pub base: State,
     /// The unknowns (mutually orthogonal directions).
     pub unknowns: Vec<Unknown>,
@@ -899,6 +905,18 @@ pub fn solve_ic(body: &Body, problem: &IcProblem) -> Result<Vec<IcSolution>, IcE
             _ => {}
         }
     }
+    let block = |u: &Unknown| -> Result<usize, IcError> {
+        let p = u.direction[..3].iter().any(|v| *v != 0.0);
+        let l = u.direction[3..].iter().any(|v| *v != 0.0);
+        match (p, l) {
+            (true, false) => Ok(0),
+            (false, true) => Ok(1),
+            _ => Err(IcError::Invalid(format!(
+                "unknown {}: its direction must lie in P or in L",
+                u.name
+            ))),
+        }
+    };
     let mut base = problem.base;
     for (k, u) in problem.unknowns.iter().enumerate() {
         let n = norm6(&u.direction);
@@ -908,33 +926,33 @@ pub fn solve_ic(body: &Body, problem: &IcProblem) -> Result<Vec<IcSolution>, IcE
                 u.name, u.direction
             ));
         }
+        let bk = block(u)?;
         for other in &problem.unknowns[..k] {
-            let dot: f64 = (0..6).map(|j| u.direction[j] * other.direction[j]).sum();
-            let overlap = (0..6).any(|j| u.direction[j] != 0.0 && other.direction[j] != 0.0);
-            if overlap || dot != 0.0 {
+            let same_block = block(other)? == bk;
+            if same_block && (u.whole_vector || other.whole_vector) {
                 return bad(format!(
                     "unknowns {} and {} overlap (a magnitude unknown of P or L excludes \
-                     component unknowns of the same vector)",
+                     other unknowns of the same vector)",
+                    other.name, u.name
+                ));
+            }
+            let dot: f64 = (0..6).map(|j| u.direction[j] * other.direction[j]).sum();
+            if dot.abs() > 1e-12 * n * norm6(&other.direction) {
+                return bad(format!(
+                    "unknowns {} and {} are not along orthogonal directions",
                     other.name, u.name
                 ));
             }
         }
-        // the fixed part along an unknown is ignored
-        let along: f64 = (0..6).map(|j| base[j] * u.direction[j]).sum::<f64>() / (n * n);
-        for j in 0..6 {
-            base[j] -= along * u.direction[j];
-        }
-        // a magnitude unknown replaces the whole vector
-        let p_block = u.direction[..3].iter().any(|v| *v != 0.0);
-        let l_block = u.direction[3..].iter().any(|v| *v != 0.0);
-        if p_block && l_block {
-            return bad(format!("unknown {} mixes P and L", u.name));
-        }
-        let nonzero = u.direction.iter().filter(|v| **v != 0.0).count();
-        if nonzero > 1 {
-            let r = if p_block { 0..3 } else { 3..6 };
-            for j in r {
-                base[j] = 0.0;
+        if u.whole_vector {
+            // the unknown magnitude replaces the whole vector
+            let r = if bk == 0 { 0..3 } else { 3..6 };
+            base[r].fill(0.0);
+        } else {
+            // the fixed part along an unknown is ignored
+            let along: f64 = (0..6).map(|j| base[j] * u.direction[j]).sum::<f64>() / (n * n);
+            for j in 0..6 {
+                base[j] -= along * u.direction[j];
             }
         }
     }
@@ -1613,6 +1631,15 @@ mod tests {
         let x = sols[0].state;
         assert!(x[3] > 0.0 && (x[3] - x[5]).abs() <= 1e-15 * x[3]);
         assert_close(sols[0].invariants.energy, 1.0, 1e-14, 0.0);
+        // a magnitude along an axis replaces the whole vector (the fixed L_a = 5 of
+        // the base is ignored), and it excludes component unknowns of the same vector
+        let mut q = p.clone();
+        q.base[3] = 5.0;
+        q.unknowns = vec![Unknown::l_magnitude([0.0, 0.0, 2.0])];
+        let x = solve_ic(&body, &q).unwrap()[0].state;
+        assert!(x[3] == 0.0 && x[4] == 0.0 && x[5] > 0.0);
+        q.unknowns.push(Unknown::component(4, Sign::Any));
+        assert!(matches!(solve_ic(&body, &q), Err(IcError::Invalid(_))));
     }
 
     #[test]

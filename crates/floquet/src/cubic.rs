@@ -11,7 +11,7 @@ pub fn roots(a: f64, b: f64, c: f64, d: f64) -> [Complex; 3] {
     let q = (b * b - 3.0 * c) / 9.0;
     let r = (2.0 * b * b * b - 9.0 * b * c + 27.0 * d) / 54.0;
     let polish = |mut x: f64| {
-        for _ in 0..3 {
+        for _ in 0..10 {
             let f = ((x + b) * x + c) * x + d;
             let df = (3.0 * x + 2.0 * b) * x + c;
             if df == 0.0 || !f.is_finite() {
@@ -21,40 +21,46 @@ pub fn roots(a: f64, b: f64, c: f64, d: f64) -> [Complex; 3] {
             if !nx.is_finite() {
                 break;
             }
+            let done = (nx - x).abs() <= 4.0 * f64::EPSILON * nx.abs();
             x = nx;
+            if done {
+                break;
+            }
         }
         x
     };
-    if r * r < q * q * q {
+    // The real root of largest magnitude from the closed form (accurate: no cancellation
+    // against b/3), then the other two from the deflated quadratic, with their product
+    // −d/x1 rather than c + x1(b + x1), which cancels when the roots are far apart
+    // (as the Floquet multipliers ℓ, 1, 1/ℓ are).
+    let x1 = if r * r < q * q * q {
         let theta = (r / (q * q * q).sqrt()).clamp(-1.0, 1.0).acos();
         let s = -2.0 * q.sqrt();
         let tau = 2.0 * std::f64::consts::PI;
-        let mut x = [
-            polish(s * (theta / 3.0).cos() - b / 3.0),
-            polish(s * ((theta + tau) / 3.0).cos() - b / 3.0),
-            polish(s * ((theta - tau) / 3.0).cos() - b / 3.0),
-        ];
-        x.sort_by(|p, q| q.total_cmp(p));
-        [[x[0], 0.0], [x[1], 0.0], [x[2], 0.0]]
+        [theta, theta + tau, theta - tau]
+            .map(|t| s * (t / 3.0).cos() - b / 3.0)
+            .into_iter()
+            .fold(0.0f64, |m, x| if x.abs() > m.abs() { x } else { m })
     } else {
         let big_a = -r.signum() * (r.abs() + (r * r - q * q * q).sqrt()).cbrt();
         let big_b = if big_a == 0.0 { 0.0 } else { q / big_a };
-        let x1 = polish(big_a + big_b - b / 3.0);
-        // deflate: x² + (b + x1) x + (c + x1 (b + x1)) = 0
-        let p1 = b + x1;
-        let p0 = c + x1 * p1;
-        let disc = p1 * p1 - 4.0 * p0;
-        if disc >= 0.0 {
-            let sq = disc.sqrt();
-            let u = -0.5 * (p1 + p1.signum() * sq);
-            let (y1, y2) = if u == 0.0 { (0.0, 0.0) } else { (u, p0 / u) };
-            let mut x = [x1, polish(y1), polish(y2)];
-            x.sort_by(|p, q| q.total_cmp(p));
-            [[x[0], 0.0], [x[1], 0.0], [x[2], 0.0]]
-        } else {
-            let im = 0.5 * (-disc).sqrt();
-            [[x1, 0.0], [-0.5 * p1, im], [-0.5 * p1, -im]]
-        }
+        big_a + big_b - b / 3.0
+    };
+    let x1 = polish(x1);
+    // x² + p1 x + p0 with p1 = b + x1, p0 = −d/x1
+    let p1 = b + x1;
+    let p0 = if x1 != 0.0 { -d / x1 } else { c };
+    let disc = p1 * p1 - 4.0 * p0;
+    if disc >= 0.0 {
+        let sq = disc.sqrt();
+        let u = -0.5 * (p1 + if p1 >= 0.0 { sq } else { -sq });
+        let (y1, y2) = if u == 0.0 { (0.0, 0.0) } else { (u, p0 / u) };
+        let mut x = [x1, polish(y1), polish(y2)];
+        x.sort_by(|p, q| q.total_cmp(p));
+        [[x[0], 0.0], [x[1], 0.0], [x[2], 0.0]]
+    } else {
+        let im = 0.5 * (-disc).sqrt();
+        [[x1, 0.0], [-0.5 * p1, im], [-0.5 * p1, -im]]
     }
 }
 

@@ -711,11 +711,14 @@ fn ensemble_spec_errors_are_located_and_write_nothing() {
             "2:1: key `bogus`",
         ),
         ("t_end = 1\n[[member]]\np = \"1,0\"\n", "key `member[0].p`"),
-        ("t_end = -1\n[[member]]\np = \"1,0,0\"\n", "s.toml:1:1: key `t_end`"),
-            (
-                "t_end = 1\nrtol = 1.0\n[[member]]\np = \"1,0,0\"\n",
-                "s.toml:2:1: key `rtol`",
-            ),
+        (
+            "t_end = -1\n[[member]]\np = \"1,0,0\"\n",
+            "s.toml:1:1: key `t_end`",
+        ),
+        (
+            "t_end = 1\nrtol = 1.0\n[[member]]\np = \"1,0,0\"\n",
+            "s.toml:2:1: key `rtol`",
+        ),
         (
             "t_end = 1\n[[member]]\np = \"1,0,0\"\nvary = \"l_q\"\nvalues = [1]\n",
             "member[0].vary",
