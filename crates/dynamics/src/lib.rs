@@ -30,9 +30,9 @@ pub mod elliptic;
 pub mod ode;
 pub mod planar;
 pub mod pure;
-pub mod trajectory;
 #[cfg(test)]
 pub(crate) mod testutil;
+pub mod trajectory;
 
 pub use body::{Body, Ellipsoid, Invariants, Mat3, State, Vec3};
 

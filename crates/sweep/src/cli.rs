@@ -66,7 +66,10 @@ pub fn main() -> ExitCode {
             // (e.g. the missing required arguments)
             let text = e.to_string();
             let mut lines = text.lines();
-            let mut first = lines.next().unwrap_or("error: invalid arguments").to_string();
+            let mut first = lines
+                .next()
+                .unwrap_or("error: invalid arguments")
+                .to_string();
             if first.ends_with(':') {
                 let items: Vec<&str> = lines
                     .take_while(|l| !l.trim().is_empty())

@@ -139,7 +139,10 @@ fn brackets(body: &Body, mode: Mode, rows: &[&Row], opts: &FloquetOptions) -> Ve
     }
     // local extrema near a level: the trace may cross and come back between samples
     for w in rows.windows(3) {
-        let noise = w.iter().map(|r| r.trace_tol.unwrap_or(0.0)).fold(1e3 * opts.rtol, f64::max);
+        let noise = w
+            .iter()
+            .map(|r| r.trace_tol.unwrap_or(0.0))
+            .fold(1e3 * opts.rtol, f64::max);
         let t: Vec<f64> = w.iter().map(|r| r.trace.unwrap_or(f64::NAN)).collect();
         if t.iter().any(|x| !x.is_finite()) {
             continue;

@@ -12,7 +12,12 @@ fn paper_pure_mode_sweep_table_and_figure() {
     let (out, plot) = (d.join("pure.parquet"), d.join("pure.svg"));
     let o = Command::new(BIN)
         .args(["pure", "--axis", "all", "--range", "0,2,201"])
-        .args(["--out", out.to_str().unwrap(), "--plot", plot.to_str().unwrap()])
+        .args([
+            "--out",
+            out.to_str().unwrap(),
+            "--plot",
+            plot.to_str().unwrap(),
+        ])
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -37,7 +42,10 @@ fn paper_pure_mode_sweep_table_and_figure() {
     };
     let (ratio, max_re, diff) = (col("ratio"), col("max_re_lambda"), col("closed_vs_numeric"));
     let axis = b.column_by_name("axis").unwrap();
-    let axis = axis.as_any().downcast_ref::<arrow_array::StringArray>().unwrap();
+    let axis = axis
+        .as_any()
+        .downcast_ref::<arrow_array::StringArray>()
+        .unwrap();
     // paper §3.1: b always unstable, c always (marginally) stable, a unstable below the
     // critical L/P = 0.4235 and stable above; closed form equals faer's eigenvalues.
     for i in 0..b.num_rows() {
@@ -54,11 +62,25 @@ fn paper_pure_mode_sweep_table_and_figure() {
     // bad range: one line, exit 2, nothing written
     let bad = d.join("bad.parquet");
     let o = Command::new(BIN)
-        .args(["pure", "--axis", "a", "--range", "2,1,10", "--out", bad.to_str().unwrap()])
+        .args([
+            "pure",
+            "--axis",
+            "a",
+            "--range",
+            "2,1,10",
+            "--out",
+            bad.to_str().unwrap(),
+        ])
         .output()
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
-    assert_eq!(String::from_utf8_lossy(&o.stderr).trim_end().lines().count(), 1);
+    assert_eq!(
+        String::from_utf8_lossy(&o.stderr)
+            .trim_end()
+            .lines()
+            .count(),
+        1
+    );
     assert!(!bad.exists());
     let _ = std::fs::remove_dir_all(&d);
 }
