@@ -568,7 +568,10 @@ pub fn monodromy(
     };
     let trace_tolerance = TRACE_TOL_FACTOR
         * opts.rtol
-        * (max_abs(&c).ln() + log_scale).max(amplification).max(0.0).exp();
+        * (max_abs(&c).ln() + log_scale)
+            .max(amplification)
+            .max(0.0)
+            .exp();
     let stability = if log_scale > 0.0 {
         Stability::of_trace(trace_scaled.signum() * f64::INFINITY)
     } else {
