@@ -7,7 +7,8 @@
 //! split `(0, r_max)` into intervals with a constant character (which modes exist, which
 //! are unstable). Intervals narrower than `min_width` in `r` are fine windows (sub-zones
 //! such as `9a`), attached to the zone they lie in; what remains, with neighbours of equal
-//! character merged, are the numbered zones. For the paper's body this gives its eleven
+//! character merged, are the numbered zones. A zone's range covers its windows, so the
+//! zones tile `(0, r_max)` and the windows are listed inside them. For the paper's body this gives its eleven
 //! zones with the characters of §3.3 and §5 (tested).
 
 use crate::plan::Plan;
@@ -366,7 +367,27 @@ fn number_zones(
         w.number = last;
         zones.push(w);
     }
-    zones.sort_by(|a, b| a.r_lo.total_cmp(&b.r_lo));
+    // a zone covers its fine windows: the numbered zones tile (0, r_max), the windows are
+    // sub-intervals inside them
+    let extents: Vec<(u32, f64, f64)> = zones.iter().map(|z| (z.number, z.r_lo, z.r_hi)).collect();
+    for z in zones.iter_mut().filter(|z| !z.window) {
+        for &(n, lo, hi) in &extents {
+            if n == z.number {
+                z.r_lo = z.r_lo.min(lo);
+                z.r_hi = z.r_hi.max(hi);
+            }
+        }
+    }
+    // narrow pieces with the character of their own zone are just parts of it
+    let majors: Vec<Zone> = zones.iter().filter(|z| !z.window).cloned().collect();
+    zones.retain(|w| {
+        !w.window
+            || majors
+                .iter()
+                .find(|z| z.number == w.number)
+                .is_none_or(|z| z.present != w.present || z.unstable != w.unstable)
+    });
+    zones.sort_by(|a, b| a.r_lo.total_cmp(&b.r_lo).then(a.window.cmp(&b.window)));
     // names: "n" for zones, "na", "nb", … for windows in order
     let mut counts = std::collections::HashMap::new();
     for z in &mut zones {

@@ -63,19 +63,28 @@ fn paper_eleven_zones_with_their_characters() {
         assert_eq!(p, set(present), "zone {n}");
         assert_eq!(u, set(unstable), "zone {n}");
     }
-    // zones tile (0, 2 M_c) without gaps
+    // the zones tile (0, 2 M_c) without gaps; every fine window lies inside its zone, and
+    // the windows of a zone tile parts of it without overlapping
     let b = Body::paper();
-    let all = &map().zones;
-    assert_eq!(all[0].r_lo, 0.0);
-    assert_eq!(all.last().unwrap().r_hi, 2.0 * b.m_diag()[2]);
-    for w in all.windows(2) {
+    assert_eq!(zones[0].r_lo, 0.0);
+    assert_eq!(zones.last().unwrap().r_hi, 2.0 * b.m_diag()[2]);
+    for w in zones.windows(2) {
         assert_eq!(w[0].r_hi, w[1].r_lo);
+    }
+    let windows: Vec<_> = map().zones.iter().filter(|z| z.window).collect();
+    for w in &windows {
+        let z = zones.iter().find(|z| z.number == w.number).unwrap();
+        assert!(z.r_lo <= w.r_lo && w.r_hi <= z.r_hi, "{w:?} outside {z:?}");
+        assert!(w.r_hi - w.r_lo < 0.01);
+    }
+    for p in windows.windows(2) {
+        assert!(p[0].r_hi <= p[1].r_lo);
     }
     // paper: F_bc and F_cb appear at the same ratio (2 M_a); F_ac appears where F_cb
     // disappears (2 M_b); zone 11 ends at the upper limit of a and b modes (2 M_c).
     let m = b.m_diag();
     assert_eq!(zones[7].r_lo, 2.0 * m[0]);
-    assert!(zones[9].r_lo > 2.0 * m[1] && zones[9].r_lo < 2.0 * m[1] + 0.01);
+    assert_eq!(zones[9].r_lo, 2.0 * m[1]);
 }
 
 #[test]
@@ -136,7 +145,7 @@ fn paper_captions_lie_in_their_zones() {
         let z = map()
             .zones
             .iter()
-            .find(|z| z.r_lo <= r && r < z.r_hi)
+            .find(|z| !z.window && z.r_lo <= r && r < z.r_hi)
             .unwrap();
         let label = format!("{} {}", e["figure"], e["label"]);
         // Captions whose own P·P or E do not match their initial condition beyond rounding
@@ -153,7 +162,7 @@ fn paper_captions_lie_in_their_zones() {
             let zp = map()
                 .zones
                 .iter()
-                .find(|z| z.r_lo <= rp && rp < z.r_hi)
+                .find(|z| !z.window && z.r_lo <= rp && rp < z.r_hi)
                 .unwrap();
             assert_eq!(zp.number, zone as u32, "{label}: printed r = {rp}");
             continue;
