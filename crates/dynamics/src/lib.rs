@@ -30,6 +30,7 @@ pub mod elliptic;
 pub mod ode;
 pub mod planar;
 pub mod pure;
+pub mod roots;
 #[cfg(test)]
 pub(crate) mod testutil;
 pub mod trajectory;

@@ -1134,92 +1134,20 @@ impl<G: Fn(f64, &[f64; N]) -> f64, const N: usize> EventLocator<G, N> {
     /// `[a, b]` with `g(a) = fa`, `g(b) = fb` of opposite signs (or `fb = 0`).
     fn locate(&self, step: &Step<'_, N>, a: f64, fa: f64, b: f64, fb: f64) -> Event<N> {
         let g = |s: f64| (self.g)(s, &step.interpolate(s));
-        let t = brent(g, a, fa, b, fb, self.t_tol);
+        let t = crate::roots::brent(
+            |s| Ok::<f64, std::convert::Infallible>(g(s)),
+            a,
+            fa,
+            b,
+            fb,
+            self.t_tol,
+        )
+        .map_or_else(|e| match e {}, |r| r.x);
         Event {
             t,
             y: step.interpolate(t),
         }
     }
-}
-
-/// Brent's method (R. P. Brent, *Algorithms for Minimization without Derivatives*,
-/// 1973, ch. 4): inverse quadratic / secant steps safeguarded by bisection. Returns
-/// `b` once the bracket `[b, c]` around the root is below `4 ε |b| + t_tol`.
-fn brent(
-    mut f: impl FnMut(f64) -> f64,
-    mut a: f64,
-    mut fa: f64,
-    mut b: f64,
-    mut fb: f64,
-    t_tol: f64,
-) -> f64 {
-    if fb == 0.0 {
-        return b;
-    }
-    if fa == 0.0 {
-        return a;
-    }
-    let (mut c, mut fc) = (b, fb);
-    let (mut d, mut e) = (b - a, b - a);
-    for _ in 0..200 {
-        if (fb > 0.0) == (fc > 0.0) {
-            c = a;
-            fc = fa;
-            d = b - a;
-            e = d;
-        }
-        if fc.abs() < fb.abs() {
-            a = b;
-            b = c;
-            c = a;
-            fa = fb;
-            fb = fc;
-            fc = fa;
-        }
-        let tol1 = 2.0 * f64::EPSILON * b.abs() + 0.5 * t_tol;
-        let xm = 0.5 * (c - b);
-        if xm.abs() <= tol1 || fb == 0.0 {
-            return b;
-        }
-        if e.abs() >= tol1 && fa.abs() > fb.abs() {
-            let s = fb / fa;
-            let (mut p, mut q);
-            if a == c {
-                p = 2.0 * xm * s;
-                q = 1.0 - s;
-            } else {
-                let qq = fa / fc;
-                let r = fb / fc;
-                p = s * (2.0 * xm * qq * (qq - r) - (b - a) * (r - 1.0));
-                q = (qq - 1.0) * (r - 1.0) * (s - 1.0);
-            }
-            if p > 0.0 {
-                q = -q;
-            } else {
-                p = -p;
-            }
-            if 2.0 * p < (3.0 * xm * q - (tol1 * q).abs()).min((e * q).abs()) {
-                e = d;
-                d = p / q;
-            } else {
-                d = xm;
-                e = d;
-            }
-        } else {
-            d = xm;
-            e = d;
-        }
-        a = b;
-        fa = fb;
-        let step = if d.abs() > tol1 {
-            d
-        } else {
-            tol1.max(f64::MIN_POSITIVE).copysign(xm)
-        };
-        b += step;
-        fb = f(b);
-    }
-    b
 }
 
 // ---------------------------------------------------------------------------------
@@ -1772,10 +1700,15 @@ mod tests {
         // to 4 ε |t| with t_tol = 0.
         let third = 1.0 / 3.0;
         let f = |s: f64| (s - third).powi(3) + 1e-3 * (s - third);
-        let t = brent(f, 0.0, f(0.0), 1.0, f(1.0), 0.0);
+        let brent = |f: &dyn Fn(f64) -> f64, a: f64, fa, b: f64, fb, tol| {
+            crate::roots::brent(|s| Ok::<f64, ()>(f(s)), a, fa, b, fb, tol)
+                .unwrap()
+                .x
+        };
+        let t = brent(&f, 0.0, f(0.0), 1.0, f(1.0), 0.0);
         assert!((t - third).abs() <= 4.0 * f64::EPSILON * third, "t = {t}");
         // With a tolerance the bracket stops earlier but stays within it.
-        let t = brent(f, 0.0, f(0.0), 1.0, f(1.0), 1e-6);
+        let t = brent(&f, 0.0, f(0.0), 1.0, f(1.0), 1e-6);
         assert!(
             (t - third).abs() <= 1e-6 + 4.0 * f64::EPSILON * third,
             "t = {t}"

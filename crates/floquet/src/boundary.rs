@@ -1,6 +1,7 @@
 //! Stability boundaries of planar modes: where `Tr C` crosses 3 (real pair leaves the
-//! unit circle through +1) or −1 (through −1), located by Brent's method on `r`, and the
-//! closed-form limits (existence `2M_k`, tumble/flutter transition `2M_i`).
+//! unit circle through +1) or −1 (through −1), located in `r` by the shared Brent routine
+//! of `kirchhoff_dynamics::roots`. The closed-form limits (existence `2M_k`,
+//! tumble/flutter transition `2M_i`) come from `Mode::existence` and `Mode::transition`.
 
 use crate::{FloquetError, FloquetOptions, evaluate};
 use kirchhoff_dynamics::Body;
@@ -54,26 +55,8 @@ pub fn find_crossing(
     opts: &FloquetOptions,
 ) -> Result<Crossing, FloquetError> {
     let f = |r: f64| trace_minus(body, mode, r, level, opts);
-    let (mut a, mut b) = (lo, hi);
-    let (mut fa, mut fb) = (f(a)?, f(b)?);
-    let mut evals = 2u32;
-    if fa == 0.0 {
-        return Ok(Crossing {
-            ratio: a,
-            level,
-            bracket: 0.0,
-            evaluations: evals,
-        });
-    }
-    if fb == 0.0 {
-        return Ok(Crossing {
-            ratio: b,
-            level,
-            bracket: 0.0,
-            evaluations: evals,
-        });
-    }
-    if fa.signum() == fb.signum() {
+    let (fa, fb) = (f(lo)?, f(hi)?);
+    if fa != 0.0 && fb != 0.0 && fa.signum() == fb.signum() {
         return Err(FloquetError::NoBracket {
             level,
             lo,
@@ -82,73 +65,11 @@ pub fn find_crossing(
             f_hi: fb,
         });
     }
-    // Brent (1973), ch. 4, in the form of Press et al. §9.3 (zbrent)
-    let (mut c, mut fc) = (b, fb);
-    let (mut d, mut e) = (b - a, b - a);
-    for _ in 0..200 {
-        if fb.signum() == fc.signum() {
-            c = a;
-            fc = fa;
-            d = b - a;
-            e = d;
-        }
-        if fc.abs() < fb.abs() {
-            a = b;
-            b = c;
-            c = a;
-            fa = fb;
-            fb = fc;
-            fc = fa;
-        }
-        let tol1 = 2.0 * f64::EPSILON * b.abs() + 0.5 * r_tol;
-        let xm = 0.5 * (c - b);
-        if xm.abs() <= tol1 || fb == 0.0 {
-            return Ok(Crossing {
-                ratio: b,
-                level,
-                bracket: if fb == 0.0 { 0.0 } else { (c - b).abs() },
-                evaluations: evals,
-            });
-        }
-        if e.abs() >= tol1 && fa.abs() > fb.abs() {
-            let s = fb / fa;
-            let (mut p, mut q);
-            if a == c {
-                p = 2.0 * xm * s;
-                q = 1.0 - s;
-            } else {
-                let qq = fa / fc;
-                let r = fb / fc;
-                p = s * (2.0 * xm * qq * (qq - r) - (b - a) * (r - 1.0));
-                q = (qq - 1.0) * (r - 1.0) * (s - 1.0);
-            }
-            if p > 0.0 {
-                q = -q;
-            }
-            p = p.abs();
-            let min1 = 3.0 * xm * q - (tol1 * q).abs();
-            let min2 = (e * q).abs();
-            if 2.0 * p < min1.min(min2) {
-                e = d;
-                d = p / q;
-            } else {
-                d = xm;
-                e = d;
-            }
-        } else {
-            d = xm;
-            e = d;
-        }
-        a = b;
-        fa = fb;
-        b += if d.abs() > tol1 { d } else { tol1.copysign(xm) };
-        fb = f(b)?;
-        evals += 1;
-    }
+    let root = kirchhoff_dynamics::roots::brent(f, lo, fa, hi, fb, r_tol)?;
     Ok(Crossing {
-        ratio: b,
+        ratio: root.x,
         level,
-        bracket: (c - b).abs(),
-        evaluations: evals,
+        bracket: root.bracket,
+        evaluations: root.evaluations + 2,
     })
 }
