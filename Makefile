@@ -8,6 +8,8 @@ SPEC    ?= sweeps/zones.toml
 OUT     ?= results
 # Python packages used to check that the tables open untouched in dataframe tools.
 PYDEPS  := pyarrow==26.0.1 polars==2.2.0 duckdb==2.0.1
+# Pinned peers of `make compare` (bench/peers/), installed into the venv when missing.
+PEERDEPS := numpy==2.4.6 scipy==1.17.1 jax==0.10.2 jaxlib==0.10.2 diffrax==0.7.2
 
 .PHONY: all build zones test lint fmt doc bench compare pycheck clean
 
@@ -48,6 +50,16 @@ $(VENV)/.stamp:
 ## types and row counts (tests/dataframes.py).
 pycheck: build $(VENV)/.stamp
 	$(VPY) tests/dataframes.py --bin $(BIN)
+
+$(VENV)/.peers:
+	test -x $(VPY) || $(PYTHON) -m venv $(VENV)
+	$(VPY) -m pip install --quiet --disable-pip-version-check $(PEERDEPS)
+	touch $@
+
+## Ours against SciPy (solve_ivp DOP853), JAX + diffrax and ode_solvers on the shared
+## points bench/peers/points.json, one table printed and written to BENCHMARKS.md.
+compare: $(VENV)/.peers
+	CARGO="$(CARGO)" $(VPY) bench/peers/compare.py
 
 ## Criterion benchmarks (figures go to BENCHMARKS.md).
 bench:

@@ -207,7 +207,7 @@ pub struct SpecFile {
 }
 
 /// 1-based line and column of a byte offset.
-fn line_col(text: &str, offset: usize) -> (usize, usize) {
+pub(crate) fn line_col(text: &str, offset: usize) -> (usize, usize) {
     let before = &text[..offset.min(text.len())];
     let line = before.matches('\n').count() + 1;
     let col = before
@@ -238,29 +238,12 @@ impl SpecFile {
 
     /// Parses spec text (see [`SpecFile::read`]).
     pub fn parse(path: &Path, text: String) -> anyhow::Result<Self> {
-        match toml::from_str::<Spec>(&text) {
-            Ok(spec) => Ok(Self {
-                path: path.to_path_buf(),
-                text,
-                spec,
-            }),
-            Err(e) => {
-                let msg = e.message().replace('\n', " ");
-                let (loc, key) = match e.span() {
-                    Some(s) => {
-                        let (l, c) = line_col(&text, s.start);
-                        let key = unknown_key(&msg).or_else(|| key_at(&text, s.start));
-                        (format!("{l}:{c}"), key)
-                    }
-                    None => ("1:1".into(), None),
-                };
-                let key = key.map(|k| format!(" key `{k}`:")).unwrap_or_default();
-                Err(crate::usage(format!(
-                    "{}:{loc}:{key} {msg}",
-                    path.display()
-                )))
-            }
-        }
+        let spec = parse_toml(path, &text)?;
+        Ok(Self {
+            path: path.to_path_buf(),
+            text,
+            spec,
+        })
     }
 
     /// A usage error located at `key` (searched after the header `[table]`, or at the top
@@ -292,6 +275,24 @@ impl SpecFile {
             self.path.display()
         ))
     }
+}
+
+/// Deserializes TOML text; a failure is one usage error line
+/// `file:line:column: key `k`: message`.
+pub fn parse_toml<T: serde::de::DeserializeOwned>(path: &Path, text: &str) -> anyhow::Result<T> {
+    toml::from_str::<T>(text).map_err(|e| {
+        let msg = e.message().replace('\n', " ");
+        let (loc, key) = match e.span() {
+            Some(s) => {
+                let (l, c) = line_col(text, s.start);
+                let key = unknown_key(&msg).or_else(|| key_at(text, s.start));
+                (format!("{l}:{c}"), key)
+            }
+            None => ("1:1".into(), None),
+        };
+        let key = key.map(|k| format!(" key `{k}`:")).unwrap_or_default();
+        crate::usage(format!("{}:{loc}:{key} {}", path.display(), msg.trim()))
+    })
 }
 
 /// The key named in an "unknown field `x`" message.

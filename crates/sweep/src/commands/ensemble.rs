@@ -183,28 +183,6 @@ pub struct EnsembleSpec {
     pub members: Vec<toml::Spanned<MemberSpec>>,
 }
 
-/// 1-based line and column of a byte offset.
-fn line_col(text: &str, offset: usize) -> (usize, usize) {
-    let before = &text[..offset.min(text.len())];
-    let line = before.matches('\n').count() + 1;
-    let col = before
-        .rfind('\n')
-        .map_or(before.len(), |p| before.len() - p - 1)
-        + 1;
-    (line, col)
-}
-
-/// The key on the line containing `offset` (text before `=`), if any.
-fn key_at(text: &str, offset: usize) -> Option<String> {
-    let start = text[..offset.min(text.len())]
-        .rfind('\n')
-        .map_or(0, |p| p + 1);
-    let line = text[start..].lines().next().unwrap_or("");
-    let (k, _) = line.split_once('=')?;
-    let k = k.trim();
-    (!k.is_empty() && !k.starts_with('[')).then(|| k.to_string())
-}
-
 /// Line and column of the top-level `key = …` (1:1 if absent).
 fn locate_key(text: &str, key: &str) -> (usize, usize) {
     let mut offset = 0;
@@ -213,7 +191,7 @@ fn locate_key(text: &str, key: &str) -> (usize, usize) {
         if let Some(rest) = t.strip_prefix(key)
             && rest.trim_start().starts_with('=')
         {
-            return line_col(text, offset + line.len() - t.len());
+            return crate::spec::line_col(text, offset + line.len() - t.len());
         }
         if t.starts_with('[') {
             break;
@@ -225,23 +203,7 @@ fn locate_key(text: &str, key: &str) -> (usize, usize) {
 
 /// Parses spec text; errors are one-line usage errors `file:line:col: key …: message`.
 pub fn parse_spec(path: &Path, text: &str) -> Result<EnsembleSpec> {
-    toml::from_str::<EnsembleSpec>(text).map_err(|e| {
-        let msg = e.message().replace('\n', " ");
-        let (loc, key) = match e.span() {
-            Some(s) => {
-                let (l, c) = line_col(text, s.start);
-                let key = msg
-                    .strip_prefix("unknown field `")
-                    .and_then(|r| r.split('`').next())
-                    .map(str::to_string)
-                    .or_else(|| key_at(text, s.start));
-                (format!("{l}:{c}"), key)
-            }
-            None => ("1:1".into(), None),
-        };
-        let key = key.map(|k| format!(" key `{k}`:")).unwrap_or_default();
-        usage(format!("{}:{loc}:{key} {}", path.display(), msg.trim()))
-    })
+    crate::spec::parse_toml(path, text)
 }
 
 /// A planned member: its label and either an initial state or the reason it failed.
@@ -278,7 +240,7 @@ pub fn plan(path: &Path, text: &str, spec: &EnsembleSpec, body: &Body) -> Result
     }
     for (n, sm) in spec.members.iter().enumerate() {
         let m = sm.get_ref();
-        let (line, col) = line_col(text, sm.span().start);
+        let (line, col) = crate::spec::line_col(text, sm.span().start);
         let at = |key: &str, msg: String| {
             usage(format!(
                 "{}:{line}:{col}: key `member[{n}].{key}`: {msg}",
