@@ -904,9 +904,18 @@ impl Dop853 {
                 err = f64::MAX;
             }
 
-            let fac11 = err.powf(EXPO1);
-            // Lund stabilization (a no-op for BETA = 0).
-            let fac = fac11 / facold.powf(BETA);
+            // err^(1/8) by three square roots (EXPO1 = 1/8 for BETA = 0), and the Lund
+            // stabilization only when BETA ≠ 0: `powf` was 6 % of a Floquet evaluation.
+            let fac11 = if BETA == 0.0 {
+                err.sqrt().sqrt().sqrt()
+            } else {
+                err.powf(EXPO1)
+            };
+            let fac = if BETA == 0.0 {
+                fac11
+            } else {
+                fac11 / facold.powf(BETA)
+            };
             // We require fac1 <= h_new/h <= fac2.
             let fac = FACC2.max(FACC1.min(fac / safety));
             let mut h_new = h / fac;

@@ -257,12 +257,17 @@ impl OutOfPlane {
 }
 
 /// The 12-dimensional system: in-plane base `(P_i, P_k, L_j)` and the 3×3 fundamental
-/// matrix (row major), autonomous. The out-of-plane block has six non-zero entries, each
-/// proportional to one base component; they are kept as a sparse list.
+/// matrix (row major), autonomous. For every mode of a body with diagonal tensors the
+/// out-of-plane block has the shape
+/// `[[0, a01 P_k, a02 P_i], [a10 P_k, 0, a12 L_j], [a20 P_i, a21 L_j, 0]]` (checked when
+/// built, from the Jacobian), written out here: 6 products for `A`, 18 for `AΦ`.
 struct Variational {
-    /// `(row, column, base component, coefficient)` of the non-zero entries of `A`.
-    entries: [(usize, usize, usize, f64); 9],
-    nnz: usize,
+    a01: f64,
+    a02: f64,
+    a10: f64,
+    a12: f64,
+    a20: f64,
+    a21: f64,
     /// `1/M_i, 1/M_k, 1/I_j` and the sign `s`.
     inv_mi: f64,
     inv_mk: f64,
@@ -271,52 +276,56 @@ struct Variational {
 }
 
 impl Variational {
-    fn new(body: &Body, oop: &OutOfPlane) -> Self {
+    fn new(body: &Body, oop: &OutOfPlane) -> Result<Self, FloquetError> {
         let axes = oop.axes;
-        let mut entries = [(0, 0, 0, 0.0); 9];
-        let mut nnz = 0;
+        // (row, column) → base component index (0: P_i, 1: P_k, 2: L_j)
+        let shape = [[None, Some(1), Some(0)], [Some(1), None, Some(2)], [Some(0), Some(2), None]];
         for r in 0..3 {
             for c in 0..3 {
                 for n in 0..3 {
-                    let v = oop.coeff[n][r][c];
-                    if v != 0.0 {
-                        // each entry depends on one base component (tested)
-                        entries[nnz.min(8)] = (r, c, n, v);
-                        nnz += 1;
+                    if shape[r][c] != Some(n) && oop.coeff[n][r][c] != 0.0 {
+                        return Err(FloquetError::Dynamics(DynamicsError::UnsupportedBody(format!(
+                            "out-of-plane block entry ({r}, {c}) depends on base component {n}"
+                        ))));
                     }
                 }
             }
         }
-        assert!(nnz <= 9, "out-of-plane block with {nnz} terms");
-        Self {
-            entries,
-            nnz,
+        let k = |r: usize, c: usize| oop.coeff[shape[r][c].expect("off-diagonal")][r][c];
+        Ok(Self {
+            a01: k(0, 1),
+            a02: k(0, 2),
+            a10: k(1, 0),
+            a12: k(1, 2),
+            a20: k(2, 0),
+            a21: k(2, 1),
             inv_mi: 1.0 / body.m_diag()[axes.i],
             inv_mk: 1.0 / body.m_diag()[axes.k],
             inv_ij: 1.0 / body.i_diag()[axes.j],
             s: axes.s,
-        }
+        })
     }
 }
 
 impl kirchhoff_dynamics::ode::OdeSystem<12> for Variational {
-    #[inline]
+    #[inline(always)]
     fn rhs(&self, _t: f64, y: &[f64; 12], dy: &mut [f64; 12]) {
         // In-plane Kirchhoff equations about j, with s = (e_j × e_k)·e_i and ω = L_j/I_j:
         // Ṗ_i = −s ω P_k, Ṗ_k = s ω P_i, L̇_j = s (1/M_i − 1/M_k) P_i P_k
         // (for j = b, s = 1: the paper's eq. kirchplanar).
-        let base = [y[0], y[1], y[2]];
-        let w = base[2] * self.inv_ij;
-        dy[0] = -self.s * w * base[1];
-        dy[1] = self.s * w * base[0];
-        dy[2] = self.s * (self.inv_mi - self.inv_mk) * base[0] * base[1];
-        // Φ' = A Φ with the sparse A
-        dy[3..].fill(0.0);
-        for &(r, c, n, v) in &self.entries[..self.nnz] {
-            let a = v * base[n];
-            for q in 0..3 {
-                dy[3 + 3 * r + q] += a * y[3 + 3 * c + q];
-            }
+        let (pi, pk, lj) = (y[0], y[1], y[2]);
+        let w = lj * self.inv_ij;
+        dy[0] = -self.s * w * pk;
+        dy[1] = self.s * w * pi;
+        dy[2] = self.s * (self.inv_mi - self.inv_mk) * pi * pk;
+        let (a01, a02) = (self.a01 * pk, self.a02 * pi);
+        let (a10, a12) = (self.a10 * pk, self.a12 * lj);
+        let (a20, a21) = (self.a20 * pi, self.a21 * lj);
+        for q in 0..3 {
+            let (f0, f1, f2) = (y[3 + q], y[6 + q], y[9 + q]);
+            dy[3 + q] = a01 * f1 + a02 * f2;
+            dy[6 + q] = a10 * f0 + a12 * f2;
+            dy[9 + q] = a20 * f0 + a21 * f1;
         }
     }
 }
@@ -452,7 +461,7 @@ pub fn monodromy(
 ) -> Result<FloquetResult, FloquetError> {
     opts.validate()?;
     let oop = OutOfPlane::new(body, orbit.axes);
-    let sys = Variational::new(body, &oop);
+    let sys = Variational::new(body, &oop)?;
     let half = opts.symmetry && reversible(&oop);
     let t_span = if half {
         0.5 * orbit.period
