@@ -456,16 +456,28 @@ fn analytic_limits_transition_and_existence() {
 }
 
 #[test]
-fn invariant_half_period_symmetry_equals_full_period() {
-    // C = S Φ(τ/2)⁻¹ S Φ(τ/2) (reversing symmetry) against the integration over the whole
-    // period, every mode, across its range: entries agree to 100·rtol·‖C‖.
+fn invariant_reversing_symmetries_equal_the_full_period() {
+    // C from a quarter period (symmetries about 0 and τ/4) and from a half period
+    // (about 0) against the integration over the whole period, every mode, across its
+    // range: entries agree to 100·rtol·‖C‖, and the integration is 4× and 2× shorter.
     let b = body();
     for m in Mode::ALL {
         let (lo, hi) = m.existence(&b);
         for frac in [0.02, 0.25, 0.5, 0.75, 0.98] {
             let r = lo + frac * (hi - lo);
             let opts = FloquetOptions::with_rtol(1e-12);
-            let half = evaluate(&b, m, r, 1.0, &opts).unwrap();
+            let quarter = evaluate(&b, m, r, 1.0, &opts).unwrap();
+            let half = evaluate(
+                &b,
+                m,
+                r,
+                1.0,
+                &FloquetOptions {
+                    quarter: false,
+                    ..opts
+                },
+            )
+            .unwrap();
             let full = evaluate(
                 &b,
                 m,
@@ -477,7 +489,14 @@ fn invariant_half_period_symmetry_equals_full_period() {
                 },
             )
             .unwrap();
-            assert!(half.half_period && !full.half_period);
+            assert_eq!(
+                (
+                    quarter.symmetry_fold,
+                    half.symmetry_fold,
+                    full.symmetry_fold
+                ),
+                (4, 2, 1)
+            );
             let scale = full
                 .monodromy
                 .iter()
@@ -485,14 +504,12 @@ fn invariant_half_period_symmetry_equals_full_period() {
                 .fold(1.0f64, |a, v| a.max(v.abs()));
             for i in 0..3 {
                 for j in 0..3 {
-                    assert_close(
-                        half.monodromy[i][j],
-                        full.monodromy[i][j],
-                        0.0,
-                        100.0 * 1e-12 * scale,
-                    );
+                    let e = full.monodromy[i][j];
+                    assert_close(quarter.monodromy[i][j], e, 0.0, 100.0 * 1e-12 * scale);
+                    assert_close(half.monodromy[i][j], e, 0.0, 100.0 * 1e-12 * scale);
                 }
             }
+            assert!(quarter.stats.accepted < half.stats.accepted);
             assert!(half.stats.accepted < full.stats.accepted);
         }
     }

@@ -1438,8 +1438,9 @@ mod tests {
             s.max_quat_defect, s.max_sample_defect, s.stats.accepted
         );
         // and the quaternion stabilisation does not change the solution: compare with
-        // the unstabilised system at t = 50
-        let t50 = 50.0;
+        // the unstabilised system at t = 20 (this orbit is chaotic: at t = 50 the two
+        // differ by ~1e-8 through the amplification of rtol-level differences alone)
+        let t50 = 20.0;
         let y0s = y0;
         let plain = Dop853::new(opts(1e-12))
             .unwrap()
@@ -1456,10 +1457,10 @@ mod tests {
         let stab = &s;
         let q50 = quat_normalize(&[plain.y[6], plain.y[7], plain.y[8], plain.y[9]]);
         for k in 0..4 {
-            assert_close(stab.q[50][k], q50[k], 0.0, 1e-8);
+            assert_close(stab.q[20][k], q50[k], 0.0, 1e-8);
         }
         for k in 0..3 {
-            assert_close(stab.r[50][k], plain.y[10 + k], 0.0, 1e-7);
+            assert_close(stab.r[20][k], plain.y[10 + k], 0.0, 1e-7);
         }
     }
 

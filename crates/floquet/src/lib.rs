@@ -91,6 +91,9 @@ pub struct FloquetOptions {
     /// Use the reversing symmetry of the orbit: integrate half a period and build `C`
     /// from it (see [`monodromy`]). Default `true`.
     pub symmetry: bool,
+    /// With `symmetry`, also use the reversing symmetry about `τ/4`: integrate a quarter
+    /// period. Default `true`.
+    pub quarter: bool,
 }
 
 impl Default for FloquetOptions {
@@ -101,6 +104,7 @@ impl Default for FloquetOptions {
             max_segment_growth: 1e3,
             resync: 4,
             symmetry: true,
+            quarter: true,
         }
     }
 }
@@ -121,6 +125,7 @@ impl FloquetOptions {
             max_segment_growth: f64::MAX,
             resync: 1,
             symmetry: false,
+            quarter: false,
             ..self
         }
     }
@@ -279,14 +284,20 @@ impl Variational {
     fn new(body: &Body, oop: &OutOfPlane) -> Result<Self, FloquetError> {
         let axes = oop.axes;
         // (row, column) → base component index (0: P_i, 1: P_k, 2: L_j)
-        let shape = [[None, Some(1), Some(0)], [Some(1), None, Some(2)], [Some(0), Some(2), None]];
+        let shape = [
+            [None, Some(1), Some(0)],
+            [Some(1), None, Some(2)],
+            [Some(0), Some(2), None],
+        ];
         for r in 0..3 {
             for c in 0..3 {
                 for n in 0..3 {
                     if shape[r][c] != Some(n) && oop.coeff[n][r][c] != 0.0 {
-                        return Err(FloquetError::Dynamics(DynamicsError::UnsupportedBody(format!(
-                            "out-of-plane block entry ({r}, {c}) depends on base component {n}"
-                        ))));
+                        return Err(FloquetError::Dynamics(DynamicsError::UnsupportedBody(
+                            format!(
+                                "out-of-plane block entry ({r}, {c}) depends on base component {n}"
+                            ),
+                        )));
                     }
                 }
             }
@@ -330,22 +341,39 @@ impl kirchhoff_dynamics::ode::OdeSystem<12> for Variational {
     }
 }
 
-/// The reversing symmetry of the out-of-plane system: the base orbit through
-/// `P_i = 0` satisfies `(P_i, P_k, L_j)(−t) = (−P_i, P_k, L_j)(t)`, and with
-/// `S = diag(1, −1, 1)` on `(p_j, l_i, l_k)`, `S A(t) S = −A(−t)` when `S` commutes with
-/// the `P_i` part and anticommutes with the `P_k` and `L_j` parts (checked on the
-/// coefficient matrices). Then `Φ(−t) = S Φ(t) S` and the monodromy from 0 is
-/// `C = S Φ(τ/2)⁻¹ S Φ(τ/2)`: half a period suffices.
-fn reversible(oop: &OutOfPlane) -> bool {
-    let sgn = [1.0, -1.0, 1.0];
-    (0..3).all(|r| {
-        (0..3).all(|c| {
-            let ss = sgn[r] * sgn[c];
-            oop.coeff[0][r][c] * ss == oop.coeff[0][r][c]
-                && oop.coeff[1][r][c] * ss == -oop.coeff[1][r][c]
-                && oop.coeff[2][r][c] * ss == -oop.coeff[2][r][c]
+/// Reversing symmetries of the out-of-plane system (time-reversal of the orbit).
+///
+/// About `t = 0`: the orbit through `P_i = 0` satisfies
+/// `(P_i, P_k, L_j)(−t) = (−P_i, P_k, L_j)(t)`; with `S = diag(1, −1, 1)` on
+/// `(p_j, l_i, l_k)`, `S A(t) S = −A(−t)` when `S` keeps the `P_i` part of `A` and flips the
+/// `P_k` and `L_j` parts. Then `Φ(−t) = S Φ(t) S` and the monodromy from 0 is
+/// `C = S Φ(τ/2)⁻¹ S Φ(τ/2)`.
+///
+/// About `t = τ/4`: for tumbling `P_k(τ/4) = 0` and `P_i, L_j` are even about `τ/4`,
+/// `P_k` odd, so `R = diag(1, 1, −1)` must flip the `P_i` and `L_j` parts and keep the
+/// `P_k` part; for flutter `L_j(τ/4) = 0`, `L_j` is odd, and `R = diag(1, −1, −1)`
+/// flips the `P_i`, `P_k` parts and keeps the `L_j` part. Then with `Φq = Φ(τ/4)`,
+/// `Φ(τ/2) = R Φq⁻¹ R Φq`: a quarter period suffices.
+///
+/// Whether `D = diag(sgn)` acts on the parts of `A` with the given parities (checked on
+/// the coefficient matrices).
+fn reversor(oop: &OutOfPlane, sgn: [f64; 3], parity: [f64; 3]) -> bool {
+    (0..3).all(|n| {
+        (0..3).all(|r| {
+            (0..3).all(|c| oop.coeff[n][r][c] * sgn[r] * sgn[c] == parity[n] * oop.coeff[n][r][c])
         })
     })
+}
+
+/// `D a D` for `D = diag(sgn)`.
+fn conj(a: &[[f64; 3]; 3], sgn: &[f64; 3]) -> [[f64; 3]; 3] {
+    let mut o = *a;
+    for r in 0..3 {
+        for c in 0..3 {
+            o[r][c] *= sgn[r] * sgn[c];
+        }
+    }
+    o
 }
 
 /// The result of one Floquet evaluation of a planar mode.
@@ -370,10 +398,10 @@ pub struct FloquetResult {
     /// The classification, within `trace_tolerance` of the levels.
     pub stability: Stability,
     /// The uncertainty of `Tr C` used to classify: `100·rtol·max(1, ‖C‖, ‖Φ‖‖Φ⁻¹‖)`
-    /// (max-norms; `Φ` over the half period when the symmetry is used).
+    /// (max-norms; `Φ` over the half period when the symmetries are used).
     pub trace_tolerance: f64,
     /// `|det Φ − 1|` of the integrated fundamental matrix (the product of the segments'
-    /// determinants; over the half period when the symmetry is used).
+    /// determinants; over the integrated part of the period, see `symmetry_fold`).
     pub det_residual: f64,
     /// Drift of the linear first integral `δ(L·P)`: `|w·C − w| / |w|`, relative to
     /// `‖C‖` (max-norm), with `w = (L_j, P_i, P_k)` at `t = 0`.
@@ -383,8 +411,9 @@ pub struct FloquetResult {
     pub closure_error: f64,
     /// Number of segments.
     pub segments: u32,
-    /// Whether the reversing symmetry was used (half a period integrated).
-    pub half_period: bool,
+    /// `1`, `2` or `4`: the integration covered `τ / fold` (the reversing symmetries
+    /// about `t = 0` and `t = τ/4` give the rest).
+    pub symmetry_fold: u32,
     /// Integrator statistics summed over the segments.
     pub stats: OdeStats,
 }
@@ -462,19 +491,23 @@ pub fn monodromy(
     opts.validate()?;
     let oop = OutOfPlane::new(body, orbit.axes);
     let sys = Variational::new(body, &oop)?;
-    let half = opts.symmetry && reversible(&oop);
-    let t_span = if half {
-        0.5 * orbit.period
-    } else {
-        orbit.period
+    const S: [f64; 3] = [1.0, -1.0, 1.0];
+    let (r_sgn, r_parity) = match orbit.family() {
+        kirchhoff_dynamics::planar::Family::Tumble => ([1.0, 1.0, -1.0], [-1.0, 1.0, -1.0]),
+        kirchhoff_dynamics::planar::Family::Flutter => ([1.0, -1.0, -1.0], [-1.0, -1.0, 1.0]),
     };
+    let fold: u32 = if !opts.symmetry || !reversor(&oop, S, [1.0, -1.0, -1.0]) {
+        1
+    } else if opts.quarter && reversor(&oop, r_sgn, r_parity) {
+        4
+    } else {
+        2
+    };
+    let half = fold > 1;
+    let t_span = orbit.period / f64::from(fold);
     let base0 = orbit.in_plane_at(0.0);
     let pscale = orbit.p.max(base0[2].abs());
-    let n_sync = if half {
-        opts.resync.div_ceil(2).max(1)
-    } else {
-        opts.resync.max(1)
-    };
+    let n_sync = opts.resync.div_ceil(fold).max(1);
     let checkpoint = |k: u32| {
         if k >= n_sync {
             t_span
@@ -550,16 +583,31 @@ pub fn monodromy(
             t_end
         };
     }
-    let (mut c, mut log_scale) = if half {
-        // C = S Φ⁻¹ S Φ with S = diag(1, −1, 1)
-        let sgn = [1.0, -1.0, 1.0];
-        let mut sis = inv_acc;
-        for r in 0..3 {
-            for col in 0..3 {
-                sis[r][col] *= sgn[r] * sgn[col];
-            }
+    // Φ over the half period and its inverse, with the amplification ‖Φ‖‖Φ⁻¹‖ of the
+    // errors of the integrated part (natural logarithms).
+    let (mut phi_h, mut inv_h, ls_h) = match fold {
+        4 => {
+            // Φh = R Φq⁻¹ R Φq, Φh⁻¹ = Φq⁻¹ R Φq R
+            let ls = ls_phi + ls_inv;
+            (
+                mul3(&conj(&inv_acc, &r_sgn), &phi_acc),
+                conj(&mul3(&conj(&inv_acc, &r_sgn), &phi_acc), &r_sgn),
+                ls,
+            )
         }
-        (mul3(&sis, &phi_acc), ls_phi + ls_inv)
+        _ => (phi_acc, inv_acc, ls_phi),
+    };
+    let (mut ls_phi_h, mut ls_inv_h) = (ls_h, if fold == 4 { ls_h } else { ls_inv });
+    rescale(&mut phi_h, &mut ls_phi_h);
+    rescale(&mut inv_h, &mut ls_inv_h);
+    let amplification = if half {
+        (max_abs(&phi_h) * max_abs(&inv_h)).ln() + ls_phi_h + ls_inv_h
+    } else {
+        f64::NEG_INFINITY
+    };
+    let (mut c, mut log_scale) = if half {
+        // C = S Φh⁻¹ S Φh
+        (mul3(&conj(&inv_h, &S), &phi_h), ls_phi_h + ls_inv_h)
     } else {
         (phi_acc, ls_phi)
     };
@@ -569,12 +617,7 @@ pub fn monodromy(
     let mu = growth_from_trace(trace_scaled, log_scale);
     // The trace is a sum of entries each known to ~rtol·‖C‖ (a Jordan block of the
     // degenerate, e.g. spheroidal, cases has ‖C‖ ≫ |Tr C|): classify within that.
-    // With the half period, C = S Φ⁻¹ S Φ amplifies the errors of Φ by up to ‖Φ‖‖Φ⁻¹‖.
-    let amplification = if half {
-        (max_abs(&phi_acc) * max_abs(&inv_acc)).ln() + ls_phi + ls_inv
-    } else {
-        f64::NEG_INFINITY
-    };
+    // With the symmetries, C = S Φh⁻¹ S Φh amplifies the errors of Φh by up to ‖Φh‖‖Φh⁻¹‖.
     let trace_tolerance = TRACE_TOL_FACTOR
         * opts.rtol
         * (max_abs(&c).ln() + log_scale)
@@ -620,7 +663,7 @@ pub fn monodromy(
         first_integral_drift,
         closure_error,
         segments,
-        half_period: half,
+        symmetry_fold: fold,
         stats,
     })
 }

@@ -139,8 +139,13 @@ mod tests {
         // regular: decays roughly like 1/T (here ×0.34 for ×4 in T), bounded growth
         assert!(reg_4t < 0.5 * reg_t && reg_g < 5.0);
         // chaotic: clearly positive, ≥ 10 e-folds more over [T, 4T]
-        assert!(cha_4t > 0.025 && cha_4t > 3.0 * reg_4t && cha_g > 10.0);
-        assert!(cha_4t > 0.5 * cha_t);
+        assert!(cha_4t > 0.02 && cha_4t > 3.0 * reg_4t && cha_g > 10.0);
+        // The chaotic estimate also falls with T (0.064 → 0.027 here, ≈ 0.008 by
+        // T = 64000): tcflipchao is weakly chaotic, with long regular-looking stretches.
+        // What separates the two robustly is the growth over [T, 4T]: > 10 e-folds
+        // against < 5. (A ratio cha_4t / cha_t > 0.5 held for one step-size sequence
+        // and failed for another: it is not a property of the orbit.)
+        assert!(cha_4t > 0.3 * cha_t);
     }
 
     #[test]
@@ -249,9 +254,9 @@ mod tests {
 
     #[test]
     fn paper_tc_four_vs_two_branches_statistics() {
-        // Branches visited by t = 3000 over the realisations: tcflipchao visits all
-        // four in most (10 of 12 at rtol 1e-12; the first L_a sign change comes at
-        // t ≈ 270–1010), tcflipreg always exactly two.
+        // Branches visited by t = 3000 over the realisations: tcflipchao visits three or
+        // four in every one (the first L_a sign change comes at t ≈ 270–1010),
+        // tcflipreg always exactly two.
         let branches = |fig: &str| -> Vec<usize> {
             realisations(fig)
                 .into_iter()
@@ -268,8 +273,13 @@ mod tests {
         };
         let (reg, cha) = (branches("tcflipreg"), branches("tcflipchao"));
         println!("branches visited by t = 3000: regular {reg:?}, chaotic {cha:?}");
+        // The regular orbit never leaves its two branches; every chaotic realisation
+        // leaves them, and at least half visit all four by t = 3000 (10 of 12 with one
+        // step-size sequence, 7 of 12 with another: which ones get there by t = 3000
+        // is decided by rounding).
         assert!(reg.iter().all(|n| *n == 2));
-        assert!(cha.iter().filter(|n| **n == 4).count() >= 9);
+        assert!(cha.iter().all(|n| *n >= 3));
+        assert!(cha.iter().filter(|n| **n == 4).count() >= 6);
     }
 
     #[test]
