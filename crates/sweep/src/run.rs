@@ -135,15 +135,25 @@ pub fn progress(n: usize, what: &str) -> indicatif::ProgressBar {
 
 /// Evaluates points in parallel, results in input order.
 pub fn evaluate_all(plan: &Plan, points: &[Point], rtol: f64, what: &str) -> Vec<Row> {
-    use indicatif::ParallelProgressIterator;
     let bar = progress(points.len(), what);
-    let rows: Vec<Row> = points
+    let rows = evaluate_with_bar(plan, points, rtol, &bar);
+    bar.finish_and_clear();
+    rows
+}
+
+/// Evaluates points in parallel, results in input order, advancing `bar`.
+pub fn evaluate_with_bar(
+    plan: &Plan,
+    points: &[Point],
+    rtol: f64,
+    bar: &indicatif::ProgressBar,
+) -> Vec<Row> {
+    use indicatif::ParallelProgressIterator;
+    points
         .par_iter()
         .progress_with(bar.clone())
         .map(|p| evaluate_point(plan, p, rtol))
-        .collect();
-    bar.finish_and_clear();
-    rows
+        .collect()
 }
 
 /// The rows as a table (the `stability.parquet` schema).

@@ -198,11 +198,22 @@ mod sink {
                 .map(|(k, v)| KeyValue::new(k.clone(), v.clone()))
                 .collect();
             kv.push(KeyValue::new("units".to_string(), first.units_json()));
-            let props = WriterProperties::builder()
+            // dictionary encoding only for the string columns (mode names, statuses):
+            // for floats it costs hashing every value and rarely pays
+            let mut builder = WriterProperties::builder()
                 .set_compression(Compression::ZSTD(ZstdLevel::try_new(3)?))
                 .set_max_row_group_row_count(Some(131_072))
-                .set_key_value_metadata(Some(kv))
-                .build();
+                .set_dictionary_enabled(false)
+                .set_key_value_metadata(Some(kv));
+            for f in &first.fields {
+                if matches!(f.data, Column::Str(_) | Column::OptStr(_)) {
+                    builder = builder.set_column_dictionary_enabled(
+                        parquet::schema::types::ColumnPath::from(f.name.as_str()),
+                        true,
+                    );
+                }
+            }
+            let props = builder.build();
             let tmp = temp_path(path);
             let file =
                 File::create(&tmp).with_context(|| format!("cannot create '{}'", tmp.display()))?;

@@ -2,7 +2,7 @@
 
 use crate::plan::Plan;
 use crate::provenance::base_metadata;
-use crate::run::{evaluate_all, rows_table, with_threads};
+use crate::run::{evaluate_with_bar, progress, rows_table, with_threads};
 use crate::spec::SpecFile;
 use crate::table::{ParquetSink, check_writable};
 use anyhow::Result;
@@ -21,8 +21,9 @@ pub struct Args {
     pub threads: usize,
 }
 
-/// Rows per Parquet batch: memory stays flat as the grid grows.
-pub const BATCH: usize = 65_536;
+/// Points per batch: memory stays flat as the grid grows, and batch n is written while
+/// batch n + 1 is computed.
+pub const BATCH: usize = 8_192;
 
 /// Provenance of a plan's tables.
 pub fn plan_metadata(spec: &SpecFile, plan: &Plan) -> Vec<(String, String)> {
@@ -72,30 +73,39 @@ pub fn run(args: Args) -> Result<()> {
         .sum();
     let meta = plan_metadata(&spec, &plan);
     let path = plan.out_dir.join("stability.parquet");
+    // Compute batch n + 1 while a writer thread tabulates, encodes and writes batch n.
     let n = with_threads(args.threads, || -> Result<usize> {
-        let mut sink: Option<ParquetSink> = None;
-        let bar_total = total;
-        let mut done = 0;
-        for chunk in plan.point_chunks(BATCH) {
-            let rows = evaluate_all(&plan, &chunk, plan.rtol, "sweep");
-            done += rows.len();
-            let t = rows_table(&rows);
-            match &mut sink {
-                None => {
-                    let mut s = ParquetSink::create(&path, &t, &meta)?;
-                    s.write(&t)?;
-                    sink = Some(s);
+        let (tx, rx) = std::sync::mpsc::sync_channel::<Vec<crate::run::Row>>(1);
+        std::thread::scope(|scope| {
+            let writer = scope.spawn(|| -> Result<usize> {
+                let mut sink: Option<ParquetSink> = None;
+                for rows in rx {
+                    let t = rows_table(&rows);
+                    match &mut sink {
+                        None => {
+                            let mut s = ParquetSink::create(&path, &t, &meta)?;
+                            s.write(&t)?;
+                            sink = Some(s);
+                        }
+                        Some(s) => s.write(&t)?,
+                    }
                 }
-                Some(s) => s.write(&t)?,
+                match sink {
+                    Some(s) => s.finish(),
+                    None => Ok(0),
+                }
+            });
+            let bar = progress(total, "sweep");
+            for chunk in plan.point_chunks(BATCH) {
+                let rows = evaluate_with_bar(&plan, &chunk, plan.rtol, &bar);
+                if tx.send(rows).is_err() {
+                    break; // the writer failed: its error is reported below
+                }
             }
-            if bar_total > BATCH {
-                eprintln!("{done}/{bar_total} points");
-            }
-        }
-        match sink {
-            Some(s) => s.finish(),
-            None => Ok(0),
-        }
+            bar.finish_and_clear();
+            drop(tx);
+            writer.join().expect("writer thread")
+        })
     })??;
     println!("wrote {n} rows to {}", path.display());
     Ok(())
