@@ -147,7 +147,7 @@ def build_table(results, rtols):
                      f"median of {len(o_med)} runs, one before each peer (range "
                      f"{fmt_time(min(o_med))}–{fmt_time(max(o_med))}); each peer's ratio is "
                      f"to the run just before it; {o[0]['steps_median']:.0f} steps, "
-                     f"{o[0]['rhs_evals_median']:.0f} RHS evals (half period){zone}"))
+                     f"{o[0]['rhs_evals_median']:.0f} RHS evals (quarter period){zone}"))
         od = results.get("ode_solvers")
         if od and run_of(od, rtol):
             r = run_of(od, rtol)
@@ -214,8 +214,9 @@ STAGE_FLOPS = sum(2 * n + 1 for n in STAGE_NNZ)            # 111 per component
 # division), scaled e5 and e3 (2), the two sums of squares (4)
 COMBINE_FLOPS = 15 + 15 + 2 + 6 + 3 + 2 + 4                # 47 per component
 N = 12
-# Variational::rhs (crates/floquet/src/lib.rs, sparse A with 6 entries): in-plane 10;
-# per entry: v·base (1) and 3 multiply-adds (6)
+# Variational::rhs (crates/floquet/src/lib.rs) writes out the fixed pattern of A:
+# RHS_FLOPS_FIXED. The earlier sparse form (6 entries: v·base (1) and 3 multiply-adds
+# (6) each) and the dense form are kept for the comparison rows.
 RHS_FLOPS_SPARSE = 10 + 6 * 7                               # 52
 RHS_FLOPS_DENSE = 10 + 45 + 45                              # forming A, then A·Φ
 RHS_FLOPS_FIXED = 8 + 6 + 9 * 3                             # 41: written-out product
@@ -225,7 +226,7 @@ def roofline(bd, run, mach):
     steps = run["steps_median"]
     evals = run["rhs_evals_median"]
     step_flops = N * (STAGE_FLOPS + COMBINE_FLOPS)
-    flops = evals * RHS_FLOPS_SPARSE + steps * step_flops
+    flops = evals * RHS_FLOPS_FIXED + steps * step_flops
     t = run["per_point_ns_median"] * 1e-9
     ghz = (mach["mhz"] or 0) / 1e3
     lanes = {"avx512f": 8, "avx2": 4, "sse2": 2}[mach["simd"]]
@@ -256,16 +257,16 @@ def roofline_md(bd, rf, mach):
         "",
         "**Flops per Floquet point (rtol 1e-10, median point of bench/peers/points.json).**",
         "",
-        f"- RHS of the 12-dimensional system (`Variational::rhs`, sparse `A` with "
-        f"{bd['nnz_a']} non-zeros): {RHS_FLOPS_SPARSE} flops (in-plane 10; per non-zero "
-        f"1 + 3 multiply-adds). The older dense form (`A` formed, then `A·Φ`) is "
+        f"- RHS of the 12-dimensional system (`Variational::rhs`, the fixed pattern of `A` "
+        f"written out): {RHS_FLOPS_FIXED} flops. The earlier sparse form ({bd['nnz_a']} "
+        f"non-zeros) is {RHS_FLOPS_SPARSE}, the dense form (`A` formed, then `A·Φ`) "
         f"{RHS_FLOPS_DENSE}.",
         f"- DOP853 step (ode.rs), besides its 12 RHS evaluations: stage sums "
         f"{STAGE_FLOPS} and solution + error norm {COMBINE_FLOPS} flops per component, "
         f"× {N} components = {rf['step_flops']} flops.",
-        f"- Per point: {rf['evals']:.0f} RHS evaluations × {RHS_FLOPS_SPARSE} + "
+        f"- Per point: {rf['evals']:.0f} RHS evaluations × {RHS_FLOPS_FIXED} + "
         f"{rf['steps']:.0f} steps × {rf['step_flops']} = **{rf['flops'] / 1e3:.1f} kflop** "
-        f"(the half period, by the reversing symmetry). The step arithmetic is "
+        f"(a quarter period, by the reversing symmetries about 0 and τ/4). The step arithmetic is "
         f"{rf['steps'] * rf['step_flops'] / rf['flops']:.0%} of it, the RHS the rest.",
         "",
         f"**Machine.** {mach['model']}, {g:.2f} GHz (`cpu MHz` of /proc/cpuinfo; no turbo "
@@ -287,22 +288,21 @@ def roofline_md(bd, rf, mach):
         "`peer_points --breakdown`, which times copies of the library's system through the "
         "public integrator):",
         "",
-        f"- One RHS evaluation: sparse (the library's) {bd['rhs_ns_sparse']:.1f} ns, dense "
-        f"3×3 {bd['rhs_ns_dense']:.1f} ns, written-out fixed pattern "
+        f"- One RHS evaluation: sparse (the library's earlier form) {bd['rhs_ns_sparse']:.1f} ns, dense "
+        f"3×3 {bd['rhs_ns_dense']:.1f} ns, written-out fixed pattern (the library's now) "
         f"{bd['rhs_ns_fixed']:.1f} ns (the pattern of `A` is the same for all six modes).",
         f"- Steps: {bd['half_steps_median']:.0f} per half period, "
         f"{bd['half_evals_median']:.0f} RHS evaluations (full period "
         f"{bd['full_evals_median']:.0f}, quarter {bd['quarter_evals_median']:.0f}).",
         f"- Integrator alone over the half period, one segment: "
-        f"{fmt_time(bd['half_ns_median'] * 1e-9)} (library's sparse RHS), "
+        f"{fmt_time(bd['half_ns_median'] * 1e-9)} (sparse RHS), "
         f"{fmt_time(bd['half_fixed_ns_median'] * 1e-9)} (fixed pattern); the library's "
-        f"`evaluate` {fmt_time(bd['lib_ns_median'] * 1e-9)}: the rest is segmentation and "
-        f"resynchronization (a new integrator start per segment, the growth observer, "
-        f"closed-form orbit {bd['orbit_new_ns']:.0f} ns to build + "
-        f"{bd['orbit_in_plane_at_ns']:.0f} ns per evaluation).",
-        f"- Per step beyond the RHS: {bd['per_step_overhead_ns']:.0f} ns "
-        f"(stage sums, error norm, control) against 12 × {bd['rhs_ns_sparse']:.1f} = "
-        f"{12 * bd['rhs_ns_sparse']:.0f} ns of RHS.",
+        f"`evaluate` (quarter period in segments, restarted on the closed-form orbit: "
+        f"{bd['orbit_new_ns']:.0f} ns to build it + {bd['orbit_in_plane_at_ns']:.0f} ns per "
+        f"evaluation) {fmt_time(bd['lib_ns_median'] * 1e-9)}.",
+        f"- Per step beyond the RHS (half period, sparse RHS): "
+        f"{bd['per_step_overhead_ns']:.0f} ns (stage sums, error norm, control) against "
+        f"12 × {bd['rhs_ns_sparse']:.1f} = {12 * bd['rhs_ns_sparse']:.0f} ns of RHS.",
         "",
         "**Alternatives measured in the same run** (copies of the system through the public "
         "integrator; segments of growth ≤ 1e3 restarted on the closed-form orbit, step size "
@@ -310,7 +310,7 @@ def roofline_md(bd, rf, mach):
         "",
         "| variant | per point (median) | RHS evals | max \\|ΔTr C\\| / max(1, \\|Tr C\\|) |",
         "|---|---|---|---|",
-        f"| library `evaluate` (half period, default options) | "
+        f"| library `evaluate` (quarter period, fixed pattern, default options) | "
         f"{fmt_time(bd['lib_ns_median'] * 1e-9)} | {rf['evals']:.0f} | "
         f"{run_max_diff(bd, 'default'):.1e} |",
         f"| copy: full period, one segment | {fmt_time(bd['full_ns_median'] * 1e-9)} | "
@@ -439,7 +439,7 @@ def main():
         "range). One thread everywhere. \"Per point\" is the median over the points of each "
         "point's median time; the disagreement is against the reference Tr C of the point "
         "set (ours at rtol 1e-13). The peers integrate the full period in one piece; ours "
-        "integrates half a period (reversing symmetry) in growth-bounded segments. Ours is "
+        "integrates a quarter period (reversing symmetries about 0 and τ/4) in growth-bounded segments. Ours is "
         "run just before each peer and each ratio uses that run, so that a change of load "
         "on the machine between tools does not enter the ratio.",
         "",
