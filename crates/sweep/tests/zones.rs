@@ -344,3 +344,36 @@ fn bad_specs_exit_2_with_location_and_write_nothing() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("--out"));
     let _ = std::fs::remove_dir_all(&d);
 }
+
+#[test]
+fn sweep_body_grid_is_a_further_dimension() {
+    // A stability atlas across shapes: b = 0.7, 0.8, 0.9 (row-major: bodies, then modes,
+    // then ratios); the middle body is the paper's, and its rows equal a one-body sweep.
+    let d = tmp("atlas");
+    let spec = d.join("atlas.toml");
+    std::fs::write(
+        &spec,
+        "modes = [\"T_c\"]\n[body]\nb = { linspace = [0.7, 0.9, 3] }\n[ratio]\nvalues = [1.0, 3.9231]\n",
+    )
+    .unwrap();
+    let o = run(&["sweep", spec.to_str().unwrap(), "--out", d.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let b = read_batches(&d.join("stability.parquet"));
+    let rows: usize = b.iter().map(|x| x.num_rows()).sum();
+    assert_eq!(rows, 6);
+    let col = |n: &str| b[0].column_by_name(n).unwrap().clone();
+    let bi = col("body_index");
+    let bi = bi.as_any().downcast_ref::<arrow_array::Int64Array>().unwrap();
+    assert_eq!(bi.values().to_vec(), vec![0, 0, 1, 1, 2, 2]);
+    let tr = col("trace");
+    let tr = tr.as_any().downcast_ref::<arrow_array::Float64Array>().unwrap();
+    let body = Body::paper();
+    let tc = Mode::parse("T_c", &body).unwrap();
+    for (k, r) in [(2usize, 1.0), (3, 3.9231)] {
+        let res = evaluate(&body, tc, r, 1.0, &FloquetOptions::with_rtol(1e-10)).unwrap();
+        assert_eq!(tr.value(k), res.trace);
+    }
+    // the shapes differ: the traces of the three bodies at r = 1 are distinct
+    assert!(tr.value(0) != tr.value(2) && tr.value(2) != tr.value(4));
+    let _ = std::fs::remove_dir_all(&d);
+}
