@@ -185,17 +185,21 @@ pub fn zone_map(plan: &Plan, min_width: f64) -> anyhow::Result<ZoneMap> {
     let rows = evaluate_all(plan, &points, plan.rtol, "sweep");
     let bopts = FloquetOptions::with_rtol(plan.boundary_rtol);
     // stability crossings per mode
-    let mut jobs = vec![];
-    for &m in &bp.modes {
-        let mut mr: Vec<&Row> = rows
-            .iter()
-            .filter(|r| r.mode_id == m && r.status == "ok")
-            .collect();
-        mr.sort_by(|a, b| a.ratio.total_cmp(&b.ratio));
-        for (lo, hi, level) in brackets(body, m, &mr, &bopts) {
-            jobs.push((m, lo, hi, level));
-        }
-    }
+    // brackets per mode in parallel (the extremum searches evaluate the trace)
+    let jobs: Vec<(Mode, f64, f64, f64)> = bp
+        .modes
+        .par_iter()
+        .flat_map_iter(|&m| {
+            let mut mr: Vec<&Row> = rows
+                .iter()
+                .filter(|r| r.mode_id == m && r.status == "ok")
+                .collect();
+            mr.sort_by(|a, b| a.ratio.total_cmp(&b.ratio));
+            brackets(body, m, &mr, &bopts)
+                .into_iter()
+                .map(move |(lo, hi, level)| (m, lo, hi, level))
+        })
+        .collect();
     let bar = crate::run::progress(jobs.len(), "boundaries");
     let mut boundaries: Vec<Boundary> = jobs
         .par_iter()

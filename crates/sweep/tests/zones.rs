@@ -356,17 +356,28 @@ fn sweep_body_grid_is_a_further_dimension() {
         "modes = [\"T_c\"]\n[body]\nb = { linspace = [0.7, 0.9, 3] }\n[ratio]\nvalues = [1.0, 3.9231]\n",
     )
     .unwrap();
-    let o = run(&["sweep", spec.to_str().unwrap(), "--out", d.to_str().unwrap()]);
+    let o = run(&[
+        "sweep",
+        spec.to_str().unwrap(),
+        "--out",
+        d.to_str().unwrap(),
+    ]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let b = read_batches(&d.join("stability.parquet"));
     let rows: usize = b.iter().map(|x| x.num_rows()).sum();
     assert_eq!(rows, 6);
     let col = |n: &str| b[0].column_by_name(n).unwrap().clone();
     let bi = col("body_index");
-    let bi = bi.as_any().downcast_ref::<arrow_array::Int64Array>().unwrap();
+    let bi = bi
+        .as_any()
+        .downcast_ref::<arrow_array::Int64Array>()
+        .unwrap();
     assert_eq!(bi.values().to_vec(), vec![0, 0, 1, 1, 2, 2]);
     let tr = col("trace");
-    let tr = tr.as_any().downcast_ref::<arrow_array::Float64Array>().unwrap();
+    let tr = tr
+        .as_any()
+        .downcast_ref::<arrow_array::Float64Array>()
+        .unwrap();
     let body = Body::paper();
     let tc = Mode::parse("T_c", &body).unwrap();
     for (k, r) in [(2usize, 1.0), (3, 3.9231)] {

@@ -198,22 +198,34 @@ pub fn run(args: Args) -> Result<()> {
     let mut meta = plan_metadata(&spec, &plan);
     meta.push(("min_width".into(), min_width.to_string()));
     let dir = &plan.out_dir;
-    write_parquet(
-        &dir.join("stability.parquet"),
-        &rows_table(&map.rows),
-        &meta,
-    )?;
-    write_parquet(
-        &dir.join("zone-boundaries.parquet"),
-        &boundaries_table(&map, ms),
-        &meta,
-    )?;
-    write_parquet(&dir.join("zones.parquet"), &zones_table(&map, ms), &meta)?;
-    if !args.no_plot {
-        let fig = crate::zones_plot::ZoneFigure::new(&map, &plan.bodies[0].body);
-        crate::plot::render(&dir.join("zones.svg"), (1400, 800), &fig)?;
-        crate::plot::render(&dir.join("zones.png"), (1400, 800), &fig)?;
-    }
+    // the large sweep table is written alongside the small tables and the figures
+    let (sweep, rest) = with_threads(args.threads, || {
+        rayon::join(
+            || {
+                write_parquet(
+                    &dir.join("stability.parquet"),
+                    &rows_table(&map.rows),
+                    &meta,
+                )
+            },
+            || -> Result<()> {
+                write_parquet(
+                    &dir.join("zone-boundaries.parquet"),
+                    &boundaries_table(&map, ms),
+                    &meta,
+                )?;
+                write_parquet(&dir.join("zones.parquet"), &zones_table(&map, ms), &meta)?;
+                if !args.no_plot {
+                    let fig = crate::zones_plot::ZoneFigure::new(&map, &plan.bodies[0].body);
+                    crate::plot::render(&dir.join("zones.svg"), (1400, 800), &fig)?;
+                    crate::plot::render(&dir.join("zones.png"), (1400, 800), &fig)?;
+                }
+                Ok(())
+            },
+        )
+    })?;
+    sweep?;
+    rest?;
     print_zones(&map, ms);
     let n_zones = map.zones.iter().filter(|z| !z.window).count();
     let n_windows = map.zones.len() - n_zones;
