@@ -65,14 +65,16 @@ pub struct Body {
     ellipsoid: Option<Ellipsoid>,
 }
 
+/// Semiaxes and densities are accepted in `[1e-30, 1e30]`: the tensors are products of
+/// up to five of them (`ρ a b c (b² + c²)`), which must stay within the `f64` range.
 fn check_positive(name: &'static str, value: f64) -> Result<(), DynamicsError> {
-    if value.is_finite() && value > 0.0 {
+    if value.is_finite() && (1e-30..=1e30).contains(&value) {
         Ok(())
     } else {
         Err(DynamicsError::InvalidParameter {
             name,
             value,
-            allowed: "a finite number > 0",
+            allowed: "a number in [1e-30, 1e30]",
         })
     }
 }

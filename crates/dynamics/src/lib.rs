@@ -42,7 +42,7 @@ pub use body::{Body, Ellipsoid, Invariants, Mat3, State, Vec3};
 #[non_exhaustive]
 pub enum DynamicsError {
     /// A scalar parameter outside its allowed range.
-    #[error("invalid {name} = {value}: allowed {allowed}")]
+    #[error("invalid {name} = {value:?}: allowed {allowed}")]
     InvalidParameter {
         /// Parameter name as the user gives it.
         name: &'static str,
@@ -60,7 +60,7 @@ pub enum DynamicsError {
         reason: String,
     },
     /// A mode that does not exist for this body and ratio.
-    #[error("mode {mode} does not exist at ratio r = {ratio}: it exists for {range}")]
+    #[error("mode {mode} does not exist at ratio r = {ratio:?}: it exists for {range}")]
     ModeDoesNotExist {
         /// The mode's name.
         mode: String,

@@ -410,7 +410,7 @@ impl AddAssign for OdeStats {
 #[non_exhaustive]
 pub enum OdeError {
     /// An option is outside its allowed range.
-    #[error("invalid option {name} = {value}: allowed {allowed}")]
+    #[error("invalid option {name} = {value:?}: allowed {allowed}")]
     InvalidOption {
         /// Field name in [`OdeOptions`].
         name: &'static str,
@@ -420,7 +420,7 @@ pub enum OdeError {
         allowed: &'static str,
     },
     /// The span is not finite or empty (`t_end == t0`).
-    #[error("invalid integration span: t0 = {t0}, t_end = {t_end} (must be finite and distinct)")]
+    #[error("invalid integration span: t0 = {t0:?}, t_end = {t_end:?} (must be finite and distinct)")]
     InvalidSpan {
         /// Start.
         t0: f64,
@@ -429,7 +429,7 @@ pub enum OdeError {
     },
     /// Sample times for [`integrate_sampled`] are not finite or not monotone in the
     /// direction of integration, starting at `t0`.
-    #[error("invalid sample time times[{index}] = {t}: must be finite and monotone from t0")]
+    #[error("invalid sample time times[{index}] = {t:?}: must be finite and monotone from t0")]
     InvalidTimes {
         /// Index into the `times` slice.
         index: usize,
@@ -437,13 +437,13 @@ pub enum OdeError {
         t: f64,
     },
     /// The initial state, or a stage of the step starting at `t`, is NaN or infinite.
-    #[error("non-finite state or derivative in the step starting at t = {t}")]
+    #[error("non-finite state or derivative in the step starting at t = {t:?}")]
     NonFiniteState {
         /// Start of the step (or `t0`).
         t: f64,
     },
     /// The step size fell below the rounding level of `t`.
-    #[error("step size too small at t = {t}: h = {h}")]
+    #[error("step size too small at t = {t:?}: h = {h:?}")]
     StepSizeTooSmall {
         /// Current time.
         t: f64,
@@ -451,7 +451,7 @@ pub enum OdeError {
         h: f64,
     },
     /// More than `max_steps` steps would be needed.
-    #[error("more than max_steps = {max_steps} steps needed (stopped at t = {t})")]
+    #[error("more than max_steps = {max_steps} steps needed (stopped at t = {t:?})")]
     TooManySteps {
         /// Time reached.
         t: f64,
@@ -1842,7 +1842,7 @@ mod tests {
         let msg = Dop853::new(OdeOptions { rtol: -1.0, ..d })
             .unwrap_err()
             .to_string();
-        assert_eq!(msg, "invalid option rtol = -1: allowed (0, 1)");
+        assert_eq!(msg, "invalid option rtol = -1.0: allowed (0, 1)");
         for rtol in [1e-13, 1e-14] {
             assert!(Dop853::new(OdeOptions { rtol, ..d }).is_ok());
         }

@@ -8,6 +8,13 @@ use kirchhoff_dynamics::pure::Complex;
 /// (positive imaginary part first). `a` must be non-zero.
 pub fn roots(a: f64, b: f64, c: f64, d: f64) -> [Complex; 3] {
     let (b, c, d) = (b / a, c / a, d / a);
+    // Scale x = σ y so that the coefficients are O(1): q³ and r² below would overflow for
+    // |b| ≳ 1e51 (Floquet traces reach far beyond).
+    let sigma = 1f64.max(b.abs()).max(c.abs().sqrt()).max(d.abs().cbrt());
+    if sigma > 1e8 {
+        let y = roots(1.0, b / sigma, c / (sigma * sigma), d / (sigma * sigma * sigma));
+        return y.map(|[re, im]| [re * sigma, im * sigma]);
+    }
     let q = (b * b - 3.0 * c) / 9.0;
     let r = (2.0 * b * b * b - 9.0 * b * c + 27.0 * d) / 54.0;
     let polish = |mut x: f64| {

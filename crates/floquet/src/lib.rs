@@ -44,7 +44,7 @@ pub enum FloquetError {
     #[error("integration failed")]
     Integration(#[from] OdeError),
     /// An option out of range.
-    #[error("invalid option {name} = {value}: allowed {allowed}")]
+    #[error("invalid option {name} = {value:?}: allowed {allowed}")]
     InvalidOption {
         /// Option name.
         name: &'static str,
@@ -440,12 +440,13 @@ fn max_abs(a: &[[f64; 3]; 3]) -> f64 {
 
 /// `μ = acosh(|t|)` from `t = (Tr C − 1)/2 = e^{log_scale}·t_n − ½`, accurate when huge.
 fn growth_from_trace(trace_scaled: f64, log_scale: f64) -> f64 {
-    if log_scale < 600.0 {
+    let ln_abs = log_scale + trace_scaled.abs().ln();
+    if ln_abs < 600.0 {
         let t = (trace_scaled * log_scale.exp() - 1.0) / 2.0;
         if t.abs() <= 1.0 { 0.0 } else { t.abs().acosh() }
     } else {
         // |t| = e^{log_scale}|Tr_n|/2 (the −1 is far below rounding); acosh(x) = ln(2x) + O(x⁻²)
-        log_scale + trace_scaled.abs().ln()
+        ln_abs
     }
 }
 
@@ -469,7 +470,8 @@ pub fn multipliers_from_trace(trace: f64) -> [Complex; 3] {
     }
 }
 
-/// Floquet analysis of `mode` at `r = P·P/E = ratio` and energy `E`.
+/// Floquet analysis of `mode` at `r = P·P/E = ratio` and energy `E` (computed at
+/// `E = 1` and scaled: `λ ∝ √E`, `τ ∝ 1/√E`, `C` and `μ` independent of `E`).
 pub fn evaluate(
     body: &Body,
     mode: Mode,
@@ -479,7 +481,17 @@ pub fn evaluate(
 ) -> Result<FloquetResult, FloquetError> {
     opts.validate()?;
     let orbit = PlanarOrbit::new(body, mode, ratio, energy)?;
-    monodromy(body, &orbit, opts)
+    if energy == 1.0 {
+        return monodromy(body, &orbit, opts);
+    }
+    // Scaling (P, L) → s(P, L), t → t/s maps solutions to solutions (DESIGN.md §1): C and
+    // μ do not depend on E, τ scales like 1/√E. Integrate at E = 1, where the time and
+    // momentum scales are O(1), and report the orbit at E.
+    let unit = PlanarOrbit::new(body, mode, ratio, 1.0)?;
+    let mut res = monodromy(body, &unit, opts)?;
+    res.orbit = orbit;
+    res.lambda = res.mu / orbit.period;
+    Ok(res)
 }
 
 /// The monodromy of a given planar orbit (see [`evaluate`]).
@@ -618,17 +630,25 @@ pub fn monodromy(
     // The trace is a sum of entries each known to ~rtol·‖C‖ (a Jordan block of the
     // degenerate, e.g. spheroidal, cases has ‖C‖ ≫ |Tr C|): classify within that.
     // With the symmetries, C = S Φh⁻¹ S Φh amplifies the errors of Φh by up to ‖Φh‖‖Φh⁻¹‖.
-    let trace_tolerance = TRACE_TOL_FACTOR
+    // In the scaled frame (everything divided by e^{log_scale}), so that neither the trace
+    // nor its tolerance overflow where the classification is made.
+    let tol_scaled = TRACE_TOL_FACTOR
         * opts.rtol
-        * (max_abs(&c).ln() + log_scale)
-            .max(amplification)
-            .max(0.0)
+        * max_abs(&c)
+            .ln()
+            .max(amplification - log_scale)
+            .max(-log_scale)
             .exp();
-    let stability = if log_scale > 0.0 {
-        Stability::of_trace(trace_scaled.signum() * f64::INFINITY)
+    let level_scale = (-log_scale).exp();
+    let stability = if trace_scaled - 3.0 * level_scale > tol_scaled {
+        Stability::Unstable
+    } else if trace_scaled + level_scale < -tol_scaled {
+        Stability::UnstableFlip
     } else {
-        Stability::of_trace_within(trace, trace_tolerance)
+        Stability::Stable
     };
+    // (infinite where Tr C itself overflows; the classification above does not)
+    let trace_tolerance = tol_scaled * log_scale.exp();
     // δ(L·P) covector w = (L_j, P_i, P_k) in the order (p_j, l_i, l_k)
     let w = [base0[2], base0[0], base0[1]];
     let wn = w.iter().map(|v| v * v).sum::<f64>().sqrt();

@@ -78,14 +78,14 @@ pub fn run(args: Args) -> Result<()> {
                 "det_residual": res.det_residual,
                 "first_integral_drift": res.first_integral_drift,
                 "closure_error": res.closure_error,
-                "segments": res.segments, "steps": res.stats.accepted,
+                "segments": res.segments, "symmetry_fold": res.symmetry_fold, "trace_tolerance": jnum(res.trace_tolerance), "steps": res.stats.accepted,
                 "rejected_steps": res.stats.rejected, "rhs_evals": res.stats.rhs_evals,
                 "rtol": rtol,
             })
         );
     } else {
         println!(
-            "{name} at r = P·P/E = {ratio} (E = {energy}): {}",
+            "{name} at r = P·P/E = {ratio:?} (E = {energy:?}): {}",
             res.stability.as_str()
         );
         println!(
@@ -102,8 +102,12 @@ pub fn run(args: Args) -> Result<()> {
             println!("  multiplier {:+.12e} {:+.12e}i", z[0], z[1]);
         }
         println!(
-            "  |det C - 1| = {:.2e}, first-integral drift = {:.2e}, {} steps in {} segment(s)",
-            res.det_residual, res.first_integral_drift, res.stats.accepted, res.segments
+            "  |det C - 1| = {:.2e}, first-integral drift = {:.2e}, closure error = {:.2e}, trace tolerance = {:.2e}",
+            res.det_residual, res.first_integral_drift, res.closure_error, res.trace_tolerance
+        );
+        println!(
+            "  {} steps in {} segment(s) over 1/{} of the period",
+            res.stats.accepted, res.segments, res.symmetry_fold
         );
     }
     Ok(())
