@@ -420,7 +420,9 @@ pub enum OdeError {
         allowed: &'static str,
     },
     /// The span is not finite or empty (`t_end == t0`).
-    #[error("invalid integration span: t0 = {t0:?}, t_end = {t_end:?} (must be finite and distinct)")]
+    #[error(
+        "invalid integration span: t0 = {t0:?}, t_end = {t_end:?} (must be finite and distinct)"
+    )]
     InvalidSpan {
         /// Start.
         t0: f64,

@@ -12,7 +12,12 @@ pub fn roots(a: f64, b: f64, c: f64, d: f64) -> [Complex; 3] {
     // |b| ≳ 1e51 (Floquet traces reach far beyond).
     let sigma = 1f64.max(b.abs()).max(c.abs().sqrt()).max(d.abs().cbrt());
     if sigma > 1e8 {
-        let y = roots(1.0, b / sigma, c / (sigma * sigma), d / (sigma * sigma * sigma));
+        let y = roots(
+            1.0,
+            b / sigma,
+            c / (sigma * sigma),
+            d / (sigma * sigma * sigma),
+        );
         return y.map(|[re, im]| [re * sigma, im * sigma]);
     }
     let q = (b * b - 3.0 * c) / 9.0;

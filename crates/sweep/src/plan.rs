@@ -291,8 +291,13 @@ impl Plan {
                     rho_s: v[3],
                     rho_f: v[4],
                 };
-                let body =
-                    Body::ellipsoid(e).map_err(|err| spec.error_at(Some("body"), "a", err))?;
+                let body = Body::ellipsoid(e).map_err(|err| {
+                    let key = match &err {
+                        kirchhoff_dynamics::DynamicsError::InvalidParameter { name, .. } => name,
+                        _ => crate::spec::first_grid_key(&spec.spec),
+                    };
+                    spec.error_at(Some("body"), key, err)
+                })?;
                 let modes = modes_for(spec, &body)?;
                 bodies.push(BodyPoint {
                     index: idx,
@@ -418,9 +423,18 @@ impl Plan {
                 RatioGrid::Existence { n, end_points, .. } => n + 2 * end_points,
             };
         if n_points > 200_000_000 {
+            let key = [
+                ("linspace", r.linspace.is_some()),
+                ("logspace", r.logspace.is_some()),
+                ("values", r.values.is_some()),
+                ("existence", r.existence.is_some()),
+            ]
+            .into_iter()
+            .find(|k| k.1)
+            .map_or("existence", |k| k.0);
             return Err(spec.error_at(
                 Some("ratio"),
-                "linspace",
+                key,
                 format!("{n_points} points: at most 200000000"),
             ));
         }

@@ -58,11 +58,15 @@ pub trait Figure {
 pub fn render(path: &Path, size: (u32, u32), fig: &impl Figure) -> Result<()> {
     init_fonts();
     let format = format_of(path, "plot path")?;
-    let tmp = crate::table::temp_path(path);
-    let tmp_ext = tmp.with_extension(match format {
-        Format::Svg => "svg",
-        Format::Png => "png",
-    });
+    // `.NAME.tmp-PID.svg`: the backend picks the format from the extension
+    let tmp_ext = crate::table::temp_path(path).with_extension(format!(
+        "tmp-{}.{}",
+        std::process::id(),
+        match format {
+            Format::Svg => "svg",
+            Format::Png => "png",
+        }
+    ));
     let result = (|| -> Result<()> {
         match format {
             Format::Svg => {

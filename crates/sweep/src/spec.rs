@@ -295,6 +295,21 @@ pub fn parse_toml<T: serde::de::DeserializeOwned>(path: &Path, text: &str) -> an
     })
 }
 
+/// The first `[body]` key given as a grid (for error messages), `a` if none.
+pub fn first_grid_key(spec: &Spec) -> &'static str {
+    let Some(b) = &spec.body else { return "a" };
+    [
+        ("a", &b.a),
+        ("b", &b.b),
+        ("c", &b.c),
+        ("rho_s", &b.rho_s),
+        ("rho_f", &b.rho_f),
+    ]
+    .into_iter()
+    .find(|(_, d)| matches!(d, Some(Dim::Grid(_))))
+    .map_or("a", |(k, _)| k)
+}
+
 /// The key named in an "unknown field `x`" message.
 fn unknown_key(msg: &str) -> Option<String> {
     let rest = msg.strip_prefix("unknown field `")?;

@@ -101,6 +101,23 @@ pub fn temp_path(path: &Path) -> PathBuf {
     path.with_file_name(format!(".{name}.tmp-{}", std::process::id()))
 }
 
+/// Checks a table path (`--out`) and an optional figure path (`--plot`, `.svg` or
+/// `.png`) before any work: both writable, and not the same file.
+pub fn check_outputs(out: &Path, plot: Option<&Path>) -> Result<()> {
+    check_writable(out, "--out")?;
+    if let Some(p) = plot {
+        crate::plot::format_of(p, "--plot")?;
+        check_writable(p, "--plot")?;
+        if p == out {
+            return Err(crate::usage(format!(
+                "--plot: '{}' is also the --out table: give two different files",
+                p.display()
+            )));
+        }
+    }
+    Ok(())
+}
+
 /// Checks up front that a table can be written at `path` (its folder exists and is
 /// writable), so that bad output paths fail before any work. Creates nothing.
 pub fn check_writable(path: &Path, arg: &str) -> Result<()> {
@@ -173,6 +190,7 @@ mod sink {
 
     /// Writes tables batch by batch (memory stays flat), then renames into place.
     pub struct ParquetSink {
+        renamed: bool,
         path: PathBuf,
         tmp: PathBuf,
         schema: Arc<Schema>,
@@ -217,8 +235,15 @@ mod sink {
             let tmp = temp_path(path);
             let file =
                 File::create(&tmp).with_context(|| format!("cannot create '{}'", tmp.display()))?;
-            let writer = ArrowWriter::try_new(file, schema.clone(), Some(props))?;
+            let writer = match ArrowWriter::try_new(file, schema.clone(), Some(props)) {
+                Ok(w) => w,
+                Err(e) => {
+                    let _ = std::fs::remove_file(&tmp);
+                    return Err(e.into());
+                }
+            };
             Ok(Self {
+                renamed: false,
                 path: path.to_path_buf(),
                 tmp,
                 schema,
@@ -245,13 +270,16 @@ mod sink {
             w.close()?;
             std::fs::rename(&self.tmp, &self.path)
                 .with_context(|| format!("cannot rename into '{}'", self.path.display()))?;
+            self.renamed = true;
             Ok(self.rows)
         }
     }
 
     impl Drop for ParquetSink {
         fn drop(&mut self) {
-            if self.writer.is_some() {
+            // removes the temporary file unless it was renamed into place (also when
+            // closing or renaming failed)
+            if !self.renamed {
                 let _ = std::fs::remove_file(&self.tmp);
             }
         }

@@ -72,7 +72,7 @@ pub struct ZoneMap {
     pub zones: Vec<Zone>,
 }
 
-/// Sign of `Tr C − level` that treats overflowed traces correctly.
+/// `Tr C − level` of a row (±inf for an overflowed trace, whose sign is still right).
 fn excess(row: &Row, level: f64) -> f64 {
     row.trace.map_or(f64::NAN, |t| t - level)
 }
@@ -171,6 +171,27 @@ fn brackets(body: &Body, mode: Mode, rows: &[&Row], opts: &FloquetOptions) -> Ve
             out.push((a, x, -1.0));
             out.push((x, b, -1.0));
         }
+        // and the mirror images: a brief return to stability inside an unstable stretch
+        if t[1] <= t[0]
+            && t[1] <= t[2]
+            && t[1] > 3.0 + noise
+            && t[1] < 3.0 + 0.5
+            && let Some((x, fx)) = extreme(body, mode, a, b, false, opts)
+            && fx < 3.0 - noise
+        {
+            out.push((a, x, 3.0));
+            out.push((x, b, 3.0));
+        }
+        if t[1] >= t[0]
+            && t[1] >= t[2]
+            && t[1] < -1.0 - noise
+            && t[1] > -1.0 - 0.5
+            && let Some((x, fx)) = extreme(body, mode, a, b, true, opts)
+            && fx > -1.0 + noise
+        {
+            out.push((a, x, -1.0));
+            out.push((x, b, -1.0));
+        }
     }
     out.sort_by(|p, q| p.0.total_cmp(&q.0));
     out.dedup();
@@ -204,8 +225,18 @@ pub fn zone_map(plan: &Plan, min_width: f64) -> anyhow::Result<ZoneMap> {
     let mut boundaries: Vec<Boundary> = jobs
         .par_iter()
         .filter_map(|&(m, lo, hi, level)| {
-            let c = find_crossing(body, m, level, lo, hi, plan.boundary_r_tol, &bopts).ok();
+            let c = find_crossing(body, m, level, lo, hi, plan.boundary_r_tol, &bopts);
             bar.inc(1);
+            // a bracket from the sweep (at rtol) that the tighter boundary tolerance does
+            // not confirm is reported, not dropped silently
+            let c = c
+                .inspect_err(|e| {
+                    eprintln!(
+                        "warning: {}: no boundary Tr C = {level} confirmed in [{lo}, {hi}]: {e}",
+                        m.name(body)
+                    )
+                })
+                .ok();
             c.map(|c| Boundary {
                 mode: m.name(body),
                 mode_id: m,

@@ -4,10 +4,10 @@
 
 use crate::commands::integrate::check_rtol;
 use crate::commands::trajectory::{IcArgs, describe, ic_metadata};
-use crate::plot::{format_of, render};
+use crate::plot::render;
 use crate::plot_trajectory::SectionFigure;
 use crate::provenance::base_metadata;
-use crate::table::{Column, Table, check_writable, write_parquet};
+use crate::table::{Column, Table, write_parquet};
 use crate::usage;
 use crate::util::{BodyArgs, body_json, positive};
 use anyhow::Result;
@@ -123,11 +123,7 @@ pub fn run(args: Args) -> Result<()> {
         }
         None => default_axes(k),
     };
-    check_writable(&args.out, "--out")?;
-    if let Some(p) = &args.plot {
-        format_of(p, "--plot")?;
-        check_writable(p, "--plot")?;
-    }
+    crate::table::check_outputs(&args.out, args.plot.as_deref())?;
     let opts = OdeOptions {
         rtol,
         atol: rtol,

@@ -99,7 +99,7 @@ pub fn run(args: Args) -> Result<()> {
 
 /// `--range START,STOP,N`: the eigenvalues over a grid of `L/P`, as a table and a figure.
 fn run_range(args: &Args, body: &kirchhoff_dynamics::Body, range: &str) -> Result<()> {
-    use crate::table::{Column, Table, check_writable, write_parquet};
+    use crate::table::{Column, Table, write_parquet};
     let axes: Vec<usize> = match args.axis.as_str() {
         "a" => vec![0],
         "b" => vec![1],
@@ -130,11 +130,7 @@ fn run_range(args: &Args, body: &kirchhoff_dynamics::Body, range: &str) -> Resul
     }
     let p = positive("--p", args.p)?;
     let out = args.out.clone().expect("clap: --range requires --out");
-    check_writable(&out, "--out")?;
-    if let Some(plot) = &args.plot {
-        crate::plot::format_of(plot, "--plot")?;
-        check_writable(plot, "--plot")?;
-    }
+    crate::table::check_outputs(&out, args.plot.as_deref())?;
     let mut rows = vec![];
     for &axis in &axes {
         for k in 0..n {

@@ -64,13 +64,20 @@ pub fn prepare_out_dir(dir: &std::path::Path) -> Result<()> {
 pub fn run(args: Args) -> Result<()> {
     let spec = SpecFile::read(&args.spec)?;
     let plan = Plan::from_spec(&spec, args.out.clone())?;
-    prepare_out_dir(&plan.out_dir)?;
     let plan_ref = &plan;
     let total: usize = plan
         .bodies
         .iter()
         .flat_map(|b| b.modes.iter().map(move |&m| plan_ref.ratios(b, m).len()))
         .sum();
+    if total == 0 {
+        return Err(spec.error_at(
+            None,
+            "modes",
+            "no points: none of the modes exists for the body (an empty existence range)",
+        ));
+    }
+    prepare_out_dir(&plan.out_dir)?;
     let meta = plan_metadata(&spec, &plan);
     let path = plan.out_dir.join("stability.parquet");
     // Compute batch n + 1 while a writer thread tabulates, encodes and writes batch n.

@@ -11,10 +11,10 @@
 use crate::commands::integrate::{
     Sampled, check_rtol, initial_condition, max_drift, sample_trajectory, trajectory_table,
 };
-use crate::plot::{format_of, render};
+use crate::plot::render;
 use crate::plot_trajectory::TrajectoryFigure;
 use crate::provenance::base_metadata;
-use crate::table::{Column, check_writable, write_parquet};
+use crate::table::{Column, write_parquet};
 use crate::usage;
 use crate::util::{BodyArgs, body_json, jnum, positive};
 use anyhow::Result;
@@ -330,11 +330,7 @@ pub fn run(args: Args) -> Result<()> {
         .out
         .as_ref()
         .ok_or_else(|| usage("--out: missing (the output Parquet file)"))?;
-    check_writable(out, "--out")?;
-    if let Some(p) = &args.plot {
-        format_of(p, "--plot")?;
-        check_writable(p, "--plot")?;
-    }
+    crate::table::check_outputs(out, args.plot.as_deref())?;
     let opts = OdeOptions {
         rtol,
         atol: rtol,

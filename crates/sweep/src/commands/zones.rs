@@ -167,7 +167,7 @@ pub fn run(args: Args) -> Result<()> {
     if plan.bodies.len() != 1 {
         return Err(spec.error_at(
             Some("body"),
-            "a",
+            crate::spec::first_grid_key(&spec.spec),
             format!("zones needs one body, the spec has {}", plan.bodies.len()),
         ));
     }
@@ -189,6 +189,17 @@ pub fn run(args: Args) -> Result<()> {
             Some("zones"),
             "min_width",
             format!("{min_width}: must be a finite number >= 0"),
+        ));
+    }
+    let bp = &plan.bodies[0];
+    if bp.modes.iter().all(|m| {
+        let (lo, hi) = m.existence(&bp.body);
+        hi <= lo
+    }) {
+        return Err(spec.error_at(
+            None,
+            "modes",
+            "none of the modes exists for this body (empty existence ranges)",
         ));
     }
     prepare_out_dir(&plan.out_dir)?;
