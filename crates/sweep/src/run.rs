@@ -234,8 +234,19 @@ pub fn rows_table(rows: &[Row]) -> Table {
 
 /// Runs `f` on a rayon pool of `threads` threads (0 = all cores).
 pub fn with_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> anyhow::Result<T> {
+    check_threads(threads)?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()?;
     Ok(pool.install(f))
+}
+
+/// `--threads` must be 0 (all cores) or at most 4096.
+pub fn check_threads(threads: usize) -> anyhow::Result<()> {
+    if threads > 4096 {
+        return Err(crate::usage(format!(
+            "--threads: {threads}: allowed 0 (all cores) ..= 4096"
+        )));
+    }
+    Ok(())
 }

@@ -49,6 +49,12 @@ pub fn plan_metadata(spec: &SpecFile, plan: &Plan) -> Vec<(String, String)> {
 
 /// Creates the output folder (if missing) and checks it can be written.
 pub fn prepare_out_dir(dir: &std::path::Path) -> Result<()> {
+    if dir.exists() && !dir.is_dir() {
+        return Err(crate::usage(format!(
+            "--out: '{}' is a file, not a folder",
+            dir.display()
+        )));
+    }
     if !dir.exists() {
         std::fs::create_dir_all(dir).map_err(|e| {
             crate::usage(format!(
@@ -62,6 +68,7 @@ pub fn prepare_out_dir(dir: &std::path::Path) -> Result<()> {
 
 /// Runs `kirchhoff sweep`.
 pub fn run(args: Args) -> Result<()> {
+    crate::run::check_threads(args.threads)?;
     let spec = SpecFile::read(&args.spec)?;
     let plan = Plan::from_spec(&spec, args.out.clone())?;
     let plan_ref = &plan;

@@ -156,6 +156,7 @@ pub fn print_zones(map: &ZoneMap, ms: Option<f64>) {
 
 /// Runs `kirchhoff zones`.
 pub fn run(args: Args) -> Result<()> {
+    crate::run::check_threads(args.threads)?;
     let spec = match &args.spec {
         Some(p) => SpecFile::read(p)?,
         None => SpecFile::parse(
