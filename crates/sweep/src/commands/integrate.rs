@@ -86,6 +86,13 @@ pub fn sample_trajectory(
 pub fn trajectory_table(body: &Body, s: &Sampled) -> Table {
     let mut t = Table::default();
     t.push("t", "time", Column::F64(s.t.clone()));
+    push_state_columns(&mut t, body, &s.x);
+    t
+}
+
+/// Appends the columns `p_a … l_c` and the invariants `energy, p_dot_p, l_dot_p` of the
+/// states `xs`.
+pub fn push_state_columns(t: &mut Table, body: &Body, xs: &[State]) {
     for (n, name) in ["p_a", "p_b", "p_c", "l_a", "l_b", "l_c"]
         .iter()
         .enumerate()
@@ -95,9 +102,9 @@ pub fn trajectory_table(body: &Body, s: &Sampled) -> Table {
         } else {
             "angular momentum"
         };
-        t.push(name, unit, Column::F64(s.x.iter().map(|x| x[n]).collect()));
+        t.push(name, unit, Column::F64(xs.iter().map(|x| x[n]).collect()));
     }
-    let inv: Vec<_> = s.x.iter().map(|x| body.invariants(x)).collect();
+    let inv: Vec<_> = xs.iter().map(|x| body.invariants(x)).collect();
     t.push(
         "energy",
         "energy",
@@ -113,7 +120,6 @@ pub fn trajectory_table(body: &Body, s: &Sampled) -> Table {
         "momentum * angular momentum",
         Column::F64(inv.iter().map(|i| i.l_dot_p).collect()),
     );
-    t
 }
 
 /// Largest relative drift of `E`, `P·P`, `L·P` over the samples (`L·P` relative to

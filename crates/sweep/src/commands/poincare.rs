@@ -138,30 +138,8 @@ pub fn run(args: Args) -> Result<()> {
         Column::I64((0..cr.len() as i64).collect()),
     );
     t.push("t", "time", Column::F64(cr.iter().map(|c| c.t).collect()));
-    for (n, name) in COLUMNS.iter().enumerate() {
-        let unit = if n < 3 {
-            "momentum"
-        } else {
-            "angular momentum"
-        };
-        t.push(name, unit, Column::F64(cr.iter().map(|c| c.y[n]).collect()));
-    }
-    let inv: Vec<_> = cr.iter().map(|c| body.invariants(&c.y)).collect();
-    t.push(
-        "energy",
-        "energy",
-        Column::F64(inv.iter().map(|i| i.energy).collect()),
-    );
-    t.push(
-        "p_dot_p",
-        "momentum^2",
-        Column::F64(inv.iter().map(|i| i.p_dot_p).collect()),
-    );
-    t.push(
-        "l_dot_p",
-        "momentum * angular momentum",
-        Column::F64(inv.iter().map(|i| i.l_dot_p).collect()),
-    );
+    let states: Vec<_> = cr.iter().map(|c| c.y).collect();
+    crate::commands::integrate::push_state_columns(&mut t, &body, &states);
     t.push(
         "rising",
         "crossing along +coordinate",
