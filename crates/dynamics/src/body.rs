@@ -318,28 +318,45 @@ impl Body {
         ]
     }
 
-    /// The Jacobian `∂ẋ/∂x` of [`Body::rhs`] at `x` (row = component of ẋ).
-    /// The equations are quadratic, so the Jacobian is linear in `x`.
-    pub fn jacobian(&self, x: &State) -> [[f64; 6]; 6] {
+    /// The tangent map `J(x) δ` of the Kirchhoff equations: the right-hand side is the
+    /// quadratic form `f(x) = F(x, x)` (`F` bilinear), so `J(x) δ = F(x, δ) + F(δ, x)`,
+    /// i.e. with `(U, Ω) = K⁻¹x`, `(u, ω) = K⁻¹δ`:
+    /// `δṖ = δP × Ω + P × ω`, `δL̇ = δL × Ω + L × ω + δP × U + P × u`.
+    #[inline]
+    pub fn tangent(&self, x: &State, d: &State) -> State {
         let v = self.velocities(x);
+        let dv = self.velocities(d);
         let (p, l) = ([x[0], x[1], x[2]], [x[3], x[4], x[5]]);
+        let (dp, dl) = ([d[0], d[1], d[2]], [d[3], d[4], d[5]]);
         let (u, w) = ([v[0], v[1], v[2]], [v[3], v[4], v[5]]);
+        let (du, dw) = ([dv[0], dv[1], dv[2]], [dv[3], dv[4], dv[5]]);
+        let a = cross(&dp, &w);
+        let b = cross(&p, &dw);
+        let c1 = cross(&dl, &w);
+        let c2 = cross(&l, &dw);
+        let c3 = cross(&dp, &u);
+        let c4 = cross(&p, &du);
+        [
+            a[0] + b[0],
+            a[1] + b[1],
+            a[2] + b[2],
+            c1[0] + c2[0] + c3[0] + c4[0],
+            c1[1] + c2[1] + c3[1] + c4[1],
+            c1[2] + c2[2] + c3[2] + c4[2],
+        ]
+    }
+
+    /// The Jacobian `∂ẋ/∂x` of [`Body::rhs`] at `x` (row = component of ẋ): the tangent
+    /// map applied to the unit vectors. The equations are quadratic, so the Jacobian is
+    /// linear in `x`.
+    pub fn jacobian(&self, x: &State) -> [[f64; 6]; 6] {
         let mut jac = [[0.0; 6]; 6];
         for n in 0..6 {
             let mut e = [0.0; 6];
             e[n] = 1.0;
-            let dv = self.velocities(&e);
-            let (dp, dl) = ([e[0], e[1], e[2]], [e[3], e[4], e[5]]);
-            let (du, dw) = ([dv[0], dv[1], dv[2]], [dv[3], dv[4], dv[5]]);
-            let a = cross(&dp, &w);
-            let b = cross(&p, &dw);
-            let c1 = cross(&dl, &w);
-            let c2 = cross(&l, &dw);
-            let c3 = cross(&dp, &u);
-            let c4 = cross(&p, &du);
-            for r in 0..3 {
-                jac[r][n] = a[r] + b[r];
-                jac[r + 3][n] = c1[r] + c2[r] + c3[r] + c4[r];
+            let col = self.tangent(x, &e);
+            for r in 0..6 {
+                jac[r][n] = col[r];
             }
         }
         jac

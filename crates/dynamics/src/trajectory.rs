@@ -1159,35 +1159,6 @@ pub fn poincare_section_body_frame(
 // Largest Lyapunov exponent
 // ---------------------------------------------------------------------------------
 
-/// The tangent map `J(x) δ` of the Kirchhoff equations: the right-hand side is the
-/// quadratic form `f(x) = F(x, x)` (`F` bilinear), so `J(x) δ = F(x, δ) + F(δ, x)`,
-/// i.e. with `(U, Ω) = K⁻¹x`, `(u, ω) = K⁻¹δ`:
-/// `δṖ = δP × Ω + P × ω`, `δL̇ = δL × Ω + L × ω + δP × U + P × u`.
-/// Equal to [`Body::jacobian`]`(x) · δ` (tested), at a fraction of its cost.
-#[inline]
-pub fn tangent(body: &Body, x: &State, d: &State) -> State {
-    let v = body.velocities(x);
-    let dv = body.velocities(d);
-    let (p, l) = ([x[0], x[1], x[2]], [x[3], x[4], x[5]]);
-    let (dp, dl) = ([d[0], d[1], d[2]], [d[3], d[4], d[5]]);
-    let (u, w) = ([v[0], v[1], v[2]], [v[3], v[4], v[5]]);
-    let (du, dw) = ([dv[0], dv[1], dv[2]], [dv[3], dv[4], dv[5]]);
-    let a = cross(&dp, &w);
-    let b = cross(&p, &dw);
-    let c1 = cross(&dl, &w);
-    let c2 = cross(&l, &dw);
-    let c3 = cross(&dp, &u);
-    let c4 = cross(&p, &du);
-    [
-        a[0] + b[0],
-        a[1] + b[1],
-        a[2] + b[2],
-        c1[0] + c2[0] + c3[0] + c4[0],
-        c1[1] + c2[1] + c3[1] + c4[1],
-        c1[2] + c2[2] + c3[2] + c4[2],
-    ]
-}
-
 /// Options of [`largest_lyapunov`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LyapunovOptions {
@@ -1281,7 +1252,7 @@ pub fn largest_lyapunov(
         let x = [y[0], y[1], y[2], y[3], y[4], y[5]];
         let d = [y[6], y[7], y[8], y[9], y[10], y[11]];
         let f = body.rhs(&x);
-        let g = tangent(body, &x, &d);
+        let g = body.tangent(&x, &d);
         dy[..6].copy_from_slice(&f);
         dy[6..].copy_from_slice(&g);
     };
@@ -1743,7 +1714,7 @@ mod tests {
             let x = [0.3, -1.2, 0.7, 0.4, 0.1, -0.5];
             let d = [0.1, 0.2, -0.3, 0.5, -0.7, 0.11];
             let jac = b.jacobian(&x);
-            let t = tangent(&b, &x, &d);
+            let t = b.tangent(&x, &d);
             for r in 0..6 {
                 let jd: f64 = (0..6).map(|c| jac[r][c] * d[c]).sum();
                 assert_close(t[r], jd, 1e-13, 1e-14);
