@@ -33,7 +33,7 @@
 //! # Largest Lyapunov exponent
 //! Benettin's method: the tangent vector `δ` of the variational equations
 //! `δ̇ = J(x) δ` (with `J` = [`Body::jacobian`], evaluated here as the exact bilinear
-//! form of the quadratic right-hand side, see [`tangent`]) is renormalised to unit length
+//! form of the quadratic right-hand side, see [`Body::tangent`]) is renormalised to unit length
 //! every `Δt`; `λ(t_n) = Σ ln|δ(t_k)| / t_n` is the running estimate ([`largest_lyapunov`]).
 
 use crate::body::{Body, Invariants, State, Vec3, cross};
