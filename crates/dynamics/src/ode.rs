@@ -39,6 +39,10 @@
 //! non-autonomous ones; here `c₁₂ = 1` (tested by `regress_non_autonomous` and by
 //! the fixed-step convergence test on `y' = cos(t) y`).
 
+pub mod lanes;
+
+pub use lanes::{LaneEvent, LaneSystem, Lanes};
+
 use std::cell::{Cell, OnceCell};
 use std::ops::AddAssign;
 
@@ -758,18 +762,7 @@ fn initial_step<S: OdeSystem<N>, const N: usize>(
     rtol: f64,
     atol: f64,
 ) -> f64 {
-    let (mut dnf, mut dny) = (0.0, 0.0);
-    for i in 0..N {
-        let sk = atol + rtol * y[i].abs();
-        dnf += (f0[i] / sk) * (f0[i] / sk);
-        dny += (y[i] / sk) * (y[i] / sk);
-    }
-    let mut h = if dnf <= 1e-10 || dny <= 1e-10 {
-        1e-6
-    } else {
-        (dny / dnf).sqrt() * 0.01
-    };
-    h = h.min(h_max).copysign(posneg);
+    let (h, dnf) = initial_guess(y, f0, posneg, h_max, rtol, atol);
     // Explicit Euler step, then an estimate of the second derivative.
     let mut y1 = [0.0; N];
     for i in 0..N {
@@ -777,6 +770,47 @@ fn initial_step<S: OdeSystem<N>, const N: usize>(
     }
     let mut f1 = [0.0; N];
     sys.rhs(t + h, &y1, &mut f1);
+    initial_refine(y, f0, &f1, h, dnf, posneg, h_max, rtol, atol)
+}
+
+/// First half of `HINIT`: the guess `h` from `‖y‖/‖f0‖` (and `‖f0‖²` scaled), before the
+/// explicit Euler step `y + h f0` whose derivative [`initial_refine`] needs.
+#[inline(always)]
+fn initial_guess<const N: usize>(
+    y: &[f64; N],
+    f0: &[f64; N],
+    posneg: f64,
+    h_max: f64,
+    rtol: f64,
+    atol: f64,
+) -> (f64, f64) {
+    let (mut dnf, mut dny) = (0.0, 0.0);
+    for i in 0..N {
+        let sk = atol + rtol * y[i].abs();
+        dnf += (f0[i] / sk) * (f0[i] / sk);
+        dny += (y[i] / sk) * (y[i] / sk);
+    }
+    let h = if dnf <= 1e-10 || dny <= 1e-10 {
+        1e-6
+    } else {
+        (dny / dnf).sqrt() * 0.01
+    };
+    (h.min(h_max).copysign(posneg), dnf)
+}
+
+/// Second half of `HINIT`, from `f1 = f(t + h, y + h f0)`.
+#[inline(always)]
+fn initial_refine<const N: usize>(
+    y: &[f64; N],
+    f0: &[f64; N],
+    f1: &[f64; N],
+    h: f64,
+    dnf: f64,
+    posneg: f64,
+    h_max: f64,
+    rtol: f64,
+    atol: f64,
+) -> f64 {
     let mut der2 = 0.0;
     for i in 0..N {
         let sk = atol + rtol * y[i].abs();

@@ -24,7 +24,7 @@
 use kirchhoff_dynamics::Body;
 use kirchhoff_dynamics::ode::{Control, Dop853, OdeOptions, OdeStats, OdeSystem, Step};
 use kirchhoff_dynamics::planar::{Family, Mode, PlanarOrbit};
-use kirchhoff_floquet::{FloquetOptions, OutOfPlane, evaluate};
+use kirchhoff_floquet::{FloquetOptions, OutOfPlane, evaluate, evaluate_batch};
 use serde_json::{Value, json};
 use std::hint::black_box;
 use std::time::Instant;
@@ -684,6 +684,32 @@ fn timing(body: &Body, points: &[Point], rtol: f64, samples: usize) -> Value {
             black_box(evaluate(body, p.mode, black_box(p.r), 1.0, &opts).unwrap());
         }));
     }
+    // The library's batched evaluation (points of a mode in SIMD lanes): the same
+    // numbers, bitwise; timed per mode over that mode's points, per point = total / n.
+    let mut batch_ns_total = 0.0;
+    let mut batch_identical = true;
+    let mut batch_by_mode = serde_json::Map::new();
+    for mode in Mode::ALL {
+        let (idx, ratios): (Vec<usize>, Vec<f64>) = points
+            .iter()
+            .enumerate()
+            .filter(|(_, p)| p.mode == mode)
+            .map(|(i, p)| (i, p.r))
+            .unzip();
+        if ratios.is_empty() {
+            continue;
+        }
+        let res = evaluate_batch(body, mode, &ratios, 1.0, &opts);
+        for (&i, r) in idx.iter().zip(&res) {
+            let single = evaluate(body, mode, points[i].r, 1.0, &opts).expect("evaluate");
+            batch_identical &= r.as_ref().expect("batch") == &single;
+        }
+        let t = time_ns(samples, || {
+            black_box(evaluate_batch(body, mode, black_box(&ratios), 1.0, &opts));
+        });
+        batch_ns_total += t;
+        batch_by_mode.insert(mode.name(body), json!(t / ratios.len() as f64));
+    }
     let mut by_mode = serde_json::Map::new();
     for mode in Mode::ALL {
         let name = mode.name(body);
@@ -704,6 +730,10 @@ fn timing(body: &Body, points: &[Point], rtol: f64, samples: usize) -> Value {
         "per_point_ns_mean": ns.iter().sum::<f64>() / ns.len() as f64,
         "per_point_ns_max": ns.iter().cloned().fold(0.0, f64::max),
         "per_point_ns_by_mode": by_mode,
+        "batch_per_point_ns": batch_ns_total / points.len() as f64,
+        "batch_per_point_ns_by_mode": batch_by_mode,
+        "batch_lanes": kirchhoff_floquet::LANES,
+        "batch_identical": batch_identical,
         "steps_median": median(&steps),
         "steps_mean": steps.iter().sum::<f64>() / steps.len() as f64,
         "rhs_evals_median": median(&evals),
@@ -932,6 +962,44 @@ fn breakdown(body: &Body, points: &[Point], samples: usize) -> Value {
 fn main() {
     let args = parse_args();
     let body = Body::paper();
+    if let Ok(secs) = std::env::var("PEER_POINTS_PROFILE") {
+        // Profiling aid: loop one path for the given seconds (`batch` or `single`).
+        let points = if args.zone_grid {
+            zone_grid(&body)
+        } else {
+            load_points(&args.points, &body)
+        };
+        let opts = FloquetOptions::with_rtol(args.rtols[0]);
+        let (what, secs) = secs.split_once(':').unwrap_or(("batch", secs.as_str()));
+        let t0 = Instant::now();
+        let mut n = 0usize;
+        while t0.elapsed().as_secs_f64() < secs.parse::<f64>().expect("seconds") {
+            for mode in Mode::ALL {
+                let ratios: Vec<f64> =
+                    points.iter().filter(|p| p.mode == mode).map(|p| p.r).collect();
+                if what == "orbit" {
+                    for &r in &ratios {
+                        let o = PlanarOrbit::new(&body, mode, r, 1.0).unwrap();
+                        black_box(o.in_plane_at(0.0));
+                        black_box(o.in_plane_at(black_box(o.period * 0.25)));
+                    }
+                } else if what == "orbitnew" {
+                    for &r in &ratios {
+                        black_box(PlanarOrbit::new(&body, mode, black_box(r), 1.0).unwrap());
+                    }
+                } else if what == "batch" {
+                    black_box(evaluate_batch(&body, mode, &ratios, 1.0, &opts));
+                } else {
+                    for &r in &ratios {
+                        black_box(evaluate(&body, mode, r, 1.0, &opts).ok());
+                    }
+                }
+                n += ratios.len();
+            }
+        }
+        eprintln!("{what}: {:.0} ns/point", t0.elapsed().as_secs_f64() * 1e9 / n as f64);
+        return;
+    }
     let points = if args.zone_grid {
         zone_grid(&body)
     } else {
@@ -977,6 +1045,13 @@ fn main() {
             r["n_agree_1e-8"],
         );
         println!("  by mode: {}", r["per_point_ns_by_mode"]);
+        println!(
+            "  batched ({} lanes): {:.0} ns/point, identical to one by one: {}; by mode {}",
+            r["batch_lanes"],
+            r["batch_per_point_ns"].as_f64().unwrap(),
+            r["batch_identical"],
+            r["batch_per_point_ns_by_mode"]
+        );
     }
     if let Some(mut b) = bd {
         b.as_object_mut().unwrap().remove("rows");

@@ -29,9 +29,12 @@ use kirchhoff_dynamics::planar::{Mode, ModeAxes, PlanarOrbit};
 use kirchhoff_dynamics::pure::Complex;
 use kirchhoff_dynamics::{Body, DynamicsError};
 
+mod batch;
 pub mod boundary;
 pub mod cubic;
 pub mod pure;
+
+pub use batch::{LANES, evaluate_batch, evaluate_batch_portable};
 
 /// Errors of the Floquet crate.
 #[derive(Debug, thiserror::Error, Clone, PartialEq)]
@@ -501,58 +504,11 @@ pub fn monodromy(
     opts: &FloquetOptions,
 ) -> Result<FloquetResult, FloquetError> {
     opts.validate()?;
-    let oop = OutOfPlane::new(body, orbit.axes);
-    let sys = Variational::new(body, &oop)?;
-    const S: [f64; 3] = [1.0, -1.0, 1.0];
-    let (r_sgn, r_parity) = match orbit.family() {
-        kirchhoff_dynamics::planar::Family::Tumble => ([1.0, 1.0, -1.0], [-1.0, 1.0, -1.0]),
-        kirchhoff_dynamics::planar::Family::Flutter => ([1.0, -1.0, -1.0], [-1.0, -1.0, 1.0]),
-    };
-    let fold: u32 = if !opts.symmetry || !reversor(&oop, S, [1.0, -1.0, -1.0]) {
-        1
-    } else if opts.quarter && reversor(&oop, r_sgn, r_parity) {
-        4
-    } else {
-        2
-    };
-    let half = fold > 1;
-    let t_span = orbit.period / f64::from(fold);
-    let base0 = orbit.in_plane_at(0.0);
-    let pscale = orbit.p.max(base0[2].abs());
-    let n_sync = opts.resync.div_ceil(fold).max(1);
-    let checkpoint = |k: u32| {
-        if k >= n_sync {
-            t_span
-        } else {
-            t_span * f64::from(k) / f64::from(n_sync)
-        }
-    };
+    let setup = Setup::new(body, orbit.axes, orbit.family(), opts)?;
+    let mut acc = Accumulator::new(&setup, orbit, opts);
     let growth = opts.max_segment_growth;
-    let identity = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
-    // Φ over the span (scaled by e^{ls_phi}) and, for the half period, its inverse
-    // (scaled by e^{ls_inv}), both as products of segment matrices.
-    let (mut phi_acc, mut ls_phi) = (identity, 0.0f64);
-    let (mut inv_acc, mut ls_inv) = (identity, 0.0f64);
-    let mut det_prod = 1.0f64;
-    let mut stats = OdeStats::default();
-    let mut segments = 0u32;
-    let mut closure_error = 0.0f64;
     let mut ode = opts.ode();
-    let mut t = 0.0;
-    let mut k_sync = 1u32;
-    while t < t_span {
-        // Each segment starts on the closed-form orbit, so that integration error of the
-        // base orbit, amplified near the saddles of the in-plane flow, cannot accumulate;
-        // it ends at the next checkpoint or once Φ has grown by `growth`.
-        while k_sync < n_sync && checkpoint(k_sync) <= t {
-            k_sync += 1;
-        }
-        let t_seg_end = checkpoint(k_sync);
-        let mut y = [0.0; 12];
-        y[..3].copy_from_slice(&orbit.in_plane_at(t));
-        for n in 0..3 {
-            y[3 + 4 * n] = 1.0;
-        }
+    while let Some((t0, y0, t1)) = acc.next_segment() {
         let mut obs = |step: &Step<'_, 12>| {
             if step.y()[3..].iter().any(|v| v.abs() > growth) {
                 Control::Stop
@@ -560,41 +516,183 @@ pub fn monodromy(
                 Control::Continue
             }
         };
-        let out = Dop853::new(ode)?.integrate_with(&sys, t, y, t_seg_end, &mut obs)?;
-        ode.h_init = out.h_next;
-        stats += out.stats;
-        segments += 1;
+        ode.h_init = acc.h_init;
+        let out = Dop853::new(ode)?.integrate_with(&setup.sys, t0, y0, t1, &mut obs)?;
+        acc.end_segment(&out.y, out.t, out.stopped, out.stats, out.h_next);
+    }
+    Ok(acc.finish())
+}
+
+/// What a monodromy needs of the body and the mode, shared by all orbits of the mode.
+struct Setup {
+    sys: Variational,
+    /// `1`, `2` or `4` (see [`FloquetResult::symmetry_fold`]).
+    fold: u32,
+    /// The reversor about `τ/4`.
+    r_sgn: [f64; 3],
+}
+
+/// The reversor about `t = 0` (see [`reversor`]).
+const S_REV: [f64; 3] = [1.0, -1.0, 1.0];
+
+impl Setup {
+    fn new(
+        body: &Body,
+        axes: ModeAxes,
+        family: kirchhoff_dynamics::planar::Family,
+        opts: &FloquetOptions,
+    ) -> Result<Self, FloquetError> {
+        let oop = OutOfPlane::new(body, axes);
+        let sys = Variational::new(body, &oop)?;
+        let (r_sgn, r_parity) = match family {
+            kirchhoff_dynamics::planar::Family::Tumble => ([1.0, 1.0, -1.0], [-1.0, 1.0, -1.0]),
+            kirchhoff_dynamics::planar::Family::Flutter => {
+                ([1.0, -1.0, -1.0], [-1.0, -1.0, 1.0])
+            }
+        };
+        let fold: u32 = if !opts.symmetry || !reversor(&oop, S_REV, [1.0, -1.0, -1.0]) {
+            1
+        } else if opts.quarter && reversor(&oop, r_sgn, r_parity) {
+            4
+        } else {
+            2
+        };
+        Ok(Self { sys, fold, r_sgn })
+    }
+}
+
+/// One monodromy in progress: the segments integrated so far and the next one. The
+/// scalar driver ([`monodromy`]) and the lane driver ([`evaluate_batch`]) run the same
+/// segments through it.
+struct Accumulator<'a> {
+    setup: &'a Setup,
+    /// The orbit integrated (at `E = 1` from [`evaluate`]).
+    orbit: PlanarOrbit,
+    /// The orbit reported in the result, whose period gives `λ` (`orbit` scaled to the
+    /// requested energy).
+    report_orbit: PlanarOrbit,
+    rtol: f64,
+    t_span: f64,
+    n_sync: u32,
+    base0: [f64; 3],
+    pscale: f64,
+    /// Φ over the integrated span (scaled by `e^{ls_phi}`) and, with the symmetries, its
+    /// inverse (scaled by `e^{ls_inv}`), both as products of segment matrices.
+    phi_acc: [[f64; 3]; 3],
+    ls_phi: f64,
+    inv_acc: [[f64; 3]; 3],
+    ls_inv: f64,
+    det_prod: f64,
+    stats: OdeStats,
+    segments: u32,
+    closure_error: f64,
+    /// Start of the next segment.
+    t: f64,
+    k_sync: u32,
+    /// Initial step of the next segment (0: automatic), the previous one's `h_next`.
+    h_init: f64,
+}
+
+const IDENTITY: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
+
+impl<'a> Accumulator<'a> {
+    fn new(setup: &'a Setup, orbit: &PlanarOrbit, opts: &FloquetOptions) -> Self {
+        let t_span = orbit.period / f64::from(setup.fold);
+        let base0 = orbit.in_plane_at(0.0);
+        Self {
+            setup,
+            orbit: *orbit,
+            report_orbit: *orbit,
+            rtol: opts.rtol,
+            t_span,
+            n_sync: opts.resync.div_ceil(setup.fold).max(1),
+            base0,
+            pscale: orbit.p.max(base0[2].abs()),
+            phi_acc: IDENTITY,
+            ls_phi: 0.0,
+            inv_acc: IDENTITY,
+            ls_inv: 0.0,
+            det_prod: 1.0,
+            stats: OdeStats::default(),
+            segments: 0,
+            closure_error: 0.0,
+            t: 0.0,
+            k_sync: 1,
+            h_init: 0.0,
+        }
+    }
+
+    fn checkpoint(&self, k: u32) -> f64 {
+        if k >= self.n_sync {
+            self.t_span
+        } else {
+            self.t_span * f64::from(k) / f64::from(self.n_sync)
+        }
+    }
+
+    /// The next segment `(t0, y0, t_end)`, or `None` once the span is covered. Each
+    /// segment starts on the closed-form orbit, so that integration error of the base
+    /// orbit, amplified near the saddles of the in-plane flow, cannot accumulate; it ends
+    /// at the next checkpoint or once Φ has grown by `max_segment_growth`.
+    fn next_segment(&mut self) -> Option<(f64, [f64; 12], f64)> {
+        if !(self.t < self.t_span) {
+            return None;
+        }
+        while self.k_sync < self.n_sync && self.checkpoint(self.k_sync) <= self.t {
+            self.k_sync += 1;
+        }
+        let mut y = [0.0; 12];
+        y[..3].copy_from_slice(&self.orbit.in_plane_at(self.t));
+        for n in 0..3 {
+            y[3 + 4 * n] = 1.0;
+        }
+        Some((self.t, y, self.checkpoint(self.k_sync)))
+    }
+
+    /// Takes the end of a segment: its state `y` at `t_out` (`stopped` if it ended by
+    /// growth), its statistics and the controller's next step.
+    fn end_segment(&mut self, y: &[f64; 12], t_out: f64, stopped: bool, stats: OdeStats, h_next: f64) {
+        let t_seg_end = self.checkpoint(self.k_sync);
+        self.h_init = h_next;
+        self.stats += stats;
+        self.segments += 1;
         let mut seg = [[0.0; 3]; 3];
         for r in 0..3 {
             for col in 0..3 {
-                seg[r][col] = out.y[3 + 3 * r + col];
+                seg[r][col] = y[3 + 3 * r + col];
             }
         }
         let d = det3(&seg);
-        det_prod *= d;
-        phi_acc = mul3(&seg, &phi_acc);
-        rescale(&mut phi_acc, &mut ls_phi);
-        if half {
+        self.det_prod *= d;
+        self.phi_acc = mul3(&seg, &self.phi_acc);
+        rescale(&mut self.phi_acc, &mut self.ls_phi);
+        if self.setup.fold > 1 {
             let mut adj = adjugate3(&seg);
             for v in adj.iter_mut().flatten() {
                 *v /= d;
             }
-            inv_acc = mul3(&inv_acc, &adj);
-            rescale(&mut inv_acc, &mut ls_inv);
+            self.inv_acc = mul3(&self.inv_acc, &adj);
+            rescale(&mut self.inv_acc, &mut self.ls_inv);
         }
-        let t_end = if out.stopped { out.t } else { t_seg_end };
-        let exact = orbit.in_plane_at(t_end);
+        let t_end = if stopped { t_out } else { t_seg_end };
+        let exact = self.orbit.in_plane_at(t_end);
         let seg_err = (0..3)
-            .map(|n| (out.y[n] - exact[n]).abs())
+            .map(|n| (y[n] - exact[n]).abs())
             .fold(0.0f64, f64::max)
-            / pscale;
-        closure_error = closure_error.max(seg_err);
-        t = if t_end >= t_seg_end && k_sync >= n_sync {
-            t_span
+            / self.pscale;
+        self.closure_error = self.closure_error.max(seg_err);
+        self.t = if t_end >= t_seg_end && self.k_sync >= self.n_sync {
+            self.t_span
         } else {
             t_end
         };
     }
+
+    /// `C` from the integrated span, its trace, multipliers, classification and residuals.
+    fn finish(self) -> FloquetResult {
+        let (fold, r_sgn) = (self.setup.fold, self.setup.r_sgn);
+        let half = fold > 1;
+        let (phi_acc, ls_phi, inv_acc, ls_inv) = (self.phi_acc, self.ls_phi, self.inv_acc, self.ls_inv);
     // Φ over the half period and its inverse, with the amplification ‖Φ‖‖Φ⁻¹‖ of the
     // errors of the integrated part (natural logarithms).
     let (mut phi_h, mut inv_h, ls_h) = match fold {
@@ -619,7 +717,7 @@ pub fn monodromy(
     };
     let (mut c, mut log_scale) = if half {
         // C = S Φh⁻¹ S Φh
-        (mul3(&conj(&inv_h, &S), &phi_h), ls_phi_h + ls_inv_h)
+        (mul3(&conj(&inv_h, &S_REV), &phi_h), ls_phi_h + ls_inv_h)
     } else {
         (phi_acc, ls_phi)
     };
@@ -633,7 +731,7 @@ pub fn monodromy(
     // In the scaled frame (everything divided by e^{log_scale}), so that neither the trace
     // nor its tolerance overflow where the classification is made.
     let tol_scaled = TRACE_TOL_FACTOR
-        * opts.rtol
+        * self.rtol
         * max_abs(&c)
             .ln()
             .max(amplification - log_scale)
@@ -650,6 +748,7 @@ pub fn monodromy(
     // (infinite where Tr C itself overflows; the classification above does not)
     let trace_tolerance = tol_scaled * log_scale.exp();
     // δ(L·P) covector w = (L_j, P_i, P_k) in the order (p_j, l_i, l_k)
+    let base0 = self.base0;
     let w = [base0[2], base0[0], base0[1]];
     let wn = w.iter().map(|v| v * v).sum::<f64>().sqrt();
     let cnorm = max_abs(&c);
@@ -668,24 +767,25 @@ pub fn monodromy(
     } else {
         [[f64::NAN, f64::NAN]; 3]
     };
-    Ok(FloquetResult {
-        orbit: *orbit,
+    FloquetResult {
+        orbit: self.report_orbit,
         monodromy: c,
         log_scale,
         trace,
         multipliers,
         cubic_roots,
         mu,
-        lambda: mu / orbit.period,
+        lambda: mu / self.report_orbit.period,
         stability,
         trace_tolerance,
-        det_residual: (det_prod - 1.0).abs(),
+        det_residual: (self.det_prod - 1.0).abs(),
         first_integral_drift,
-        closure_error,
-        segments,
+        closure_error: self.closure_error,
+        segments: self.segments,
         symmetry_fold: fold,
-        stats,
-    })
+        stats: self.stats,
+    }
+    }
 }
 
 /// Keeps a matrix product in range: divides by its largest entry once that leaves

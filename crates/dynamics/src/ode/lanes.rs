@@ -1,0 +1,467 @@
+//! DOP853 on `B` independent integrations at once ("lanes"), for SIMD.
+//!
+//! The state of lane `l` is the column `y[·][l]` of a lane-minor array `[[f64; B]; N]`,
+//! so that every stage sum `y + h Σ a k` is one vector operation per component across
+//! the lanes, and `B` independent dependency chains hide the latency of the adds that a
+//! single small system cannot (one DOP853 step of a 12-dimensional system is a chain of
+//! 12 stages, each waiting for the previous one).
+//!
+//! Every lane has its own time, step size, controller state, span and statistics: each
+//! follows exactly the step sequence that [`Dop853::integrate`](super::Dop853) takes for
+//! it alone, with the same floating-point operations in the same order, so a lane's
+//! results are bitwise those of the scalar integrator (tested). Lanes start, stop and
+//! restart independently: a lane that finishes can be loaded with the next problem
+//! while the others go on, which keeps the vector full over a queue of problems.
+//!
+//! Only autonomous systems (`y' = f(y)`): the right-hand side gets no time argument.
+
+use super::{
+    A, B as BW, BETA, BHH, ER, EXPO1, FACC1, FACC2, OdeError, OdeOptions, OdeStats, UROUND,
+    initial_guess, initial_refine,
+};
+
+/// Right-hand side of `B` copies of an autonomous system, lane-minor: `y[i][l]` is
+/// component `i` of lane `l`. Every lane's value must depend on that lane only.
+pub trait LaneSystem<const N: usize, const B: usize> {
+    /// Writes `f(y)` lane by lane into `dydt`.
+    fn rhs(&self, y: &[[f64; B]; N], dydt: &mut [[f64; B]; N]);
+}
+
+/// What happened to a lane in one [`Lanes::step`].
+#[derive(Clone, Debug, PartialEq)]
+pub enum LaneEvent {
+    /// The lane is not integrating (never started, finished or stopped).
+    Idle,
+    /// The step was rejected; the lane retries with a smaller step.
+    Rejected,
+    /// The step was accepted; `last` if it landed on the lane's `t_end` (the lane is
+    /// then finished and idle).
+    Accepted {
+        /// The integration reached `t_end`.
+        last: bool,
+    },
+    /// The integration of this lane failed (the lane is idle).
+    Failed(OdeError),
+}
+
+#[derive(Clone, Copy, Debug)]
+struct LaneState {
+    active: bool,
+    /// `k[0]` (and, if `h == 0`, the initial step) still to be computed.
+    needs_k0: bool,
+    t: f64,
+    t_end: f64,
+    h: f64,
+    /// `|t_end − t0|` bounded by the option `h_max`.
+    h_max: f64,
+    posneg: f64,
+    facold: f64,
+    reject: bool,
+    last: bool,
+    /// The controller's proposal after the last accepted step (as [`super::Outcome`]).
+    h_next: f64,
+    stats: OdeStats,
+}
+
+impl LaneState {
+    const IDLE: Self = Self {
+        active: false,
+        needs_k0: false,
+        t: 0.0,
+        t_end: 0.0,
+        h: 0.0,
+        h_max: 0.0,
+        posneg: 1.0,
+        facold: 1e-4,
+        reject: false,
+        last: false,
+        h_next: 0.0,
+        stats: OdeStats {
+            rhs_evals: 0,
+            accepted: 0,
+            rejected: 0,
+        },
+    };
+}
+
+/// `B` DOP853 integrations advanced together (see the module documentation).
+#[derive(Clone, Debug)]
+pub struct Lanes<const N: usize, const B: usize> {
+    opts: OdeOptions,
+    y: [[f64; B]; N],
+    y_new: [[f64; B]; N],
+    /// Stages 1–12 and the FSAL stage 13, as in the scalar integrator.
+    k: [[[f64; B]; N]; 13],
+    lane: [LaneState; B],
+}
+
+#[inline(always)]
+fn column<const N: usize, const B: usize>(a: &[[f64; B]; N], l: usize) -> [f64; N] {
+    std::array::from_fn(|i| a[i][l])
+}
+
+impl<const N: usize, const B: usize> Lanes<N, B> {
+    /// `B` idle lanes integrating with `opts` (validated; `opts.h_init` is ignored: each
+    /// [`Lanes::start`] gives its own).
+    pub fn new(opts: OdeOptions) -> Result<Self, OdeError> {
+        opts.validate()?;
+        Ok(Self {
+            opts,
+            y: [[0.0; B]; N],
+            y_new: [[0.0; B]; N],
+            k: [[[0.0; B]; N]; 13],
+            lane: [LaneState::IDLE; B],
+        })
+    }
+
+    /// Starts lane `l` on the integration from `(t0, y0)` to `t_end` with initial step
+    /// `h_init` (`0` = automatic, as [`OdeOptions::h_init`]). Errors as
+    /// [`Dop853::integrate`](super::Dop853::integrate) for the span, a non-finite `y0`
+    /// or a bad `h_init`; the lane is then idle.
+    pub fn start(
+        &mut self,
+        l: usize,
+        t0: f64,
+        y0: &[f64; N],
+        t_end: f64,
+        h_init: f64,
+    ) -> Result<(), OdeError> {
+        self.lane[l] = LaneState::IDLE;
+        if !(t0.is_finite() && t_end.is_finite()) || t_end == t0 {
+            return Err(OdeError::InvalidSpan { t0, t_end });
+        }
+        if !y0.iter().all(|v| v.is_finite()) {
+            return Err(OdeError::NonFiniteState { t: t0 });
+        }
+        if !(h_init == 0.0 || (h_init > 0.0 && h_init.is_finite())) {
+            return Err(OdeError::InvalidOption {
+                name: "h_init",
+                value: h_init,
+                allowed: "0 (automatic) or (0, inf)",
+            });
+        }
+        for i in 0..N {
+            self.y[i][l] = y0[i];
+        }
+        let posneg = if t_end > t0 { 1.0 } else { -1.0 };
+        let h_max = self.opts.h_max.min((t_end - t0).abs());
+        self.lane[l] = LaneState {
+            active: true,
+            needs_k0: true,
+            t: t0,
+            t_end,
+            h: if h_init == 0.0 {
+                0.0
+            } else {
+                h_init.min(h_max).copysign(posneg)
+            },
+            h_max,
+            posneg,
+            ..LaneState::IDLE
+        };
+        Ok(())
+    }
+
+    /// Ends lane `l`'s integration where it is (after an accepted step, like an observer's
+    /// `Control::Stop`).
+    pub fn stop(&mut self, l: usize) {
+        self.lane[l].active = false;
+    }
+
+    /// Whether lane `l` is integrating.
+    pub fn is_active(&self, l: usize) -> bool {
+        self.lane[l].active
+    }
+
+    /// Whether any lane is integrating.
+    pub fn any_active(&self) -> bool {
+        self.lane.iter().any(|s| s.active)
+    }
+
+    /// Current time of lane `l`.
+    pub fn t(&self, l: usize) -> f64 {
+        self.lane[l].t
+    }
+
+    /// Current state of lane `l`.
+    pub fn y(&self, l: usize) -> [f64; N] {
+        column(&self.y, l)
+    }
+
+    /// Component `i` of lane `l`'s current state.
+    #[inline(always)]
+    pub fn y_at(&self, i: usize, l: usize) -> f64 {
+        self.y[i][l]
+    }
+
+    /// Work counters of lane `l`'s current (or last) integration.
+    pub fn stats(&self, l: usize) -> OdeStats {
+        self.lane[l].stats
+    }
+
+    /// The step size the controller proposed after lane `l`'s last accepted step (as
+    /// [`super::Outcome::h_next`]).
+    pub fn h_next(&self, l: usize) -> f64 {
+        self.lane[l].h_next
+    }
+
+    /// First derivatives and initial steps of freshly started lanes (batched: one RHS
+    /// evaluation over all lanes for each).
+    #[inline(always)]
+    fn prepare<S: LaneSystem<N, B>>(&mut self, sys: &S, ev: &mut [LaneEvent; B]) {
+        if !self.lane.iter().any(|s| s.active && s.needs_k0) {
+            return;
+        }
+        let (rtol, atol) = (self.opts.rtol, self.opts.atol);
+        let mut f0 = [[0.0; B]; N];
+        sys.rhs(&self.y, &mut f0);
+        let mut want_h = false;
+        let mut y1 = self.y;
+        let mut guess = [(0.0, 0.0); B];
+        for l in 0..B {
+            let s = &mut self.lane[l];
+            if !(s.active && s.needs_k0) {
+                continue;
+            }
+            for i in 0..N {
+                self.k[0][i][l] = f0[i][l];
+            }
+            s.stats.rhs_evals += 1;
+            if !(0..N).all(|i| f0[i][l].is_finite()) {
+                s.active = false;
+                ev[l] = LaneEvent::Failed(OdeError::NonFiniteState { t: s.t });
+                continue;
+            }
+            if s.h == 0.0 {
+                want_h = true;
+                let (y, f) = (column(&self.y, l), column(&f0, l));
+                guess[l] = initial_guess(&y, &f, s.posneg, s.h_max, rtol, atol);
+                for i in 0..N {
+                    y1[i][l] = y[i] + guess[l].0 * f[i];
+                }
+            }
+        }
+        if want_h {
+            let mut f1 = [[0.0; B]; N];
+            sys.rhs(&y1, &mut f1);
+            for l in 0..B {
+                let s = &mut self.lane[l];
+                if !(s.active && s.needs_k0 && s.h == 0.0) {
+                    continue;
+                }
+                s.stats.rhs_evals += 1;
+                let (y, f, g) = (column(&self.y, l), column(&f0, l), column(&f1, l));
+                let (h, dnf) = guess[l];
+                s.h = initial_refine(&y, &f, &g, h, dnf, s.posneg, s.h_max, rtol, atol);
+            }
+        }
+        for s in self.lane.iter_mut() {
+            s.needs_k0 = false;
+        }
+    }
+
+    /// One attempted step of every active lane; `ev[l]` tells what happened to lane `l`.
+    #[inline(always)]
+    pub fn step<S: LaneSystem<N, B>>(&mut self, sys: &S, ev: &mut [LaneEvent; B]) {
+        for e in ev.iter_mut() {
+            *e = LaneEvent::Idle;
+        }
+        self.prepare(sys, ev);
+        let o = self.opts;
+        // Per-lane checks and the step size (0 for idle lanes: their state stays put).
+        let mut h = [0.0; B];
+        for l in 0..B {
+            let s = &mut self.lane[l];
+            if !s.active {
+                continue;
+            }
+            if s.stats.accepted + s.stats.rejected >= o.max_steps {
+                s.active = false;
+                ev[l] = LaneEvent::Failed(OdeError::TooManySteps {
+                    t: s.t,
+                    max_steps: o.max_steps,
+                });
+                continue;
+            }
+            if 0.1 * s.h.abs() <= s.t.abs() * UROUND {
+                s.active = false;
+                ev[l] = LaneEvent::Failed(OdeError::StepSizeTooSmall { t: s.t, h: s.h });
+                continue;
+            }
+            s.last = false;
+            if (s.t + 1.01 * s.h - s.t_end) * s.posneg > 0.0 {
+                s.h = s.t_end - s.t;
+                s.last = true;
+            }
+            h[l] = s.h;
+        }
+        self.stages(sys, &h);
+        let err = self.combine_with_error(&h);
+        let mut any_accepted = false;
+        let mut accepted = [false; B];
+        let mut h_new = [0.0; B];
+        for l in 0..B {
+            let s = &mut self.lane[l];
+            if !s.active {
+                continue;
+            }
+            s.stats.rhs_evals += 11;
+            let mut e = err[l];
+            if !e.is_finite() {
+                let finite = (0..N).all(|i| self.y_new[i][l].is_finite())
+                    && self.k[1..12]
+                        .iter()
+                        .all(|k| (0..N).all(|i| k[i][l].is_finite()));
+                if !finite {
+                    s.active = false;
+                    ev[l] = LaneEvent::Failed(OdeError::NonFiniteState { t: s.t });
+                    continue;
+                }
+                e = f64::MAX;
+            }
+            let fac11 = if BETA == 0.0 {
+                e.sqrt().sqrt().sqrt()
+            } else {
+                e.powf(EXPO1)
+            };
+            let fac = if BETA == 0.0 {
+                fac11
+            } else {
+                fac11 / s.facold.powf(BETA)
+            };
+            let fac = FACC2.max(FACC1.min(fac / o.safety));
+            if e <= 1.0 {
+                s.facold = e.max(1e-4);
+                h_new[l] = s.h / fac;
+                accepted[l] = true;
+                any_accepted = true;
+            } else {
+                s.h /= FACC1.min(fac11 / o.safety);
+                s.reject = true;
+                s.stats.rejected += 1;
+                ev[l] = LaneEvent::Rejected;
+            }
+        }
+        if !any_accepted {
+            return;
+        }
+        // FSAL: f at the new points (computed for all lanes, kept for the accepted ones).
+        let mut k12 = [[0.0; B]; N];
+        sys.rhs(&self.y_new, &mut k12);
+        for l in 0..B {
+            if !accepted[l] {
+                continue;
+            }
+            let s = &mut self.lane[l];
+            s.stats.accepted += 1;
+            s.stats.rhs_evals += 1;
+            s.t = if s.last { s.t_end } else { s.t + s.h };
+            for i in 0..N {
+                self.y[i][l] = self.y_new[i][l];
+                self.k[0][i][l] = k12[i][l];
+            }
+            let mut hn = h_new[l];
+            s.h_next = hn.abs().min(o.h_max);
+            if s.last {
+                s.active = false;
+            } else {
+                if hn.abs() > s.h_max {
+                    hn = s.posneg * s.h_max;
+                }
+                if s.reject {
+                    hn = s.posneg * hn.abs().min(s.h.abs());
+                }
+                s.reject = false;
+                s.h = hn;
+            }
+            ev[l] = LaneEvent::Accepted { last: s.last };
+        }
+    }
+
+    /// Stages 2–12 (the same sums, in the same order, as the scalar integrator).
+    #[inline(always)]
+    fn stages<S: LaneSystem<N, B>>(&mut self, sys: &S, h: &[f64; B]) {
+        self.stage::<S, 1>(sys, h);
+        self.stage::<S, 2>(sys, h);
+        self.stage::<S, 3>(sys, h);
+        self.stage::<S, 4>(sys, h);
+        self.stage::<S, 5>(sys, h);
+        self.stage::<S, 6>(sys, h);
+        self.stage::<S, 7>(sys, h);
+        self.stage::<S, 8>(sys, h);
+        self.stage::<S, 9>(sys, h);
+        self.stage::<S, 10>(sys, h);
+        self.stage::<S, 11>(sys, h);
+    }
+
+    #[inline(always)]
+    fn stage<S: LaneSystem<N, B>, const I: usize>(&mut self, sys: &S, h: &[f64; B]) {
+        let a = &A[I];
+        let mut ytmp = [[0.0; B]; N];
+        for i in 0..N {
+            let mut acc = [0.0; B];
+            for l in 0..B {
+                acc[l] = a[0] * self.k[0][i][l];
+            }
+            for j in 1..I {
+                if a[j] != 0.0 {
+                    for l in 0..B {
+                        acc[l] += a[j] * self.k[j][i][l];
+                    }
+                }
+            }
+            for l in 0..B {
+                ytmp[i][l] = self.y[i][l] + h[l] * acc[l];
+            }
+        }
+        sys.rhs(&ytmp, &mut self.k[I]);
+    }
+
+    /// `y_new` and the scaled error of every lane (dop853.f's norm, per lane).
+    #[inline(always)]
+    fn combine_with_error(&mut self, h: &[f64; B]) -> [f64; B] {
+        let (rtol, atol) = (self.opts.rtol, self.opts.atol);
+        let k = &self.k;
+        let mut err5 = [0.0; B];
+        let mut err3 = [0.0; B];
+        for i in 0..N {
+            let mut bk = [0.0; B];
+            let mut e5 = [0.0; B];
+            for l in 0..B {
+                bk[l] = BW[0] * k[0][i][l];
+                e5[l] = ER[0] * k[0][i][l];
+            }
+            for j in 1..12 {
+                if BW[j] != 0.0 {
+                    for l in 0..B {
+                        bk[l] += BW[j] * k[j][i][l];
+                    }
+                }
+                if ER[j] != 0.0 {
+                    for l in 0..B {
+                        e5[l] += ER[j] * k[j][i][l];
+                    }
+                }
+            }
+            for l in 0..B {
+                let y = self.y[i][l];
+                let yn = y + h[l] * bk[l];
+                self.y_new[i][l] = yn;
+                let e3 = bk[l] - BHH[0] * k[0][i][l] - BHH[8] * k[8][i][l] - BHH[11] * k[11][i][l];
+                let inv_sk = 1.0 / (atol + rtol * y.abs().max(yn.abs()));
+                let (e5, e3) = (e5[l] * inv_sk, e3 * inv_sk);
+                err5[l] += e5 * e5;
+                err3[l] += e3 * e3;
+            }
+        }
+        let mut err = [0.0; B];
+        for l in 0..B {
+            let mut deno = err5[l] + 0.01 * err3[l];
+            if deno <= 0.0 {
+                deno = 1.0;
+            }
+            err[l] = h[l].abs() * err5[l] * (1.0 / (N as f64 * deno)).sqrt();
+        }
+        err
+    }
+}
