@@ -975,8 +975,11 @@ fn main() {
         let mut n = 0usize;
         while t0.elapsed().as_secs_f64() < secs.parse::<f64>().expect("seconds") {
             for mode in Mode::ALL {
-                let ratios: Vec<f64> =
-                    points.iter().filter(|p| p.mode == mode).map(|p| p.r).collect();
+                let ratios: Vec<f64> = points
+                    .iter()
+                    .filter(|p| p.mode == mode)
+                    .map(|p| p.r)
+                    .collect();
                 if what == "orbit" {
                     for &r in &ratios {
                         let o = PlanarOrbit::new(&body, mode, r, 1.0).unwrap();
@@ -997,7 +1000,10 @@ fn main() {
                 n += ratios.len();
             }
         }
-        eprintln!("{what}: {:.0} ns/point", t0.elapsed().as_secs_f64() * 1e9 / n as f64);
+        eprintln!(
+            "{what}: {:.0} ns/point",
+            t0.elapsed().as_secs_f64() * 1e9 / n as f64
+        );
         return;
     }
     let points = if args.zone_grid {

@@ -84,7 +84,10 @@ fn batch(
         })
         .collect();
     let Some(first) = orbits.iter().find_map(|o| o.as_ref().ok()) else {
-        return orbits.into_iter().map(|o| o.map(|_| unreachable!())).collect();
+        return orbits
+            .into_iter()
+            .map(|o| o.map(|_| unreachable!()))
+            .collect();
     };
     let setup = match Setup::new(body, first.1.axes, first.1.family(), opts) {
         Ok(s) => s,

@@ -546,9 +546,7 @@ impl Setup {
         let sys = Variational::new(body, &oop)?;
         let (r_sgn, r_parity) = match family {
             kirchhoff_dynamics::planar::Family::Tumble => ([1.0, 1.0, -1.0], [-1.0, 1.0, -1.0]),
-            kirchhoff_dynamics::planar::Family::Flutter => {
-                ([1.0, -1.0, -1.0], [-1.0, -1.0, 1.0])
-            }
+            kirchhoff_dynamics::planar::Family::Flutter => ([1.0, -1.0, -1.0], [-1.0, -1.0, 1.0]),
         };
         let fold: u32 = if !opts.symmetry || !reversor(&oop, S_REV, [1.0, -1.0, -1.0]) {
             1
@@ -651,7 +649,14 @@ impl<'a> Accumulator<'a> {
 
     /// Takes the end of a segment: its state `y` at `t_out` (`stopped` if it ended by
     /// growth), its statistics and the controller's next step.
-    fn end_segment(&mut self, y: &[f64; 12], t_out: f64, stopped: bool, stats: OdeStats, h_next: f64) {
+    fn end_segment(
+        &mut self,
+        y: &[f64; 12],
+        t_out: f64,
+        stopped: bool,
+        stats: OdeStats,
+        h_next: f64,
+    ) {
         let t_seg_end = self.checkpoint(self.k_sync);
         self.h_init = h_next;
         self.stats += stats;
@@ -692,99 +697,100 @@ impl<'a> Accumulator<'a> {
     fn finish(self) -> FloquetResult {
         let (fold, r_sgn) = (self.setup.fold, self.setup.r_sgn);
         let half = fold > 1;
-        let (phi_acc, ls_phi, inv_acc, ls_inv) = (self.phi_acc, self.ls_phi, self.inv_acc, self.ls_inv);
-    // Φ over the half period and its inverse, with the amplification ‖Φ‖‖Φ⁻¹‖ of the
-    // errors of the integrated part (natural logarithms).
-    let (mut phi_h, mut inv_h, ls_h) = match fold {
-        4 => {
-            // Φh = R Φq⁻¹ R Φq, Φh⁻¹ = Φq⁻¹ R Φq R
-            let ls = ls_phi + ls_inv;
-            (
-                mul3(&conj(&inv_acc, &r_sgn), &phi_acc),
-                conj(&mul3(&conj(&inv_acc, &r_sgn), &phi_acc), &r_sgn),
-                ls,
-            )
+        let (phi_acc, ls_phi, inv_acc, ls_inv) =
+            (self.phi_acc, self.ls_phi, self.inv_acc, self.ls_inv);
+        // Φ over the half period and its inverse, with the amplification ‖Φ‖‖Φ⁻¹‖ of the
+        // errors of the integrated part (natural logarithms).
+        let (mut phi_h, mut inv_h, ls_h) = match fold {
+            4 => {
+                // Φh = R Φq⁻¹ R Φq, Φh⁻¹ = Φq⁻¹ R Φq R
+                let ls = ls_phi + ls_inv;
+                (
+                    mul3(&conj(&inv_acc, &r_sgn), &phi_acc),
+                    conj(&mul3(&conj(&inv_acc, &r_sgn), &phi_acc), &r_sgn),
+                    ls,
+                )
+            }
+            _ => (phi_acc, inv_acc, ls_phi),
+        };
+        let (mut ls_phi_h, mut ls_inv_h) = (ls_h, if fold == 4 { ls_h } else { ls_inv });
+        rescale(&mut phi_h, &mut ls_phi_h);
+        rescale(&mut inv_h, &mut ls_inv_h);
+        let amplification = if half {
+            (max_abs(&phi_h) * max_abs(&inv_h)).ln() + ls_phi_h + ls_inv_h
+        } else {
+            f64::NEG_INFINITY
+        };
+        let (mut c, mut log_scale) = if half {
+            // C = S Φh⁻¹ S Φh
+            (mul3(&conj(&inv_h, &S_REV), &phi_h), ls_phi_h + ls_inv_h)
+        } else {
+            (phi_acc, ls_phi)
+        };
+        rescale(&mut c, &mut log_scale);
+        let trace_scaled = c[0][0] + c[1][1] + c[2][2];
+        let trace = trace_scaled * log_scale.exp();
+        let mu = growth_from_trace(trace_scaled, log_scale);
+        // The trace is a sum of entries each known to ~rtol·‖C‖ (a Jordan block of the
+        // degenerate, e.g. spheroidal, cases has ‖C‖ ≫ |Tr C|): classify within that.
+        // With the symmetries, C = S Φh⁻¹ S Φh amplifies the errors of Φh by up to ‖Φh‖‖Φh⁻¹‖.
+        // In the scaled frame (everything divided by e^{log_scale}), so that neither the trace
+        // nor its tolerance overflow where the classification is made.
+        let tol_scaled = TRACE_TOL_FACTOR
+            * self.rtol
+            * max_abs(&c)
+                .ln()
+                .max(amplification - log_scale)
+                .max(-log_scale)
+                .exp();
+        let level_scale = (-log_scale).exp();
+        let stability = if trace_scaled - 3.0 * level_scale > tol_scaled {
+            Stability::Unstable
+        } else if trace_scaled + level_scale < -tol_scaled {
+            Stability::UnstableFlip
+        } else {
+            Stability::Stable
+        };
+        // (infinite where Tr C itself overflows; the classification above does not)
+        let trace_tolerance = tol_scaled * log_scale.exp();
+        // δ(L·P) covector w = (L_j, P_i, P_k) in the order (p_j, l_i, l_k)
+        let base0 = self.base0;
+        let w = [base0[2], base0[0], base0[1]];
+        let wn = w.iter().map(|v| v * v).sum::<f64>().sqrt();
+        let cnorm = max_abs(&c);
+        let mut drift = 0.0f64;
+        for col in 0..3 {
+            let wc: f64 = (0..3).map(|r| w[r] * c[r][col]).sum();
+            // compare in the scaled frame: w·C_n vs w e^{−log_scale}
+            drift = drift.max((wc - w[col] * (-log_scale).exp()).abs());
         }
-        _ => (phi_acc, inv_acc, ls_phi),
-    };
-    let (mut ls_phi_h, mut ls_inv_h) = (ls_h, if fold == 4 { ls_h } else { ls_inv });
-    rescale(&mut phi_h, &mut ls_phi_h);
-    rescale(&mut inv_h, &mut ls_inv_h);
-    let amplification = if half {
-        (max_abs(&phi_h) * max_abs(&inv_h)).ln() + ls_phi_h + ls_inv_h
-    } else {
-        f64::NEG_INFINITY
-    };
-    let (mut c, mut log_scale) = if half {
-        // C = S Φh⁻¹ S Φh
-        (mul3(&conj(&inv_h, &S_REV), &phi_h), ls_phi_h + ls_inv_h)
-    } else {
-        (phi_acc, ls_phi)
-    };
-    rescale(&mut c, &mut log_scale);
-    let trace_scaled = c[0][0] + c[1][1] + c[2][2];
-    let trace = trace_scaled * log_scale.exp();
-    let mu = growth_from_trace(trace_scaled, log_scale);
-    // The trace is a sum of entries each known to ~rtol·‖C‖ (a Jordan block of the
-    // degenerate, e.g. spheroidal, cases has ‖C‖ ≫ |Tr C|): classify within that.
-    // With the symmetries, C = S Φh⁻¹ S Φh amplifies the errors of Φh by up to ‖Φh‖‖Φh⁻¹‖.
-    // In the scaled frame (everything divided by e^{log_scale}), so that neither the trace
-    // nor its tolerance overflow where the classification is made.
-    let tol_scaled = TRACE_TOL_FACTOR
-        * self.rtol
-        * max_abs(&c)
-            .ln()
-            .max(amplification - log_scale)
-            .max(-log_scale)
-            .exp();
-    let level_scale = (-log_scale).exp();
-    let stability = if trace_scaled - 3.0 * level_scale > tol_scaled {
-        Stability::Unstable
-    } else if trace_scaled + level_scale < -tol_scaled {
-        Stability::UnstableFlip
-    } else {
-        Stability::Stable
-    };
-    // (infinite where Tr C itself overflows; the classification above does not)
-    let trace_tolerance = tol_scaled * log_scale.exp();
-    // δ(L·P) covector w = (L_j, P_i, P_k) in the order (p_j, l_i, l_k)
-    let base0 = self.base0;
-    let w = [base0[2], base0[0], base0[1]];
-    let wn = w.iter().map(|v| v * v).sum::<f64>().sqrt();
-    let cnorm = max_abs(&c);
-    let mut drift = 0.0f64;
-    for col in 0..3 {
-        let wc: f64 = (0..3).map(|r| w[r] * c[r][col]).sum();
-        // compare in the scaled frame: w·C_n vs w e^{−log_scale}
-        drift = drift.max((wc - w[col] * (-log_scale).exp()).abs());
-    }
-    let first_integral_drift = drift / (wn * cnorm);
-    let multipliers = multipliers_from_trace(trace);
-    let cubic_roots = if log_scale == 0.0 {
-        let c2 = mul3(&c, &c);
-        let tr2 = c2[0][0] + c2[1][1] + c2[2][2];
-        cubic::roots(1.0, -trace, 0.5 * (trace * trace - tr2), -1.0)
-    } else {
-        [[f64::NAN, f64::NAN]; 3]
-    };
-    FloquetResult {
-        orbit: self.report_orbit,
-        monodromy: c,
-        log_scale,
-        trace,
-        multipliers,
-        cubic_roots,
-        mu,
-        lambda: mu / self.report_orbit.period,
-        stability,
-        trace_tolerance,
-        det_residual: (self.det_prod - 1.0).abs(),
-        first_integral_drift,
-        closure_error: self.closure_error,
-        segments: self.segments,
-        symmetry_fold: fold,
-        stats: self.stats,
-    }
+        let first_integral_drift = drift / (wn * cnorm);
+        let multipliers = multipliers_from_trace(trace);
+        let cubic_roots = if log_scale == 0.0 {
+            let c2 = mul3(&c, &c);
+            let tr2 = c2[0][0] + c2[1][1] + c2[2][2];
+            cubic::roots(1.0, -trace, 0.5 * (trace * trace - tr2), -1.0)
+        } else {
+            [[f64::NAN, f64::NAN]; 3]
+        };
+        FloquetResult {
+            orbit: self.report_orbit,
+            monodromy: c,
+            log_scale,
+            trace,
+            multipliers,
+            cubic_roots,
+            mu,
+            lambda: mu / self.report_orbit.period,
+            stability,
+            trace_tolerance,
+            det_residual: (self.det_prod - 1.0).abs(),
+            first_integral_drift,
+            closure_error: self.closure_error,
+            segments: self.segments,
+            symmetry_fold: fold,
+            stats: self.stats,
+        }
     }
 }
 

@@ -465,3 +465,149 @@ impl<const N: usize, const B: usize> Lanes<N, B> {
         err
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ode::{Dop853, Outcome};
+
+    /// Van der Pol, `μ = 2`: nonlinear, with rejected steps at loose tolerances.
+    struct Vdp;
+    const MU: f64 = 2.0;
+    fn vdp(y: &[f64; 2]) -> [f64; 2] {
+        [y[1], MU * (1.0 - y[0] * y[0]) * y[1] - y[0]]
+    }
+    impl<const B: usize> LaneSystem<2, B> for Vdp {
+        fn rhs(&self, y: &[[f64; B]; 2], d: &mut [[f64; B]; 2]) {
+            for l in 0..B {
+                let f = vdp(&[y[0][l], y[1][l]]);
+                d[0][l] = f[0];
+                d[1][l] = f[1];
+            }
+        }
+    }
+
+    /// Runs lane problems `(t0, y0, t_end, h_init)` through 3 lanes, refilling lanes as
+    /// they finish, and returns each problem's outcome.
+    fn through_lanes(opts: OdeOptions, problems: &[(f64, [f64; 2], f64, f64)]) -> Vec<Outcome<2>> {
+        let mut lanes = Lanes::<2, 3>::new(opts).unwrap();
+        let mut slot = [None; 3];
+        let mut next = 0;
+        let mut out = vec![None; problems.len()];
+        let mut ev: [LaneEvent; 3] = std::array::from_fn(|_| LaneEvent::Idle);
+        loop {
+            for l in 0..3 {
+                if slot[l].is_none() && next < problems.len() {
+                    let (t0, y0, t1, h) = problems[next];
+                    lanes.start(l, t0, &y0, t1, h).unwrap();
+                    slot[l] = Some(next);
+                    next += 1;
+                }
+            }
+            if slot.iter().all(Option::is_none) {
+                break;
+            }
+            lanes.step(&Vdp, &mut ev);
+            for l in 0..3 {
+                if let LaneEvent::Accepted { last: true } = ev[l] {
+                    let p = slot[l].take().unwrap();
+                    out[p] = Some(Outcome {
+                        t: lanes.t(l),
+                        y: lanes.y(l),
+                        stats: lanes.stats(l),
+                        stopped: false,
+                        h_next: lanes.h_next(l),
+                    });
+                }
+                assert!(!matches!(ev[l], LaneEvent::Failed(_)));
+            }
+        }
+        out.into_iter().map(Option::unwrap).collect()
+    }
+
+    #[test]
+    fn regress_lanes_match_scalar_bitwise() {
+        for rtol in [1e-4, 1e-8, 1e-12] {
+            let opts = OdeOptions {
+                rtol,
+                atol: rtol,
+                ..OdeOptions::default()
+            };
+            let problems: Vec<(f64, [f64; 2], f64, f64)> = (0..8)
+                .map(|n| {
+                    let x = n as f64;
+                    let (t0, t1) = if n % 3 == 2 {
+                        (x, -1.5 - x)
+                    } else {
+                        (0.1 * x, 3.0 + 2.0 * x)
+                    };
+                    (
+                        t0,
+                        [2.0 - 0.3 * x, 0.1 * x],
+                        t1,
+                        if n % 2 == 0 { 0.0 } else { 1e-3 },
+                    )
+                })
+                .collect();
+            let lanes = through_lanes(opts, &problems);
+            let mut rejected = 0;
+            for (p, got) in problems.iter().zip(&lanes) {
+                let f = |_t: f64, y: &[f64; 2], d: &mut [f64; 2]| *d = vdp(y);
+                let solver = Dop853::new(OdeOptions {
+                    h_init: p.3,
+                    ..opts
+                })
+                .unwrap();
+                let want = solver.integrate(&f, p.0, p.1, p.2).unwrap();
+                assert_eq!(got.t, want.t);
+                assert_eq!(
+                    got.y.map(f64::to_bits),
+                    want.y.map(f64::to_bits),
+                    "rtol {rtol}"
+                );
+                assert_eq!(got.stats, want.stats);
+                assert_eq!(got.h_next.to_bits(), want.h_next.to_bits());
+                rejected += want.stats.rejected;
+            }
+            if rtol == 1e-4 {
+                assert!(rejected > 0, "the loose tolerance exercises rejections");
+            }
+        }
+    }
+
+    #[test]
+    fn analytic_lane_failures_are_per_lane() {
+        let mut lanes = Lanes::<2, 2>::new(OdeOptions {
+            max_steps: 5,
+            ..OdeOptions::default()
+        })
+        .unwrap();
+        assert!(matches!(
+            lanes.start(0, 0.0, &[1.0, 0.0], 0.0, 0.0),
+            Err(OdeError::InvalidSpan { .. })
+        ));
+        assert!(matches!(
+            lanes.start(0, 0.0, &[f64::NAN, 0.0], 1.0, 0.0),
+            Err(OdeError::NonFiniteState { .. })
+        ));
+        lanes.start(0, 0.0, &[2.0, 0.0], 1e3, 0.0).unwrap();
+        lanes.start(1, 0.0, &[2.0, 0.0], 1e-3, 0.0).unwrap();
+        let mut ev: [LaneEvent; 2] = std::array::from_fn(|_| LaneEvent::Idle);
+        let mut events = Vec::new();
+        while lanes.any_active() {
+            lanes.step(&Vdp, &mut ev);
+            events.push(ev.clone());
+        }
+        // lane 1 lands on its short span; lane 0 runs out of steps on its own
+        assert!(
+            events
+                .iter()
+                .any(|e| e[1] == LaneEvent::Accepted { last: true })
+        );
+        assert!(
+            events
+                .iter()
+                .any(|e| matches!(e[0], LaneEvent::Failed(OdeError::TooManySteps { .. })))
+        );
+    }
+}

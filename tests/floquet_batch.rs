@@ -1,0 +1,142 @@
+//! The batched Floquet evaluation (points in SIMD lanes) gives bitwise the results of
+//! evaluating each point on its own, on every code path (AVX2 where the CPU has it, the
+//! portable baseline), for every mode, near the ends of the ranges (several segments),
+//! at other tolerances, energies and options, and for points that fail.
+
+use kirchhoff_dynamics::Body;
+use kirchhoff_dynamics::planar::Mode;
+use kirchhoff_floquet::{
+    FloquetOptions, FloquetResult, LANES, evaluate, evaluate_batch, evaluate_batch_portable,
+};
+
+/// Bitwise comparison (`Debug` prints the shortest round-trip form of every float, and
+/// NaN, which `==` would reject, as `NaN`).
+fn same(
+    a: &Result<FloquetResult, kirchhoff_floquet::FloquetError>,
+    b: &Result<FloquetResult, kirchhoff_floquet::FloquetError>,
+) -> bool {
+    format!("{a:?}") == format!("{b:?}")
+}
+
+/// Ratios across a mode's range, log-spaced towards both ends (down to 1e-10 of the
+/// ends: many segments, periods ≫ 1), in shuffled order so that neighbouring lanes
+/// differ in length.
+fn ratios(body: &Body, mode: Mode, n: usize) -> Vec<f64> {
+    let (lo, hi) = mode.existence(body);
+    let mut v = Vec::new();
+    for i in 0..n {
+        v.push(lo + (hi - lo) * (i as f64 + 0.5) / n as f64);
+    }
+    for e in [-1.0, -3.0, -6.0, -10.0] {
+        let d = 10f64.powf(e) * (hi - lo);
+        v.push(lo + d);
+        v.push(hi - d);
+    }
+    // a deterministic shuffle
+    let len = v.len();
+    (0..len).map(|i| v[(i * 7 + 3) % len]).collect()
+}
+
+fn check(body: &Body, mode: Mode, rs: &[f64], energy: f64, opts: &FloquetOptions) -> usize {
+    let fast = evaluate_batch(body, mode, rs, energy, opts);
+    let portable = evaluate_batch_portable(body, mode, rs, energy, opts);
+    assert_eq!(fast.len(), rs.len());
+    assert_eq!(portable.len(), rs.len());
+    for (i, &r) in rs.iter().enumerate() {
+        let single = evaluate(body, mode, r, energy, opts);
+        assert!(
+            same(&fast[i], &single),
+            "{} r = {r}: batch {:?}\n single {:?}",
+            mode.name(body),
+            fast[i],
+            single
+        );
+        assert!(
+            same(&portable[i], &single),
+            "{} r = {r}: portable",
+            mode.name(body)
+        );
+    }
+    rs.len()
+}
+
+#[test]
+fn batch_equals_single_for_every_mode() {
+    let body = Body::paper();
+    let opts = FloquetOptions::default();
+    let mut n = 0;
+    let mut multi_segment = 0;
+    for mode in Mode::ALL {
+        let rs = ratios(&body, mode, 13);
+        n += check(&body, mode, &rs, 1.0, &opts);
+        multi_segment += rs
+            .iter()
+            .filter(|&&r| evaluate(&body, mode, r, 1.0, &opts).unwrap().segments > 1)
+            .count();
+    }
+    assert!(n > 6 * LANES * 3);
+    // the near-separatrix points restart segments inside a lane
+    assert!(
+        multi_segment >= 5,
+        "{multi_segment} points with several segments"
+    );
+}
+
+#[test]
+fn batch_equals_single_for_other_tolerances_energies_and_options() {
+    let body = Body::paper();
+    let variants = [
+        FloquetOptions::with_rtol(1e-13),
+        FloquetOptions::with_rtol(1e-6),
+        FloquetOptions {
+            resync: 16,
+            ..FloquetOptions::default()
+        },
+        FloquetOptions {
+            max_segment_growth: 10.0,
+            ..FloquetOptions::default()
+        },
+        FloquetOptions {
+            quarter: false,
+            ..FloquetOptions::default()
+        },
+        FloquetOptions::default().single_shot(),
+    ];
+    for opts in &variants {
+        for mode in [Mode::ALL[0], Mode::ALL[4]] {
+            let rs = ratios(&body, mode, 5);
+            check(&body, mode, &rs, 1.0, opts);
+        }
+    }
+    let mode = Mode::ALL[2];
+    let rs = ratios(&body, mode, 5);
+    check(&body, mode, &rs, 37.5, &FloquetOptions::default());
+    check(&body, mode, &rs, 1e-200, &FloquetOptions::default());
+}
+
+#[test]
+fn batch_reports_failures_per_point() {
+    let body = Body::paper();
+    let mode = Mode::ALL[1];
+    let (lo, hi) = mode.existence(&body);
+    let mid = 0.5 * (lo + hi);
+    // outside the range, NaN, and good points in between: each fails or not on its own
+    let rs = [
+        mid,
+        lo - 1.0,
+        f64::NAN,
+        mid * 1.001,
+        hi + 1.0,
+        lo,
+        mid * 0.999,
+    ];
+    check(&body, mode, &rs, 1.0, &FloquetOptions::default());
+    let res = evaluate_batch(&body, mode, &rs, 1.0, &FloquetOptions::default());
+    let ok: Vec<bool> = res.iter().map(|r| r.is_ok()).collect();
+    assert_eq!(ok, [true, false, false, true, false, false, true]);
+    // options are checked once for all
+    let bad = FloquetOptions::with_rtol(0.5);
+    let res = evaluate_batch(&body, mode, &rs, 1.0, &bad);
+    assert!(res.iter().all(|r| r.is_err()));
+    assert!(evaluate_batch(&body, mode, &[], 1.0, &FloquetOptions::default()).is_empty());
+}
