@@ -4,7 +4,7 @@
 use crate::plan::{Plan, Point};
 use crate::table::{Column, Table};
 use kirchhoff_dynamics::planar::Mode;
-use kirchhoff_floquet::{FloquetOptions, evaluate};
+use kirchhoff_floquet::{FloquetError, FloquetOptions, FloquetResult, evaluate, evaluate_batch};
 use rayon::prelude::*;
 
 /// One evaluated point: a row of `stability.parquet`.
@@ -58,10 +58,56 @@ pub struct Row {
 
 /// Evaluates one point; never fails (a failure is a row with `status = failed`).
 pub fn evaluate_point(plan: &Plan, p: &Point, rtol: f64) -> Row {
+    let mut row = skeleton(plan, p);
+    if row.status == "ok" {
+        let b = &plan.bodies[p.body];
+        fill(
+            &mut row,
+            evaluate(
+                &b.body,
+                p.mode,
+                p.ratio,
+                plan.energy,
+                &FloquetOptions::with_rtol(rtol),
+            ),
+        );
+    }
+    row
+}
+
+/// Evaluates consecutive points, those of one body and mode together in SIMD lanes
+/// ([`evaluate_batch`]: the same numbers as [`evaluate_point`], bitwise).
+pub fn evaluate_points(plan: &Plan, points: &[Point], rtol: f64) -> Vec<Row> {
+    let opts = FloquetOptions::with_rtol(rtol);
+    let mut rows: Vec<Row> = points.iter().map(|p| skeleton(plan, p)).collect();
+    let mut start = 0;
+    while start < points.len() {
+        let (body, mode) = (points[start].body, points[start].mode);
+        let end = start
+            + points[start..]
+                .iter()
+                .take_while(|p| p.body == body && p.mode == mode)
+                .count();
+        let (idx, ratios): (Vec<usize>, Vec<f64>) = (start..end)
+            .filter(|&i| rows[i].status == "ok")
+            .map(|i| (i, points[i].ratio))
+            .unzip();
+        let results = evaluate_batch(&plan.bodies[body].body, mode, &ratios, plan.energy, &opts);
+        for (i, res) in idx.into_iter().zip(results) {
+            fill(&mut rows[i], res);
+        }
+        start = end;
+    }
+    rows
+}
+
+/// The row of a point before evaluation: `absent` where the mode does not exist.
+fn skeleton(plan: &Plan, p: &Point) -> Row {
     let b = &plan.bodies[p.body];
     let body = &b.body;
     let ms = body.solid_mass();
-    let mut row = Row {
+    let (lo, hi) = p.mode.existence(body);
+    Row {
         index: p.index,
         body_index: b.index,
         mode: p.mode.name(body),
@@ -82,21 +128,18 @@ pub fn evaluate_point(plan: &Plan, p: &Point, rtol: f64) -> Row {
         first_integral_drift: None,
         closure_error: None,
         steps: None,
-        status: "ok",
+        status: if p.ratio > lo && p.ratio < hi {
+            "ok"
+        } else {
+            "absent"
+        },
         error: None,
-    };
-    let (lo, hi) = p.mode.existence(body);
-    if !(p.ratio > lo && p.ratio < hi) {
-        row.status = "absent";
-        return row;
     }
-    match evaluate(
-        body,
-        p.mode,
-        p.ratio,
-        plan.energy,
-        &FloquetOptions::with_rtol(rtol),
-    ) {
+}
+
+/// Fills a row from its evaluation.
+fn fill(row: &mut Row, res: Result<FloquetResult, FloquetError>) {
+    match res {
         Ok(res) => {
             let tr_n: f64 = (0..3).map(|n| res.monodromy[n][n]).sum();
             row.k = Some(res.orbit.k());
@@ -118,7 +161,6 @@ pub fn evaluate_point(plan: &Plan, p: &Point, rtol: f64) -> Row {
             row.error = Some(format!("{e:#}"));
         }
     }
-    row
 }
 
 /// A progress bar on stderr with rate and ETA (hidden when stderr is not a terminal).
@@ -148,12 +190,18 @@ pub fn evaluate_with_bar(
     rtol: f64,
     bar: &indicatif::ProgressBar,
 ) -> Vec<Row> {
-    use indicatif::ParallelProgressIterator;
-    points
-        .par_iter()
-        .progress_with(bar.clone())
-        .map(|p| evaluate_point(plan, p, rtol))
-        .collect()
+    // Chunks of consecutive points (those of a body and mode fill the SIMD lanes), many
+    // more chunks than threads so that rayon can balance cheap and costly stretches.
+    let chunk = (points.len() / (64 * rayon::current_num_threads().max(1))).clamp(8, 256);
+    let per_chunk: Vec<Vec<Row>> = points
+        .par_chunks(chunk)
+        .map(|c| {
+            let rows = evaluate_points(plan, c, rtol);
+            bar.inc(c.len() as u64);
+            rows
+        })
+        .collect();
+    per_chunk.into_iter().flatten().collect()
 }
 
 /// The rows as a table (the `stability.parquet` schema).
@@ -249,4 +297,40 @@ pub fn check_threads(threads: usize) -> anyhow::Result<()> {
         )));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::spec::SpecFile;
+    use std::path::Path;
+
+    #[test]
+    fn batched_rows_equal_single_rows() {
+        // two bodies (a grid over c), all modes, ratios over the whole axis (absent
+        // points in between), log-spaced to the ends of every range
+        let text = r#"
+            name = "batch-check"
+            energy = 2.5
+            modes = "all"
+            [body]
+            a = 3.0
+            b = 2.0
+            c = { values = [1.0, 1.2] }
+            [ratio]
+            existence = 23
+            end_points = 6
+        "#;
+        let spec = SpecFile::parse(Path::new("batch.toml"), text.to_string()).unwrap();
+        let plan = Plan::from_spec(&spec, None).unwrap();
+        let points = plan.points();
+        assert!(points.len() > 300);
+        let batched = evaluate_points(&plan, &points, 1e-10);
+        let parallel = evaluate_with_bar(&plan, &points, 1e-10, &indicatif::ProgressBar::hidden());
+        for (p, (b, q)) in points.iter().zip(batched.iter().zip(&parallel)) {
+            let single = evaluate_point(&plan, p, 1e-10);
+            assert_eq!(format!("{b:?}"), format!("{single:?}"));
+            assert_eq!(format!("{q:?}"), format!("{single:?}"));
+        }
+    }
 }
