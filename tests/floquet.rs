@@ -246,14 +246,14 @@ fn invariant_cubic_faer_vieta_and_unit_multiplier() {
                 m.name(&b)
             );
             // paper's cubic roots vs faer eigenvalues, and Vieta (sum = Tr C, product = 1)
-            for z in res.cubic_roots {
+            for z in res.cubic_roots() {
                 let d = ev
                     .iter()
                     .map(|e| (e.re - z[0]).hypot(e.im - z[1]))
                     .fold(f64::INFINITY, f64::min);
                 assert!(d < 1e-6 * scale, "{} root {z:?} vs {ev:?}", m.name(&b));
             }
-            let sum: f64 = res.cubic_roots.iter().map(|z| z[0]).sum();
+            let sum: f64 = res.cubic_roots().iter().map(|z| z[0]).sum();
             assert_close(sum, t, 1e-12, 1e-12);
             // reduced form: ℓ + 1/ℓ = Tr C − 1, product of multipliers 1
             let [_, l1, l2] = res.multipliers;

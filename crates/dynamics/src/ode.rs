@@ -822,7 +822,8 @@ fn initial_refine<const N: usize>(
     let h1 = if der12 <= 1e-15 {
         1e-6_f64.max(h.abs() * 1e-3)
     } else {
-        (0.01 / der12).powf(1.0 / 8.0)
+        // x^(1/8) by three square roots (a step-size guess: the last bits do not matter)
+        (0.01 / der12).sqrt().sqrt().sqrt()
     };
     (100.0 * h.abs()).min(h1).min(h_max).copysign(posneg)
 }

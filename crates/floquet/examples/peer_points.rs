@@ -990,6 +990,10 @@ fn main() {
                     for &r in &ratios {
                         black_box(PlanarOrbit::new(&body, mode, black_box(r), 1.0).unwrap());
                     }
+                } else if what == "portable" {
+                    black_box(kirchhoff_floquet::evaluate_batch_portable(
+                        &body, mode, &ratios, 1.0, &opts,
+                    ));
                 } else if what == "batch" {
                     black_box(evaluate_batch(&body, mode, &ratios, 1.0, &opts));
                 } else {

@@ -160,7 +160,7 @@ fn run<const B: usize>(
     };
     let growth = opts.max_segment_growth;
     let mut slots: [Option<(usize, Accumulator<'_>)>; B] = std::array::from_fn(|_| None);
-    let mut pending = orbits.into_iter().enumerate();
+    let mut pending = orbits.iter().enumerate();
     let mut events: [LaneEvent; B] = std::array::from_fn(|_| LaneEvent::Idle);
     // Starts the next segment of `acc` in lane `l`; `false` if there is none (or it
     // failed), with the point's result stored.
@@ -189,14 +189,13 @@ fn run<const B: usize>(
                     break;
                 };
                 let (orbit, unit) = match orbit {
-                    Ok(o) => o,
+                    Ok(o) => (&o.0, &o.1),
                     Err(e) => {
-                        results[idx] = Some(Err(e));
+                        results[idx] = Some(Err(e.clone()));
                         continue;
                     }
                 };
-                let mut acc = Accumulator::new(setup, &unit, opts);
-                acc.report_orbit = orbit;
+                let mut acc = Accumulator::new(setup, unit, orbit, opts);
                 if begin(&mut lanes, l, idx, &mut acc, &mut results) {
                     slots[l] = Some((idx, acc));
                 } else if results[idx].is_none() {

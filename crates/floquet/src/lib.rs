@@ -392,8 +392,6 @@ pub struct FloquetResult {
     pub trace: f64,
     /// Multipliers from the reduced form: `[1, ℓ, 1/ℓ]` with `|ℓ| ≥ 1`.
     pub multipliers: [Complex; 3],
-    /// Roots of the paper's cubic (eq. cubic), with its coefficients computed from `C`.
-    pub cubic_roots: [Complex; 3],
     /// `μ = ln|ℓ|` per period.
     pub mu: f64,
     /// `λ = μ/τ`.
@@ -419,6 +417,23 @@ pub struct FloquetResult {
     pub symmetry_fold: u32,
     /// Integrator statistics summed over the segments.
     pub stats: OdeStats,
+}
+
+impl FloquetResult {
+    /// Roots of the paper's cubic `ℓ³ − Tr(C) ℓ² + ½[(Tr C)² − Tr(C²)] ℓ − 1 = 0`
+    /// (eq. cubic), with its coefficients computed from `C`; NaN when `C` is kept scaled
+    /// (`log_scale ≠ 0`, where the coefficients overflow). Classification uses the
+    /// reduced form instead (see the crate documentation).
+    pub fn cubic_roots(&self) -> [Complex; 3] {
+        if self.log_scale != 0.0 {
+            return [[f64::NAN, f64::NAN]; 3];
+        }
+        let c = &self.monodromy;
+        let c2 = mul3(c, c);
+        let tr2 = c2[0][0] + c2[1][1] + c2[2][2];
+        let trace = self.trace;
+        cubic::roots(1.0, -trace, 0.5 * (trace * trace - tr2), -1.0)
+    }
 }
 
 fn det3(a: &[[f64; 3]; 3]) -> f64 {
@@ -505,7 +520,7 @@ pub fn monodromy(
 ) -> Result<FloquetResult, FloquetError> {
     opts.validate()?;
     let setup = Setup::new(body, orbit.axes, orbit.family(), opts)?;
-    let mut acc = Accumulator::new(&setup, orbit, opts);
+    let mut acc = Accumulator::new(&setup, orbit, orbit, opts);
     let growth = opts.max_segment_growth;
     let mut ode = opts.ode();
     while let Some((t0, y0, t1)) = acc.next_segment() {
@@ -565,10 +580,10 @@ impl Setup {
 struct Accumulator<'a> {
     setup: &'a Setup,
     /// The orbit integrated (at `E = 1` from [`evaluate`]).
-    orbit: PlanarOrbit,
+    orbit: &'a PlanarOrbit,
     /// The orbit reported in the result, whose period gives `λ` (`orbit` scaled to the
     /// requested energy).
-    report_orbit: PlanarOrbit,
+    report_orbit: &'a PlanarOrbit,
     rtol: f64,
     t_span: f64,
     n_sync: u32,
@@ -591,16 +606,34 @@ struct Accumulator<'a> {
     h_init: f64,
 }
 
+/// The first step of a monodromy: a fraction of the integrated span that shrinks like
+/// `rtol^(1/8)` (the method's order), `t_span/9` at `rtol = 1e-10`. The steps the
+/// controller settles on are `t_span/5 … t_span/9` over every mode's range at that
+/// tolerance, while Hairer's automatic guess starts 5–8× smaller and costs a step to
+/// grow out of; a first step that is too long is rejected and shortened like any other.
+/// Measured on bench/peers/points.json (median RHS evaluations per point at rtol 1e-8,
+/// 1e-10, 1e-12): automatic 74, 110, 170; `t_span/5` 66, 108, 168; `t_span/9` 61, 97,
+/// 157; `t_span/14` 61, 97, 163.
+fn initial_step(t_span: f64, rtol: f64) -> f64 {
+    let x: f64 = rtol / 1e-10;
+    t_span / 9.0 * x.sqrt().sqrt().sqrt()
+}
+
 const IDENTITY: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
 
 impl<'a> Accumulator<'a> {
-    fn new(setup: &'a Setup, orbit: &PlanarOrbit, opts: &FloquetOptions) -> Self {
+    fn new(
+        setup: &'a Setup,
+        orbit: &'a PlanarOrbit,
+        report_orbit: &'a PlanarOrbit,
+        opts: &FloquetOptions,
+    ) -> Self {
         let t_span = orbit.period / f64::from(setup.fold);
         let base0 = orbit.in_plane_at(0.0);
         Self {
             setup,
-            orbit: *orbit,
-            report_orbit: *orbit,
+            orbit,
+            report_orbit,
             rtol: opts.rtol,
             t_span,
             n_sync: opts.resync.div_ceil(setup.fold).max(1),
@@ -616,7 +649,7 @@ impl<'a> Accumulator<'a> {
             closure_error: 0.0,
             t: 0.0,
             k_sync: 1,
-            h_init: 0.0,
+            h_init: initial_step(t_span, opts.rtol),
         }
     }
 
@@ -640,7 +673,11 @@ impl<'a> Accumulator<'a> {
             self.k_sync += 1;
         }
         let mut y = [0.0; 12];
-        y[..3].copy_from_slice(&self.orbit.in_plane_at(self.t));
+        y[..3].copy_from_slice(&if self.t == 0.0 {
+            self.base0
+        } else {
+            self.orbit.in_plane_at(self.t)
+        });
         for n in 0..3 {
             y[3 + 4 * n] = 1.0;
         }
@@ -766,20 +803,12 @@ impl<'a> Accumulator<'a> {
         }
         let first_integral_drift = drift / (wn * cnorm);
         let multipliers = multipliers_from_trace(trace);
-        let cubic_roots = if log_scale == 0.0 {
-            let c2 = mul3(&c, &c);
-            let tr2 = c2[0][0] + c2[1][1] + c2[2][2];
-            cubic::roots(1.0, -trace, 0.5 * (trace * trace - tr2), -1.0)
-        } else {
-            [[f64::NAN, f64::NAN]; 3]
-        };
         FloquetResult {
-            orbit: self.report_orbit,
+            orbit: *self.report_orbit,
             monodromy: c,
             log_scale,
             trace,
             multipliers,
-            cubic_roots,
             mu,
             lambda: mu / self.report_orbit.period,
             stability,

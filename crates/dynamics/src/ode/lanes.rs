@@ -396,23 +396,38 @@ impl<const N: usize, const B: usize> Lanes<N, B> {
 
     #[inline(always)]
     fn stage<S: LaneSystem<N, B>, const I: usize>(&mut self, sys: &S, h: &[f64; B]) {
+        // Pairs of components, coefficient-major inside a pair: each component's sum has
+        // its terms in the scalar order, and two sums interleave so that an add does not
+        // wait for the previous one (1.3× faster than component by component; blocks of
+        // 3, 4, 6 or 12 components were slower, measured with AVX2 and B = 4).
+        const BLOCK: usize = 2;
         let a = &A[I];
+        let k = &self.k;
         let mut ytmp = [[0.0; B]; N];
-        for i in 0..N {
-            let mut acc = [0.0; B];
-            for l in 0..B {
-                acc[l] = a[0] * self.k[0][i][l];
+        let mut i0 = 0;
+        while i0 < N {
+            let nb = BLOCK.min(N - i0);
+            let mut acc = [[0.0; B]; BLOCK];
+            for b in 0..nb {
+                for l in 0..B {
+                    acc[b][l] = a[0] * k[0][i0 + b][l];
+                }
             }
             for j in 1..I {
                 if a[j] != 0.0 {
-                    for l in 0..B {
-                        acc[l] += a[j] * self.k[j][i][l];
+                    for b in 0..nb {
+                        for l in 0..B {
+                            acc[b][l] += a[j] * k[j][i0 + b][l];
+                        }
                     }
                 }
             }
-            for l in 0..B {
-                ytmp[i][l] = self.y[i][l] + h[l] * acc[l];
+            for b in 0..nb {
+                for l in 0..B {
+                    ytmp[i0 + b][l] = self.y[i0 + b][l] + h[l] * acc[b][l];
+                }
             }
+            i0 += BLOCK;
         }
         sys.rhs(&ytmp, &mut self.k[I]);
     }

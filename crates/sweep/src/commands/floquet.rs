@@ -63,7 +63,7 @@ pub fn run(args: Args) -> Result<()> {
             .map(|z| [jnum(z[0]), jnum(z[1])])
             .collect();
         let cubic: Vec<[serde_json::Value; 2]> = res
-            .cubic_roots
+            .cubic_roots()
             .iter()
             .map(|z| [jnum(z[0]), jnum(z[1])])
             .collect();
