@@ -456,8 +456,19 @@ fn max_abs(a: &[[f64; 3]; 3]) -> f64 {
     a.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()))
 }
 
+/// `e^x`, exactly 1 without a call when `x = 0` (the common case of the scale exponents).
+#[inline]
+fn exp_or_one(x: f64) -> f64 {
+    if x == 0.0 { 1.0 } else { x.exp() }
+}
+
 /// `μ = acosh(|t|)` from `t = (Tr C − 1)/2 = e^{log_scale}·t_n − ½`, accurate when huge.
 fn growth_from_trace(trace_scaled: f64, log_scale: f64) -> f64 {
+    if log_scale == 0.0 && trace_scaled.abs() < 1e250 {
+        // ln|Tr| < 600 below: the same t, without the logarithm
+        let t = (trace_scaled - 1.0) / 2.0;
+        return if t.abs() <= 1.0 { 0.0 } else { t.abs().acosh() };
+    }
     let ln_abs = log_scale + trace_scaled.abs().ln();
     if ln_abs < 600.0 {
         let t = (trace_scaled * log_scale.exp() - 1.0) / 2.0;
@@ -753,8 +764,10 @@ impl<'a> Accumulator<'a> {
         let (mut ls_phi_h, mut ls_inv_h) = (ls_h, if fold == 4 { ls_h } else { ls_inv });
         rescale(&mut phi_h, &mut ls_phi_h);
         rescale(&mut inv_h, &mut ls_inv_h);
-        let amplification = if half {
+        let amplification = if half && !(ls_phi_h == 0.0 && ls_inv_h == 0.0) {
             (max_abs(&phi_h) * max_abs(&inv_h)).ln() + ls_phi_h + ls_inv_h
+        } else if half {
+            f64::NAN // not used: the unscaled bound below needs no logarithm
         } else {
             f64::NEG_INFINITY
         };
@@ -766,21 +779,32 @@ impl<'a> Accumulator<'a> {
         };
         rescale(&mut c, &mut log_scale);
         let trace_scaled = c[0][0] + c[1][1] + c[2][2];
-        let trace = trace_scaled * log_scale.exp();
+        let trace = trace_scaled * exp_or_one(log_scale);
         let mu = growth_from_trace(trace_scaled, log_scale);
         // The trace is a sum of entries each known to ~rtol·‖C‖ (a Jordan block of the
         // degenerate, e.g. spheroidal, cases has ‖C‖ ≫ |Tr C|): classify within that.
         // With the symmetries, C = S Φh⁻¹ S Φh amplifies the errors of Φh by up to ‖Φh‖‖Φh⁻¹‖.
         // In the scaled frame (everything divided by e^{log_scale}), so that neither the trace
         // nor its tolerance overflow where the classification is made.
-        let tol_scaled = TRACE_TOL_FACTOR
-            * self.rtol
-            * max_abs(&c)
-                .ln()
-                .max(amplification - log_scale)
-                .max(-log_scale)
-                .exp();
-        let level_scale = (-log_scale).exp();
+        let unscaled = log_scale == 0.0 && ls_phi_h == 0.0 && ls_inv_h == 0.0;
+        let tol_scaled = if unscaled {
+            // the same bound without the logarithms (the common case: no rescaling)
+            let amp = if half {
+                max_abs(&phi_h) * max_abs(&inv_h)
+            } else {
+                0.0
+            };
+            TRACE_TOL_FACTOR * self.rtol * max_abs(&c).max(amp).max(1.0)
+        } else {
+            TRACE_TOL_FACTOR
+                * self.rtol
+                * max_abs(&c)
+                    .ln()
+                    .max(amplification - log_scale)
+                    .max(-log_scale)
+                    .exp()
+        };
+        let level_scale = exp_or_one(-log_scale);
         let stability = if trace_scaled - 3.0 * level_scale > tol_scaled {
             Stability::Unstable
         } else if trace_scaled + level_scale < -tol_scaled {
@@ -789,7 +813,7 @@ impl<'a> Accumulator<'a> {
             Stability::Stable
         };
         // (infinite where Tr C itself overflows; the classification above does not)
-        let trace_tolerance = tol_scaled * log_scale.exp();
+        let trace_tolerance = tol_scaled * exp_or_one(log_scale);
         // δ(L·P) covector w = (L_j, P_i, P_k) in the order (p_j, l_i, l_k)
         let base0 = self.base0;
         let w = [base0[2], base0[0], base0[1]];
@@ -799,7 +823,7 @@ impl<'a> Accumulator<'a> {
         for col in 0..3 {
             let wc: f64 = (0..3).map(|r| w[r] * c[r][col]).sum();
             // compare in the scaled frame: w·C_n vs w e^{−log_scale}
-            drift = drift.max((wc - w[col] * (-log_scale).exp()).abs());
+            drift = drift.max((wc - w[col] * level_scale).abs());
         }
         let first_integral_drift = drift / (wn * cnorm);
         let multipliers = multipliers_from_trace(trace);
