@@ -78,8 +78,14 @@ pub fn evaluate_point(plan: &Plan, p: &Point, rtol: f64) -> Row {
 /// Evaluates consecutive points, those of one body and mode together in SIMD lanes
 /// ([`evaluate_batch`]: the same numbers as [`evaluate_point`], bitwise).
 pub fn evaluate_points(plan: &Plan, points: &[Point], rtol: f64) -> Vec<Row> {
-    let opts = FloquetOptions::with_rtol(rtol);
     let mut rows: Vec<Row> = points.iter().map(|p| skeleton(plan, p)).collect();
+    fill_rows(plan, points, rtol, &mut rows);
+    rows
+}
+
+/// Evaluates `points` into their skeleton rows.
+fn fill_rows(plan: &Plan, points: &[Point], rtol: f64, rows: &mut [Row]) {
+    let opts = FloquetOptions::with_rtol(rtol);
     let mut start = 0;
     while start < points.len() {
         let (body, mode) = (points[start].body, points[start].mode);
@@ -98,7 +104,6 @@ pub fn evaluate_points(plan: &Plan, points: &[Point], rtol: f64) -> Vec<Row> {
         }
         start = end;
     }
-    rows
 }
 
 /// The row of a point before evaluation: `absent` where the mode does not exist.
@@ -193,90 +198,89 @@ pub fn evaluate_with_bar(
     // Chunks of consecutive points (those of a body and mode fill the SIMD lanes), many
     // more chunks than threads so that rayon can balance cheap and costly stretches.
     let chunk = (points.len() / (64 * rayon::current_num_threads().max(1))).clamp(8, 256);
-    let per_chunk: Vec<Vec<Row>> = points
-        .par_chunks(chunk)
-        .map(|c| {
-            let rows = evaluate_points(plan, c, rtol);
+    // (rows made in place and filled in place: no copies of the table)
+    let mut rows: Vec<Row> = points.par_iter().map(|p| skeleton(plan, p)).collect();
+    rows.par_chunks_mut(chunk)
+        .zip(points.par_chunks(chunk))
+        .for_each(|(r, c)| {
+            fill_rows(plan, c, rtol, r);
             bar.inc(c.len() as u64);
-            rows
-        })
-        .collect();
-    per_chunk.into_iter().flatten().collect()
+        });
+    rows
 }
 
 /// The rows as a table (the `stability.parquet` schema).
 pub fn rows_table(rows: &[Row]) -> Table {
+    type Build = fn(&[Row]) -> Column;
+    fn opt(rows: &[Row], g: impl Fn(&Row) -> Option<f64>) -> Column {
+        Column::OptF64(rows.iter().map(g).collect())
+    }
+    // (name, unit, column builder): the columns are built in parallel
+    let columns: [(&str, &str, Build); 21] = [
+        ("index", "", |rows| {
+            Column::I64(rows.iter().map(|r| r.index as i64).collect())
+        }),
+        ("body_index", "", |rows| {
+            Column::I64(rows.iter().map(|r| r.body_index as i64).collect())
+        }),
+        ("mode", "", |rows| {
+            Column::categories(rows.iter().map(|r| Some(r.mode.as_str())), false)
+        }),
+        ("family", "", |rows| {
+            Column::categories(rows.iter().map(|r| Some(r.family)), false)
+        }),
+        ("r", "P.P/E (mass)", |rows| {
+            Column::F64(rows.iter().map(|r| r.ratio).collect())
+        }),
+        ("r_over_ms", "P.P/(E M_s)", |rows| {
+            opt(rows, |r| r.ratio_over_ms)
+        }),
+        ("energy", "energy", |rows| {
+            Column::F64(rows.iter().map(|r| r.energy).collect())
+        }),
+        ("k", "elliptic modulus", |rows| opt(rows, |r| r.k)),
+        ("period", "time", |rows| opt(rows, |r| r.period)),
+        ("trace", "Tr C", |rows| opt(rows, |r| r.trace)),
+        ("log10_abs_trace", "log10|Tr C|", |rows| {
+            opt(rows, |r| r.log10_abs_trace)
+        }),
+        ("mu", "ln|multiplier| per period", |rows| {
+            opt(rows, |r| r.mu)
+        }),
+        ("lambda", "1/time", |rows| opt(rows, |r| r.lambda)),
+        ("stability", "", |rows| {
+            Column::categories(rows.iter().map(|r| r.stability), true)
+        }),
+        ("trace_tol", "uncertainty of Tr C", |rows| {
+            opt(rows, |r| r.trace_tol)
+        }),
+        ("det_residual", "|det C - 1|", |rows| {
+            opt(rows, |r| r.det_residual)
+        }),
+        ("first_integral_drift", "relative", |rows| {
+            opt(rows, |r| r.first_integral_drift)
+        }),
+        ("closure_error", "relative", |rows| {
+            opt(rows, |r| r.closure_error)
+        }),
+        ("steps", "accepted steps", |rows| {
+            Column::OptI64(rows.iter().map(|r| r.steps).collect())
+        }),
+        ("status", "ok | absent | failed", |rows| {
+            Column::categories(rows.iter().map(|r| Some(r.status)), false)
+        }),
+        ("error", "", |rows| {
+            Column::OptStr(rows.iter().map(|r| r.error.clone()).collect())
+        }),
+    ];
+    let built: Vec<(&str, &str, Column)> = columns
+        .par_iter()
+        .map(|&(name, unit, build)| (name, unit, build(rows)))
+        .collect();
     let mut t = Table::default();
-    let f = |g: &dyn Fn(&Row) -> Option<f64>| Column::OptF64(rows.iter().map(g).collect());
-    t.push(
-        "index",
-        "",
-        Column::I64(rows.iter().map(|r| r.index as i64).collect()),
-    );
-    t.push(
-        "body_index",
-        "",
-        Column::I64(rows.iter().map(|r| r.body_index as i64).collect()),
-    );
-    t.push(
-        "mode",
-        "",
-        Column::Str(rows.iter().map(|r| r.mode.clone()).collect()),
-    );
-    t.push(
-        "family",
-        "",
-        Column::Str(rows.iter().map(|r| r.family.to_string()).collect()),
-    );
-    t.push(
-        "r",
-        "P.P/E (mass)",
-        Column::F64(rows.iter().map(|r| r.ratio).collect()),
-    );
-    t.push("r_over_ms", "P.P/(E M_s)", f(&|r| r.ratio_over_ms));
-    t.push(
-        "energy",
-        "energy",
-        Column::F64(rows.iter().map(|r| r.energy).collect()),
-    );
-    t.push("k", "elliptic modulus", f(&|r| r.k));
-    t.push("period", "time", f(&|r| r.period));
-    t.push("trace", "Tr C", f(&|r| r.trace));
-    t.push("log10_abs_trace", "log10|Tr C|", f(&|r| r.log10_abs_trace));
-    t.push("mu", "ln|multiplier| per period", f(&|r| r.mu));
-    t.push("lambda", "1/time", f(&|r| r.lambda));
-    t.push(
-        "stability",
-        "",
-        Column::OptStr(
-            rows.iter()
-                .map(|r| r.stability.map(str::to_string))
-                .collect(),
-        ),
-    );
-    t.push("trace_tol", "uncertainty of Tr C", f(&|r| r.trace_tol));
-    t.push("det_residual", "|det C - 1|", f(&|r| r.det_residual));
-    t.push(
-        "first_integral_drift",
-        "relative",
-        f(&|r| r.first_integral_drift),
-    );
-    t.push("closure_error", "relative", f(&|r| r.closure_error));
-    t.push(
-        "steps",
-        "accepted steps",
-        Column::OptI64(rows.iter().map(|r| r.steps).collect()),
-    );
-    t.push(
-        "status",
-        "ok | absent | failed",
-        Column::Str(rows.iter().map(|r| r.status.to_string()).collect()),
-    );
-    t.push(
-        "error",
-        "",
-        Column::OptStr(rows.iter().map(|r| r.error.clone()).collect()),
-    );
+    for (name, unit, data) in built {
+        t.push(name, unit, data);
+    }
     t
 }
 

@@ -25,6 +25,41 @@ pub enum Column {
     OptStr(Vec<Option<String>>),
     /// Non-null booleans.
     Bool(Vec<bool>),
+    /// Strings from a few distinct values (mode names, statuses), as indices into
+    /// `names` (`u32::MAX` = null, allowed only if `nullable`); written as ordinary
+    /// strings, built without a string per row.
+    Cat {
+        /// The distinct values.
+        names: Vec<String>,
+        /// Per row: index into `names`, or `u32::MAX` for null.
+        codes: Vec<u32>,
+        /// Whether the column is nullable.
+        nullable: bool,
+    },
+}
+
+impl Column {
+    /// A [`Column::Cat`] from per-row values (`None` = null, allowed if `nullable`).
+    pub fn categories<'a>(values: impl Iterator<Item = Option<&'a str>>, nullable: bool) -> Self {
+        let mut names: Vec<String> = Vec::new();
+        let codes = values
+            .map(|v| match v {
+                None => u32::MAX,
+                Some(v) => match names.iter().position(|n| n == v) {
+                    Some(i) => i as u32,
+                    None => {
+                        names.push(v.to_string());
+                        (names.len() - 1) as u32
+                    }
+                },
+            })
+            .collect();
+        Column::Cat {
+            names,
+            codes,
+            nullable,
+        }
+    }
 }
 
 impl Column {
@@ -38,6 +73,7 @@ impl Column {
             Column::Str(v) => v.len(),
             Column::OptStr(v) => v.len(),
             Column::Bool(v) => v.len(),
+            Column::Cat { codes, .. } => codes.len(),
         }
     }
 
@@ -160,9 +196,13 @@ mod sink {
     use arrow_array::{ArrayRef, BooleanArray, Float64Array, Int64Array, RecordBatch, StringArray};
     use arrow_schema::{DataType, Field as AField, Schema};
     use parquet::arrow::ArrowWriter;
+    use parquet::arrow::arrow_writer::{
+        ArrowColumnChunk, ArrowColumnWriter, ArrowRowGroupWriterFactory, compute_leaves,
+    };
     use parquet::basic::{Compression, ZstdLevel};
     use parquet::file::metadata::KeyValue;
     use parquet::file::properties::WriterProperties;
+    use parquet::file::writer::SerializedFileWriter;
 
     fn arrow_type(c: &Column) -> (DataType, bool) {
         match c {
@@ -173,6 +213,7 @@ mod sink {
             Column::Str(_) => (DataType::Utf8, false),
             Column::OptStr(_) => (DataType::Utf8, true),
             Column::Bool(_) => (DataType::Boolean, false),
+            Column::Cat { nullable, .. } => (DataType::Utf8, *nullable),
         }
     }
 
@@ -185,23 +226,52 @@ mod sink {
             Column::Str(v) => Arc::new(StringArray::from_iter_values(v.iter())),
             Column::OptStr(v) => Arc::new(StringArray::from(v.clone())),
             Column::Bool(v) => Arc::new(BooleanArray::from(v.clone())),
+            Column::Cat { names, codes, .. } => Arc::new(
+                codes
+                    .iter()
+                    .map(|&c| names.get(c as usize).map(String::as_str))
+                    .collect::<StringArray>(),
+            ),
         }
     }
 
-    /// Writes tables batch by batch (memory stays flat), then renames into place.
+    /// Rows per row group.
+    const ROW_GROUP_ROWS: usize = 131_072;
+
+    /// Writes tables batch by batch (memory stays flat), then renames into place. The
+    /// columns of a row group are encoded and compressed in parallel (rayon) unless the
+    /// sink was made with `parallel = false`.
     pub struct ParquetSink {
         renamed: bool,
         path: PathBuf,
         tmp: PathBuf,
         schema: Arc<Schema>,
-        writer: Option<ArrowWriter<File>>,
+        writer: Option<SerializedFileWriter<File>>,
+        factory: ArrowRowGroupWriterFactory,
+        row_groups: usize,
+        /// The column writers of the open row group and its rows so far.
+        open: Option<Vec<ArrowColumnWriter>>,
+        group_rows: usize,
+        parallel: bool,
         rows: usize,
     }
 
     impl ParquetSink {
         /// Starts a table at `path` with the columns (names, types) of `first` and the
-        /// key-value metadata (provenance and the units of `first`).
+        /// key-value metadata (provenance and the units of `first`); columns encoded in
+        /// parallel.
         pub fn create(path: &Path, first: &Table, metadata: &[(String, String)]) -> Result<Self> {
+            Self::create_with(path, first, metadata, true)
+        }
+
+        /// As [`ParquetSink::create`]; `parallel = false` encodes on the calling thread
+        /// (for a writer that already runs beside the computation).
+        pub fn create_with(
+            path: &Path,
+            first: &Table,
+            metadata: &[(String, String)],
+            parallel: bool,
+        ) -> Result<Self> {
             let fields: Vec<AField> = first
                 .fields
                 .iter()
@@ -220,11 +290,14 @@ mod sink {
             // for floats it costs hashing every value and rarely pays
             let mut builder = WriterProperties::builder()
                 .set_compression(Compression::ZSTD(ZstdLevel::try_new(3)?))
-                .set_max_row_group_row_count(Some(131_072))
+                .set_max_row_group_row_count(Some(ROW_GROUP_ROWS))
                 .set_dictionary_enabled(false)
                 .set_key_value_metadata(Some(kv));
             for f in &first.fields {
-                if matches!(f.data, Column::Str(_) | Column::OptStr(_)) {
+                if matches!(
+                    f.data,
+                    Column::Str(_) | Column::OptStr(_) | Column::Cat { .. }
+                ) {
                     builder = builder.set_column_dictionary_enabled(
                         parquet::schema::types::ColumnPath::from(f.name.as_str()),
                         true,
@@ -235,8 +308,12 @@ mod sink {
             let tmp = temp_path(path);
             let file =
                 File::create(&tmp).with_context(|| format!("cannot create '{}'", tmp.display()))?;
-            let writer = match ArrowWriter::try_new(file, schema.clone(), Some(props)) {
-                Ok(w) => w,
+            // The high-level writer sets up the Parquet schema and the embedded Arrow
+            // schema; its low-level parts then let the columns be encoded in parallel.
+            let parts = ArrowWriter::try_new(file, schema.clone(), Some(props))
+                .and_then(ArrowWriter::into_serialized_writer);
+            let (writer, factory) = match parts {
+                Ok(p) => p,
                 Err(e) => {
                     let _ = std::fs::remove_file(&tmp);
                     return Err(e.into());
@@ -248,24 +325,74 @@ mod sink {
                 tmp,
                 schema,
                 writer: Some(writer),
+                factory,
+                row_groups: 0,
+                open: None,
+                group_rows: 0,
+                parallel,
                 rows: 0,
             })
         }
 
-        /// Appends a batch with the same columns as the first.
+        /// Appends a batch with the same columns as the first: encodes it into the open
+        /// row group (a column per task), which is closed once it has
+        /// `ROW_GROUP_ROWS` rows.
         pub fn write(&mut self, t: &Table) -> Result<()> {
             let cols: Vec<ArrayRef> = t.fields.iter().map(|f| array(&f.data)).collect();
             let batch = RecordBatch::try_new(self.schema.clone(), cols)?;
-            self.rows += batch.num_rows();
-            self.writer
-                .as_mut()
-                .expect("writer open until finish")
-                .write(&batch)?;
+            let n = batch.num_rows();
+            if self.open.is_none() {
+                self.open = Some(self.factory.create_column_writers(self.row_groups)?);
+            }
+            let writers = self.open.as_mut().expect("row group open");
+            let fields = self.schema.fields();
+            let encode = |(c, w): (usize, &mut ArrowColumnWriter)| -> Result<()> {
+                for leaf in compute_leaves(&fields[c], batch.column(c))? {
+                    w.write(&leaf)?;
+                }
+                Ok(())
+            };
+            if self.parallel {
+                use rayon::prelude::*;
+                writers.par_iter_mut().enumerate().try_for_each(encode)?;
+            } else {
+                writers.iter_mut().enumerate().try_for_each(encode)?;
+            }
+            self.rows += n;
+            self.group_rows += n;
+            if self.group_rows >= ROW_GROUP_ROWS {
+                self.close_row_group()?;
+            }
+            Ok(())
+        }
+
+        /// Closes the open row group (compressing the columns' last pages in parallel)
+        /// and appends it to the file.
+        fn close_row_group(&mut self) -> Result<()> {
+            let Some(writers) = self.open.take() else {
+                return Ok(());
+            };
+            let close = |w: ArrowColumnWriter| -> Result<ArrowColumnChunk> { Ok(w.close()?) };
+            let chunks: Vec<Result<ArrowColumnChunk>> = if self.parallel {
+                use rayon::prelude::*;
+                writers.into_par_iter().map(close).collect()
+            } else {
+                writers.into_iter().map(close).collect()
+            };
+            let writer = self.writer.as_mut().expect("writer open until finish");
+            let mut rg = writer.next_row_group()?;
+            for chunk in chunks {
+                chunk?.append_to_row_group(&mut rg)?;
+            }
+            rg.close()?;
+            self.row_groups += 1;
+            self.group_rows = 0;
             Ok(())
         }
 
         /// Closes the file and renames it into place; returns the number of rows.
         pub fn finish(mut self) -> Result<usize> {
+            self.close_row_group()?;
             let w = self.writer.take().expect("finish once");
             w.close()?;
             std::fs::rename(&self.tmp, &self.path)

@@ -97,7 +97,8 @@ pub fn run(args: Args) -> Result<()> {
                     let t = rows_table(&rows);
                     match &mut sink {
                         None => {
-                            let mut s = ParquetSink::create(&path, &t, &meta)?;
+                            // this thread runs beside the workers: encode here, not in their pool
+                            let mut s = ParquetSink::create_with(&path, &t, &meta, false)?;
                             s.write(&t)?;
                             sink = Some(s);
                         }

@@ -206,6 +206,7 @@ pub fn run(args: Args) -> Result<()> {
     prepare_out_dir(&plan.out_dir)?;
     let started = std::time::Instant::now();
     let map = with_threads(args.threads, || zone_map(&plan, min_width))??;
+    let map_secs = started.elapsed().as_secs_f64();
     let ms = plan.bodies[0].body.solid_mass();
     let mut meta = plan_metadata(&spec, &plan);
     meta.push(("min_width".into(), min_width.to_string()));
@@ -214,11 +215,12 @@ pub fn run(args: Args) -> Result<()> {
     let (sweep, rest) = with_threads(args.threads, || {
         rayon::join(
             || {
-                write_parquet(
-                    &dir.join("stability.parquet"),
-                    &rows_table(&map.rows),
-                    &meta,
-                )
+                let t = std::time::Instant::now();
+                let tab = rows_table(&map.rows);
+                eprintln!("T table {:.3}", t.elapsed().as_secs_f64());
+                let r = write_parquet(&dir.join("stability.parquet"), &tab, &meta);
+                eprintln!("T parquet {:.3}", t.elapsed().as_secs_f64());
+                r
             },
             || -> Result<()> {
                 write_parquet(
@@ -227,11 +229,13 @@ pub fn run(args: Args) -> Result<()> {
                     &meta,
                 )?;
                 write_parquet(&dir.join("zones.parquet"), &zones_table(&map, ms), &meta)?;
+                let t = std::time::Instant::now();
                 if !args.no_plot {
                     let fig = crate::zones_plot::ZoneFigure::new(&map, &plan.bodies[0].body);
                     crate::plot::render(&dir.join("zones.svg"), (1400, 800), &fig)?;
                     crate::plot::render(&dir.join("zones.png"), (1400, 800), &fig)?;
                 }
+                eprintln!("T figs {:.3}", t.elapsed().as_secs_f64());
                 Ok(())
             },
         )
@@ -242,12 +246,15 @@ pub fn run(args: Args) -> Result<()> {
     let n_zones = map.zones.iter().filter(|z| !z.window).count();
     let n_windows = map.zones.len() - n_zones;
     println!(
-        "{} zones, {} fine windows, {} boundaries from {} points in {:.2} s; tables and figures in {}",
+        "{} zones, {} fine windows, {} boundaries from {} points in {:.2} s (zone map {:.2} s, \
+         tables and figures {:.2} s); written to {}",
         n_zones,
         n_windows,
         map.boundaries.len(),
         map.rows.len(),
         started.elapsed().as_secs_f64(),
+        map_secs,
+        started.elapsed().as_secs_f64() - map_secs,
         dir.display()
     );
     Ok(())
