@@ -130,24 +130,37 @@ def build_table(results, rtols):
     ours_runs = results["ours"]
     for rtol in rtols:
         o = [run_of(d, rtol) for d in ours_runs]
-        o_med = [r["per_point_ns_median"] * 1e-9 for r in o]
+        # ours = the batched evaluation (SIMD lanes), what sweeps and zones use; the
+        # one-point-per-call figure is the row below it
+        o_med = [r["batch_per_point_ns"] * 1e-9 for r in o]
+        o_single = [r["per_point_ns_median"] * 1e-9 for r in o]
         ref = statistics.median(o_med)
 
         def ours_before(peer):
             d = results["ours_before"].get(peer)
-            return run_of(d, rtol)["per_point_ns_median"] * 1e-9 if d else ref
+            return run_of(d, rtol)["batch_per_point_ns"] * 1e-9 if d else ref
 
         zg = results.get("ours_zone_grid")
         zg = run_of(zg, rtol) if zg else None
-        zone = (f"; zone grid of sweeps/zones.toml ({zg['n_points']} points): median "
+        zone = (f"; zone grid of sweeps/zones.toml ({zg['n_points']} points): batched "
+                f"{fmt_time(zg['batch_per_point_ns'] * 1e-9)} per point, one by one median "
                 f"{fmt_time(zg['per_point_ns_median'] * 1e-9)}, mean "
                 f"{fmt_time(zg['per_point_ns_mean'] * 1e-9)}") if zg else ""
+        identical = all(r.get("batch_identical") for r in o)
         rows.append(("**kirchhoff (ours)**", rtol, ref, 1.0, o[0]["max_rel_diff"],
                      f'{o[0]["n_agree_1e-8"]}/{o[0]["n_points"]}', None,
+                     f"batched: each mode's points in {o[0]['batch_lanes']} SIMD lanes "
+                     f"(AVX2 where the CPU has it), total time / points; results "
+                     f"{'bitwise identical' if identical else 'NOT identical'} to one by one; "
                      f"median of {len(o_med)} runs, one before each peer (range "
                      f"{fmt_time(min(o_med))}–{fmt_time(max(o_med))}); each peer's ratio is "
                      f"to the run just before it; {o[0]['steps_median']:.0f} steps, "
                      f"{o[0]['rhs_evals_median']:.0f} RHS evals (quarter period){zone}"))
+        ts = statistics.median(o_single)
+        rows.append(("kirchhoff (ours), one point per call", rtol, ts, ts / ref,
+                     o[0]["max_rel_diff"], f'{o[0]["n_agree_1e-8"]}/{o[0]["n_points"]}', None,
+                     f"`evaluate` per point (scalar integrator), median over the points; "
+                     f"range over runs {fmt_time(min(o_single))}–{fmt_time(max(o_single))}"))
         od = results.get("ode_solvers")
         if od and run_of(od, rtol):
             r = run_of(od, rtol)
@@ -228,6 +241,7 @@ def roofline(bd, run, mach):
     step_flops = N * (STAGE_FLOPS + COMBINE_FLOPS)
     flops = evals * RHS_FLOPS_FIXED + steps * step_flops
     t = run["per_point_ns_median"] * 1e-9
+    t_batch = run["batch_per_point_ns"] * 1e-9
     ghz = (mach["mhz"] or 0) / 1e3
     lanes = {"avx512f": 8, "avx2": 4, "sse2": 2}[mach["simd"]]
     # 2 FP pipes per core (an FMA counts 2 flops); scalar = 1 lane
@@ -240,6 +254,9 @@ def roofline(bd, run, mach):
     return {
         "steps": steps, "evals": evals, "step_flops": step_flops, "flops": flops,
         "t": t, "rate": flops / t * 1e-9 if t else None, "ghz": ghz, "lanes": lanes,
+        "t_batch": t_batch, "rate_batch": flops / t_batch * 1e-9 if t_batch else None,
+        # the batched code: 4 lanes of AVX2, no FMA (kept bitwise equal to the scalar path)
+        "peak_avx2_nofma": ghz * 2 * 4,
         "peak_scalar": peak_scalar, "peak_simd": peak_simd, "peak_sse2": peak_sse2,
         "t_scalar": flops / (peak_scalar * 1e9) if ghz else None,
         "t_simd": flops / (peak_simd * 1e9) if ghz else None,
@@ -278,8 +295,13 @@ def roofline_md(bd, rf, mach):
         "",
         "| | time per point | Gflop/s | fraction of scalar peak | fraction of SIMD peak |",
         "|---|---|---|---|---|",
-        f"| measured (median point) | {fmt_time(rf['t'])} | {rf['rate']:.2f} | "
+        f"| measured, one point per call (median point) | {fmt_time(rf['t'])} | {rf['rate']:.2f} | "
         f"{rf['rate'] / rf['peak_scalar']:.0%} | {rf['rate'] / rf['peak_simd']:.1%} |",
+        f"| measured, batched (4 lanes of AVX2 without FMA: peak "
+        f"{rf['peak_avx2_nofma']:.1f} Gflop/s) | {fmt_time(rf['t_batch'])} | "
+        f"{rf['rate_batch']:.2f} | {rf['rate_batch'] / rf['peak_scalar']:.0%} | "
+        f"{rf['rate_batch'] / rf['peak_simd']:.1%} ({rf['rate_batch'] / rf['peak_avx2_nofma']:.0%} "
+        f"of the 4-lane no-FMA peak) |",
         f"| at scalar peak | {fmt_time(rf['t_scalar'])} | {rf['peak_scalar']:.1f} | 100 % | "
         f"{rf['peak_scalar'] / rf['peak_simd']:.0%} |",
         f"| at SIMD peak | {fmt_time(rf['t_simd'])} | {rf['peak_simd']:.0f} | — | 100 % |",
@@ -413,16 +435,21 @@ def main():
     zg = run_of(results["ours_zone_grid"], 1e-10) if results.get("ours_zone_grid") else None
     if ours10:
         t10 = ours10[2]
-        zline = (f", zone grid median {fmt_time(zg['per_point_ns_median'] * 1e-9)}"
+        zline = (f", zone grid batched {fmt_time(zg['batch_per_point_ns'] * 1e-9)}, "
+                 f"one by one median {fmt_time(zg['per_point_ns_median'] * 1e-9)}"
                  if zg else "")
-        targets.append(f"- ≤ 10 µs per point at rtol 1e-10 (median): {fmt_time(t10)} on the "
+        targets.append(f"- ≤ 10 µs per point at rtol 1e-10: {fmt_time(t10)} batched on the "
                        f"point set{zline}: "
                        f"**{'met' if t10 <= 1e-5 else 'not met'}**.")
         for tool, goal in (("SciPy solve_ivp DOP853", 2000), ("ode_solvers 0.6.2 Dop853", 2)):
             if tool in by:
                 ratio = by[tool][3]
+                single = by.get("kirchhoff (ours), one point per call")
+                also = (f" (one point per call: {fmt_ratio(by[tool][2] / single[2])})"
+                        if single else "")
                 targets.append(f"- ≥ {goal}× faster than {tool.split()[0]}: {fmt_ratio(ratio)} "
-                               f"at rtol 1e-10: **{'met' if ratio >= goal else 'not met'}**.")
+                               f"at rtol 1e-10{also}: "
+                               f"**{'met' if ratio >= goal else 'not met'}**.")
     section = "\n".join([
         PEER_HEADING,
         "",
@@ -439,7 +466,12 @@ def main():
         "range). One thread everywhere. \"Per point\" is the median over the points of each "
         "point's median time; the disagreement is against the reference Tr C of the point "
         "set (ours at rtol 1e-13). The peers integrate the full period in one piece; ours "
-        "integrates a quarter period (reversing symmetries about 0 and τ/4) in growth-bounded segments. Ours is "
+        "integrates a quarter period (reversing symmetries about 0 and τ/4) in "
+        "growth-bounded segments. Ours is timed as sweeps run it — each mode's 10 points "
+        "through `evaluate_batch` (SIMD lanes; per point = that call's time / 10, so a mean "
+        "that includes the half-empty lanes at the end of each mode) — and one point per "
+        "call (`evaluate`); the two give bitwise the same numbers. JAX's vmap is its "
+        "batched counterpart. Ours is "
         "run just before each peer and each ratio uses that run, so that a change of load "
         "on the machine between tools does not enter the ratio.",
         "",
