@@ -4,9 +4,11 @@
 //! at other tolerances, energies and options, and for points that fail.
 
 use kirchhoff_dynamics::Body;
+use kirchhoff_dynamics::body::Ellipsoid;
 use kirchhoff_dynamics::planar::Mode;
 use kirchhoff_floquet::{
-    FloquetOptions, FloquetResult, LANES, evaluate, evaluate_batch, evaluate_batch_portable,
+    BatchPoint, FloquetOptions, FloquetResult, LANES, evaluate, evaluate_batch, evaluate_many,
+    evaluate_many_portable,
 };
 
 /// Bitwise comparison (`Debug` prints the shortest round-trip form of every float, and
@@ -39,7 +41,11 @@ fn ratios(body: &Body, mode: Mode, n: usize) -> Vec<f64> {
 
 fn check(body: &Body, mode: Mode, rs: &[f64], energy: f64, opts: &FloquetOptions) -> usize {
     let fast = evaluate_batch(body, mode, rs, energy, opts);
-    let portable = evaluate_batch_portable(body, mode, rs, energy, opts);
+    let points: Vec<BatchPoint<'_>> = rs
+        .iter()
+        .map(|&ratio| BatchPoint { body, mode, ratio })
+        .collect();
+    let portable = evaluate_many_portable(&points, energy, opts);
     assert_eq!(fast.len(), rs.len());
     assert_eq!(portable.len(), rs.len());
     for (i, &r) in rs.iter().enumerate() {
@@ -139,4 +145,50 @@ fn batch_reports_failures_per_point() {
     let res = evaluate_batch(&body, mode, &rs, 1.0, &bad);
     assert!(res.iter().all(|r| r.is_err()));
     assert!(evaluate_batch(&body, mode, &[], 1.0, &FloquetOptions::default()).is_empty());
+}
+
+#[test]
+fn mixed_bodies_and_modes_share_the_lanes() {
+    // every mode of two bodies interleaved point by point: each lane changes body and
+    // mode from one point to the next
+    let bodies = [
+        Body::paper(),
+        Body::ellipsoid(Ellipsoid {
+            a: 1.0,
+            b: 0.7,
+            c: 0.45,
+            rho_s: 2.0,
+            rho_f: 1.0,
+        })
+        .unwrap(),
+    ];
+    let mut points = Vec::new();
+    for k in 0..9 {
+        for body in &bodies {
+            for mode in Mode::ALL {
+                let (lo, hi) = mode.existence(body);
+                let ratio = match k {
+                    0 => lo + 1e-9 * (hi - lo),
+                    8 => hi - 1e-7 * (hi - lo),
+                    _ => lo + (hi - lo) * k as f64 / 8.0,
+                };
+                points.push(BatchPoint { body, mode, ratio });
+            }
+        }
+    }
+    for energy in [1.0, 4.0] {
+        let opts = FloquetOptions::default();
+        let fast = evaluate_many(&points, energy, &opts);
+        let portable = evaluate_many_portable(&points, energy, &opts);
+        for (i, p) in points.iter().enumerate() {
+            let single = evaluate(p.body, p.mode, p.ratio, energy, &opts);
+            assert!(
+                same(&fast[i], &single),
+                "point {i}: {:?} vs {:?}",
+                fast[i],
+                single
+            );
+            assert!(same(&portable[i], &single), "point {i} portable");
+        }
+    }
 }

@@ -132,25 +132,27 @@ def build_table(results, rtols):
         o = [run_of(d, rtol) for d in ours_runs]
         # ours = the batched evaluation (SIMD lanes), what sweeps and zones use; the
         # one-point-per-call figure is the row below it
-        o_med = [r["batch_per_point_ns"] * 1e-9 for r in o]
+        o_med = [r["many_per_point_ns"] * 1e-9 for r in o]
         o_single = [r["per_point_ns_median"] * 1e-9 for r in o]
         ref = statistics.median(o_med)
 
         def ours_before(peer):
             d = results["ours_before"].get(peer)
-            return run_of(d, rtol)["batch_per_point_ns"] * 1e-9 if d else ref
+            return run_of(d, rtol)["many_per_point_ns"] * 1e-9 if d else ref
 
         zg = results.get("ours_zone_grid")
         zg = run_of(zg, rtol) if zg else None
         zone = (f"; zone grid of sweeps/zones.toml ({zg['n_points']} points): batched "
-                f"{fmt_time(zg['batch_per_point_ns'] * 1e-9)} per point, one by one median "
+                f"{fmt_time(zg['many_per_point_ns'] * 1e-9)} per point, one by one median "
                 f"{fmt_time(zg['per_point_ns_median'] * 1e-9)}, mean "
                 f"{fmt_time(zg['per_point_ns_mean'] * 1e-9)}") if zg else ""
         identical = all(r.get("batch_identical") for r in o)
         rows.append(("**kirchhoff (ours)**", rtol, ref, 1.0, o[0]["max_rel_diff"],
                      f'{o[0]["n_agree_1e-8"]}/{o[0]["n_points"]}', None,
-                     f"batched: each mode's points in {o[0]['batch_lanes']} SIMD lanes "
-                     f"(AVX2 where the CPU has it), total time / points; results "
+                     f"batched: the {o[0]['n_points']} points in one `evaluate_many` call, "
+                     f"{o[0]['batch_lanes']} SIMD lanes (AVX2 where the CPU has it), time / "
+                     f"points (each mode's 10 points in a call of their own: "
+                     f"{fmt_time(o[0]['batch_per_point_ns'] * 1e-9)}); results "
                      f"{'bitwise identical' if identical else 'NOT identical'} to one by one; "
                      f"median of {len(o_med)} runs, one before each peer (range "
                      f"{fmt_time(min(o_med))}–{fmt_time(max(o_med))}); each peer's ratio is "
@@ -241,7 +243,7 @@ def roofline(bd, run, mach):
     step_flops = N * (STAGE_FLOPS + COMBINE_FLOPS)
     flops = evals * RHS_FLOPS_FIXED + steps * step_flops
     t = run["per_point_ns_median"] * 1e-9
-    t_batch = run["batch_per_point_ns"] * 1e-9
+    t_batch = run["many_per_point_ns"] * 1e-9
     ghz = (mach["mhz"] or 0) / 1e3
     lanes = {"avx512f": 8, "avx2": 4, "sse2": 2}[mach["simd"]]
     # 2 FP pipes per core (an FMA counts 2 flops); scalar = 1 lane
@@ -435,7 +437,7 @@ def main():
     zg = run_of(results["ours_zone_grid"], 1e-10) if results.get("ours_zone_grid") else None
     if ours10:
         t10 = ours10[2]
-        zline = (f", zone grid batched {fmt_time(zg['batch_per_point_ns'] * 1e-9)}, "
+        zline = (f", zone grid batched {fmt_time(zg['many_per_point_ns'] * 1e-9)}, "
                  f"one by one median {fmt_time(zg['per_point_ns_median'] * 1e-9)}"
                  if zg else "")
         targets.append(f"- ≤ 10 µs per point at rtol 1e-10: {fmt_time(t10)} batched on the "
@@ -467,11 +469,11 @@ def main():
         "point's median time; the disagreement is against the reference Tr C of the point "
         "set (ours at rtol 1e-13). The peers integrate the full period in one piece; ours "
         "integrates a quarter period (reversing symmetries about 0 and τ/4) in "
-        "growth-bounded segments. Ours is timed as sweeps run it — each mode's 10 points "
-        "through `evaluate_batch` (SIMD lanes; per point = that call's time / 10, so a mean "
-        "that includes the half-empty lanes at the end of each mode) — and one point per "
-        "call (`evaluate`); the two give bitwise the same numbers. JAX's vmap is its "
-        "batched counterpart. Ours is "
+        "growth-bounded segments. Ours is timed as sweeps run it — all 60 points through "
+        "one `evaluate_many` call (SIMD lanes, refilled as points finish; per point = the "
+        "call's time / 60, a mean) — and one point per call (`evaluate`, the median over "
+        "the points); the two give bitwise the same numbers. JAX's vmap over the 60 "
+        "points is its batched counterpart. Ours is "
         "run just before each peer and each ratio uses that run, so that a change of load "
         "on the machine between tools does not enter the ratio.",
         "",

@@ -24,7 +24,9 @@
 use kirchhoff_dynamics::Body;
 use kirchhoff_dynamics::ode::{Control, Dop853, OdeOptions, OdeStats, OdeSystem, Step};
 use kirchhoff_dynamics::planar::{Family, Mode, PlanarOrbit};
-use kirchhoff_floquet::{FloquetOptions, OutOfPlane, evaluate, evaluate_batch};
+use kirchhoff_floquet::{
+    BatchPoint, FloquetOptions, OutOfPlane, evaluate, evaluate_batch, evaluate_many,
+};
 use serde_json::{Value, json};
 use std::hint::black_box;
 use std::time::Instant;
@@ -710,6 +712,24 @@ fn timing(body: &Body, points: &[Point], rtol: f64, samples: usize) -> Value {
         batch_ns_total += t;
         batch_by_mode.insert(mode.name(body), json!(t / ratios.len() as f64));
     }
+    // All points in one call (modes mixed in the lanes), as a sweep over many bodies and
+    // modes runs, and as JAX's vmap takes the whole grid.
+    let all: Vec<BatchPoint<'_>> = points
+        .iter()
+        .map(|p| BatchPoint {
+            body,
+            mode: p.mode,
+            ratio: p.r,
+        })
+        .collect();
+    let res = evaluate_many(&all, 1.0, &opts);
+    for (p, r) in points.iter().zip(&res) {
+        let single = evaluate(body, p.mode, p.r, 1.0, &opts).expect("evaluate");
+        batch_identical &= r.as_ref().expect("batch") == &single;
+    }
+    let all_ns = time_ns(samples, || {
+        black_box(evaluate_many(black_box(&all), 1.0, &opts));
+    }) / points.len() as f64;
     let mut by_mode = serde_json::Map::new();
     for mode in Mode::ALL {
         let name = mode.name(body);
@@ -731,6 +751,7 @@ fn timing(body: &Body, points: &[Point], rtol: f64, samples: usize) -> Value {
         "per_point_ns_max": ns.iter().cloned().fold(0.0, f64::max),
         "per_point_ns_by_mode": by_mode,
         "batch_per_point_ns": batch_ns_total / points.len() as f64,
+        "many_per_point_ns": all_ns,
         "batch_per_point_ns_by_mode": batch_by_mode,
         "batch_lanes": kirchhoff_floquet::LANES,
         "batch_identical": batch_identical,
@@ -991,9 +1012,15 @@ fn main() {
                         black_box(PlanarOrbit::new(&body, mode, black_box(r), 1.0).unwrap());
                     }
                 } else if what == "portable" {
-                    black_box(kirchhoff_floquet::evaluate_batch_portable(
-                        &body, mode, &ratios, 1.0, &opts,
-                    ));
+                    let pts: Vec<kirchhoff_floquet::BatchPoint<'_>> = ratios
+                        .iter()
+                        .map(|&ratio| kirchhoff_floquet::BatchPoint {
+                            body: &body,
+                            mode,
+                            ratio,
+                        })
+                        .collect();
+                    black_box(kirchhoff_floquet::evaluate_many_portable(&pts, 1.0, &opts));
                 } else if what == "batch" {
                     black_box(evaluate_batch(&body, mode, &ratios, 1.0, &opts));
                 } else {
@@ -1056,8 +1083,10 @@ fn main() {
         );
         println!("  by mode: {}", r["per_point_ns_by_mode"]);
         println!(
-            "  batched ({} lanes): {:.0} ns/point, identical to one by one: {}; by mode {}",
+            "  batched ({} lanes): all points in one call {:.0} ns/point, per mode {:.0} \
+             ns/point, identical to one by one: {}; by mode {}",
             r["batch_lanes"],
+            r["many_per_point_ns"].as_f64().unwrap(),
             r["batch_per_point_ns"].as_f64().unwrap(),
             r["batch_identical"],
             r["batch_per_point_ns_by_mode"]

@@ -1,6 +1,6 @@
-//! Many Floquet evaluations of one mode at once: the 12-dimensional system of every point
-//! in a lane of [`Lanes`], so that the integrator's arithmetic runs as vector operations
-//! across points.
+//! Many Floquet evaluations at once: the 12-dimensional system of every point in a lane
+//! of [`Lanes`], so that the integrator's arithmetic runs as vector operations across
+//! points. Points of any body and mode share the lanes (the coefficients are per lane).
 //!
 //! Each lane follows exactly the segments and steps that [`monodromy`](crate::monodromy)
 //! takes for its point alone, with the same floating-point operations, so the results are
@@ -15,25 +15,79 @@ use kirchhoff_dynamics::planar::{Mode, PlanarOrbit};
 /// Points integrated side by side.
 pub const LANES: usize = 4;
 
-impl<const B: usize> LaneSystem<12, B> for Variational {
+/// One point of [`evaluate_many`].
+#[derive(Clone, Copy, Debug)]
+pub struct BatchPoint<'a> {
+    /// The body.
+    pub body: &'a Body,
+    /// The planar mode.
+    pub mode: Mode,
+    /// `r = P·P/E`.
+    pub ratio: f64,
+}
+
+/// The coefficients of [`Variational`], one per lane.
+struct LaneCoeffs<const B: usize> {
+    a01: [f64; B],
+    a02: [f64; B],
+    a10: [f64; B],
+    a12: [f64; B],
+    a20: [f64; B],
+    a21: [f64; B],
+    inv_mi: [f64; B],
+    inv_mk: [f64; B],
+    inv_ij: [f64; B],
+    s: [f64; B],
+}
+
+impl<const B: usize> LaneCoeffs<B> {
+    fn new() -> Self {
+        Self {
+            a01: [0.0; B],
+            a02: [0.0; B],
+            a10: [0.0; B],
+            a12: [0.0; B],
+            a20: [0.0; B],
+            a21: [0.0; B],
+            inv_mi: [0.0; B],
+            inv_mk: [0.0; B],
+            inv_ij: [0.0; B],
+            s: [0.0; B],
+        }
+    }
+
+    fn set(&mut self, l: usize, v: &Variational) {
+        self.a01[l] = v.a01;
+        self.a02[l] = v.a02;
+        self.a10[l] = v.a10;
+        self.a12[l] = v.a12;
+        self.a20[l] = v.a20;
+        self.a21[l] = v.a21;
+        self.inv_mi[l] = v.inv_mi;
+        self.inv_mk[l] = v.inv_mk;
+        self.inv_ij[l] = v.inv_ij;
+        self.s[l] = v.s;
+    }
+}
+
+impl<const B: usize> LaneSystem<12, B> for LaneCoeffs<B> {
     #[inline(always)]
     fn rhs(&self, y: &[[f64; B]; 12], dy: &mut [[f64; B]; 12]) {
         // The scalar `Variational::rhs`, lane by lane (same operations, same order),
         // written as whole-lane operations so that each is one vector instruction.
         let (pi, pk, lj) = (&y[0], &y[1], &y[2]);
-        let w: [f64; B] = std::array::from_fn(|l| lj[l] * self.inv_ij);
-        let dm = self.inv_mi - self.inv_mk;
+        let w: [f64; B] = std::array::from_fn(|l| lj[l] * self.inv_ij[l]);
         for l in 0..B {
-            dy[0][l] = -self.s * w[l] * pk[l];
-            dy[1][l] = self.s * w[l] * pi[l];
-            dy[2][l] = self.s * dm * pi[l] * pk[l];
+            dy[0][l] = -self.s[l] * w[l] * pk[l];
+            dy[1][l] = self.s[l] * w[l] * pi[l];
+            dy[2][l] = self.s[l] * (self.inv_mi[l] - self.inv_mk[l]) * pi[l] * pk[l];
         }
-        let a01: [f64; B] = std::array::from_fn(|l| self.a01 * pk[l]);
-        let a02: [f64; B] = std::array::from_fn(|l| self.a02 * pi[l]);
-        let a10: [f64; B] = std::array::from_fn(|l| self.a10 * pk[l]);
-        let a12: [f64; B] = std::array::from_fn(|l| self.a12 * lj[l]);
-        let a20: [f64; B] = std::array::from_fn(|l| self.a20 * pi[l]);
-        let a21: [f64; B] = std::array::from_fn(|l| self.a21 * lj[l]);
+        let a01: [f64; B] = std::array::from_fn(|l| self.a01[l] * pk[l]);
+        let a02: [f64; B] = std::array::from_fn(|l| self.a02[l] * pi[l]);
+        let a10: [f64; B] = std::array::from_fn(|l| self.a10[l] * pk[l]);
+        let a12: [f64; B] = std::array::from_fn(|l| self.a12[l] * lj[l]);
+        let a20: [f64; B] = std::array::from_fn(|l| self.a20[l] * pi[l]);
+        let a21: [f64; B] = std::array::from_fn(|l| self.a21[l] * lj[l]);
         for q in 0..3 {
             for l in 0..B {
                 let (f0, f1, f2) = (y[3 + q][l], y[6 + q][l], y[9 + q][l]);
@@ -54,72 +108,89 @@ pub fn evaluate_batch(
     energy: f64,
     opts: &FloquetOptions,
 ) -> Vec<Result<FloquetResult, FloquetError>> {
-    batch(body, mode, ratios, energy, opts, true)
+    let points: Vec<BatchPoint<'_>> = ratios
+        .iter()
+        .map(|&ratio| BatchPoint { body, mode, ratio })
+        .collect();
+    many(&points, energy, opts, true)
 }
 
-fn batch(
-    body: &Body,
-    mode: Mode,
-    ratios: &[f64],
+/// [`evaluate`](crate::evaluate) at every point (any bodies and modes, one energy),
+/// results in the order of `points`; identical to calling `evaluate` on each.
+pub fn evaluate_many(
+    points: &[BatchPoint<'_>],
+    energy: f64,
+    opts: &FloquetOptions,
+) -> Vec<Result<FloquetResult, FloquetError>> {
+    many(points, energy, opts, true)
+}
+
+/// [`evaluate_many`] on the target's baseline vector width only (no AVX2 even where the
+/// CPU has it): for tests that compare the code paths.
+#[doc(hidden)]
+pub fn evaluate_many_portable(
+    points: &[BatchPoint<'_>],
+    energy: f64,
+    opts: &FloquetOptions,
+) -> Vec<Result<FloquetResult, FloquetError>> {
+    many(points, energy, opts, false)
+}
+
+/// A point ready for the lanes: its orbits (at `E` for the report, at `E = 1` to
+/// integrate) and its mode's [`Setup`].
+struct Prepared {
+    orbit: PlanarOrbit,
+    unit: Option<PlanarOrbit>,
+    setup: usize,
+}
+
+fn many(
+    points: &[BatchPoint<'_>],
     energy: f64,
     opts: &FloquetOptions,
     allow_simd: bool,
 ) -> Vec<Result<FloquetResult, FloquetError>> {
-    let all = |e: FloquetError| ratios.iter().map(|_| Err(e.clone())).collect();
     if let Err(e) = opts.validate() {
-        return all(e);
+        return points.iter().map(|_| Err(e.clone())).collect();
     }
-    // The orbits first (a ratio outside the mode's range is that point's error), then
-    // what the mode shares.
-    let orbits: Vec<Result<(PlanarOrbit, PlanarOrbit), FloquetError>> = ratios
+    // The orbits first (a ratio outside the mode's range is that point's error, as in
+    // `evaluate`), then what each (body, mode) shares, made once.
+    let mut keys: Vec<(*const Body, Mode)> = Vec::new();
+    let mut setups: Vec<Result<Setup, FloquetError>> = Vec::new();
+    let prepared: Vec<Result<Prepared, FloquetError>> = points
         .iter()
-        .map(|&r| {
-            let orbit = PlanarOrbit::new(body, mode, r, energy)?;
+        .map(|p| {
+            let orbit = PlanarOrbit::new(p.body, p.mode, p.ratio, energy)?;
             let unit = if energy == 1.0 {
-                orbit
+                None
             } else {
-                PlanarOrbit::new(body, mode, r, 1.0)?
+                Some(PlanarOrbit::new(p.body, p.mode, p.ratio, 1.0)?)
             };
-            Ok((orbit, unit))
+            let key = (p.body as *const Body, p.mode);
+            let setup = match keys.iter().position(|k| *k == key) {
+                Some(i) => i,
+                None => {
+                    keys.push(key);
+                    setups.push(Setup::new(p.body, orbit.axes, orbit.family(), opts));
+                    setups.len() - 1
+                }
+            };
+            if let Err(e) = &setups[setup] {
+                return Err(e.clone());
+            }
+            Ok(Prepared { orbit, unit, setup })
         })
         .collect();
-    let Some(first) = orbits.iter().find_map(|o| o.as_ref().ok()) else {
-        return orbits
-            .into_iter()
-            .map(|o| o.map(|_| unreachable!()))
-            .collect();
-    };
-    let setup = match Setup::new(body, first.1.axes, first.1.family(), opts) {
-        Ok(s) => s,
-        Err(e) => {
-            return orbits
-                .into_iter()
-                .map(|o| o.and_then(|_| Err(e.clone())))
-                .collect();
-        }
-    };
-    run_best(&setup, orbits, opts, allow_simd)
-}
-
-/// [`evaluate_batch`] on the target's baseline vector width only (no AVX2 even where
-/// the CPU has it): for tests that compare the code paths.
-#[doc(hidden)]
-pub fn evaluate_batch_portable(
-    body: &Body,
-    mode: Mode,
-    ratios: &[f64],
-    energy: f64,
-    opts: &FloquetOptions,
-) -> Vec<Result<FloquetResult, FloquetError>> {
-    batch(body, mode, ratios, energy, opts, false)
+    let setups: Vec<Option<Setup>> = setups.into_iter().map(Result::ok).collect();
+    run_best(&setups, &prepared, opts, allow_simd)
 }
 
 /// The lane driver compiled for the best vector extension of the CPU (AVX2 where the
 /// CPU has it, checked at run time; otherwise the target's baseline, SSE2 on x86-64).
 /// No FMA: the operations, and so the results, are the same on every path.
 fn run_best(
-    setup: &Setup,
-    orbits: Vec<Result<(PlanarOrbit, PlanarOrbit), FloquetError>>,
+    setups: &[Option<Setup>],
+    prepared: &[Result<Prepared, FloquetError>],
     opts: &FloquetOptions,
     allow_simd: bool,
 ) -> Vec<Result<FloquetResult, FloquetError>> {
@@ -127,9 +198,9 @@ fn run_best(
     if allow_simd && std::arch::is_x86_feature_detected!("avx2") {
         #[allow(unsafe_code)]
         // SAFETY: `run_avx2` only needs AVX2, which the CPU has (checked just above).
-        return unsafe { run_avx2(setup, orbits, opts) };
+        return unsafe { run_avx2(setups, prepared, opts) };
     }
-    run::<LANES>(setup, orbits, opts)
+    run::<LANES>(setups, prepared, opts)
 }
 
 /// [`run`] with AVX2 enabled (its body is inlined here, so the stage sums and the
@@ -137,22 +208,22 @@ fn run_best(
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 fn run_avx2(
-    setup: &Setup,
-    orbits: Vec<Result<(PlanarOrbit, PlanarOrbit), FloquetError>>,
+    setups: &[Option<Setup>],
+    prepared: &[Result<Prepared, FloquetError>],
     opts: &FloquetOptions,
 ) -> Vec<Result<FloquetResult, FloquetError>> {
-    run::<LANES>(setup, orbits, opts)
+    run::<LANES>(setups, prepared, opts)
 }
 
 /// The lane driver: loads points into free lanes, steps all lanes, ends and restarts
 /// segments as [`monodromy`](crate::monodromy) does.
 #[inline(always)]
 fn run<const B: usize>(
-    setup: &Setup,
-    orbits: Vec<Result<(PlanarOrbit, PlanarOrbit), FloquetError>>,
+    setups: &[Option<Setup>],
+    prepared: &[Result<Prepared, FloquetError>],
     opts: &FloquetOptions,
 ) -> Vec<Result<FloquetResult, FloquetError>> {
-    let n = orbits.len();
+    let n = prepared.len();
     let mut results: Vec<Option<Result<FloquetResult, FloquetError>>> = vec![None; n];
     let mut lanes = match Lanes::<12, B>::new(opts.ode()) {
         Ok(l) => l,
@@ -160,7 +231,8 @@ fn run<const B: usize>(
     };
     let growth = opts.max_segment_growth;
     let mut slots: [Option<(usize, Accumulator<'_>)>; B] = std::array::from_fn(|_| None);
-    let mut pending = orbits.iter().enumerate();
+    let mut pending = prepared.iter().enumerate();
+    let mut coeffs = LaneCoeffs::<B>::new();
     let mut events: [LaneEvent; B] = std::array::from_fn(|_| LaneEvent::Idle);
     // Starts the next segment of `acc` in lane `l`; `false` if there is none (or it
     // failed), with the point's result stored.
@@ -188,14 +260,17 @@ fn run<const B: usize>(
                 let Some((idx, orbit)) = pending.next() else {
                     break;
                 };
-                let (orbit, unit) = match orbit {
-                    Ok(o) => (&o.0, &o.1),
+                let p = match orbit {
+                    Ok(p) => p,
                     Err(e) => {
                         results[idx] = Some(Err(e.clone()));
                         continue;
                     }
                 };
-                let mut acc = Accumulator::new(setup, unit, orbit, opts);
+                let setup = setups[p.setup].as_ref().expect("points with a setup");
+                coeffs.set(l, &setup.sys);
+                let unit = p.unit.as_ref().unwrap_or(&p.orbit);
+                let mut acc = Accumulator::new(setup, unit, &p.orbit, opts);
                 if begin(&mut lanes, l, idx, &mut acc, &mut results) {
                     slots[l] = Some((idx, acc));
                 } else if results[idx].is_none() {
@@ -206,7 +281,7 @@ fn run<const B: usize>(
         if slots.iter().all(Option::is_none) {
             break;
         }
-        lanes.step(&setup.sys, &mut events);
+        lanes.step(&coeffs, &mut events);
         for l in 0..B {
             let done = match &events[l] {
                 LaneEvent::Accepted { last } => {

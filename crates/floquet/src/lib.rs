@@ -34,7 +34,7 @@ pub mod boundary;
 pub mod cubic;
 pub mod pure;
 
-pub use batch::{LANES, evaluate_batch, evaluate_batch_portable};
+pub use batch::{BatchPoint, LANES, evaluate_batch, evaluate_many, evaluate_many_portable};
 
 /// Errors of the Floquet crate.
 #[derive(Debug, thiserror::Error, Clone, PartialEq)]

@@ -4,7 +4,9 @@
 use crate::plan::{Plan, Point};
 use crate::table::{Column, Table};
 use kirchhoff_dynamics::planar::Mode;
-use kirchhoff_floquet::{FloquetError, FloquetOptions, FloquetResult, evaluate, evaluate_batch};
+use kirchhoff_floquet::{
+    BatchPoint, FloquetError, FloquetOptions, FloquetResult, evaluate, evaluate_many,
+};
 use rayon::prelude::*;
 
 /// One evaluated point: a row of `stability.parquet`.
@@ -75,34 +77,34 @@ pub fn evaluate_point(plan: &Plan, p: &Point, rtol: f64) -> Row {
     row
 }
 
-/// Evaluates consecutive points, those of one body and mode together in SIMD lanes
-/// ([`evaluate_batch`]: the same numbers as [`evaluate_point`], bitwise).
+/// Evaluates points together in SIMD lanes ([`evaluate_many`]: the same numbers as
+/// [`evaluate_point`], bitwise).
 pub fn evaluate_points(plan: &Plan, points: &[Point], rtol: f64) -> Vec<Row> {
     let mut rows: Vec<Row> = points.iter().map(|p| skeleton(plan, p)).collect();
     fill_rows(plan, points, rtol, &mut rows);
     rows
 }
 
-/// Evaluates `points` into their skeleton rows.
+/// Evaluates `points` into their skeleton rows, all in one [`evaluate_many`] (the lanes
+/// take points of any body and mode).
 fn fill_rows(plan: &Plan, points: &[Point], rtol: f64, rows: &mut [Row]) {
     let opts = FloquetOptions::with_rtol(rtol);
-    let mut start = 0;
-    while start < points.len() {
-        let (body, mode) = (points[start].body, points[start].mode);
-        let end = start
-            + points[start..]
-                .iter()
-                .take_while(|p| p.body == body && p.mode == mode)
-                .count();
-        let (idx, ratios): (Vec<usize>, Vec<f64>) = (start..end)
-            .filter(|&i| rows[i].status == "ok")
-            .map(|i| (i, points[i].ratio))
-            .unzip();
-        let results = evaluate_batch(&plan.bodies[body].body, mode, &ratios, plan.energy, &opts);
-        for (i, res) in idx.into_iter().zip(results) {
-            fill(&mut rows[i], res);
-        }
-        start = end;
+    let (idx, batch): (Vec<usize>, Vec<BatchPoint<'_>>) = points
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| rows[*i].status == "ok")
+        .map(|(i, p)| {
+            let point = BatchPoint {
+                body: &plan.bodies[p.body].body,
+                mode: p.mode,
+                ratio: p.ratio,
+            };
+            (i, point)
+        })
+        .unzip();
+    let results = evaluate_many(&batch, plan.energy, &opts);
+    for (i, res) in idx.into_iter().zip(results) {
+        fill(&mut rows[i], res);
     }
 }
 
@@ -195,8 +197,8 @@ pub fn evaluate_with_bar(
     rtol: f64,
     bar: &indicatif::ProgressBar,
 ) -> Vec<Row> {
-    // Chunks of consecutive points (those of a body and mode fill the SIMD lanes), many
-    // more chunks than threads so that rayon can balance cheap and costly stretches.
+    // Chunks of consecutive points (each chunk fills the SIMD lanes), many more chunks
+    // than threads so that rayon can balance cheap and costly stretches.
     let chunk = (points.len() / (64 * rayon::current_num_threads().max(1))).clamp(8, 256);
     // (rows made in place and filled in place: no copies of the table)
     let mut rows: Vec<Row> = points.par_iter().map(|p| skeleton(plan, p)).collect();
