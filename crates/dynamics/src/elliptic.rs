@@ -392,6 +392,20 @@ impl JacobiParam {
     /// `sn`, `cn`, `dn`, `am` at `u` (see [`Jacobi`] for `am`).
     #[inline]
     pub fn eval(&self, u: f64) -> Jacobi {
+        self.eval_with::<true>(u)
+    }
+
+    /// `[sn, cn, dn]` at `u`: as [`JacobiParam::eval`] without the amplitude (which costs
+    /// an `atan2`).
+    #[inline]
+    pub fn sn_cn_dn(&self, u: f64) -> [f64; 3] {
+        let j = self.eval_with::<false>(u);
+        [j.sn, j.cn, j.dn]
+    }
+
+    /// [`JacobiParam::eval`]; `am` only if `AM` (else 0).
+    #[inline(always)]
+    fn eval_with<const AM: bool>(&self, u: f64) -> Jacobi {
         match self.kind {
             Kind::Zero => {
                 let (sn, cn) = u.sin_cos();
@@ -408,7 +422,11 @@ impl JacobiParam {
                     sn: u.tanh(),
                     cn: sech,
                     dn: sech,
-                    am: 2.0 * (0.5 * u).tanh().atan(),
+                    am: if AM {
+                        2.0 * (0.5 * u).tanh().atan()
+                    } else {
+                        0.0
+                    },
                 }
             }
             Kind::Direct => {
@@ -418,7 +436,7 @@ impl JacobiParam {
                     sn: sign * r.s,
                     cn: sign * r.c,
                     dn: r.d,
-                    am: r.n * PI + r.s.atan2(r.c),
+                    am: if AM { r.n * PI + r.s.atan2(r.c) } else { 0.0 },
                 }
             }
             Kind::Reciprocal => {
@@ -429,7 +447,7 @@ impl JacobiParam {
                     sn,
                     cn: r.d,
                     dn: sign * r.c,
-                    am: sn.atan2(r.d),
+                    am: if AM { sn.atan2(r.d) } else { 0.0 },
                 }
             }
             Kind::Imaginary => {
@@ -441,7 +459,7 @@ impl JacobiParam {
                     sn: sign * s * inv_d,
                     cn: sign * r.c * inv_d,
                     dn: inv_d,
-                    am: r.n * PI + s.atan2(r.c),
+                    am: if AM { r.n * PI + s.atan2(r.c) } else { 0.0 },
                 }
             }
             Kind::Invalid => Jacobi {

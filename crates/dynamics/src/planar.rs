@@ -246,11 +246,11 @@ impl PlanarOrbit {
     /// The in-plane components `(P_i, P_k, L_j)` at time `t` (closed form).
     #[inline]
     pub fn in_plane_at(&self, t: f64) -> [f64; 3] {
-        let f = self.param.eval(self.eta * t);
+        let [sn, cn, dn] = self.param.sn_cn_dn(self.eta * t);
         [
-            -self.axes.s * self.p * f.sn,
-            self.p * f.cn,
-            self.inertia_j * self.eta * f.dn,
+            -self.axes.s * self.p * sn,
+            self.p * cn,
+            self.inertia_j * self.eta * dn,
         ]
     }
 

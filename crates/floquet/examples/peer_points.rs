@@ -994,7 +994,20 @@ fn main() {
         let (what, secs) = secs.split_once(':').unwrap_or(("batch", secs.as_str()));
         let t0 = Instant::now();
         let mut n = 0usize;
+        let all: Vec<BatchPoint<'_>> = points
+            .iter()
+            .map(|p| BatchPoint {
+                body: &body,
+                mode: p.mode,
+                ratio: p.r,
+            })
+            .collect();
         while t0.elapsed().as_secs_f64() < secs.parse::<f64>().expect("seconds") {
+            if what == "many" {
+                black_box(evaluate_many(&all, 1.0, &opts));
+                n += all.len();
+                continue;
+            }
             for mode in Mode::ALL {
                 let ratios: Vec<f64> = points
                     .iter()
