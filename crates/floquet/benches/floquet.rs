@@ -9,12 +9,15 @@
 //! of repeated runs) and the median over the ratios is printed with the median number of
 //! accepted steps per period, which is the figure BENCHMARKS.md quotes.
 //!
+//! `floquet_batch` times the batched engine (`evaluate_many`: points in SIMD lanes) on the
+//! same points, with the one-by-one loop beside it in the same group.
+//!
 //! Run with `cargo bench -p kirchhoff-floquet`.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use kirchhoff_dynamics::Body;
 use kirchhoff_dynamics::planar::{Family, Mode};
-use kirchhoff_floquet::{FloquetOptions, evaluate};
+use kirchhoff_floquet::{BatchPoint, FloquetOptions, evaluate, evaluate_many};
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
@@ -140,5 +143,53 @@ fn separatrix(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, ranges, separatrix);
+/// The batched engine (`evaluate_many`, SIMD lanes) on the 120 points of the range
+/// benchmark (20 per mode, modes mixed in one call) and on the 12 near-separatrix points,
+/// against the same points one by one in the same group.
+fn batched(c: &mut Criterion) {
+    let b = Body::paper();
+    let mut g = c.benchmark_group("floquet_batch");
+    configure(&mut g);
+    let range: Vec<BatchPoint<'_>> = Mode::ALL
+        .iter()
+        .flat_map(|&mode| {
+            ratios(&b, mode)
+                .into_iter()
+                .map(move |ratio| (mode, ratio))
+        })
+        .map(|(mode, ratio)| BatchPoint {
+            body: &b,
+            mode,
+            ratio,
+        })
+        .collect();
+    let sep: Vec<BatchPoint<'_>> = Mode::ALL
+        .iter()
+        .flat_map(|&mode| near_separatrix(&b, mode).map(|(ratio, _)| (mode, ratio)))
+        .map(|(mode, ratio)| BatchPoint {
+            body: &b,
+            mode,
+            ratio,
+        })
+        .collect();
+    for (label, points) in [("range", &range), ("separatrix", &sep)] {
+        g.throughput(Throughput::Elements(points.len() as u64));
+        for rtol in RTOLS {
+            let opts = FloquetOptions::with_rtol(rtol);
+            g.bench_function(format!("{label}/many/rtol={rtol:e}"), |bch| {
+                bch.iter(|| black_box(evaluate_many(black_box(points), 1.0, &opts)))
+            });
+            g.bench_function(format!("{label}/one_by_one/rtol={rtol:e}"), |bch| {
+                bch.iter(|| {
+                    for p in points.iter() {
+                        black_box(evaluate(p.body, p.mode, black_box(p.ratio), 1.0, &opts).ok());
+                    }
+                })
+            });
+        }
+    }
+    g.finish();
+}
+
+criterion_group!(benches, ranges, separatrix, batched);
 criterion_main!(benches);
