@@ -152,11 +152,7 @@ fn batched(c: &mut Criterion) {
     configure(&mut g);
     let range: Vec<BatchPoint<'_>> = Mode::ALL
         .iter()
-        .flat_map(|&mode| {
-            ratios(&b, mode)
-                .into_iter()
-                .map(move |ratio| (mode, ratio))
-        })
+        .flat_map(|&mode| ratios(&b, mode).into_iter().map(move |ratio| (mode, ratio)))
         .map(|(mode, ratio)| BatchPoint {
             body: &b,
             mode,

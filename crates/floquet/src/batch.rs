@@ -224,7 +224,15 @@ fn run<const B: usize>(
     opts: &FloquetOptions,
 ) -> Vec<Result<FloquetResult, FloquetError>> {
     let n = prepared.len();
-    let mut results: Vec<Option<Result<FloquetResult, FloquetError>>> = vec![None; n];
+    // Results go straight to their place (no second pass that moves every result);
+    // `failed[i]` marks a point whose error is already stored.
+    let unevaluated = FloquetError::InvalidOption {
+        name: "unevaluated point",
+        value: f64::NAN,
+        allowed: "(internal)",
+    };
+    let mut results: Vec<Result<FloquetResult, FloquetError>> = vec![Err(unevaluated); n];
+    let mut failed = vec![false; n];
     let mut lanes = match Lanes::<12, B>::new(opts.ode()) {
         Ok(l) => l,
         Err(e) => return (0..n).map(|_| Err(e.clone().into())).collect(),
@@ -240,13 +248,15 @@ fn run<const B: usize>(
                  l: usize,
                  idx: usize,
                  acc: &mut Accumulator<'_>,
-                 results: &mut Vec<Option<Result<FloquetResult, FloquetError>>>|
+                 results: &mut Vec<Result<FloquetResult, FloquetError>>,
+                 failed: &mut Vec<bool>|
      -> bool {
         match acc.next_segment() {
             Some((t0, y0, t1)) => match lanes.start(l, t0, &y0, t1, acc.h_init) {
                 Ok(()) => true,
                 Err(e) => {
-                    results[idx] = Some(Err(e.into()));
+                    results[idx] = Err(e.into());
+                    failed[idx] = true;
                     false
                 }
             },
@@ -263,7 +273,7 @@ fn run<const B: usize>(
                 let p = match orbit {
                     Ok(p) => p,
                     Err(e) => {
-                        results[idx] = Some(Err(e.clone()));
+                        results[idx] = Err(e.clone());
                         continue;
                     }
                 };
@@ -271,10 +281,10 @@ fn run<const B: usize>(
                 coeffs.set(l, &setup.sys);
                 let unit = p.unit.as_ref().unwrap_or(&p.orbit);
                 let mut acc = Accumulator::new(setup, unit, &p.orbit, opts);
-                if begin(&mut lanes, l, idx, &mut acc, &mut results) {
+                if begin(&mut lanes, l, idx, &mut acc, &mut results, &mut failed) {
                     slots[l] = Some((idx, acc));
-                } else if results[idx].is_none() {
-                    results[idx] = Some(Ok(acc.finish()));
+                } else if !failed[idx] {
+                    results[idx] = Ok(acc.finish());
                 }
             }
         }
@@ -300,25 +310,23 @@ fn run<const B: usize>(
                         lanes.stats(l),
                         lanes.h_next(l),
                     );
-                    !begin(&mut lanes, l, *idx, acc, &mut results)
+                    !begin(&mut lanes, l, *idx, acc, &mut results, &mut failed)
                 }
                 LaneEvent::Failed(e) => {
                     let (idx, _) = slots[l].as_ref().expect("a failed lane has a point");
-                    results[*idx] = Some(Err(e.clone().into()));
+                    results[*idx] = Err(e.clone().into());
+                    failed[*idx] = true;
                     true
                 }
                 LaneEvent::Rejected | LaneEvent::Idle => false,
             };
             if done {
                 let (idx, acc) = slots[l].take().expect("a finished lane has a point");
-                if results[idx].is_none() {
-                    results[idx] = Some(Ok(acc.finish()));
+                if !failed[idx] {
+                    results[idx] = Ok(acc.finish());
                 }
             }
         }
     }
     results
-        .into_iter()
-        .map(|r| r.expect("every point evaluated"))
-        .collect()
 }
