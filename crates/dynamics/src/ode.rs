@@ -751,6 +751,26 @@ fn combine_with_error<const N: usize>(
     h.abs() * err5 * (1.0 / (N as f64 * deno)).sqrt()
 }
 
+/// dop853.f's step-size factors from the error `err` of a step: `(fac11, fac)`, with
+/// `h_new = h / fac` after an accepted step (`1/6 ≤ h_new/h ≤ 1/0.333`) and
+/// `h / min(1/0.333, fac11/safety)` after a rejected one. `err^(1/8)` by three square roots
+/// (EXPO1 = 1/8 for BETA = 0), and the Lund stabilization only when BETA ≠ 0: `powf` was
+/// 6 % of a Floquet evaluation.
+#[inline(always)]
+fn step_factors(err: f64, facold: f64, safety: f64) -> (f64, f64) {
+    let fac11 = if BETA == 0.0 {
+        err.sqrt().sqrt().sqrt()
+    } else {
+        err.powf(EXPO1)
+    };
+    let fac = if BETA == 0.0 {
+        fac11
+    } else {
+        fac11 / facold.powf(BETA)
+    };
+    (fac11, FACC2.max(FACC1.min(fac / safety)))
+}
+
 /// Hairer's `HINIT` for order 8 (one RHS evaluation); `f0 = f(t, y)`.
 fn initial_step<S: OdeSystem<N>, const N: usize>(
     sys: &S,
@@ -941,20 +961,7 @@ impl Dop853 {
                 err = f64::MAX;
             }
 
-            // err^(1/8) by three square roots (EXPO1 = 1/8 for BETA = 0), and the Lund
-            // stabilization only when BETA ≠ 0: `powf` was 6 % of a Floquet evaluation.
-            let fac11 = if BETA == 0.0 {
-                err.sqrt().sqrt().sqrt()
-            } else {
-                err.powf(EXPO1)
-            };
-            let fac = if BETA == 0.0 {
-                fac11
-            } else {
-                fac11 / facold.powf(BETA)
-            };
-            // We require fac1 <= h_new/h <= fac2.
-            let fac = FACC2.max(FACC1.min(fac / safety));
+            let (fac11, fac) = step_factors(err, facold, safety);
             let mut h_new = h / fac;
 
             if err <= 1.0 {

@@ -20,9 +20,16 @@
 //! exponent `λ = μ/τ` (paper: `τλ = ln ℓ`).
 //!
 //! The paper's cubic `ℓ³ − Tr(C) ℓ² + ½[(Tr C)² − Tr(C²)] ℓ − 1 = 0` (eq. cubic) is also
-//! solved and reported; its middle coefficient cancels catastrophically when `Tr C` is
-//! large (it equals `Tr C` exactly for this system), which is why the reduced form is the
-//! one used for classification.
+//! solved ([`FloquetResult::cubic_roots`]); its middle coefficient cancels
+//! catastrophically when `Tr C` is large (it equals `Tr C` exactly for this system), which
+//! is why the reduced form is the one used for classification.
+//!
+//! # Many points at once
+//! [`evaluate_many`] (any bodies and modes) and [`evaluate_batch`] (one body and mode)
+//! integrate four points side by side in SIMD lanes
+//! ([`kirchhoff_dynamics::ode::Lanes`]; AVX2 where the CPU has it, detected at run time).
+//! Every lane repeats the operations of [`evaluate`] for its point, so the results are
+//! bitwise the same; the sweeps use it. About 2× faster per point than one by one.
 
 use kirchhoff_dynamics::ode::{Control, Dop853, OdeError, OdeOptions, OdeStats, Step};
 use kirchhoff_dynamics::planar::{Mode, ModeAxes, PlanarOrbit};

@@ -16,8 +16,8 @@
 //! Only autonomous systems (`y' = f(y)`): the right-hand side gets no time argument.
 
 use super::{
-    A, B as BW, BETA, BHH, ER, EXPO1, FACC1, FACC2, OdeError, OdeOptions, OdeStats, UROUND,
-    initial_guess, initial_refine,
+    A, B as BW, BHH, ER, FACC1, OdeError, OdeOptions, OdeStats, UROUND, initial_guess,
+    initial_refine, step_factors,
 };
 
 /// Right-hand side of `B` copies of an autonomous system, lane-minor: `y[i][l]` is
@@ -319,17 +319,7 @@ impl<const N: usize, const B: usize> Lanes<N, B> {
                 }
                 e = f64::MAX;
             }
-            let fac11 = if BETA == 0.0 {
-                e.sqrt().sqrt().sqrt()
-            } else {
-                e.powf(EXPO1)
-            };
-            let fac = if BETA == 0.0 {
-                fac11
-            } else {
-                fac11 / s.facold.powf(BETA)
-            };
-            let fac = FACC2.max(FACC1.min(fac / o.safety));
+            let (fac11, fac) = step_factors(e, s.facold, o.safety);
             if e <= 1.0 {
                 s.facold = e.max(1e-4);
                 h_new[l] = s.h / fac;
