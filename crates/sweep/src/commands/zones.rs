@@ -215,12 +215,11 @@ pub fn run(args: Args) -> Result<()> {
     let (sweep, rest) = with_threads(args.threads, || {
         rayon::join(
             || {
-                let t = std::time::Instant::now();
-                let tab = rows_table(&map.rows);
-                eprintln!("T table {:.3}", t.elapsed().as_secs_f64());
-                let r = write_parquet(&dir.join("stability.parquet"), &tab, &meta);
-                eprintln!("T parquet {:.3}", t.elapsed().as_secs_f64());
-                r
+                write_parquet(
+                    &dir.join("stability.parquet"),
+                    &rows_table(&map.rows),
+                    &meta,
+                )
             },
             || -> Result<()> {
                 write_parquet(
@@ -229,13 +228,11 @@ pub fn run(args: Args) -> Result<()> {
                     &meta,
                 )?;
                 write_parquet(&dir.join("zones.parquet"), &zones_table(&map, ms), &meta)?;
-                let t = std::time::Instant::now();
                 if !args.no_plot {
                     let fig = crate::zones_plot::ZoneFigure::new(&map, &plan.bodies[0].body);
                     crate::plot::render(&dir.join("zones.svg"), (1400, 800), &fig)?;
                     crate::plot::render(&dir.join("zones.png"), (1400, 800), &fig)?;
                 }
-                eprintln!("T figs {:.3}", t.elapsed().as_secs_f64());
                 Ok(())
             },
         )
