@@ -140,7 +140,8 @@ pub fn evaluate_many_portable(
 /// integrate) and its mode's [`Setup`].
 struct Prepared {
     orbit: PlanarOrbit,
-    unit: Option<PlanarOrbit>,
+    /// (boxed: absent in the common case `E = 1`, and the prepared points stay small)
+    unit: Option<Box<PlanarOrbit>>,
     setup: usize,
 }
 
@@ -164,7 +165,7 @@ fn many(
             let unit = if energy == 1.0 {
                 None
             } else {
-                Some(PlanarOrbit::new(p.body, p.mode, p.ratio, 1.0)?)
+                Some(Box::new(PlanarOrbit::new(p.body, p.mode, p.ratio, 1.0)?))
             };
             let key = (p.body as *const Body, p.mode);
             let setup = match keys.iter().position(|k| *k == key) {
@@ -231,7 +232,8 @@ fn run<const B: usize>(
         value: f64::NAN,
         allowed: "(internal)",
     };
-    let mut results: Vec<Result<FloquetResult, FloquetError>> = vec![Err(unevaluated); n];
+    let mut results: Vec<Result<FloquetResult, FloquetError>> =
+        (0..n).map(|_| Err(unevaluated.clone())).collect();
     let mut failed = vec![false; n];
     let mut lanes = match Lanes::<12, B>::new(opts.ode()) {
         Ok(l) => l,
@@ -279,7 +281,7 @@ fn run<const B: usize>(
                 };
                 let setup = setups[p.setup].as_ref().expect("points with a setup");
                 coeffs.set(l, &setup.sys);
-                let unit = p.unit.as_ref().unwrap_or(&p.orbit);
+                let unit = p.unit.as_deref().unwrap_or(&p.orbit);
                 let mut acc = Accumulator::new(setup, unit, &p.orbit, opts);
                 if begin(&mut lanes, l, idx, &mut acc, &mut results, &mut failed) {
                     slots[l] = Some((idx, acc));
