@@ -471,18 +471,15 @@ fn exp_or_one(x: f64) -> f64 {
 
 /// `μ = acosh(|t|)` from `t = (Tr C − 1)/2 = e^{log_scale}·t_n − ½`, accurate when huge.
 fn growth_from_trace(trace_scaled: f64, log_scale: f64) -> f64 {
-    if log_scale == 0.0 && trace_scaled.abs() < 1e250 {
-        // ln|Tr| < 600 below: the same t, without the logarithm
-        let t = (trace_scaled - 1.0) / 2.0;
-        return if t.abs() <= 1.0 { 0.0 } else { t.abs().acosh() };
-    }
-    let ln_abs = log_scale + trace_scaled.abs().ln();
-    if ln_abs < 600.0 {
-        let t = (trace_scaled * log_scale.exp() - 1.0) / 2.0;
-        if t.abs() <= 1.0 { 0.0 } else { t.abs().acosh() }
+    let t = (trace_scaled * exp_or_one(log_scale) - 1.0) / 2.0;
+    if t.abs() <= 1.0 {
+        0.0
+    } else if t.abs() < 1e300 {
+        t.abs().acosh()
     } else {
-        // |t| = e^{log_scale}|Tr_n|/2 (the −1 is far below rounding); acosh(x) = ln(2x) + O(x⁻²)
-        ln_abs
+        // |t| = e^{log_scale}|Tr_n|/2 overflows (or acosh would): acosh(x) = ln(2x) + O(x⁻²),
+        // and the −1 is far below rounding
+        log_scale + trace_scaled.abs().ln()
     }
 }
 
@@ -754,30 +751,18 @@ impl<'a> Accumulator<'a> {
         let half = fold > 1;
         let (phi_acc, ls_phi, inv_acc, ls_inv) =
             (self.phi_acc, self.ls_phi, self.inv_acc, self.ls_inv);
-        // Φ over the half period and its inverse, with the amplification ‖Φ‖‖Φ⁻¹‖ of the
-        // errors of the integrated part (natural logarithms).
+        // Φ over the half period and its inverse (each scaled by e^{ls}).
         let (mut phi_h, mut inv_h, ls_h) = match fold {
             4 => {
-                // Φh = R Φq⁻¹ R Φq, Φh⁻¹ = Φq⁻¹ R Φq R
-                let ls = ls_phi + ls_inv;
-                (
-                    mul3(&conj(&inv_acc, &r_sgn), &phi_acc),
-                    conj(&mul3(&conj(&inv_acc, &r_sgn), &phi_acc), &r_sgn),
-                    ls,
-                )
+                // Φh = R Φq⁻¹ R Φq, Φh⁻¹ = Φq⁻¹ R Φq R = R Φh R
+                let phi_h = mul3(&conj(&inv_acc, &r_sgn), &phi_acc);
+                (phi_h, conj(&phi_h, &r_sgn), ls_phi + ls_inv)
             }
             _ => (phi_acc, inv_acc, ls_phi),
         };
         let (mut ls_phi_h, mut ls_inv_h) = (ls_h, if fold == 4 { ls_h } else { ls_inv });
         rescale(&mut phi_h, &mut ls_phi_h);
         rescale(&mut inv_h, &mut ls_inv_h);
-        let amplification = if half && !(ls_phi_h == 0.0 && ls_inv_h == 0.0) {
-            (max_abs(&phi_h) * max_abs(&inv_h)).ln() + ls_phi_h + ls_inv_h
-        } else if half {
-            f64::NAN // not used: the unscaled bound below needs no logarithm
-        } else {
-            f64::NEG_INFINITY
-        };
         let (mut c, mut log_scale) = if half {
             // C = S Φh⁻¹ S Φh
             (mul3(&conj(&inv_h, &S_REV), &phi_h), ls_phi_h + ls_inv_h)
@@ -792,26 +777,15 @@ impl<'a> Accumulator<'a> {
         // degenerate, e.g. spheroidal, cases has ‖C‖ ≫ |Tr C|): classify within that.
         // With the symmetries, C = S Φh⁻¹ S Φh amplifies the errors of Φh by up to ‖Φh‖‖Φh⁻¹‖.
         // In the scaled frame (everything divided by e^{log_scale}), so that neither the trace
-        // nor its tolerance overflow where the classification is made.
-        let unscaled = log_scale == 0.0 && ls_phi_h == 0.0 && ls_inv_h == 0.0;
-        let tol_scaled = if unscaled {
-            // the same bound without the logarithms (the common case: no rescaling)
-            let amp = if half {
-                max_abs(&phi_h) * max_abs(&inv_h)
-            } else {
-                0.0
-            };
-            TRACE_TOL_FACTOR * self.rtol * max_abs(&c).max(amp).max(1.0)
-        } else {
-            TRACE_TOL_FACTOR
-                * self.rtol
-                * max_abs(&c)
-                    .ln()
-                    .max(amplification - log_scale)
-                    .max(-log_scale)
-                    .exp()
-        };
+        // nor its tolerance overflow where the classification is made:
+        // amp = ‖Φh‖‖Φh⁻¹‖ / e^{log_scale} (0 without the symmetries).
         let level_scale = exp_or_one(-log_scale);
+        let amp = if half {
+            max_abs(&phi_h) * max_abs(&inv_h) * exp_or_one(ls_phi_h + ls_inv_h - log_scale)
+        } else {
+            0.0
+        };
+        let tol_scaled = TRACE_TOL_FACTOR * self.rtol * max_abs(&c).max(amp).max(level_scale);
         let stability = if trace_scaled - 3.0 * level_scale > tol_scaled {
             Stability::Unstable
         } else if trace_scaled + level_scale < -tol_scaled {
