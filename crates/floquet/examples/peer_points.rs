@@ -671,6 +671,7 @@ fn timing(body: &Body, points: &[Point], rtol: f64, samples: usize) -> Value {
     let (mut steps, mut evals, mut segs) = (Vec::new(), Vec::new(), Vec::new());
     let mut max_diff = 0.0f64;
     let mut n_agree = 0usize;
+    let mut singles = Vec::with_capacity(points.len());
     for p in points {
         let res = evaluate(body, p.mode, p.r, 1.0, &opts).expect("evaluate");
         traces.push(res.trace);
@@ -685,6 +686,7 @@ fn timing(body: &Body, points: &[Point], rtol: f64, samples: usize) -> Value {
         ns.push(time_ns(samples, || {
             black_box(evaluate(body, p.mode, black_box(p.r), 1.0, &opts).unwrap());
         }));
+        singles.push(res);
     }
     // The library's batched evaluation (points of a mode in SIMD lanes): the same
     // numbers, bitwise; timed per mode over that mode's points, per point = total / n.
@@ -703,8 +705,7 @@ fn timing(body: &Body, points: &[Point], rtol: f64, samples: usize) -> Value {
         }
         let res = evaluate_batch(body, mode, &ratios, 1.0, &opts);
         for (&i, r) in idx.iter().zip(&res) {
-            let single = evaluate(body, mode, points[i].r, 1.0, &opts).expect("evaluate");
-            batch_identical &= r.as_ref().expect("batch") == &single;
+            batch_identical &= r.as_ref().expect("batch") == &singles[i];
         }
         let t = time_ns(samples, || {
             black_box(evaluate_batch(body, mode, black_box(&ratios), 1.0, &opts));
@@ -723,9 +724,8 @@ fn timing(body: &Body, points: &[Point], rtol: f64, samples: usize) -> Value {
         })
         .collect();
     let res = evaluate_many(&all, 1.0, &opts);
-    for (p, r) in points.iter().zip(&res) {
-        let single = evaluate(body, p.mode, p.r, 1.0, &opts).expect("evaluate");
-        batch_identical &= r.as_ref().expect("batch") == &single;
+    for (single, r) in singles.iter().zip(&res) {
+        batch_identical &= r.as_ref().expect("batch") == single;
     }
     let all_ns = time_ns(samples, || {
         black_box(evaluate_many(black_box(&all), 1.0, &opts));
@@ -983,17 +983,18 @@ fn breakdown(body: &Body, points: &[Point], samples: usize) -> Value {
 fn main() {
     let args = parse_args();
     let body = Body::paper();
-    if let Ok(secs) = std::env::var("PEER_POINTS_PROFILE") {
-        // Profiling aid: loop one path for the given seconds (`batch` or `single`).
+    if let Ok(spec) = std::env::var("PEER_POINTS_PROFILE") {
+        // Profiling aid (perf, callgrind): PEER_POINTS_PROFILE=PATH:SECONDS loops one path
+        // over the points for that long; PATH is `many` (all points in one evaluate_many),
+        // `portable` (the same without AVX2) or `single` (evaluate per point).
         let points = if args.zone_grid {
             zone_grid(&body)
         } else {
             load_points(&args.points, &body)
         };
         let opts = FloquetOptions::with_rtol(args.rtols[0]);
-        let (what, secs) = secs.split_once(':').unwrap_or(("batch", secs.as_str()));
-        let t0 = Instant::now();
-        let mut n = 0usize;
+        let (what, secs) = spec.split_once(':').unwrap_or(("many", spec.as_str()));
+        let secs: f64 = secs.parse().expect("seconds");
         let all: Vec<BatchPoint<'_>> = points
             .iter()
             .map(|p| BatchPoint {
@@ -1002,47 +1003,24 @@ fn main() {
                 ratio: p.r,
             })
             .collect();
-        while t0.elapsed().as_secs_f64() < secs.parse::<f64>().expect("seconds") {
-            if what == "many" {
-                black_box(evaluate_many(&all, 1.0, &opts));
-                n += all.len();
-                continue;
-            }
-            for mode in Mode::ALL {
-                let ratios: Vec<f64> = points
-                    .iter()
-                    .filter(|p| p.mode == mode)
-                    .map(|p| p.r)
-                    .collect();
-                if what == "orbit" {
-                    for &r in &ratios {
-                        let o = PlanarOrbit::new(&body, mode, r, 1.0).unwrap();
-                        black_box(o.in_plane_at(0.0));
-                        black_box(o.in_plane_at(black_box(o.period * 0.25)));
-                    }
-                } else if what == "orbitnew" {
-                    for &r in &ratios {
-                        black_box(PlanarOrbit::new(&body, mode, black_box(r), 1.0).unwrap());
-                    }
-                } else if what == "portable" {
-                    let pts: Vec<kirchhoff_floquet::BatchPoint<'_>> = ratios
-                        .iter()
-                        .map(|&ratio| kirchhoff_floquet::BatchPoint {
-                            body: &body,
-                            mode,
-                            ratio,
-                        })
-                        .collect();
-                    black_box(kirchhoff_floquet::evaluate_many_portable(&pts, 1.0, &opts));
-                } else if what == "batch" {
-                    black_box(evaluate_batch(&body, mode, &ratios, 1.0, &opts));
-                } else {
-                    for &r in &ratios {
-                        black_box(evaluate(&body, mode, r, 1.0, &opts).ok());
+        let t0 = Instant::now();
+        let mut n = 0usize;
+        while t0.elapsed().as_secs_f64() < secs {
+            match what {
+                "many" => {
+                    black_box(evaluate_many(&all, 1.0, &opts));
+                }
+                "portable" => {
+                    black_box(kirchhoff_floquet::evaluate_many_portable(&all, 1.0, &opts));
+                }
+                "single" => {
+                    for p in &all {
+                        black_box(evaluate(p.body, p.mode, p.ratio, 1.0, &opts).ok());
                     }
                 }
-                n += ratios.len();
+                other => panic!("PEER_POINTS_PROFILE: unknown path {other}"),
             }
+            n += all.len();
         }
         eprintln!(
             "{what}: {:.0} ns/point",

@@ -290,7 +290,6 @@ mod sink {
             // for floats it costs hashing every value and rarely pays
             let mut builder = WriterProperties::builder()
                 .set_compression(Compression::ZSTD(ZstdLevel::try_new(3)?))
-                .set_max_row_group_row_count(Some(ROW_GROUP_ROWS))
                 .set_dictionary_enabled(false)
                 .set_key_value_metadata(Some(kv));
             for f in &first.fields {
