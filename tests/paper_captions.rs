@@ -20,7 +20,7 @@ fn body_ref() -> Value {
 }
 
 fn captions() -> Value {
-    serde_json::from_str(include_str!("data/captions.json")).unwrap()
+    serde_json::from_str(kirchhoff_sweep::paper::CAPTIONS_JSON).unwrap()
 }
 
 /// The initial-condition entries of captions.json (skips the `planar_modulus` entries).

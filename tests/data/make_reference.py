@@ -3,7 +3,10 @@
 
 Everything here is computed with mpmath from the formulas of the paper
 (Oguns & Hanna, `kirchhoff-dynamics.tex`) and the design notes, without using
-any of the Rust code.  Three files are written next to this script:
+any of the Rust code.  Three files are written: body.json and
+floquet_reference.json next to this script, captions.json into the engine's
+paper module (crates/sweep/src/paper/, which embeds it for `--figure` and the
+tests):
 
   body.json               Lamb's alpha, beta, gamma and the tensors M, I, M_s of
                           the Aref-Jones ellipsoid (paper section 2.1).
@@ -100,8 +103,12 @@ def to_json(obj, indent=0):
     return _scalar_json(obj)
 
 
+# captions.json is data of the engine's paper module; the others stay here
+PAPER_DIR = os.path.join(HERE, "..", "..", "crates", "sweep", "src", "paper")
+
+
 def write_json(name, obj):
-    path = os.path.join(HERE, name)
+    path = os.path.join(PAPER_DIR if name == "captions.json" else HERE, name)
     tmp = path + ".tmp"
     with open(tmp, "w", encoding="utf-8") as f:
         f.write(to_json(obj) + "\n")

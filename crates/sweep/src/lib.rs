@@ -1,27 +1,44 @@
-//! The `kirchhoff` command line tool: parse → plan → run → write.
+//! The `kirchhoff` engine as a library: specs → plans → parallel evaluation → tables.
 //!
-//! Subcommands live in [`commands`]; tables are written by [`table`] (Parquet, written
-//! to a temporary file and renamed); provenance metadata by [`provenance`].
+//! - [`spec`]: sweep and zone specs (TOML, unknown keys refused, errors located by file,
+//!   line, column and key); the same body and grid types serve every spec.
+//! - [`plan`]: a validated plan of indexed points, from a spec file or from plain Rust
+//!   values ([`plan::Plan::new`]).
+//! - [`evaluate`]: Floquet evaluation of plan points on the rayon pool, SIMD lanes inside,
+//!   rows in input order whatever the thread count.
+//! - [`pipeline`]: the batched sweep that writes its table while it computes.
+//! - [`zones`]: the stability diagram — boundaries by root finding, zones and windows.
+//! - [`ensemble`]: families of trajectories on the constraint manifold, with Lyapunov
+//!   exponents; [`ic`] and [`trajectory`] the pieces they share with the command line.
+//! - [`schema`]: every output table's columns; [`table`] the Parquet sink (feature
+//!   `parquet`, on by default); [`provenance`] the metadata every table carries.
+//! - [`paper`]: the paper's caption initial conditions and the default zone spec.
+//! - [`progress`]: progress reported to the caller; warnings come back as data
+//!   ([`zones::Warning`]). The library prints nothing.
+//!
+//! ```
+//! use kirchhoff_sweep::{paper, plan::Plan, zones::zone_map};
+//! // the paper's eleven zones, from the built-in spec
+//! let plan = Plan::from_spec(&paper::zones_spec(), None).unwrap();
+//! let map = zone_map(&plan, 0.01).unwrap();
+//! assert_eq!(map.zones.iter().filter(|z| !z.window).count(), 11);
+//! ```
 
-pub mod cli;
-pub mod commands;
+pub mod ensemble;
+pub mod error;
+pub mod evaluate;
+pub mod ic;
+pub mod paper;
+#[cfg(feature = "parquet")]
+pub mod pipeline;
 pub mod plan;
-pub mod plot;
-pub mod plot_trajectory;
+pub mod progress;
 pub mod provenance;
-pub mod run;
+pub mod schema;
 pub mod spec;
 pub mod table;
-pub mod util;
+pub mod trajectory;
 pub mod zones;
-pub mod zones_plot;
 
-/// A usage error: bad input from the user. Printed as one line, exit code 2.
-#[derive(Debug, thiserror::Error)]
-#[error("{0}")]
-pub struct UsageError(pub String);
-
-/// Shorthand to build a usage error inside `anyhow`.
-pub fn usage(msg: impl Into<String>) -> anyhow::Error {
-    anyhow::Error::new(UsageError(msg.into()))
-}
+pub use error::{Result, SpecLocation, SweepError};
+pub use progress::{Progress, Silent};

@@ -1,7 +1,7 @@
 //! From a parsed spec to a validated plan of indexed points, before any work is done.
 
-use crate::spec::{Dim, GridSpec, Modes, SpecFile};
-use anyhow::Result;
+use crate::error::SweepError;
+use crate::spec::{BodySpec, Dim, GridSpec, KeyError, Modes, Spec, SpecFile};
 use kirchhoff_dynamics::planar::Mode;
 use kirchhoff_dynamics::{Body, Ellipsoid};
 use std::path::PathBuf;
@@ -70,21 +70,23 @@ pub struct Point {
     pub ratio: f64,
 }
 
-fn expand(spec: &SpecFile, table: &str, key: &str, g: &GridSpec) -> Result<Vec<f64>> {
+/// The values of a grid (`linspace`, `logspace` or `values`), checked; errors name
+/// `table.key`.
+pub fn expand(table: &str, key: &str, g: &GridSpec) -> Result<Vec<f64>, KeyError> {
     let given = [
         g.linspace.is_some(),
         g.logspace.is_some(),
         g.values.is_some(),
     ];
     if given.iter().filter(|b| **b).count() != 1 {
-        return Err(spec.error_at(
+        return Err(KeyError::new(
             Some(table),
             key,
             "give exactly one of linspace = [start, stop, n], logspace = [start, stop, n], values = [...]",
         ));
     }
     let v = if let Some((a, b, n)) = g.linspace {
-        check_range(spec, table, key, a, b, n, false)?;
+        check_range(table, key, a, b, n, false)?;
         let n = n as usize;
         (0..n)
             .map(|k| {
@@ -96,7 +98,7 @@ fn expand(spec: &SpecFile, table: &str, key: &str, g: &GridSpec) -> Result<Vec<f
             })
             .collect()
     } else if let Some((a, b, n)) = g.logspace {
-        check_range(spec, table, key, a, b, n, true)?;
+        check_range(table, key, a, b, n, true)?;
         let n = n as usize;
         (0..n)
             .map(|k| {
@@ -110,10 +112,10 @@ fn expand(spec: &SpecFile, table: &str, key: &str, g: &GridSpec) -> Result<Vec<f
     } else {
         let v = g.values.clone().unwrap_or_default();
         if v.is_empty() {
-            return Err(spec.error_at(Some(table), key, "values is empty"));
+            return Err(KeyError::new(Some(table), key, "values is empty"));
         }
         if let Some(x) = v.iter().find(|x| !x.is_finite()) {
-            return Err(spec.error_at(Some(table), key, format!("value {x} is not finite")));
+            return Err(KeyError::new(Some(table), key, format!("value {x} is not finite")));
         }
         v
     };
@@ -121,74 +123,74 @@ fn expand(spec: &SpecFile, table: &str, key: &str, g: &GridSpec) -> Result<Vec<f
 }
 
 fn check_range(
-    spec: &SpecFile,
     table: &str,
     key: &str,
     a: f64,
     b: f64,
     n: u64,
     log: bool,
-) -> Result<()> {
+) -> Result<(), KeyError> {
     if !(a.is_finite() && b.is_finite()) {
-        return Err(spec.error_at(Some(table), key, "start and stop must be finite"));
+        return Err(KeyError::new(Some(table), key, "start and stop must be finite"));
     }
     if n == 0 || n > 100_000_000 {
-        return Err(spec.error_at(
+        return Err(KeyError::new(
             Some(table),
             key,
             format!("n = {n}: allowed 1 ..= 100000000"),
         ));
     }
     if b < a || (n > 1 && a == b) {
-        return Err(spec.error_at(
+        return Err(KeyError::new(
             Some(table),
             key,
             format!("start {a} must be below stop {b} (grids run upwards)"),
         ));
     }
     if log && a <= 0.0 {
-        return Err(spec.error_at(Some(table), key, "logspace needs start > 0"));
+        return Err(KeyError::new(Some(table), key, "logspace needs start > 0"));
     }
     Ok(())
 }
 
-fn positive(spec: &SpecFile, table: Option<&str>, key: &str, v: f64) -> Result<f64> {
+fn positive(table: Option<&str>, key: &str, v: f64) -> Result<f64, KeyError> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
     } else {
-        Err(spec.error_at(table, key, format!("{v}: must be a finite number > 0")))
+        Err(KeyError::new(table, key, format!("{v}: must be a finite number > 0")))
     }
 }
 
-fn dim_values(spec: &SpecFile, key: &str, d: &Option<Dim>, default: f64) -> Result<Vec<f64>> {
+/// The values of a `[body]` key (one number or a grid), each a finite number > 0.
+pub fn dim_values(key: &str, d: &Option<Dim>, default: f64) -> Result<Vec<f64>, KeyError> {
     let v = match d {
         None => vec![default],
         Some(Dim::Value(x)) => vec![*x],
-        Some(Dim::Grid(g)) => expand(spec, "body", key, g)?,
+        Some(Dim::Grid(g)) => expand("body", key, g)?,
     };
     for x in &v {
-        positive(spec, Some("body"), key, *x)?;
+        positive(Some("body"), key, *x)?;
     }
     Ok(v)
 }
 
-fn modes_for(spec: &SpecFile, body: &Body) -> Result<Vec<Mode>> {
-    match &spec.spec.modes {
+fn modes_for(spec: &Spec, body: &Body) -> Result<Vec<Mode>, KeyError> {
+    match &spec.modes {
         Modes::All(s) if s == "all" => Ok(Mode::ALL.to_vec()),
-        Modes::All(s) => Err(spec.error_at(
+        Modes::All(s) => Err(KeyError::new(
             None,
             "modes",
             format!("'{s}': use \"all\" or a list of mode names"),
         )),
         Modes::List(names) => {
             if names.is_empty() {
-                return Err(spec.error_at(None, "modes", "the list of modes is empty"));
+                return Err(KeyError::new(None, "modes", "the list of modes is empty"));
             }
             let mut out = vec![];
             for n in names {
-                let m = Mode::parse(n, body).map_err(|e| spec.error_at(None, "modes", e))?;
+                let m = Mode::parse(n, body).map_err(|e| KeyError::new(None, "modes", e))?;
                 if out.contains(&m) {
-                    return Err(spec.error_at(None, "modes", format!("mode {n} is listed twice")));
+                    return Err(KeyError::new(None, "modes", format!("mode {n} is listed twice")));
                 }
                 out.push(m);
             }
@@ -198,18 +200,17 @@ fn modes_for(spec: &SpecFile, body: &Body) -> Result<Vec<Mode>> {
 }
 
 fn tolerance(
-    spec: &SpecFile,
     key: &str,
     v: Option<f64>,
     default: f64,
     lo: f64,
     hi: f64,
-) -> Result<f64> {
+) -> Result<f64, KeyError> {
     let v = v.unwrap_or(default);
     if v.is_finite() && v >= lo && v <= hi {
         Ok(v)
     } else {
-        Err(spec.error_at(
+        Err(KeyError::new(
             Some("tolerances"),
             key,
             format!("{v}: allowed {lo:e} ..= {hi:e}"),
@@ -217,95 +218,99 @@ fn tolerance(
     }
 }
 
-impl Plan {
-    /// Validates a spec into a plan. `out` overrides `[output] dir`.
-    pub fn from_spec(spec: &SpecFile, out: Option<PathBuf>) -> Result<Self> {
-        let s = &spec.spec;
-        let energy = positive(spec, None, "energy", s.energy.unwrap_or(1.0))?;
-        let mut bodies = vec![];
-        let bs = s.body.clone().unwrap_or(crate::spec::BodySpec {
-            a: None,
-            b: None,
-            c: None,
-            rho_s: None,
-            rho_f: None,
-            m: None,
-            i: None,
-        });
-        if bs.m.is_some() || bs.i.is_some() {
-            let (Some(m), Some(i)) = (bs.m, bs.i) else {
-                return Err(spec.error_at(
-                    Some("body"),
-                    if bs.m.is_some() { "m" } else { "i" },
-                    "give both m and i (diagonals of M and I)",
-                ));
-            };
-            if bs.a.is_some()
-                || bs.b.is_some()
-                || bs.c.is_some()
-                || bs.rho_s.is_some()
-                || bs.rho_f.is_some()
-            {
-                return Err(spec.error_at(
-                    Some("body"),
-                    "m",
-                    "give either semiaxes and densities or m and i, not both",
-                ));
+/// The bodies of a `[body]` table in row-major order over `a, b, c, rho_s, rho_f` (one
+/// body for explicit tensors `m`, `i`), each with its ellipsoid if it is one.
+pub fn body_grid(bs: &BodySpec) -> Result<Vec<(Option<Ellipsoid>, Body)>, KeyError> {
+    if bs.m.is_some() || bs.i.is_some() {
+        let (Some(m), Some(i)) = (bs.m, bs.i) else {
+            return Err(KeyError::new(
+                Some("body"),
+                if bs.m.is_some() { "m" } else { "i" },
+                "give both m and i (diagonals of M and I)",
+            ));
+        };
+        if bs.a.is_some()
+            || bs.b.is_some()
+            || bs.c.is_some()
+            || bs.rho_s.is_some()
+            || bs.rho_f.is_some()
+        {
+            return Err(KeyError::new(
+                Some("body"),
+                "m",
+                "give either semiaxes and densities or m and i, not both",
+            ));
+        }
+        let body = Body::diagonal(m, i).map_err(|e| KeyError::new(Some("body"), "m", e))?;
+        return Ok(vec![(None, body)]);
+    }
+    {
+        let e0 = Ellipsoid::default();
+        let dims = [
+            dim_values("a", &bs.a, e0.a)?,
+            dim_values("b", &bs.b, e0.b)?,
+            dim_values("c", &bs.c, e0.c)?,
+            dim_values("rho_s", &bs.rho_s, e0.rho_s)?,
+            dim_values("rho_f", &bs.rho_f, e0.rho_f)?,
+        ];
+        let total: usize = dims.iter().map(Vec::len).product();
+        if total > 1_000_000 {
+            return Err(KeyError::new(
+                Some("body"),
+                "a",
+                format!("{total} bodies: at most 1000000"),
+            ));
+        }
+        let mut bodies = Vec::with_capacity(total);
+        for idx in 0..total {
+            let mut rem = idx;
+            let mut v = [0.0; 5];
+            for d in (0..5).rev() {
+                v[d] = dims[d][rem % dims[d].len()];
+                rem /= dims[d].len();
             }
-            let body = Body::diagonal(m, i).map_err(|e| spec.error_at(Some("body"), "m", e))?;
+            let e = Ellipsoid {
+                a: v[0],
+                b: v[1],
+                c: v[2],
+                rho_s: v[3],
+                rho_f: v[4],
+            };
+            let body = Body::ellipsoid(e).map_err(|err| {
+                let key = match &err {
+                    kirchhoff_dynamics::DynamicsError::InvalidParameter { name, .. } => name,
+                    _ => bs.first_grid_key(),
+                };
+                KeyError::new(Some("body"), key, err)
+            })?;
+            bodies.push((Some(e), body));
+        }
+        Ok(bodies)
+    }
+}
+
+impl Plan {
+    /// Validates a spec file into a plan; errors are located in the file. `out`
+    /// overrides `[output] dir`.
+    pub fn from_spec(spec: &SpecFile, out: Option<PathBuf>) -> Result<Self, SweepError> {
+        Self::new(&spec.spec, out).map_err(|e| spec.locate(e))
+    }
+
+    /// Validates a spec given as plain Rust values into a plan. `out` overrides
+    /// `[output] dir`.
+    pub fn new(spec: &Spec, out: Option<PathBuf>) -> Result<Self, KeyError> {
+        let s = spec;
+        let energy = positive(None, "energy", s.energy.unwrap_or(1.0))?;
+        let bs = s.body.clone().unwrap_or_default();
+        let mut bodies = vec![];
+        for (index, (ellipsoid, body)) in body_grid(&bs)?.into_iter().enumerate() {
             let modes = modes_for(spec, &body)?;
             bodies.push(BodyPoint {
-                index: 0,
-                ellipsoid: None,
+                index,
+                ellipsoid,
                 body,
                 modes,
             });
-        } else {
-            let e0 = Ellipsoid::default();
-            let dims = [
-                dim_values(spec, "a", &bs.a, e0.a)?,
-                dim_values(spec, "b", &bs.b, e0.b)?,
-                dim_values(spec, "c", &bs.c, e0.c)?,
-                dim_values(spec, "rho_s", &bs.rho_s, e0.rho_s)?,
-                dim_values(spec, "rho_f", &bs.rho_f, e0.rho_f)?,
-            ];
-            let total: usize = dims.iter().map(Vec::len).product();
-            if total > 1_000_000 {
-                return Err(spec.error_at(
-                    Some("body"),
-                    "a",
-                    format!("{total} bodies: at most 1000000"),
-                ));
-            }
-            for idx in 0..total {
-                let mut rem = idx;
-                let mut v = [0.0; 5];
-                for d in (0..5).rev() {
-                    v[d] = dims[d][rem % dims[d].len()];
-                    rem /= dims[d].len();
-                }
-                let e = Ellipsoid {
-                    a: v[0],
-                    b: v[1],
-                    c: v[2],
-                    rho_s: v[3],
-                    rho_f: v[4],
-                };
-                let body = Body::ellipsoid(e).map_err(|err| {
-                    let key = match &err {
-                        kirchhoff_dynamics::DynamicsError::InvalidParameter { name, .. } => name,
-                        _ => crate::spec::first_grid_key(&spec.spec),
-                    };
-                    spec.error_at(Some("body"), key, err)
-                })?;
-                let modes = modes_for(spec, &body)?;
-                bodies.push(BodyPoint {
-                    index: idx,
-                    ellipsoid: Some(e),
-                    body,
-                    modes,
-                });
-            }
         }
         let r = &s.ratio;
         let kinds = [
@@ -315,7 +320,7 @@ impl Plan {
             r.existence.is_some(),
         ];
         if kinds.iter().filter(|b| **b).count() != 1 {
-            return Err(spec.error_at(
+            return Err(KeyError::new(
                 Some("ratio"),
                 "linspace",
                 "[ratio] needs exactly one of linspace, logspace, values, existence",
@@ -323,7 +328,7 @@ impl Plan {
         }
         let ratio = if let Some(n) = r.existence {
             if n == 0 || n > 10_000_000 {
-                return Err(spec.error_at(
+                return Err(KeyError::new(
                     Some("ratio"),
                     "existence",
                     format!("{n}: allowed 1 ..= 10000000"),
@@ -331,7 +336,7 @@ impl Plan {
             }
             let end_points = r.end_points.unwrap_or(0);
             if end_points > 1_000_000 {
-                return Err(spec.error_at(
+                return Err(KeyError::new(
                     Some("ratio"),
                     "end_points",
                     format!("{end_points}: allowed 0 ..= 1000000"),
@@ -339,7 +344,7 @@ impl Plan {
             }
             let end_min = r.end_min.unwrap_or(1e-10);
             if !(1e-15..1e-2).contains(&end_min) {
-                return Err(spec.error_at(
+                return Err(KeyError::new(
                     Some("ratio"),
                     "end_min",
                     format!("{end_min}: allowed 1e-15 ..< 1e-2"),
@@ -357,7 +362,7 @@ impl Plan {
                 } else {
                     "end_min"
                 };
-                return Err(spec.error_at(
+                return Err(KeyError::new(
                     Some("ratio"),
                     key,
                     "end_points and end_min go with existence = n",
@@ -375,9 +380,9 @@ impl Plan {
                 logspace: r.logspace,
                 values: r.values.clone(),
             };
-            let v = expand(spec, "ratio", key, &g)?;
+            let v = expand("ratio", key, &g)?;
             if let Some(x) = v.iter().find(|x| **x <= 0.0) {
-                return Err(spec.error_at(
+                return Err(KeyError::new(
                     Some("ratio"),
                     key,
                     format!("ratio {x}: r = P·P/E must be > 0"),
@@ -397,7 +402,7 @@ impl Plan {
                     .iter()
                     .flat_map(|b| b.modes.iter().map(|m| m.existence(&b.body).1))
                     .fold(0.0f64, f64::max);
-                return Err(spec.error_at(
+                return Err(KeyError::new(
                     Some("ratio"),
                     key,
                     format!("ratio {x} is outside every mode's range (0 < r < {hi})"),
@@ -410,10 +415,10 @@ impl Plan {
             boundary_rtol: None,
             boundary_r_tol: None,
         });
-        let rtol = tolerance(spec, "rtol", t.rtol, 1e-10, 1e-14, 1e-3)?;
-        let boundary_rtol = tolerance(spec, "boundary_rtol", t.boundary_rtol, 1e-13, 1e-14, 1e-3)?;
+        let rtol = tolerance("rtol", t.rtol, 1e-10, 1e-14, 1e-3)?;
+        let boundary_rtol = tolerance("boundary_rtol", t.boundary_rtol, 1e-13, 1e-14, 1e-3)?;
         let boundary_r_tol =
-            tolerance(spec, "boundary_r_tol", t.boundary_r_tol, 1e-11, 1e-15, 1e-1)?;
+            tolerance("boundary_r_tol", t.boundary_r_tol, 1e-11, 1e-15, 1e-1)?;
         let out_dir = out
             .or_else(|| s.output.as_ref().and_then(|o| o.dir.clone()))
             .unwrap_or_else(|| PathBuf::from("results"));
@@ -432,7 +437,7 @@ impl Plan {
             .into_iter()
             .find(|k| k.1)
             .map_or("existence", |k| k.0);
-            return Err(spec.error_at(
+            return Err(KeyError::new(
                 Some("ratio"),
                 key,
                 format!("{n_points} points: at most 200000000"),

@@ -1,5 +1,8 @@
 //! Provenance recorded in every output table's key-value metadata.
 
+use crate::plan::Plan;
+use crate::spec::SpecFile;
+use kirchhoff_dynamics::Body;
 use std::time::{SystemTime, UNIX_EPOCH};
 
 /// The tool version.
@@ -41,9 +44,59 @@ pub fn base_metadata() -> Vec<(String, String)> {
         ("created".into(), now_rfc3339()),
         (
             "command_line".into(),
-            std::env::args().collect::<Vec<_>>().join(" "),
+            // (lossy: a non-UTF-8 argument is recorded, not a reason to fail)
+            std::env::args_os()
+                .map(|a| a.to_string_lossy().into_owned())
+                .collect::<Vec<_>>()
+                .join(" "),
         ),
     ]
+}
+
+/// Body parameters as provenance metadata (JSON).
+pub fn body_json(body: &Body) -> serde_json::Value {
+    let mut o = serde_json::json!({
+        "M": body.m(),
+        "I": body.i(),
+        "S": body.s(),
+    });
+    if let Some(e) = body.ellipsoid_params() {
+        o["ellipsoid"] = serde_json::json!({
+            "a": e.a, "b": e.b, "c": e.c, "rho_s": e.rho_s, "rho_f": e.rho_f
+        });
+    }
+    if let Some(ms) = body.solid_mass() {
+        o["M_s"] = ms.into();
+    }
+    o
+}
+
+/// A float as JSON, `null` when not finite.
+pub fn jnum(v: f64) -> serde_json::Value {
+    if v.is_finite() {
+        v.into()
+    } else {
+        serde_json::Value::Null
+    }
+}
+
+/// Provenance of a plan's tables: the common keys, the spec (path and text), the run's
+/// name, the bodies, the energy and the tolerances.
+pub fn plan_metadata(spec: &SpecFile, plan: &Plan) -> Vec<(String, String)> {
+    let mut meta = base_metadata();
+    meta.push(("spec_path".into(), spec.path.display().to_string()));
+    meta.push(("spec".into(), spec.text.clone()));
+    meta.push(("name".into(), plan.name.clone()));
+    let bodies: Vec<_> = plan.bodies.iter().map(|b| body_json(&b.body)).collect();
+    meta.push((
+        "bodies".into(),
+        serde_json::Value::Array(bodies).to_string(),
+    ));
+    meta.push(("energy".into(), plan.energy.to_string()));
+    meta.push(("rtol".into(), plan.rtol.to_string()));
+    meta.push(("boundary_rtol".into(), plan.boundary_rtol.to_string()));
+    meta.push(("boundary_r_tol".into(), plan.boundary_r_tol.to_string()));
+    meta
 }
 
 #[cfg(test)]

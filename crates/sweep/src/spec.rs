@@ -38,6 +38,7 @@
 //! Body keys given as grids make further dimensions of the sweep (a stability atlas
 //! across shapes); [`crate::plan`] expands them in row-major order.
 
+use crate::error::{SpecLocation, SweepError};
 use serde::Deserialize;
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -105,8 +106,8 @@ impl Default for Modes {
     }
 }
 
-/// The `[body]` table.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
+/// The `[body]` table (all keys absent: the paper's body).
+#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BodySpec {
     /// Semiaxis a.
@@ -163,8 +164,8 @@ pub struct OutputSpec {
     pub dir: Option<PathBuf>,
 }
 
-/// A whole spec file.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
+/// A whole spec file (all keys absent: the paper's body, every mode, no ratio grid yet).
+#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Spec {
     /// A name for the run (recorded in the metadata).
@@ -206,6 +207,51 @@ pub struct SpecFile {
     pub spec: Spec,
 }
 
+/// An error in a spec's values, found while planning from plain Rust values: the table
+/// (`None` for the top level), the key, and what is wrong. A [`SpecFile`] turns it into a
+/// located [`SweepError::Spec`]; without a file it is a [`SweepError::Usage`] naming the
+/// key.
+#[derive(Clone, Debug, PartialEq)]
+pub struct KeyError {
+    /// The table, e.g. `body`; `None` for a top-level key.
+    pub table: Option<String>,
+    /// The key.
+    pub key: String,
+    /// What is wrong and what is allowed.
+    pub message: String,
+}
+
+impl KeyError {
+    /// An error at `table.key`.
+    pub fn new(table: Option<&str>, key: &str, message: impl fmt::Display) -> Self {
+        Self {
+            table: table.map(str::to_string),
+            key: key.to_string(),
+            message: message.to_string(),
+        }
+    }
+
+    /// `table.key` (or `key` at the top level).
+    pub fn shown_key(&self) -> String {
+        match &self.table {
+            Some(t) => format!("{t}.{}", self.key),
+            None => self.key.clone(),
+        }
+    }
+}
+
+impl fmt::Display for KeyError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "key `{}`: {}", self.shown_key(), self.message)
+    }
+}
+
+impl From<KeyError> for SweepError {
+    fn from(e: KeyError) -> Self {
+        SweepError::Usage(e.to_string())
+    }
+}
+
 /// 1-based line and column of a byte offset.
 pub(crate) fn line_col(text: &str, offset: usize) -> (usize, usize) {
     let before = &text[..offset.min(text.len())];
@@ -230,14 +276,15 @@ fn key_at(text: &str, offset: usize) -> Option<String> {
 
 impl SpecFile {
     /// Reads and parses a spec; errors are usage errors with file:line:column and key.
-    pub fn read(path: &Path) -> anyhow::Result<Self> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| crate::usage(format!("SPEC: cannot read '{}': {e}", path.display())))?;
+    pub fn read(path: &Path) -> Result<Self, SweepError> {
+        let text = std::fs::read_to_string(path).map_err(|e| {
+            crate::error::usage(format!("SPEC: cannot read '{}': {e}", path.display()))
+        })?;
         Self::parse(path, text)
     }
 
     /// Parses spec text (see [`SpecFile::read`]).
-    pub fn parse(path: &Path, text: String) -> anyhow::Result<Self> {
+    pub fn parse(path: &Path, text: String) -> Result<Self, SweepError> {
         let spec = parse_toml(path, &text)?;
         Ok(Self {
             path: path.to_path_buf(),
@@ -246,14 +293,14 @@ impl SpecFile {
         })
     }
 
+    /// Locates a [`KeyError`] from planning in this file.
+    pub fn locate(&self, e: KeyError) -> SweepError {
+        self.error_at(e.table.as_deref(), &e.key, e.message)
+    }
+
     /// A usage error located at `key` (searched after the header `[table]`, or at the top
     /// level for `table = None`).
-    pub fn error_at(
-        &self,
-        table: Option<&str>,
-        key: &str,
-        msg: impl fmt::Display,
-    ) -> anyhow::Error {
+    pub fn error_at(&self, table: Option<&str>, key: &str, msg: impl fmt::Display) -> SweepError {
         let start = table
             .and_then(|t| self.text.find(&format!("[{t}]")))
             .unwrap_or(0);
@@ -270,44 +317,62 @@ impl SpecFile {
             Some(t) => format!("{t}.{key}"),
             None => key.to_string(),
         };
-        crate::usage(format!(
-            "{}:{l}:{c}: key `{shown}`: {msg}",
-            self.path.display()
-        ))
+        SweepError::Spec {
+            location: SpecLocation {
+                file: self.path.clone(),
+                line: l,
+                column: c,
+                key: Some(shown),
+            },
+            message: msg.to_string(),
+        }
     }
 }
 
 /// Deserializes TOML text; a failure is one usage error line
 /// `file:line:column: key `k`: message`.
-pub fn parse_toml<T: serde::de::DeserializeOwned>(path: &Path, text: &str) -> anyhow::Result<T> {
+pub fn parse_toml<T: serde::de::DeserializeOwned>(path: &Path, text: &str) -> Result<T, SweepError> {
     toml::from_str::<T>(text).map_err(|e| {
         let msg = e.message().replace('\n', " ");
-        let (loc, key) = match e.span() {
-            Some(s) => {
-                let (l, c) = line_col(text, s.start);
-                let key = unknown_key(&msg).or_else(|| key_at(text, s.start));
-                (format!("{l}:{c}"), key)
-            }
-            None => ("1:1".into(), None),
+        let ((line, column), key) = match e.span() {
+            Some(s) => (
+                line_col(text, s.start),
+                unknown_key(&msg).or_else(|| key_at(text, s.start)),
+            ),
+            None => ((1, 1), None),
         };
-        let key = key.map(|k| format!(" key `{k}`:")).unwrap_or_default();
-        crate::usage(format!("{}:{loc}:{key} {}", path.display(), msg.trim()))
+        SweepError::Spec {
+            location: SpecLocation {
+                file: path.to_path_buf(),
+                line,
+                column,
+                key,
+            },
+            message: msg.trim().to_string(),
+        }
     })
 }
 
 /// The first `[body]` key given as a grid (for error messages), `a` if none.
 pub fn first_grid_key(spec: &Spec) -> &'static str {
-    let Some(b) = &spec.body else { return "a" };
-    [
+    spec.body.as_ref().map_or("a", BodySpec::first_grid_key)
+}
+
+impl BodySpec {
+    /// The first key given as a grid (for error messages), `a` if none.
+    pub fn first_grid_key(&self) -> &'static str {
+        let b = self;
+        [
         ("a", &b.a),
         ("b", &b.b),
         ("c", &b.c),
         ("rho_s", &b.rho_s),
         ("rho_f", &b.rho_f),
     ]
-    .into_iter()
-    .find(|(_, d)| matches!(d, Some(Dim::Grid(_))))
-    .map_or("a", |(k, _)| k)
+        .into_iter()
+        .find(|(_, d)| matches!(d, Some(Dim::Grid(_))))
+        .map_or("a", |(k, _)| k)
+    }
 }
 
 /// The key named in an "unknown field `x`" message.

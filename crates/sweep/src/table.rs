@@ -3,7 +3,7 @@
 //! that is renamed into place on success: an interrupted run never leaves a truncated
 //! table.
 
-use anyhow::{Context, Result};
+use crate::error::{Result, SweepError, usage};
 use std::fs::File;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -137,23 +137,6 @@ pub fn temp_path(path: &Path) -> PathBuf {
     path.with_file_name(format!(".{name}.tmp-{}", std::process::id()))
 }
 
-/// Checks a table path (`--out`) and an optional figure path (`--plot`, `.svg` or
-/// `.png`) before any work: both writable, and not the same file.
-pub fn check_outputs(out: &Path, plot: Option<&Path>) -> Result<()> {
-    check_writable(out, "--out")?;
-    if let Some(p) = plot {
-        crate::plot::format_of(p, "--plot")?;
-        check_writable(p, "--plot")?;
-        if p == out {
-            return Err(crate::usage(format!(
-                "--plot: '{}' is also the --out table: give two different files",
-                p.display()
-            )));
-        }
-    }
-    Ok(())
-}
-
 /// Checks up front that a table can be written at `path` (its folder exists and is
 /// writable), so that bad output paths fail before any work. Creates nothing.
 pub fn check_writable(path: &Path, arg: &str) -> Result<()> {
@@ -162,15 +145,15 @@ pub fn check_writable(path: &Path, arg: &str) -> Result<()> {
         _ => PathBuf::from("."),
     };
     if path.file_name().is_none() || path.is_dir() {
-        return Err(crate::usage(format!(
+        return Err(usage(format!(
             "{arg}: '{}' is not a file path",
             path.display()
         )));
     }
     let meta = std::fs::metadata(&dir)
-        .map_err(|_| crate::usage(format!("{arg}: folder '{}' does not exist", dir.display())))?;
+        .map_err(|_| usage(format!("{arg}: folder '{}' does not exist", dir.display())))?;
     if !meta.is_dir() || meta.permissions().readonly() {
-        return Err(crate::usage(format!(
+        return Err(usage(format!(
             "{arg}: folder '{}' is not writable",
             dir.display()
         )));
@@ -183,7 +166,7 @@ pub fn check_writable(path: &Path, arg: &str) -> Result<()> {
             let _ = std::fs::remove_file(&probe);
             Ok(())
         }
-        Err(e) => Err(crate::usage(format!(
+        Err(e) => Err(usage(format!(
             "{arg}: folder '{}' is not writable ({e})",
             dir.display()
         ))),
@@ -305,8 +288,8 @@ mod sink {
             }
             let props = builder.build();
             let tmp = temp_path(path);
-            let file =
-                File::create(&tmp).with_context(|| format!("cannot create '{}'", tmp.display()))?;
+            let file = File::create(&tmp)
+                .map_err(|e| SweepError::io(format!("cannot create '{}'", tmp.display()), e))?;
             // The high-level writer sets up the Parquet schema and the embedded Arrow
             // schema; its low-level parts then let the columns be encoded in parallel.
             let parts = ArrowWriter::try_new(file, schema.clone(), Some(props))
@@ -394,8 +377,9 @@ mod sink {
             self.close_row_group()?;
             let w = self.writer.take().expect("finish once");
             w.close()?;
-            std::fs::rename(&self.tmp, &self.path)
-                .with_context(|| format!("cannot rename into '{}'", self.path.display()))?;
+            std::fs::rename(&self.tmp, &self.path).map_err(|e| {
+                SweepError::io(format!("cannot rename into '{}'", self.path.display()), e)
+            })?;
             self.renamed = true;
             Ok(self.rows)
         }
@@ -430,7 +414,7 @@ pub fn write_parquet(
     _table: &Table,
     _metadata: &[(String, String)],
 ) -> Result<usize> {
-    anyhow::bail!("this build of kirchhoff has no Parquet support (feature `parquet`)")
+    Err(SweepError::NoParquet)
 }
 
 #[cfg(all(test, feature = "parquet"))]

@@ -11,25 +11,49 @@
 //! zones tile `(0, r_max)` and the windows are listed inside them. For the paper's body this gives its eleven
 //! zones with the characters of §3.3 and §5 (tested).
 
+use crate::evaluate::{Row, RowStatus, evaluate_all};
 use crate::plan::Plan;
-use crate::run::{Row, evaluate_all};
+use crate::progress::{Progress, Silent};
+use crate::schema::mode_label;
 use kirchhoff_dynamics::Body;
 use kirchhoff_dynamics::planar::Mode;
 use kirchhoff_floquet::boundary::{find_crossing, trace_minus};
 use kirchhoff_floquet::{FloquetOptions, Stability, evaluate};
 use rayon::prelude::*;
 
+/// What a boundary is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum BoundaryKind {
+    /// An end of a mode's existence range (`2M_i`, `2M_k`) that is not a transition.
+    Existence,
+    /// The tumble/flutter transition (separatrix) `2M_i`.
+    Transition,
+    /// A change of stability, `Tr C = 3` or `−1`.
+    Stability,
+}
+
+impl BoundaryKind {
+    /// `existence`, `transition` or `stability`, as the tables write it.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            BoundaryKind::Existence => "existence",
+            BoundaryKind::Transition => "transition",
+            BoundaryKind::Stability => "stability",
+        }
+    }
+}
+
 /// A boundary in `r`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Boundary {
-    /// Mode name.
-    pub mode: String,
     /// The mode.
-    pub mode_id: Mode,
+    pub mode: Mode,
+    /// Its name for this body.
+    pub mode_name: &'static str,
     /// `r` of the boundary.
     pub r: f64,
-    /// `existence`, `transition` or `stability`.
-    pub kind: &'static str,
+    /// Existence limit, transition or stability boundary.
+    pub kind: BoundaryKind,
     /// Trace level of a stability boundary (3 or −1).
     pub level: Option<f64>,
     /// Bracket width left by the root finder.
@@ -55,10 +79,46 @@ pub struct Zone {
     pub r_lo: f64,
     /// Upper end in `r`.
     pub r_hi: f64,
-    /// Modes that exist.
-    pub present: Vec<String>,
-    /// Modes that are unstable.
-    pub unstable: Vec<String>,
+    /// Names of the modes that exist.
+    pub present: Vec<&'static str>,
+    /// Names of the modes that are unstable.
+    pub unstable: Vec<&'static str>,
+}
+
+/// Something the zone finder noticed and did not act on.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Warning {
+    /// A bracket of a stability change found in the sweep (at the sweep's tolerance) that
+    /// root finding at the boundary tolerance did not confirm; no boundary was recorded.
+    UnconfirmedBracket {
+        /// The mode's name.
+        mode: &'static str,
+        /// The level, 3 or −1.
+        level: f64,
+        /// The bracket.
+        lo: f64,
+        /// The bracket.
+        hi: f64,
+        /// Why root finding failed.
+        reason: String,
+    },
+}
+
+impl std::fmt::Display for Warning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Warning::UnconfirmedBracket {
+                mode,
+                level,
+                lo,
+                hi,
+                reason,
+            } => write!(
+                f,
+                "{mode}: no boundary Tr C = {level} confirmed in [{lo}, {hi}]: {reason}"
+            ),
+        }
+    }
 }
 
 /// Everything `kirchhoff zones` computes.
@@ -70,6 +130,8 @@ pub struct ZoneMap {
     pub boundaries: Vec<Boundary>,
     /// Zones and windows in order of `r`.
     pub zones: Vec<Zone>,
+    /// What was noticed and not acted on, in a fixed order.
+    pub warnings: Vec<Warning>,
 }
 
 /// `Tr C − level` of a row (±inf for an overflowed trace, whose sign is still right).
@@ -198,12 +260,22 @@ fn brackets(body: &Body, mode: Mode, rows: &[&Row], opts: &FloquetOptions) -> Ve
     out
 }
 
-/// Computes the zone map of the plan's single body.
-pub fn zone_map(plan: &Plan, min_width: f64) -> anyhow::Result<ZoneMap> {
+/// Computes the zone map of the plan's single body, silently.
+pub fn zone_map(plan: &Plan, min_width: f64) -> crate::Result<ZoneMap> {
+    zone_map_with(plan, min_width, &Silent)
+}
+
+/// Computes the zone map of the plan's single body, reporting the sweep and the root
+/// finding as two phases (`sweep`, `boundaries`) to `progress`.
+pub fn zone_map_with(
+    plan: &Plan,
+    min_width: f64,
+    progress: &dyn Progress,
+) -> crate::Result<ZoneMap> {
     let bp = &plan.bodies[0];
     let body = &bp.body;
     let points = plan.points();
-    let rows = evaluate_all(plan, &points, plan.rtol, "sweep");
+    let rows = evaluate_all(plan, &points, plan.rtol, "sweep", progress);
     let bopts = FloquetOptions::with_rtol(plan.boundary_rtol);
     // stability crossings per mode
     // brackets per mode in parallel (the extremum searches evaluate the trace)
@@ -213,7 +285,7 @@ pub fn zone_map(plan: &Plan, min_width: f64) -> anyhow::Result<ZoneMap> {
         .flat_map_iter(|&m| {
             let mut mr: Vec<&Row> = rows
                 .iter()
-                .filter(|r| r.mode_id == m && r.status == "ok")
+                .filter(|r| r.mode == m && r.status == RowStatus::Ok)
                 .collect();
             mr.sort_by(|a, b| a.ratio.total_cmp(&b.ratio));
             brackets(body, m, &mr, &bopts)
@@ -221,27 +293,26 @@ pub fn zone_map(plan: &Plan, min_width: f64) -> anyhow::Result<ZoneMap> {
                 .map(move |(lo, hi, level)| (m, lo, hi, level))
         })
         .collect();
-    let bar = crate::run::progress(jobs.len(), "boundaries");
-    let mut boundaries: Vec<Boundary> = jobs
+    progress.begin(jobs.len() as u64, "boundaries");
+    let found: Vec<Result<Boundary, Warning>> = jobs
         .par_iter()
-        .filter_map(|&(m, lo, hi, level)| {
+        .map(|&(m, lo, hi, level)| {
             let c = find_crossing(body, m, level, lo, hi, plan.boundary_r_tol, &bopts);
-            bar.inc(1);
+            progress.advance(1);
             // a bracket from the sweep (at rtol) that the tighter boundary tolerance does
             // not confirm is reported, not dropped silently
-            let c = c
-                .inspect_err(|e| {
-                    eprintln!(
-                        "warning: {}: no boundary Tr C = {level} confirmed in [{lo}, {hi}]: {e}",
-                        m.name(body)
-                    )
-                })
-                .ok();
-            c.map(|c| Boundary {
-                mode: m.name(body),
-                mode_id: m,
+            let c = c.map_err(|e| Warning::UnconfirmedBracket {
+                mode: mode_label(m, body),
+                level,
+                lo,
+                hi,
+                reason: e.to_string(),
+            })?;
+            Ok(Boundary {
+                mode: m,
+                mode_name: mode_label(m, body),
                 r: c.ratio,
-                kind: "stability",
+                kind: BoundaryKind::Stability,
                 level: Some(level),
                 bracket: Some(c.bracket),
                 check_offset: None,
@@ -250,33 +321,45 @@ pub fn zone_map(plan: &Plan, min_width: f64) -> anyhow::Result<ZoneMap> {
             })
         })
         .collect();
-    bar.finish_and_clear();
+    progress.end();
+    let mut warnings = vec![];
+    let mut boundaries = vec![];
+    for f in found {
+        match f {
+            Ok(b) => boundaries.push(b),
+            Err(w) => warnings.push(w),
+        }
+    }
     // independent check on both sides: h = 1e-8, or a quarter of the distance to the
     // nearest other boundary of the same mode where windows are narrower
     let snapshot = boundaries.clone();
     boundaries.par_iter_mut().for_each(|b| {
         let nearest = snapshot
             .iter()
-            .filter(|o| o.mode_id == b.mode_id && o.r != b.r)
+            .filter(|o| o.mode == b.mode && o.r != b.r)
             .map(|o| (o.r - b.r).abs())
             .fold(f64::INFINITY, f64::min);
         let h = 1e-8f64.min(0.25 * nearest);
         let level = b.level.unwrap_or(3.0);
         b.check_offset = Some(h);
-        b.check_below = trace_minus(body, b.mode_id, b.r - h, level, &bopts).ok();
-        b.check_above = trace_minus(body, b.mode_id, b.r + h, level, &bopts).ok();
+        b.check_below = trace_minus(body, b.mode, b.r - h, level, &bopts).ok();
+        b.check_above = trace_minus(body, b.mode, b.r + h, level, &bopts).ok();
     });
     // closed-form limits
     for &m in &bp.modes {
         let (lo, hi) = m.existence(body);
-        let name = m.name(body);
+        let name = mode_label(m, body);
         let t = m.transition(body);
-        for (r, kind) in [(lo, "existence"), (hi, "existence")] {
+        for r in [lo, hi] {
             if r > 0.0 {
-                let kind = if r == t { "transition" } else { kind };
+                let kind = if r == t {
+                    BoundaryKind::Transition
+                } else {
+                    BoundaryKind::Existence
+                };
                 boundaries.push(Boundary {
-                    mode: name.clone(),
-                    mode_id: m,
+                    mode: m,
+                    mode_name: name,
                     r,
                     kind,
                     level: None,
@@ -288,28 +371,34 @@ pub fn zone_map(plan: &Plan, min_width: f64) -> anyhow::Result<ZoneMap> {
             }
         }
     }
-    boundaries.sort_by(|a, b| a.r.total_cmp(&b.r).then(a.mode.cmp(&b.mode)));
+    boundaries.sort_by(|a, b| a.r.total_cmp(&b.r).then(a.mode_name.cmp(b.mode_name)));
     let zones = number_zones(plan, body, &bp.modes, &boundaries, min_width);
     Ok(ZoneMap {
         rows,
         boundaries,
         zones,
+        warnings,
     })
 }
 
 /// Character of an interval: (present, unstable) mode names, evaluated at `r`.
-fn character(plan: &Plan, body: &Body, modes: &[Mode], r: f64) -> (Vec<String>, Vec<String>) {
+fn character(
+    plan: &Plan,
+    body: &Body,
+    modes: &[Mode],
+    r: f64,
+) -> (Vec<&'static str>, Vec<&'static str>) {
     let mut present = vec![];
     let mut unstable = vec![];
     for &m in modes {
         let (lo, hi) = m.existence(body);
         if r > lo && r < hi {
-            present.push(m.name(body));
+            present.push(mode_label(m, body));
             let opts = FloquetOptions::with_rtol(plan.boundary_rtol);
             if let Ok(res) = evaluate(body, m, r, 1.0, &opts)
                 && res.stability != Stability::Stable
             {
-                unstable.push(m.name(body));
+                unstable.push(mode_label(m, body));
             }
         }
     }
@@ -337,7 +426,8 @@ fn number_zones(
     cuts.sort_by(f64::total_cmp);
     cuts.dedup();
     let intervals: Vec<(f64, f64)> = cuts.windows(2).map(|w| (w[0], w[1])).collect();
-    let chars: Vec<(Vec<String>, Vec<String>)> = intervals
+    type Character = (Vec<&'static str>, Vec<&'static str>);
+    let chars: Vec<Character> = intervals
         .par_iter()
         .map(|&(lo, hi)| character(plan, body, modes, 0.5 * (lo + hi)))
         .collect();

@@ -5,7 +5,8 @@
 use crate::commands::integrate::check_rtol;
 use crate::commands::trajectory::{IcArgs, describe};
 use crate::usage;
-use crate::util::{BodyArgs, jnum, positive};
+use crate::args::{BodyArgs, positive};
+use kirchhoff_sweep::provenance::jnum;
 use anyhow::Result;
 use kirchhoff_dynamics::ode::OdeOptions;
 use kirchhoff_dynamics::trajectory::{LyapunovOptions, largest_lyapunov};
@@ -103,7 +104,7 @@ mod tests {
     //! (T_c flipping, Zone 3) and flutterregular/flutterchaotic (spinning near F_bc,
     //! Zone 10), initial conditions from the caption presets.
     use super::*;
-    use crate::commands::trajectory::find_preset;
+    use kirchhoff_sweep::paper::find_preset;
     use kirchhoff_dynamics::Body;
     use kirchhoff_dynamics::ode::{Direction, OdeOptions};
     use kirchhoff_dynamics::trajectory::{Lyapunov, Plane, poincare_section};

@@ -3,170 +3,26 @@
 //! (momenta, invariants and, with `--body-frame`, the orientation quaternion and the
 //! centre of mass in the lab frame) and optionally a figure like the paper's.
 //!
-//! The caption presets come from `tests/data/captions.json` (embedded at build time):
-//! every initial condition printed in the paper's captions, with its figure label,
-//! colour label, zone and the printed invariants. It is the one source of truth for
-//! `--figure`.
+//! The caption presets are [`kirchhoff_sweep::paper`]'s: every initial condition printed
+//! in the paper's captions, with its figure label, colour label, zone and the printed
+//! invariants. It is the one source of truth for `--figure`.
 
-use crate::commands::integrate::{
-    Sampled, check_rtol, initial_condition, max_drift, sample_trajectory, trajectory_table,
-};
+use crate::commands::integrate::{check_rtol, initial_condition};
+use kirchhoff_sweep::schema::{push_body_frame_columns, trajectory_table};
+use kirchhoff_sweep::trajectory::{Sampled, max_drift, sample_trajectory};
 use crate::plot::render;
 use crate::plot_trajectory::TrajectoryFigure;
-use crate::provenance::base_metadata;
-use crate::table::{Column, write_parquet};
+use kirchhoff_sweep::provenance::base_metadata;
+use kirchhoff_sweep::table::write_parquet;
 use crate::usage;
-use crate::util::{BodyArgs, body_json, jnum, positive};
+use crate::args::{BodyArgs, positive};
+use kirchhoff_sweep::provenance::{body_json, jnum};
 use anyhow::Result;
+use kirchhoff_sweep::paper::{Preset, find_preset, presets};
 use kirchhoff_dynamics::ode::OdeOptions;
 use kirchhoff_dynamics::trajectory::{IDENTITY, sample_body_frame};
 use kirchhoff_dynamics::{Body, State};
-use serde::Deserialize;
 use std::path::PathBuf;
-use std::sync::OnceLock;
-
-/// The paper's caption data (see `tests/data/README.md`).
-const CAPTIONS_JSON: &str = include_str!("../../../../tests/data/captions.json");
-
-/// One initial condition printed in a figure caption of the paper.
-#[derive(Clone, Debug, Deserialize)]
-pub struct Preset {
-    /// The figure's LaTeX label, e.g. `tcflipreg`.
-    pub figure: String,
-    /// The curve's label (a colour, panel-prefixed for `zone2fol`), `main` if alone.
-    pub label: String,
-    /// The zone as printed (`null` for the pure-mode figures).
-    pub zone: Option<i64>,
-    /// Printed `P`.
-    pub p: [f64; 3],
-    /// Printed `L`.
-    pub l: [f64; 3],
-    /// Printed `P·P`.
-    pub p_dot_p: f64,
-    /// Printed `L·P`.
-    pub l_dot_p: f64,
-    /// Printed `E`.
-    pub energy: f64,
-    /// Printed ratio (the paper's `P·P/(E M_s)` axis, numerically `P·P/E`).
-    pub ratio: Option<f64>,
-    /// The printed strings (they carry the number of decimals).
-    pub printed_text: PrintedText,
-    /// Per printed quantity: does the computed value round to the printed one.
-    pub consistent: std::collections::BTreeMap<String, bool>,
-    /// Explanation of mismatches, if any.
-    pub note: Option<String>,
-}
-
-/// Printed strings of a caption IC.
-#[derive(Clone, Debug, Deserialize)]
-pub struct PrintedText {
-    /// Components of `P` as printed.
-    pub p: [String; 3],
-    /// Components of `L` as printed.
-    pub l: [String; 3],
-}
-
-impl Preset {
-    /// The state `(P, L)`.
-    pub fn state(&self) -> State {
-        [
-            self.p[0], self.p[1], self.p[2], self.l[0], self.l[1], self.l[2],
-        ]
-    }
-
-    /// `figure:label` with the label normalised (lower case, letters and digits).
-    pub fn id(&self) -> String {
-        format!("{}:{}", self.figure, normalize(&self.label))
-    }
-
-    /// Whether the printed `P·P`, `L·P` and `E` are all consistent with the printed IC.
-    pub fn invariants_consistent(&self) -> bool {
-        ["p_dot_p", "l_dot_p", "energy"]
-            .iter()
-            .all(|k| self.consistent.get(*k).copied().unwrap_or(true))
-    }
-}
-
-#[derive(Deserialize)]
-struct CaptionsFile {
-    entries: Vec<serde_json::Value>,
-}
-
-/// Lower case letters and digits only: `(a) reddish-brown` → `areddishbrown`.
-pub fn normalize(s: &str) -> String {
-    s.chars()
-        .filter(|c| c.is_ascii_alphanumeric())
-        .map(|c| c.to_ascii_lowercase())
-        .collect()
-}
-
-/// Every caption initial condition, in caption order.
-pub fn presets() -> &'static [Preset] {
-    static P: OnceLock<Vec<Preset>> = OnceLock::new();
-    P.get_or_init(|| {
-        let f: CaptionsFile =
-            serde_json::from_str(CAPTIONS_JSON).expect("captions.json is valid JSON");
-        f.entries
-            .into_iter()
-            .filter(|e| e["kind"] == "initial_condition")
-            .map(|e| serde_json::from_value(e).expect("caption entry matches Preset"))
-            .collect()
-    })
-}
-
-/// The preset named `NAME[:LABEL]` (figure label, then the curve label normalised as
-/// in [`normalize`]; a unique substring of the label is enough; the label may be
-/// omitted when the figure has one initial condition).
-pub fn find_preset(spec: &str) -> Result<&'static Preset> {
-    let (fig, label) = match spec.split_once(':') {
-        Some((f, l)) => (f.trim(), Some(normalize(l))),
-        None => (spec.trim(), None),
-    };
-    let all = presets();
-    let of_fig: Vec<&Preset> = all
-        .iter()
-        .filter(|p| p.figure.eq_ignore_ascii_case(fig))
-        .collect();
-    if of_fig.is_empty() {
-        let mut figs: Vec<&str> = all.iter().map(|p| p.figure.as_str()).collect();
-        figs.dedup();
-        return Err(usage(format!(
-            "--figure: unknown figure '{fig}'; the captions have: {}",
-            figs.join(", ")
-        )));
-    }
-    let labels = || {
-        of_fig
-            .iter()
-            .map(|p| normalize(&p.label))
-            .collect::<Vec<_>>()
-            .join(", ")
-    };
-    match label {
-        None if of_fig.len() == 1 => Ok(of_fig[0]),
-        None => Err(usage(format!(
-            "--figure: {fig} has {} initial conditions: use {fig}:LABEL with LABEL one of {}",
-            of_fig.len(),
-            labels()
-        ))),
-        Some(l) => {
-            if let Some(p) = of_fig.iter().find(|p| normalize(&p.label) == l) {
-                return Ok(p);
-            }
-            let hits: Vec<&&Preset> = of_fig
-                .iter()
-                .filter(|p| normalize(&p.label).contains(&l))
-                .collect();
-            match hits.as_slice() {
-                [one] => Ok(one),
-                _ => Err(usage(format!(
-                    "--figure: {fig} has no unique label '{l}'; labels: {}",
-                    labels()
-                ))),
-            }
-        }
-    }
-}
 
 /// The initial condition arguments shared by `trajectory`, `poincare` and `lyapunov`.
 #[derive(clap::Args, Clone, Debug)]
@@ -330,7 +186,7 @@ pub fn run(args: Args) -> Result<()> {
         .out
         .as_ref()
         .ok_or_else(|| usage("--out: missing (the output Parquet file)"))?;
-    crate::table::check_outputs(out, args.plot.as_deref())?;
+    crate::args::check_outputs(out, args.plot.as_deref())?;
     let opts = OdeOptions {
         rtol,
         atol: rtol,
@@ -352,20 +208,7 @@ pub fn run(args: Args) -> Result<()> {
     };
     let mut table = trajectory_table(&body, &sampled);
     if let Some(f) = &frame {
-        for (k, name) in ["q_w", "q_x", "q_y", "q_z"].iter().enumerate() {
-            table.push(
-                name,
-                "unit quaternion (body to lab)",
-                Column::F64(f.q.iter().map(|q| q[k]).collect()),
-            );
-        }
-        for (k, name) in ["x", "y", "z"].iter().enumerate() {
-            table.push(
-                name,
-                "length (centre of mass, lab frame)",
-                Column::F64(f.r.iter().map(|r| r[k]).collect()),
-            );
-        }
+        push_body_frame_columns(&mut table, f);
     }
     let drift = max_drift(&body, &sampled.x);
     let mut meta = base_metadata();

@@ -4,6 +4,7 @@
 
 use crate::UsageError;
 use crate::commands;
+use kirchhoff_sweep::SweepError;
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
@@ -98,6 +99,11 @@ pub fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             if let Some(u) = e.downcast_ref::<UsageError>() {
+                eprintln!("error: {u}");
+                ExitCode::from(2)
+            } else if let Some(u) = e.downcast_ref::<SweepError>()
+                && u.is_usage()
+            {
                 eprintln!("error: {u}");
                 ExitCode::from(2)
             } else {

@@ -588,7 +588,7 @@ label = "a-family"
 p = "-?,0,0"
 l = "0,+?,0"
 vary = "l_c"
-values = [0.01, 0.5, 2.0]
+grid = { values = [0.01, 0.5, 2.0] }
 
 [[member]]
 label = "given"
@@ -676,7 +676,7 @@ fn ensemble_spec_errors_are_located_and_write_nothing() {
             "s.toml:2:1: key `rtol`",
         ),
         (
-            "t_end = 1\n[[member]]\np = \"1,0,0\"\nvary = \"l_q\"\nvalues = [1]\n",
+            "t_end = 1\n[[member]]\np = \"1,0,0\"\nvary = \"l_q\"\ngrid = { values = [1] }\n",
             "member[0].vary",
         ),
         (

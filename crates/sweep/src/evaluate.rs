@@ -1,13 +1,37 @@
-//! Evaluation of plan points in parallel (rayon, input order kept), progress bars, and
-//! the stability table.
+//! Evaluation of plan points in parallel (rayon, input order kept): the rows of the
+//! stability table.
 
+use crate::error::{SweepError, usage};
 use crate::plan::{Plan, Point};
-use crate::table::{Column, Table};
-use kirchhoff_dynamics::planar::Mode;
+use crate::progress::Progress;
+use crate::schema::mode_label;
+use kirchhoff_dynamics::planar::{Family, Mode};
 use kirchhoff_floquet::{
-    BatchPoint, FloquetError, FloquetOptions, FloquetResult, evaluate, evaluate_many,
+    BatchPoint, FloquetError, FloquetOptions, FloquetResult, Stability, evaluate, evaluate_many,
 };
 use rayon::prelude::*;
+
+/// What became of a point.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum RowStatus {
+    /// Evaluated.
+    Ok,
+    /// The mode does not exist at this ratio.
+    Absent,
+    /// The evaluation failed (the row's `error` says why).
+    Failed,
+}
+
+impl RowStatus {
+    /// `ok`, `absent` or `failed`, as the tables write it.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            RowStatus::Ok => "ok",
+            RowStatus::Absent => "absent",
+            RowStatus::Failed => "failed",
+        }
+    }
+}
 
 /// One evaluated point: a row of `stability.parquet`.
 #[derive(Clone, Debug, PartialEq)]
@@ -16,12 +40,12 @@ pub struct Row {
     pub index: usize,
     /// Body grid index.
     pub body_index: usize,
-    /// Mode name.
-    pub mode: String,
-    /// Mode (for analysis).
-    pub mode_id: Mode,
-    /// `tumble` / `flutter`.
-    pub family: &'static str,
+    /// The mode.
+    pub mode: Mode,
+    /// Its name for this body (`T_a` … `F_ac`).
+    pub mode_name: &'static str,
+    /// Tumble or flutter.
+    pub family: Family,
     /// `r = P·P/E`.
     pub ratio: f64,
     /// `r / M_s` (ellipsoids only).
@@ -40,8 +64,8 @@ pub struct Row {
     pub mu: Option<f64>,
     /// `λ = μ/τ`.
     pub lambda: Option<f64>,
-    /// `stable` / `unstable` / `unstable_flip`.
-    pub stability: Option<&'static str>,
+    /// The classification.
+    pub stability: Option<Stability>,
     /// Uncertainty of `Tr C` (within it of 3 or −1 counts as marginal: stable).
     pub trace_tol: Option<f64>,
     /// `|det C − 1|`.
@@ -52,8 +76,8 @@ pub struct Row {
     pub closure_error: Option<f64>,
     /// Accepted steps.
     pub steps: Option<i64>,
-    /// `ok`, `absent` (mode does not exist at this ratio) or `failed`.
-    pub status: &'static str,
+    /// Evaluated, absent (the mode does not exist at this ratio) or failed.
+    pub status: RowStatus,
     /// The error of a failed point.
     pub error: Option<String>,
 }
@@ -61,7 +85,7 @@ pub struct Row {
 /// Evaluates one point; never fails (a failure is a row with `status = failed`).
 pub fn evaluate_point(plan: &Plan, p: &Point, rtol: f64) -> Row {
     let mut row = skeleton(plan, p);
-    if row.status == "ok" {
+    if row.status == RowStatus::Ok {
         let b = &plan.bodies[p.body];
         fill(
             &mut row,
@@ -92,7 +116,7 @@ fn fill_rows(plan: &Plan, points: &[Point], rtol: f64, rows: &mut [Row]) {
     let (idx, batch): (Vec<usize>, Vec<BatchPoint<'_>>) = points
         .iter()
         .enumerate()
-        .filter(|(i, _)| rows[*i].status == "ok")
+        .filter(|(i, _)| rows[*i].status == RowStatus::Ok)
         .map(|(i, p)| {
             let point = BatchPoint {
                 body: &plan.bodies[p.body].body,
@@ -117,9 +141,9 @@ fn skeleton(plan: &Plan, p: &Point) -> Row {
     Row {
         index: p.index,
         body_index: b.index,
-        mode: p.mode.name(body),
-        mode_id: p.mode,
-        family: p.mode.family.as_str(),
+        mode: p.mode,
+        mode_name: mode_label(p.mode, body),
+        family: p.mode.family,
         ratio: p.ratio,
         ratio_over_ms: ms.map(|m| p.ratio / m),
         energy: plan.energy,
@@ -136,9 +160,9 @@ fn skeleton(plan: &Plan, p: &Point) -> Row {
         closure_error: None,
         steps: None,
         status: if p.ratio > lo && p.ratio < hi {
-            "ok"
+            RowStatus::Ok
         } else {
-            "absent"
+            RowStatus::Absent
         },
         error: None,
     }
@@ -156,7 +180,7 @@ fn fill(row: &mut Row, res: Result<FloquetResult, FloquetError>) {
                 Some(tr_n.abs().log10() + res.log_scale / std::f64::consts::LN_10);
             row.mu = Some(res.mu);
             row.lambda = Some(res.lambda);
-            row.stability = Some(res.stability.as_str());
+            row.stability = Some(res.stability);
             row.trace_tol = Some(res.trace_tolerance);
             row.det_residual = Some(res.det_residual);
             row.first_integral_drift = Some(res.first_integral_drift);
@@ -164,38 +188,34 @@ fn fill(row: &mut Row, res: Result<FloquetResult, FloquetError>) {
             row.steps = Some(res.stats.accepted as i64);
         }
         Err(e) => {
-            row.status = "failed";
+            row.status = RowStatus::Failed;
             row.error = Some(format!("{e:#}"));
         }
     }
 }
 
-/// A progress bar on stderr with rate and ETA (hidden when stderr is not a terminal).
-pub fn progress(n: usize, what: &str) -> indicatif::ProgressBar {
-    let bar = indicatif::ProgressBar::new(n as u64);
-    if let Ok(style) = indicatif::ProgressStyle::with_template(
-        "{msg:>12} [{elapsed_precise}] {wide_bar} {pos}/{len} ({per_sec}, ETA {eta})",
-    ) {
-        bar.set_style(style);
-    }
-    bar.set_message(what.to_string());
-    bar
-}
-
-/// Evaluates points in parallel, results in input order.
-pub fn evaluate_all(plan: &Plan, points: &[Point], rtol: f64, what: &str) -> Vec<Row> {
-    let bar = progress(points.len(), what);
-    let rows = evaluate_with_bar(plan, points, rtol, &bar);
-    bar.finish_and_clear();
-    rows
-}
-
-/// Evaluates points in parallel, results in input order, advancing `bar`.
-pub fn evaluate_with_bar(
+/// Evaluates points in parallel, results in input order, reporting each finished chunk
+/// to `progress` (as one phase `what`).
+pub fn evaluate_all(
     plan: &Plan,
     points: &[Point],
     rtol: f64,
-    bar: &indicatif::ProgressBar,
+    what: &str,
+    progress: &dyn Progress,
+) -> Vec<Row> {
+    progress.begin(points.len() as u64, what);
+    let rows = evaluate_in_phase(plan, points, rtol, progress);
+    progress.end();
+    rows
+}
+
+/// Evaluates points in parallel, results in input order, advancing `progress` by each
+/// finished chunk (inside a phase the caller began).
+pub fn evaluate_in_phase(
+    plan: &Plan,
+    points: &[Point],
+    rtol: f64,
+    progress: &dyn Progress,
 ) -> Vec<Row> {
     // Chunks of consecutive points (each chunk fills the SIMD lanes), many more chunks
     // than threads so that rayon can balance cheap and costly stretches.
@@ -206,88 +226,16 @@ pub fn evaluate_with_bar(
         .zip(points.par_chunks(chunk))
         .for_each(|(r, c)| {
             fill_rows(plan, c, rtol, r);
-            bar.inc(c.len() as u64);
+            progress.advance(c.len() as u64);
         });
     rows
 }
 
-/// The rows as a table (the `stability.parquet` schema).
-pub fn rows_table(rows: &[Row]) -> Table {
-    type Build = fn(&[Row]) -> Column;
-    fn opt(rows: &[Row], g: impl Fn(&Row) -> Option<f64>) -> Column {
-        Column::OptF64(rows.iter().map(g).collect())
-    }
-    // (name, unit, column builder): the columns are built in parallel
-    let columns: [(&str, &str, Build); 21] = [
-        ("index", "", |rows| {
-            Column::I64(rows.iter().map(|r| r.index as i64).collect())
-        }),
-        ("body_index", "", |rows| {
-            Column::I64(rows.iter().map(|r| r.body_index as i64).collect())
-        }),
-        ("mode", "", |rows| {
-            Column::categories(rows.iter().map(|r| Some(r.mode.as_str())), false)
-        }),
-        ("family", "", |rows| {
-            Column::categories(rows.iter().map(|r| Some(r.family)), false)
-        }),
-        ("r", "P.P/E (mass)", |rows| {
-            Column::F64(rows.iter().map(|r| r.ratio).collect())
-        }),
-        ("r_over_ms", "P.P/(E M_s)", |rows| {
-            opt(rows, |r| r.ratio_over_ms)
-        }),
-        ("energy", "energy", |rows| {
-            Column::F64(rows.iter().map(|r| r.energy).collect())
-        }),
-        ("k", "elliptic modulus", |rows| opt(rows, |r| r.k)),
-        ("period", "time", |rows| opt(rows, |r| r.period)),
-        ("trace", "Tr C", |rows| opt(rows, |r| r.trace)),
-        ("log10_abs_trace", "log10|Tr C|", |rows| {
-            opt(rows, |r| r.log10_abs_trace)
-        }),
-        ("mu", "ln|multiplier| per period", |rows| {
-            opt(rows, |r| r.mu)
-        }),
-        ("lambda", "1/time", |rows| opt(rows, |r| r.lambda)),
-        ("stability", "", |rows| {
-            Column::categories(rows.iter().map(|r| r.stability), true)
-        }),
-        ("trace_tol", "uncertainty of Tr C", |rows| {
-            opt(rows, |r| r.trace_tol)
-        }),
-        ("det_residual", "|det C - 1|", |rows| {
-            opt(rows, |r| r.det_residual)
-        }),
-        ("first_integral_drift", "relative", |rows| {
-            opt(rows, |r| r.first_integral_drift)
-        }),
-        ("closure_error", "relative", |rows| {
-            opt(rows, |r| r.closure_error)
-        }),
-        ("steps", "accepted steps", |rows| {
-            Column::OptI64(rows.iter().map(|r| r.steps).collect())
-        }),
-        ("status", "ok | absent | failed", |rows| {
-            Column::categories(rows.iter().map(|r| Some(r.status)), false)
-        }),
-        ("error", "", |rows| {
-            Column::OptStr(rows.iter().map(|r| r.error.clone()).collect())
-        }),
-    ];
-    let built: Vec<(&str, &str, Column)> = columns
-        .par_iter()
-        .map(|&(name, unit, build)| (name, unit, build(rows)))
-        .collect();
-    let mut t = Table::default();
-    for (name, unit, data) in built {
-        t.push(name, unit, data);
-    }
-    t
-}
-
 /// Runs `f` on a rayon pool of `threads` threads (0 = all cores).
-pub fn with_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> anyhow::Result<T> {
+pub fn with_threads<T: Send>(
+    threads: usize,
+    f: impl FnOnce() -> T + Send,
+) -> Result<T, SweepError> {
     check_threads(threads)?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
@@ -296,9 +244,9 @@ pub fn with_threads<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> an
 }
 
 /// `--threads` must be 0 (all cores) or at most 4096.
-pub fn check_threads(threads: usize) -> anyhow::Result<()> {
+pub fn check_threads(threads: usize) -> Result<(), SweepError> {
     if threads > 4096 {
-        return Err(crate::usage(format!(
+        return Err(usage(format!(
             "--threads: {threads}: allowed 0 (all cores) ..= 4096"
         )));
     }
@@ -332,7 +280,7 @@ mod tests {
         let points = plan.points();
         assert!(points.len() > 300);
         let batched = evaluate_points(&plan, &points, 1e-10);
-        let parallel = evaluate_with_bar(&plan, &points, 1e-10, &indicatif::ProgressBar::hidden());
+        let parallel = evaluate_in_phase(&plan, &points, 1e-10, &crate::progress::Silent);
         for (p, (b, q)) in points.iter().zip(batched.iter().zip(&parallel)) {
             let single = evaluate_point(&plan, p, 1e-10);
             assert_eq!(format!("{b:?}"), format!("{single:?}"));

@@ -1,6 +1,6 @@
 //! `kirchhoff body`: the tensors of an ellipsoid in a fluid.
 
-use crate::util::BodyArgs;
+use crate::args::BodyArgs;
 use anyhow::Result;
 
 /// Arguments of `kirchhoff body`.

@@ -1,17 +1,18 @@
 //! `kirchhoff zones [SPEC]`: the stability diagram, its boundaries and zones, as tables
 //! and figures (what `make zones` runs).
 
-use crate::commands::sweep::{plan_metadata, prepare_out_dir};
-use crate::plan::{Plan, RatioGrid};
-use crate::run::{rows_table, with_threads};
-use crate::spec::SpecFile;
-use crate::table::{Column, Table, write_parquet};
-use crate::zones::{ZoneMap, zone_map};
+use crate::commands::sweep::prepare_out_dir;
+use crate::progress::Bar;
 use anyhow::Result;
+use kirchhoff_sweep::evaluate::{check_threads, with_threads};
+use kirchhoff_sweep::paper;
+use kirchhoff_sweep::plan::{Plan, RatioGrid};
+use kirchhoff_sweep::provenance::plan_metadata;
+use kirchhoff_sweep::schema::{boundaries_table, rows_table, zones_table};
+use kirchhoff_sweep::spec::SpecFile;
+use kirchhoff_sweep::table::write_parquet;
+use kirchhoff_sweep::zones::{ZoneMap, zone_map_with};
 use std::path::PathBuf;
-
-/// The default spec, compiled in, used when no SPEC is given.
-pub const DEFAULT_SPEC: &str = include_str!("../../../../sweeps/zones.toml");
 
 /// Arguments of `kirchhoff zones`.
 #[derive(clap::Args, Debug)]
@@ -27,106 +28,6 @@ pub struct Args {
     /// Skip the figures.
     #[arg(long)]
     pub no_plot: bool,
-}
-
-/// The boundaries as a table.
-pub fn boundaries_table(map: &ZoneMap, ms: Option<f64>) -> Table {
-    let b = &map.boundaries;
-    let mut t = Table::default();
-    t.push(
-        "mode",
-        "",
-        Column::Str(b.iter().map(|x| x.mode.clone()).collect()),
-    );
-    t.push("r", "P.P/E", Column::F64(b.iter().map(|x| x.r).collect()));
-    t.push(
-        "r_over_ms",
-        "P.P/(E M_s)",
-        Column::OptF64(b.iter().map(|x| ms.map(|m| x.r / m)).collect()),
-    );
-    t.push(
-        "kind",
-        "existence | transition | stability",
-        Column::Str(b.iter().map(|x| x.kind.to_string()).collect()),
-    );
-    t.push(
-        "level",
-        "Tr C at the boundary",
-        Column::OptF64(b.iter().map(|x| x.level).collect()),
-    );
-    t.push(
-        "bracket",
-        "final bracket width in r",
-        Column::OptF64(b.iter().map(|x| x.bracket).collect()),
-    );
-    t.push(
-        "check_offset",
-        "h in r",
-        Column::OptF64(b.iter().map(|x| x.check_offset).collect()),
-    );
-    t.push(
-        "check_below",
-        "Tr C - level at r - h",
-        Column::OptF64(b.iter().map(|x| x.check_below).collect()),
-    );
-    t.push(
-        "check_above",
-        "Tr C - level at r + h",
-        Column::OptF64(b.iter().map(|x| x.check_above).collect()),
-    );
-    t
-}
-
-/// The zones as a table.
-pub fn zones_table(map: &ZoneMap, ms: Option<f64>) -> Table {
-    let z = &map.zones;
-    let mut t = Table::default();
-    t.push(
-        "zone",
-        "",
-        Column::Str(z.iter().map(|x| x.zone.clone()).collect()),
-    );
-    t.push(
-        "number",
-        "",
-        Column::I64(z.iter().map(|x| i64::from(x.number)).collect()),
-    );
-    t.push(
-        "fine_window",
-        "fine window (sub-zone)",
-        Column::Bool(z.iter().map(|x| x.window).collect()),
-    );
-    t.push(
-        "r_lo",
-        "P.P/E",
-        Column::F64(z.iter().map(|x| x.r_lo).collect()),
-    );
-    t.push(
-        "r_hi",
-        "P.P/E",
-        Column::F64(z.iter().map(|x| x.r_hi).collect()),
-    );
-    t.push(
-        "r_lo_over_ms",
-        "",
-        Column::OptF64(z.iter().map(|x| ms.map(|m| x.r_lo / m)).collect()),
-    );
-    t.push(
-        "r_hi_over_ms",
-        "",
-        Column::OptF64(z.iter().map(|x| ms.map(|m| x.r_hi / m)).collect()),
-    );
-    t.push(
-        "modes_present",
-        "comma separated",
-        Column::Str(z.iter().map(|x| x.present.join(",")).collect()),
-    );
-    t.push(
-        "modes_unstable",
-        "comma separated",
-        Column::Str(z.iter().map(|x| x.unstable.join(",")).collect()),
-    );
-    t
 }
 
 /// Prints the zone table.
@@ -156,28 +57,25 @@ pub fn print_zones(map: &ZoneMap, ms: Option<f64>) {
 
 /// Runs `kirchhoff zones`.
 pub fn run(args: Args) -> Result<()> {
-    crate::run::check_threads(args.threads)?;
+    check_threads(args.threads)?;
     let spec = match &args.spec {
         Some(p) => SpecFile::read(p)?,
-        None => SpecFile::parse(
-            std::path::Path::new("sweeps/zones.toml (built in)"),
-            DEFAULT_SPEC.to_string(),
-        )?,
+        None => paper::zones_spec(),
     };
     let plan = Plan::from_spec(&spec, args.out.clone())?;
     if plan.bodies.len() != 1 {
         return Err(spec.error_at(
             Some("body"),
-            crate::spec::first_grid_key(&spec.spec),
+            kirchhoff_sweep::spec::first_grid_key(&spec.spec),
             format!("zones needs one body, the spec has {}", plan.bodies.len()),
-        ));
+        ).into());
     }
     if !matches!(plan.ratio, RatioGrid::Existence { .. }) {
         return Err(spec.error_at(
             Some("ratio"),
             "existence",
             "zones samples every mode over its existence range: use existence = n",
-        ));
+        ).into());
     }
     let min_width = spec
         .spec
@@ -190,7 +88,7 @@ pub fn run(args: Args) -> Result<()> {
             Some("zones"),
             "min_width",
             format!("{min_width}: must be a finite number >= 0"),
-        ));
+        ).into());
     }
     let bp = &plan.bodies[0];
     if bp.modes.iter().all(|m| {
@@ -201,11 +99,14 @@ pub fn run(args: Args) -> Result<()> {
             None,
             "modes",
             "none of the modes exists for this body (empty existence ranges)",
-        ));
+        ).into());
     }
     prepare_out_dir(&plan.out_dir)?;
     let started = std::time::Instant::now();
-    let map = with_threads(args.threads, || zone_map(&plan, min_width))??;
+    let map = with_threads(args.threads, || zone_map_with(&plan, min_width, &Bar::new()))??;
+    for w in &map.warnings {
+        eprintln!("warning: {w}");
+    }
     let map_secs = started.elapsed().as_secs_f64();
     let ms = plan.bodies[0].body.solid_mass();
     let mut meta = plan_metadata(&spec, &plan);

@@ -6,7 +6,7 @@ use kirchhoff_dynamics::planar::Mode;
 use kirchhoff_floquet::{FloquetOptions, evaluate};
 use kirchhoff_sweep::plan::Plan;
 use kirchhoff_sweep::spec::SpecFile;
-use kirchhoff_sweep::zones::{ZoneMap, zone_map};
+use kirchhoff_sweep::zones::{BoundaryKind, ZoneMap, zone_map};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::OnceLock;
@@ -95,14 +95,14 @@ fn analytic_boundaries_pass_an_independent_check() {
     let b = Body::paper();
     let bs = &map().boundaries;
     let mut n = 0;
-    for x in bs.iter().filter(|x| x.kind == "stability") {
+    for x in bs.iter().filter(|x| x.kind == BoundaryKind::Stability) {
         let nearest = bs
             .iter()
-            .filter(|o| o.mode == x.mode && o.r != x.r && o.kind == "stability")
+            .filter(|o| o.mode == x.mode && o.r != x.r && o.kind == BoundaryKind::Stability)
             .map(|o| (o.r - x.r).abs())
             .fold(f64::INFINITY, f64::min);
         let h = 1e-9f64.min(0.25 * nearest);
-        let mode = Mode::parse(&x.mode, &b).unwrap();
+        let mode = x.mode;
         let level = x.level.unwrap();
         let f = |r: f64| {
             evaluate(&b, mode, r, 1.0, &FloquetOptions::with_rtol(1e-12))
@@ -114,7 +114,7 @@ fn analytic_boundaries_pass_an_independent_check() {
         assert!(
             lo.signum() != hi.signum(),
             "{} at r = {}: {lo:e}, {hi:e} (h = {h:e})",
-            x.mode,
+            x.mode_name,
             x.r
         );
         assert!(x.bracket.unwrap() <= 1e-9);
@@ -131,7 +131,7 @@ fn paper_captions_lie_in_their_zones() {
     // (tests/data/captions.json; several captions print a ratio computed from rounded
     // P·P and E, which does not change the zone) lies in the zone the caption names.
     let data: serde_json::Value =
-        serde_json::from_str(include_str!("../../../tests/data/captions.json")).unwrap();
+        serde_json::from_str(kirchhoff_sweep::paper::CAPTIONS_JSON).unwrap();
     let mut n = 0;
     for e in data["entries"].as_array().unwrap() {
         let Some(zone) = e["zone"].as_u64() else {

@@ -4,7 +4,8 @@
 //! tumble/flutter transitions dashed, and a second axis in `r/M_s`.
 
 use crate::plot::{FONT, Figure};
-use crate::zones::ZoneMap;
+use kirchhoff_sweep::evaluate::RowStatus;
+use kirchhoff_sweep::zones::{BoundaryKind, ZoneMap};
 use anyhow::{Result, anyhow};
 use kirchhoff_dynamics::Body;
 use kirchhoff_dynamics::planar::{Family, Mode};
@@ -102,7 +103,7 @@ impl Figure for ZoneFigure<'_> {
                 .map_err(e)?;
         }
         // tumble/flutter transitions, dashed red
-        for b in map.boundaries.iter().filter(|b| b.kind == "transition") {
+        for b in map.boundaries.iter().filter(|b| b.kind == BoundaryKind::Transition) {
             chart
                 .draw_series(DashedLineSeries::new(
                     [(b.r, 0.0), (b.r, lam_max)],
@@ -113,14 +114,14 @@ impl Figure for ZoneFigure<'_> {
                 .map_err(e)?;
         }
         // λ of each mode
-        let mut modes: Vec<Mode> = map.rows.iter().map(|r| r.mode_id).collect();
+        let mut modes: Vec<Mode> = map.rows.iter().map(|r| r.mode).collect();
         modes.sort();
         modes.dedup();
         for m in modes {
             let mut pts: Vec<(f64, f64)> = map
                 .rows
                 .iter()
-                .filter(|r| r.mode_id == m && r.status == "ok")
+                .filter(|r| r.mode == m && r.status == RowStatus::Ok)
                 .filter_map(|r| {
                     r.lambda
                         .filter(|l| l.is_finite())

@@ -1,7 +1,7 @@
 //! `kirchhoff pure`: linear stability of a pure mode.
 
 use crate::usage;
-use crate::util::{BodyArgs, positive};
+use crate::args::{BodyArgs, positive};
 use anyhow::Result;
 use kirchhoff_floquet::pure::analyse;
 
@@ -99,7 +99,7 @@ pub fn run(args: Args) -> Result<()> {
 
 /// `--range START,STOP,N`: the eigenvalues over a grid of `L/P`, as a table and a figure.
 fn run_range(args: &Args, body: &kirchhoff_dynamics::Body, range: &str) -> Result<()> {
-    use crate::table::{Column, Table, write_parquet};
+    use kirchhoff_sweep::table::write_parquet;
     let axes: Vec<usize> = match args.axis.as_str() {
         "a" => vec![0],
         "b" => vec![1],
@@ -130,7 +130,7 @@ fn run_range(args: &Args, body: &kirchhoff_dynamics::Body, range: &str) -> Resul
     }
     let p = positive("--p", args.p)?;
     let out = args.out.clone().expect("clap: --range requires --out");
-    crate::table::check_outputs(&out, args.plot.as_deref())?;
+    crate::args::check_outputs(&out, args.plot.as_deref())?;
     let mut rows = vec![];
     for &axis in &axes {
         for k in 0..n {
@@ -138,47 +138,9 @@ fn run_range(args: &Args, body: &kirchhoff_dynamics::Body, range: &str) -> Resul
             rows.push(analyse(body, axis, ratio, p).map_err(|e| usage(e.to_string()))?);
         }
     }
-    let mut t = Table::default();
-    let names = ['a', 'b', 'c'];
-    t.push(
-        "axis",
-        "",
-        Column::Str(rows.iter().map(|r| names[r.axis].to_string()).collect()),
-    );
-    t.push(
-        "ratio",
-        "L/P (1/length)",
-        Column::F64(rows.iter().map(|r| r.ratio).collect()),
-    );
-    for q in 0..4 {
-        t.push(
-            &format!("re_{q}"),
-            "1/time",
-            Column::F64(rows.iter().map(|r| r.eigenvalues[q][0]).collect()),
-        );
-        t.push(
-            &format!("im_{q}"),
-            "1/time",
-            Column::F64(rows.iter().map(|r| r.eigenvalues[q][1]).collect()),
-        );
-    }
-    t.push(
-        "max_re_lambda",
-        "1/time",
-        Column::F64(rows.iter().map(|r| r.max_re_lambda).collect()),
-    );
-    t.push(
-        "closed_vs_numeric",
-        "1/time",
-        Column::F64(rows.iter().map(|r| r.closed_vs_numeric).collect()),
-    );
-    t.push(
-        "stable",
-        "",
-        Column::Bool(rows.iter().map(|r| r.stable).collect()),
-    );
-    let mut meta = crate::provenance::base_metadata();
-    meta.push(("body".into(), crate::util::body_json(body).to_string()));
+    let t = kirchhoff_sweep::schema::pure_table(&rows);
+    let mut meta = kirchhoff_sweep::provenance::base_metadata();
+    meta.push(("body".into(), kirchhoff_sweep::provenance::body_json(body).to_string()));
     meta.push(("p".into(), p.to_string()));
     write_parquet(&out, &t, &meta)?;
     if let Some(plot) = &args.plot {

@@ -2,7 +2,8 @@
 
 use crate::commands::integrate::check_rtol;
 use crate::usage;
-use crate::util::{BodyArgs, jnum, positive};
+use crate::args::{BodyArgs, positive};
+use kirchhoff_sweep::provenance::jnum;
 use anyhow::Result;
 use kirchhoff_dynamics::planar::Mode;
 use kirchhoff_floquet::{FloquetOptions, evaluate};

@@ -1,7 +1,8 @@
-//! Small shared pieces of the command line: vectors, body arguments, JSON helpers.
+//! Arguments shared by several subcommands: vectors, the body, tolerances.
 
 use crate::usage;
 use anyhow::Result;
+use std::path::Path;
 use kirchhoff_dynamics::{Body, Ellipsoid};
 
 /// Parses `x,y,z` into three finite numbers; errors name the argument.
@@ -78,29 +79,20 @@ impl BodyArgs {
     }
 }
 
-/// Body parameters as provenance metadata (JSON).
-pub fn body_json(body: &Body) -> serde_json::Value {
-    let mut o = serde_json::json!({
-        "M": body.m(),
-        "I": body.i(),
-        "S": body.s(),
-    });
-    if let Some(e) = body.ellipsoid_params() {
-        o["ellipsoid"] = serde_json::json!({
-            "a": e.a, "b": e.b, "c": e.c, "rho_s": e.rho_s, "rho_f": e.rho_f
-        });
-    }
-    if let Some(ms) = body.solid_mass() {
-        o["M_s"] = ms.into();
-    }
-    o
-}
 
-/// A float as JSON, `null` when not finite.
-pub fn jnum(v: f64) -> serde_json::Value {
-    if v.is_finite() {
-        v.into()
-    } else {
-        serde_json::Value::Null
+/// Checks a table path (`--out`) and an optional figure path (`--plot`, `.svg` or
+/// `.png`) before any work: both writable, and not the same file.
+pub fn check_outputs(out: &Path, plot: Option<&Path>) -> Result<()> {
+    kirchhoff_sweep::table::check_writable(out, "--out")?;
+    if let Some(p) = plot {
+        crate::plot::format_of(p, "--plot")?;
+        kirchhoff_sweep::table::check_writable(p, "--plot")?;
+        if p == out {
+            return Err(usage(format!(
+                "--plot: '{}' is also the --out table: give two different files",
+                p.display()
+            )));
+        }
     }
+    Ok(())
 }

@@ -59,7 +59,7 @@ pub fn render(path: &Path, size: (u32, u32), fig: &impl Figure) -> Result<()> {
     init_fonts();
     let format = format_of(path, "plot path")?;
     // `.NAME.tmp-PID.svg`: the backend picks the format from the extension
-    let tmp_ext = crate::table::temp_path(path).with_extension(format!(
+    let tmp_ext = kirchhoff_sweep::table::temp_path(path).with_extension(format!(
         "tmp-{}.{}",
         std::process::id(),
         match format {

@@ -6,10 +6,12 @@ use crate::commands::integrate::check_rtol;
 use crate::commands::trajectory::{IcArgs, describe, ic_metadata};
 use crate::plot::render;
 use crate::plot_trajectory::SectionFigure;
-use crate::provenance::base_metadata;
-use crate::table::{Column, Table, write_parquet};
+use kirchhoff_sweep::provenance::base_metadata;
+use kirchhoff_sweep::schema::section_table;
+use kirchhoff_sweep::table::write_parquet;
 use crate::usage;
-use crate::util::{BodyArgs, body_json, positive};
+use crate::args::{BodyArgs, positive};
+use kirchhoff_sweep::provenance::body_json;
 use anyhow::Result;
 use kirchhoff_dynamics::ode::{Direction, OdeOptions};
 use kirchhoff_dynamics::trajectory::{Plane, poincare_section};
@@ -123,7 +125,7 @@ pub fn run(args: Args) -> Result<()> {
         }
         None => default_axes(k),
     };
-    crate::table::check_outputs(&args.out, args.plot.as_deref())?;
+    crate::args::check_outputs(&args.out, args.plot.as_deref())?;
     let opts = OdeOptions {
         rtol,
         atol: rtol,
@@ -131,20 +133,7 @@ pub fn run(args: Args) -> Result<()> {
     };
     let plane = Plane::coordinate(k, value);
     let (cr, stats) = poincare_section(&body, x0, t_end, &plane, direction, opts)?;
-    let mut t = Table::default();
-    t.push(
-        "crossing",
-        "index",
-        Column::I64((0..cr.len() as i64).collect()),
-    );
-    t.push("t", "time", Column::F64(cr.iter().map(|c| c.t).collect()));
-    let states: Vec<_> = cr.iter().map(|c| c.y).collect();
-    crate::commands::integrate::push_state_columns(&mut t, &body, &states);
-    t.push(
-        "rising",
-        "crossing along +coordinate",
-        Column::Bool(cr.iter().map(|c| c.rising).collect()),
-    );
+    let t = section_table(&body, &cr);
     let mut meta = base_metadata();
     meta.extend(ic_metadata(&x0, preset));
     meta.push(("body".into(), body_json(&body).to_string()));

@@ -2,5 +2,5 @@
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
-    kirchhoff_sweep::cli::main()
+    kirchhoff_cli::cli::main()
 }

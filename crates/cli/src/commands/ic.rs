@@ -11,52 +11,15 @@
 //! gives `P_b = −21.12795`, `L_a = 2.91334`. `--p-dir` / `--l-dir` instead give a
 //! direction whose (non-negative) magnitude is unknown.
 
+use crate::args::BodyArgs;
 use crate::usage;
-use crate::util::{BodyArgs, body_json, jnum};
 use anyhow::Result;
 use kirchhoff_dynamics::trajectory::{
-    IcError, IcProblem, IcSolution, Sign, Target, Targets, Unknown, solve_ic,
+    IcError, IcProblem, IcSolution, Sign, Target, Targets, solve_ic,
 };
+use kirchhoff_sweep::ic::{Slot, build_problem, parse_slots};
+use kirchhoff_sweep::provenance::{body_json, jnum};
 use kirchhoff_dynamics::{Body, State};
-
-/// One slot of `--p` / `--l`: a fixed number or an unknown.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Slot {
-    /// A fixed value.
-    Fixed(f64),
-    /// An unknown with the sign of the root to keep.
-    Unknown(Sign),
-}
-
-/// Parses `a,b,c` where each entry is a finite number or `?`, `+?`, `-?`.
-pub fn parse_slots(arg: &str, s: &str) -> Result<[Slot; 3]> {
-    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
-    if parts.len() != 3 {
-        return Err(usage(format!(
-            "{arg}: expected three comma-separated entries like 0,-?,1.5 (? marks an unknown), got '{s}'"
-        )));
-    }
-    let mut out = [Slot::Fixed(0.0); 3];
-    for (o, p) in out.iter_mut().zip(&parts) {
-        *o = match *p {
-            "?" => Slot::Unknown(Sign::Any),
-            "+?" => Slot::Unknown(Sign::Positive),
-            "-?" => Slot::Unknown(Sign::Negative),
-            _ => {
-                let v = p.parse::<f64>().map_err(|_| {
-                    usage(format!(
-                        "{arg}: '{p}' is neither a number nor ?, +?, -? (in '{s}')"
-                    ))
-                })?;
-                if !v.is_finite() {
-                    return Err(usage(format!("{arg}: '{p}' is not finite (in '{s}')")));
-                }
-                Slot::Fixed(v)
-            }
-        };
-    }
-    Ok(out)
-}
 
 /// The flag that sets a target.
 pub fn target_flag(t: Target) -> &'static str {
@@ -64,39 +27,6 @@ pub fn target_flag(t: Target) -> &'static str {
         Target::PDotP => "--pp",
         Target::Energy => "--energy",
         Target::LDotP => "--lp",
-    }
-}
-
-/// Builds a problem from slots (`P` and `L`), optional directions and targets.
-pub fn build_problem(
-    p: [Slot; 3],
-    l: [Slot; 3],
-    p_dir: Option<[f64; 3]>,
-    l_dir: Option<[f64; 3]>,
-    targets: Targets,
-) -> IcProblem {
-    let mut base = [0.0; 6];
-    let mut unknowns = Vec::new();
-    for (k, s) in p.iter().chain(l.iter()).enumerate() {
-        match s {
-            Slot::Fixed(v) => base[k] = *v,
-            Slot::Unknown(sign) => unknowns.push(Unknown::component(k, *sign)),
-        }
-    }
-    if let Some(d) = p_dir {
-        base[..3].fill(0.0);
-        unknowns.retain(|u| u.direction[..3].iter().all(|v| *v == 0.0));
-        unknowns.push(Unknown::p_magnitude(d));
-    }
-    if let Some(d) = l_dir {
-        base[3..].fill(0.0);
-        unknowns.retain(|u| u.direction[3..].iter().all(|v| *v == 0.0));
-        unknowns.push(Unknown::l_magnitude(d));
-    }
-    IcProblem {
-        base,
-        unknowns,
-        targets,
     }
 }
 
@@ -153,7 +83,7 @@ pub struct Args {
 
 fn parse_dir(arg: &str, s: &Option<String>) -> Result<Option<[f64; 3]>> {
     let Some(s) = s else { return Ok(None) };
-    let d = crate::util::parse_vec3(arg, s)?;
+    let d = crate::args::parse_vec3(arg, s)?;
     if d.iter().all(|v| *v == 0.0) {
         return Err(usage(format!("{arg}: the direction is zero")));
     }
@@ -245,7 +175,8 @@ pub fn run(args: Args) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::commands::trajectory::presets;
+    use kirchhoff_dynamics::trajectory::Unknown;
+    use kirchhoff_sweep::paper::presets;
     use kirchhoff_dynamics::trajectory::COMPONENT_NAMES;
 
     #[test]

@@ -1,0 +1,157 @@
+//! `kirchhoff ensemble SPEC.toml`: families of initial conditions on the constraint
+//! manifold, integrated in parallel, to one Parquet table with a `trajectory` column and
+//! each member's largest Lyapunov exponent, plus an overlay of the members in `L` space
+//! like the paper's Zone figures. The spec and the engine are
+//! [`kirchhoff_sweep::ensemble`].
+
+use crate::plot::render;
+use crate::plot_trajectory::EnsembleFigure;
+use crate::progress::Bar;
+use crate::usage;
+use anyhow::Result;
+use kirchhoff_sweep::ensemble::{MemberResult, parse_spec, plan, run_members};
+use kirchhoff_sweep::evaluate::with_threads;
+use kirchhoff_sweep::provenance::{base_metadata, body_json, jnum};
+use kirchhoff_sweep::schema::ensemble_table;
+use kirchhoff_sweep::table::{check_writable, write_parquet};
+use std::path::PathBuf;
+
+/// Arguments of `kirchhoff ensemble`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// The ensemble spec (TOML).
+    pub spec: PathBuf,
+    /// Output folder (created if missing): NAME.parquet and NAME.png.
+    #[arg(long, default_value = ".")]
+    pub out: PathBuf,
+    /// Worker threads (0 = all cores).
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+    /// Figure format of the overlay plot: png, svg, or none.
+    #[arg(long = "plot-format", default_value = "png")]
+    pub plot_format: String,
+}
+
+/// Runs `kirchhoff ensemble`.
+pub fn run(args: Args) -> Result<()> {
+    let text = std::fs::read_to_string(&args.spec)
+        .map_err(|e| usage(format!("SPEC: cannot read '{}': {e}", args.spec.display())))?;
+    let spec = parse_spec(&args.spec, &text)?;
+    spec.validate(&args.spec, &text)?;
+    let format = match args.plot_format.as_str() {
+        "png" | "svg" => Some(args.plot_format.clone()),
+        "none" => None,
+        f => {
+            return Err(usage(format!(
+                "--plot-format: expected png, svg or none, got '{f}'"
+            )));
+        }
+    };
+    let body = spec.body(&args.spec, &text)?;
+    let name = spec.name.clone().unwrap_or_else(|| {
+        args.spec
+            .file_stem()
+            .map_or("ensemble".into(), |s| s.to_string_lossy().into_owned())
+    });
+    let planned = plan(&args.spec, &text, &spec, &body)?;
+    if args.out.exists() && !args.out.is_dir() {
+        return Err(usage(format!(
+            "--out: '{}' is not a folder",
+            args.out.display()
+        )));
+    }
+    if !args.out.exists() {
+        std::fs::create_dir_all(&args.out).map_err(|e| {
+            usage(format!(
+                "--out: cannot create '{}': {e}",
+                args.out.display()
+            ))
+        })?;
+    }
+    let table_path = args.out.join(format!("{name}.parquet"));
+    check_writable(&table_path, "--out")?;
+    let plot_path = format.map(|f| args.out.join(format!("{name}.{f}")));
+    let start = std::time::Instant::now();
+    let results: Vec<MemberResult> = with_threads(args.threads, || {
+        run_members(&body, &spec, &planned, &Bar::new())
+    })?;
+    let secs = start.elapsed().as_secs_f64();
+    let table = ensemble_table(&body, &results);
+    let mut meta = base_metadata();
+    meta.push(("spec_path".into(), args.spec.display().to_string()));
+    meta.push(("spec".into(), text.clone()));
+    meta.push(("body".into(), body_json(&body).to_string()));
+    meta.push(("rtol".into(), format!("{:e}", spec.rtol)));
+    meta.push(("atol".into(), format!("{:e}", spec.rtol)));
+    meta.push(("t_end".into(), spec.t_end.to_string()));
+    meta.push((
+        "members".into(),
+        serde_json::Value::Array(
+            results
+                .iter()
+                .map(|r| {
+                    serde_json::json!({
+                        "label": r.label,
+                        "initial_state": r.x0.map(|x| serde_json::json!({"p": &x[..3], "l": &x[3..]})),
+                        "lambda_max": r.lyapunov.map(|l| jnum(l.0)),
+                        "error": r.error,
+                    })
+                })
+                .collect(),
+        )
+        .to_string(),
+    ));
+    write_parquet(&table_path, &table, &meta)?;
+    let failed = results.iter().filter(|r| r.error.is_some()).count();
+    for (n, r) in results.iter().enumerate() {
+        match (&r.error, r.x0) {
+            (None, Some(x)) => println!(
+                "{n:3} {:<32} P = [{:.6}, {:.6}, {:.6}] L = [{:.6}, {:.6}, {:.6}]  lambda_max = {}  max drift E {:.1e}",
+                r.label,
+                x[0],
+                x[1],
+                x[2],
+                x[3],
+                x[4],
+                x[5],
+                r.lyapunov.map_or("-".into(), |l| format!("{:.4}", l.0)),
+                r.drift.map_or(f64::NAN, |d| d[0]),
+            ),
+            (Some(e), _) => println!("{n:3} {:<32} failed: {e}", r.label),
+            _ => {}
+        }
+    }
+    println!(
+        "wrote {} rows ({} members, {failed} failed) to {} in {secs:.2} s",
+        table.rows(),
+        results.len(),
+        table_path.display()
+    );
+    if failed > 0 {
+        eprintln!("warning: {failed} member(s) failed (see the status and error columns)");
+    }
+    if let Some(pp) = plot_path {
+        let fig = EnsembleFigure {
+            title: format!(
+                "{name}: {} trajectories in L space, t ≤ {}",
+                results.len() - failed,
+                spec.t_end
+            ),
+            members: results
+                .iter()
+                .filter_map(|r| {
+                    r.samples.as_ref().map(|(_, x)| {
+                        (
+                            r.label.clone(),
+                            x.iter().map(|x| [x[3], x[4], x[5]]).collect(),
+                        )
+                    })
+                })
+                .collect(),
+        };
+        render(&pp, (1400, 1400), &fig)?;
+        println!("wrote {}", pp.display());
+    }
+    Ok(())
+}
+

@@ -1,0 +1,578 @@
+//! Ensembles (`kirchhoff ensemble SPEC.toml`): families of initial conditions on the constraint
+//! manifold (fixed `P·P`, `E`, `L·P` as in the paper's §5), integrated in parallel
+//! (rayon, results in input order so the output does not depend on the thread count),
+//! written as one Parquet table with a `trajectory` column and each member's largest
+//! Lyapunov exponent, plus an overlay of the members in `L` space like the paper's Zone
+//! figures.
+//!
+//! # Spec
+//! ```toml
+//! name = "zone7fol"            # output stem (default: the spec file's stem)
+//! t_end = 300.0                # length of every trajectory
+//! rtol = 1e-10                 # default 1e-10
+//! samples = 3001               # samples per trajectory, default 2001
+//! lyapunov = true              # default true
+//! lyapunov_t_end = 300.0       # default t_end
+//! lyapunov_interval = 1.0      # default 1
+//!
+//! [body]                       # optional, default the paper's ellipsoid; the
+//! a = 1.0                      # [body] table of every spec (one body, no grids)
+//!
+//! [targets]                    # shared targets; a member may override any of them
+//! p_dot_p = 446.3902
+//! energy = 85.6795
+//! l_dot_p = 0.0
+//!
+//! [[member]]                   # one initial condition; ? / +? / -? mark unknowns
+//! label = "dark grey"
+//! p = "0,-?,0"
+//! l = "+?,0,0.02"
+//!
+//! [[member]]                   # a family: one member per value of a fixed component
+//! label = "P along -a"
+//! p = "-?,0,0"
+//! l = "0,+?,0"
+//! vary = "l_c"
+//! grid = { linspace = [0.05, 1.3, 6] }   # or values = [0.01, 0.25], logspace
+//!
+//! [[member]]                   # directions with unknown magnitude
+//! p_dir = "-11.4025,-11.4025,-13.6511"
+//! l_dir = "-1,1,0"
+//! ```
+//! A member with no unknown is used as given. Errors in the spec (syntax, unknown keys,
+//! a malformed member) stop before any work with `file:line:column: key …`; a member
+//! whose targets cannot be reached becomes a row with `status = "failed"` and the
+//! reason in `error`.
+
+
+use crate::error::{Result, SpecLocation, SweepError};
+use crate::ic::{Slot, build_problem, parse_slots};
+use crate::plan::{body_grid, expand};
+use crate::progress::Progress;
+use crate::spec::{BodySpec, GridSpec, line_col};
+use crate::trajectory::{max_drift, sample_trajectory};
+use kirchhoff_dynamics::ode::OdeOptions;
+use kirchhoff_dynamics::trajectory::{
+    IcError, LyapunovOptions, Targets, largest_lyapunov, solve_ic,
+};
+use kirchhoff_dynamics::{Body, State};
+use rayon::prelude::*;
+use serde::Deserialize;
+use std::path::Path;
+
+/// A spec error at `(line, column)` of `path`, naming `key`.
+fn located(path: &Path, (line, column): (usize, usize), key: &str, msg: impl Into<String>) -> SweepError {
+    SweepError::Spec {
+        location: SpecLocation {
+            file: path.to_path_buf(),
+            line,
+            column,
+            key: Some(key.to_string()),
+        },
+        message: msg.into(),
+    }
+}
+
+/// An error and its sources on one line (`a: b: c`).
+fn error_chain(e: &dyn std::error::Error) -> String {
+    let mut s = e.to_string();
+    let mut src = e.source();
+    while let Some(x) = src {
+        s.push_str(": ");
+        s.push_str(&x.to_string());
+        src = x.source();
+    }
+    s
+}
+
+/// Parses `x,y,z` into three finite numbers; errors name the key.
+fn parse_vec3(key: &str, s: &str) -> Result<[f64; 3]> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    let bad = |m: String| SweepError::Usage(format!("{key}: {m}"));
+    if parts.len() != 3 {
+        return Err(bad(format!(
+            "expected three comma-separated numbers like 1,0.5,-2, got '{s}'"
+        )));
+    }
+    let mut v = [0.0; 3];
+    for (o, p) in v.iter_mut().zip(&parts) {
+        *o = p
+            .parse::<f64>()
+            .map_err(|_| bad(format!("'{p}' is not a number (in '{s}')")))?;
+        if !o.is_finite() {
+            return Err(bad(format!("'{p}' is not finite (in '{s}')")));
+        }
+    }
+    Ok(v)
+}
+
+/// Target values in a spec.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct TargetSpec {
+    /// `P·P`.
+    pub p_dot_p: Option<f64>,
+    /// `E`.
+    pub energy: Option<f64>,
+    /// `L·P`.
+    pub l_dot_p: Option<f64>,
+}
+
+impl TargetSpec {
+    fn merged(&self, over: Option<&TargetSpec>) -> Targets {
+        let o = over.copied().unwrap_or_default();
+        Targets {
+            p_dot_p: o.p_dot_p.or(self.p_dot_p),
+            energy: o.energy.or(self.energy),
+            l_dot_p: o.l_dot_p.or(self.l_dot_p),
+        }
+    }
+}
+
+/// One `[[member]]` entry.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct MemberSpec {
+    /// Label (default `member N`).
+    pub label: Option<String>,
+    /// `P` with `?` markers (default `0,0,0`).
+    pub p: Option<String>,
+    /// `L` with `?` markers (default `0,0,0`).
+    pub l: Option<String>,
+    /// `P` direction with unknown magnitude (instead of `p`).
+    pub p_dir: Option<String>,
+    /// `L` direction with unknown magnitude (instead of `l`).
+    pub l_dir: Option<String>,
+    /// Target overrides.
+    pub targets: Option<TargetSpec>,
+    /// A fixed component (`p_a` … `l_c`) set to each value of `grid`.
+    pub vary: Option<String>,
+    /// The values of `vary`: the grid syntax of every spec (`linspace`, `logspace` or
+    /// `values`).
+    pub grid: Option<GridSpec>,
+}
+
+fn default_rtol() -> f64 {
+    1e-10
+}
+fn default_samples() -> usize {
+    2001
+}
+fn default_true() -> bool {
+    true
+}
+fn default_interval() -> f64 {
+    1.0
+}
+
+/// An ensemble spec.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct EnsembleSpec {
+    /// Output stem.
+    pub name: Option<String>,
+    /// Trajectory length.
+    pub t_end: f64,
+    /// Tolerance.
+    #[serde(default = "default_rtol")]
+    pub rtol: f64,
+    /// Samples per trajectory.
+    #[serde(default = "default_samples")]
+    pub samples: usize,
+    /// Compute each member's largest Lyapunov exponent.
+    #[serde(default = "default_true")]
+    pub lyapunov: bool,
+    /// Run length for the exponent (default `t_end`).
+    pub lyapunov_t_end: Option<f64>,
+    /// Renormalisation interval.
+    #[serde(default = "default_interval")]
+    pub lyapunov_interval: f64,
+    /// The body (one body: the `[body]` table of every spec, without grids).
+    pub body: Option<BodySpec>,
+    /// Shared targets.
+    #[serde(default)]
+    pub targets: TargetSpec,
+    /// Members.
+    #[serde(rename = "member", default)]
+    pub members: Vec<toml::Spanned<MemberSpec>>,
+}
+
+/// Line and column of the top-level `key = …` (1:1 if absent).
+pub fn locate_key(text: &str, key: &str) -> (usize, usize) {
+    let mut offset = 0;
+    for line in text.split_inclusive('\n') {
+        let t = line.trim_start();
+        if let Some(rest) = t.strip_prefix(key)
+            && rest.trim_start().starts_with('=')
+        {
+            return line_col(text, offset + line.len() - t.len());
+        }
+        if t.starts_with('[') {
+            break;
+        }
+        offset += line.len();
+    }
+    (1, 1)
+}
+
+/// Parses spec text; errors are one-line usage errors `file:line:col: key …: message`.
+pub fn parse_spec(path: &Path, text: &str) -> Result<EnsembleSpec> {
+    crate::spec::parse_toml(path, text)
+}
+
+/// A planned member: its label and either an initial state or the reason it failed.
+#[derive(Clone, Debug)]
+pub struct Planned {
+    /// Label.
+    pub label: String,
+    /// The initial state, or why the targets cannot be reached.
+    pub state: std::result::Result<State, String>,
+}
+
+/// A number with at most 10 significant digits, trailing zeros dropped.
+fn short(v: f64) -> String {
+    let s = format!("{:.*e}", 9, v);
+    s.parse::<f64>().map_or(s, |r| r.to_string())
+}
+
+/// Index of `p_a` … `l_c`.
+fn component_index(name: &str) -> Option<usize> {
+    ["p_a", "p_b", "p_c", "l_a", "l_b", "l_c"]
+        .iter()
+        .position(|c| c.eq_ignore_ascii_case(name.trim()))
+}
+
+/// Expands and solves the members (cheap, sequential); spec errors are usage errors
+/// located at the member.
+pub fn plan(path: &Path, text: &str, spec: &EnsembleSpec, body: &Body) -> Result<Vec<Planned>> {
+    let mut out = Vec::new();
+    if spec.members.is_empty() {
+        return Err(located(path, (1, 1), "member", "the spec has no [[member]]"));
+    }
+    for (n, sm) in spec.members.iter().enumerate() {
+        let m = sm.get_ref();
+        let at_line = line_col(text, sm.span().start);
+        let at = |key: &str, msg: String| located(path, at_line, &format!("member[{n}].{key}"), msg);
+        let strip = |e: SweepError| {
+            e.to_string()
+                .split_once(": ")
+                .map_or(e.to_string(), |(_, r)| r.to_string())
+        };
+        let p = match &m.p {
+            Some(s) => parse_slots("p", s).map_err(|e| at("p", strip(e)))?,
+            None => [Slot::Fixed(0.0); 3],
+        };
+        let l = match &m.l {
+            Some(s) => parse_slots("l", s).map_err(|e| at("l", strip(e)))?,
+            None => [Slot::Fixed(0.0); 3],
+        };
+        let dir = |key: &str, s: &Option<String>| -> Result<Option<[f64; 3]>> {
+            let Some(s) = s else { return Ok(None) };
+            let d = parse_vec3(key, s).map_err(|e| at(key, strip(e)))?;
+            if d.iter().all(|v| *v == 0.0) {
+                return Err(at(key, "the direction is zero".into()));
+            }
+            Ok(Some(d))
+        };
+        let p_dir = dir("p_dir", &m.p_dir)?;
+        let l_dir = dir("l_dir", &m.l_dir)?;
+        if p_dir.is_some() && m.p.is_some() {
+            return Err(at("p_dir", "give p or p_dir, not both".into()));
+        }
+        if l_dir.is_some() && m.l.is_some() {
+            return Err(at("l_dir", "give l or l_dir, not both".into()));
+        }
+        let targets = spec.targets.merged(m.targets.as_ref());
+        for (k, v) in [
+            ("p_dot_p", targets.p_dot_p),
+            ("energy", targets.energy),
+            ("l_dot_p", targets.l_dot_p),
+        ] {
+            if let Some(v) = v
+                && !v.is_finite()
+            {
+                return Err(at(&format!("targets.{k}"), format!("{v} is not finite")));
+            }
+        }
+        let label = m.label.clone().unwrap_or_else(|| format!("member {n}"));
+        // the values of the varied component
+        let variants: Vec<(String, Option<(usize, f64)>)> = match (&m.vary, &m.grid) {
+            (None, None) => vec![(label.clone(), None)],
+            (None, Some(_)) => return Err(at("vary", "grid needs vary = \"COMPONENT\"".into())),
+            (Some(c), grid) => {
+                let k = component_index(c)
+                    .ok_or_else(|| at("vary", format!("unknown component '{c}' (p_a … l_c)")))?;
+                let slot = if k < 3 { p[k] } else { l[k - 3] };
+                if matches!(slot, Slot::Unknown(_)) {
+                    return Err(at(
+                        "vary",
+                        format!("{c} is marked unknown; vary a fixed component"),
+                    ));
+                }
+                if (k < 3 && p_dir.is_some()) || (k >= 3 && l_dir.is_some()) {
+                    return Err(at(
+                        "vary",
+                        format!("{c} belongs to a direction with unknown magnitude"),
+                    ));
+                }
+                let Some(g) = grid else {
+                    return Err(at(
+                        "vary",
+                        "needs grid = { linspace = [start, stop, n] } (or logspace, values)"
+                            .into(),
+                    ));
+                };
+                let values = expand("member", "grid", g).map_err(|e| at("grid", e.message))?;
+                if values.len() > 1_000_000 {
+                    return Err(at(
+                        "grid",
+                        format!("{} values: at most 1000000 members", values.len()),
+                    ));
+                }
+                values
+                    .into_iter()
+                    .map(|v| (format!("{label} {c}={}", short(v)), Some((k, v))))
+                    .collect()
+            }
+        };
+        for (label, var) in variants {
+            let (mut p, mut l) = (p, l);
+            if let Some((k, v)) = var {
+                if k < 3 {
+                    p[k] = Slot::Fixed(v);
+                } else {
+                    l[k - 3] = Slot::Fixed(v);
+                }
+            }
+            let problem = build_problem(p, l, p_dir, l_dir, targets);
+            let state = if problem.unknowns.is_empty() {
+                let x = problem.base;
+                if x.iter().all(|v| *v == 0.0) {
+                    return Err(at(
+                        "p",
+                        "the initial condition is all zero (a rest state)".into(),
+                    ));
+                }
+                Ok(x)
+            } else {
+                match solve_ic(body, &problem) {
+                    Ok(sols) if sols.len() == 1 => Ok(sols[0].state),
+                    Ok(sols) => Err(format!(
+                        "{} solutions: mark the sign of the unknowns with +? or -?",
+                        sols.len()
+                    )),
+                    Err(
+                        e @ (IcError::NoSolution { .. }
+                        | IcError::Inconsistent { .. }
+                        | IcError::SignExcluded { .. }),
+                    ) => Err(e.to_string()),
+                    Err(e) => return Err(at("p", e.to_string())),
+                }
+            };
+            out.push(Planned { label, state });
+        }
+    }
+    Ok(out)
+}
+
+/// The result of one member.
+#[derive(Clone, Debug)]
+pub struct MemberResult {
+    /// Label.
+    pub label: String,
+    /// Initial state if planned.
+    pub x0: Option<State>,
+    /// Sample times and states.
+    pub samples: Option<(Vec<f64>, Vec<State>)>,
+    /// Largest Lyapunov exponent and the spread of its estimate over the last half.
+    pub lyapunov: Option<(f64, f64)>,
+    /// Max relative drift of `E`, `P·P`, `L·P`.
+    pub drift: Option<[f64; 3]>,
+    /// Accepted steps of the trajectory.
+    pub steps: Option<u64>,
+    /// Why it failed.
+    pub error: Option<String>,
+}
+
+/// Evaluates one member (trajectory and exponent).
+pub fn evaluate(body: &Body, spec: &EnsembleSpec, m: &Planned) -> MemberResult {
+    let mut r = MemberResult {
+        label: m.label.clone(),
+        x0: m.state.as_ref().ok().copied(),
+        samples: None,
+        lyapunov: None,
+        drift: None,
+        steps: None,
+        error: None,
+    };
+    let x0 = match &m.state {
+        Ok(x) => *x,
+        Err(e) => {
+            r.error = Some(e.clone());
+            return r;
+        }
+    };
+    match sample_trajectory(body, x0, spec.t_end, spec.rtol, spec.samples) {
+        Ok(s) => {
+            r.drift = Some(max_drift(body, &s.x));
+            r.steps = Some(s.steps);
+            r.samples = Some((s.t, s.x));
+        }
+        Err(e) => {
+            r.error = Some(error_chain(&e));
+            return r;
+        }
+    }
+    if spec.lyapunov {
+        let opts = LyapunovOptions {
+            t_end: spec.lyapunov_t_end.unwrap_or(spec.t_end),
+            interval: spec.lyapunov_interval,
+            ode: OdeOptions {
+                rtol: spec.rtol,
+                atol: spec.rtol,
+                ..OdeOptions::default()
+            },
+        };
+        match largest_lyapunov(body, x0, &opts) {
+            Ok(l) => r.lyapunov = Some((l.lambda_max, l.spread_last_half())),
+            Err(e) => r.error = Some(format!("lyapunov: {e}")),
+        }
+    }
+    r
+}
+
+
+impl EnsembleSpec {
+    /// Checks the top-level values (the members are checked by [`plan`]); errors are
+    /// located at the key in `text`, the spec's source read from `path`.
+    pub fn validate(&self, path: &Path, text: &str) -> Result<()> {
+        let bad = |key: &str, msg: String| located(path, locate_key(text, key), key, msg);
+        if !(self.t_end.is_finite() && self.t_end > 0.0) {
+            return Err(bad(
+                "t_end",
+                format!("must be finite and > 0, got {}", self.t_end),
+            ));
+        }
+        if !(self.rtol.is_finite() && (1e-14..=1e-3).contains(&self.rtol)) {
+            return Err(bad(
+                "rtol",
+                format!("must be between 1e-14 and 1e-3, got {}", self.rtol),
+            ));
+        }
+        if !(2..=10_000_000).contains(&self.samples) {
+            return Err(bad(
+                "samples",
+                format!("must be 2 … 10000000, got {}", self.samples),
+            ));
+        }
+        if let Some(t) = self.lyapunov_t_end
+            && !(t.is_finite() && t > 0.0)
+        {
+            return Err(bad(
+                "lyapunov_t_end",
+                format!("must be finite and > 0, got {t}"),
+            ));
+        }
+        let lt = self.lyapunov_t_end.unwrap_or(self.t_end);
+        if !(self.lyapunov_interval.is_finite()
+            && self.lyapunov_interval > 0.0
+            && lt / self.lyapunov_interval <= 1e8)
+        {
+            return Err(bad(
+                "lyapunov_interval",
+                format!(
+                    "must be > 0 with at most 1e8 renormalisations, got {}",
+                    self.lyapunov_interval
+                ),
+            ));
+        }
+        if let Some(name) = &self.name
+            && (name.is_empty() || name.contains(['/', '\\']))
+        {
+            return Err(bad("name", format!("'{name}' is not a file stem")));
+        }
+        Ok(())
+    }
+
+    /// The body (default: the paper's); one body, no grids. Errors are located at the
+    /// `[body]` key in `text`.
+    pub fn body(&self, path: &Path, text: &str) -> Result<Body> {
+        let spec = crate::spec::SpecFile {
+            path: path.to_path_buf(),
+            text: text.to_string(),
+            spec: crate::spec::Spec::default(),
+        };
+        let bs = self.body.clone().unwrap_or_default();
+        let mut bodies = body_grid(&bs).map_err(|e| spec.locate(e))?;
+        if bodies.len() != 1 {
+            return Err(spec.error_at(
+                Some("body"),
+                bs.first_grid_key(),
+                format!("an ensemble has one body, the grid gives {}", bodies.len()),
+            ));
+        }
+        Ok(bodies.remove(0).1)
+    }
+}
+
+/// Integrates every planned member in parallel (results in input order), each member one
+/// unit of the phase `members` reported to `progress`.
+pub fn run_members(
+    body: &Body,
+    spec: &EnsembleSpec,
+    planned: &[Planned],
+    progress: &dyn Progress,
+) -> Vec<MemberResult> {
+    progress.begin(planned.len() as u64, "members");
+    let r = planned
+        .par_iter()
+        .map(|m| {
+            let r = evaluate(body, spec, m);
+            progress.advance(1);
+            r
+        })
+        .collect();
+    progress.end();
+    r
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn err(text: &str) -> String {
+        let spec = match parse_spec(Path::new("s.toml"), text) {
+            Ok(s) => s,
+            Err(e) => return e.to_string(),
+        };
+        match plan(Path::new("s.toml"), text, &spec, &Body::paper()) {
+            Ok(p) => format!("ok {}", p.len()),
+            Err(e) => e.to_string(),
+        }
+    }
+
+    #[test]
+    fn spec_errors_are_located() {
+        let e = err("t_end = 1\nbogus = 2\n[[member]]\np = \"1,0,0\"\n");
+        assert!(e.starts_with("s.toml:2:1: key `bogus`"), "{e}");
+        let e = err("t_end = 1\n[[member]]\np = \"1,0,0\"\nl = \"0,0\"\n");
+        assert!(e.starts_with("s.toml:2:1: key `member[0].l`"), "{e}");
+        let e = err(
+            "t_end = 1\n[targets]\nenergy = 1\n[[member]]\nl = \"?,0,0\"\nvary = \"l_a\"\ngrid = { values = [1] }\n",
+        );
+        assert!(
+            e.contains("member[0].vary") && e.contains("marked unknown"),
+            "{e}"
+        );
+        let e = err("t_end = 1\n[[member]]\np = \"0,0,0\"\n");
+        assert!(e.contains("all zero"), "{e}");
+        let e = err("t_end = \"x\"\n");
+        assert!(e.starts_with("s.toml:1:") && !e.contains('\n'), "{e}");
+        assert_eq!(
+            err(
+                "t_end = 1\n[targets]\nenergy = 1\n[[member]]\nl = \"+?,0,0\"\nvary = \"l_c\"\ngrid = { linspace = [0, 1, 3] }\n"
+            ),
+            "ok 3"
+        );
+    }
+}

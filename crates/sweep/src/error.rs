@@ -1,0 +1,105 @@
+//! The library's one error type. Every refusal of user input is one line: a spec error
+//! carries its location (file, line, column, key) as data, an argument error names the
+//! argument; [`SweepError::is_usage`] tells the two apart from failures of the machine
+//! (I/O, encoding, a thread pool that cannot start).
+
+use std::fmt;
+use std::path::PathBuf;
+
+/// Where in a spec file an error is: `file:line:column: key `k`:`.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SpecLocation {
+    /// The spec file as given (or a description of a built-in spec).
+    pub file: PathBuf,
+    /// 1-based line.
+    pub line: usize,
+    /// 1-based column.
+    pub column: usize,
+    /// The offending key as the user writes it (`body.b`, `member[2].vary`), if known.
+    pub key: Option<String>,
+}
+
+impl fmt::Display for SpecLocation {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}:{}:{}:", self.file.display(), self.line, self.column)?;
+        if let Some(k) = &self.key {
+            write!(f, " key `{k}`:")?;
+        }
+        Ok(())
+    }
+}
+
+/// Errors of the engine library.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum SweepError {
+    /// A spec that cannot be parsed or planned, located in its file.
+    #[error("{location} {message}")]
+    Spec {
+        /// Where.
+        location: SpecLocation,
+        /// What is wrong and what is allowed.
+        message: String,
+    },
+    /// A bad argument; the message starts with the argument's name.
+    #[error("{0}")]
+    Usage(String),
+    /// A file operation failed (the context names the path).
+    #[error("{context}")]
+    Io {
+        /// What was being done, with the path.
+        context: String,
+        /// The operating system's error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// Writing Parquet failed.
+    #[cfg(feature = "parquet")]
+    #[error(transparent)]
+    Parquet(#[from] parquet::errors::ParquetError),
+    /// Building an Arrow batch failed.
+    #[cfg(feature = "parquet")]
+    #[error(transparent)]
+    Arrow(#[from] arrow_schema::ArrowError),
+    /// The build has no Parquet support.
+    #[error("this build of kirchhoff has no Parquet support (feature `parquet`)")]
+    NoParquet,
+    /// A Floquet evaluation failed where the caller needed it to succeed.
+    #[error(transparent)]
+    Floquet(#[from] kirchhoff_floquet::FloquetError),
+    /// An integration failed.
+    #[error(transparent)]
+    Ode(#[from] kirchhoff_dynamics::ode::OdeError),
+    /// The dynamics crate refused a computation.
+    #[error(transparent)]
+    Dynamics(#[from] kirchhoff_dynamics::DynamicsError),
+    /// The thread pool could not be built.
+    #[error(transparent)]
+    ThreadPool(#[from] rayon::ThreadPoolBuildError),
+    /// A worker thread panicked (a bug: please report it).
+    #[error("internal error: {0}")]
+    Internal(String),
+}
+
+impl SweepError {
+    /// Whether this is bad input (exit code 2 at the command line) rather than a failure.
+    pub fn is_usage(&self) -> bool {
+        matches!(self, SweepError::Spec { .. } | SweepError::Usage(_))
+    }
+
+    /// A file operation error with its context.
+    pub fn io(context: impl Into<String>, source: std::io::Error) -> Self {
+        SweepError::Io {
+            context: context.into(),
+            source,
+        }
+    }
+}
+
+/// A usage error from a message that names the argument.
+pub fn usage(msg: impl Into<String>) -> SweepError {
+    SweepError::Usage(msg.into())
+}
+
+/// Results of the engine library.
+pub type Result<T, E = SweepError> = std::result::Result<T, E>;

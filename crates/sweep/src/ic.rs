@@ -1,0 +1,79 @@
+//! Initial conditions on the constraint manifold, written as the command line and the
+//! ensemble specs write them: three slots for `P` and for `L`, each a number or an
+//! unknown (`?`, `+?`, `-?`), or a direction with unknown magnitude.
+
+use crate::error::{Result, usage};
+use kirchhoff_dynamics::trajectory::{IcProblem, Sign, Targets, Unknown};
+
+/// One slot of `--p` / `--l`: a fixed number or an unknown.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Slot {
+    /// A fixed value.
+    Fixed(f64),
+    /// An unknown with the sign of the root to keep.
+    Unknown(Sign),
+}
+
+/// Parses `a,b,c` where each entry is a finite number or `?`, `+?`, `-?`.
+pub fn parse_slots(arg: &str, s: &str) -> Result<[Slot; 3]> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    if parts.len() != 3 {
+        return Err(usage(format!(
+            "{arg}: expected three comma-separated entries like 0,-?,1.5 (? marks an unknown), got '{s}'"
+        )));
+    }
+    let mut out = [Slot::Fixed(0.0); 3];
+    for (o, p) in out.iter_mut().zip(&parts) {
+        *o = match *p {
+            "?" => Slot::Unknown(Sign::Any),
+            "+?" => Slot::Unknown(Sign::Positive),
+            "-?" => Slot::Unknown(Sign::Negative),
+            _ => {
+                let v = p.parse::<f64>().map_err(|_| {
+                    usage(format!(
+                        "{arg}: '{p}' is neither a number nor ?, +?, -? (in '{s}')"
+                    ))
+                })?;
+                if !v.is_finite() {
+                    return Err(usage(format!("{arg}: '{p}' is not finite (in '{s}')")));
+                }
+                Slot::Fixed(v)
+            }
+        };
+    }
+    Ok(out)
+}
+
+/// Builds a problem from slots (`P` and `L`), optional directions and targets.
+pub fn build_problem(
+    p: [Slot; 3],
+    l: [Slot; 3],
+    p_dir: Option<[f64; 3]>,
+    l_dir: Option<[f64; 3]>,
+    targets: Targets,
+) -> IcProblem {
+    let mut base = [0.0; 6];
+    let mut unknowns = Vec::new();
+    for (k, s) in p.iter().chain(l.iter()).enumerate() {
+        match s {
+            Slot::Fixed(v) => base[k] = *v,
+            Slot::Unknown(sign) => unknowns.push(Unknown::component(k, *sign)),
+        }
+    }
+    if let Some(d) = p_dir {
+        base[..3].fill(0.0);
+        unknowns.retain(|u| u.direction[..3].iter().all(|v| *v == 0.0));
+        unknowns.push(Unknown::p_magnitude(d));
+    }
+    if let Some(d) = l_dir {
+        base[3..].fill(0.0);
+        unknowns.retain(|u| u.direction[3..].iter().all(|v| *v == 0.0));
+        unknowns.push(Unknown::l_magnitude(d));
+    }
+    IcProblem {
+        base,
+        unknowns,
+        targets,
+    }
+}
+
