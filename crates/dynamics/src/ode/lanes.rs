@@ -15,10 +15,9 @@
 //!
 //! Only autonomous systems (`y' = f(y)`): the right-hand side gets no time argument.
 
-use super::{
-    A, B as BW, BHH, ER, FACC1, OdeError, OdeOptions, OdeStats, UROUND, initial_guess,
-    initial_refine, step_factors,
-};
+use super::controller::{FACC1, UROUND, initial_guess, initial_refine, step_factors};
+use super::tableau::{A, B as BW, BHH, ER};
+use super::{OdeError, OdeOptions, OdeStats};
 
 /// Right-hand side of `B` copies of an autonomous system, lane-minor: `y[i][l]` is
 /// component `i` of lane `l`. Every lane's value must depend on that lane only.
