@@ -1,0 +1,197 @@
+//! The largest Lyapunov exponent by Benettin's method (module docs of [`super`]).
+
+use super::{TrajectoryError, check_state, invalid, norm6};
+use crate::body::{Body, State};
+use crate::ode::{Dop853, OdeError, OdeOptions, OdeStats};
+
+/// Options of [`largest_lyapunov`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LyapunovOptions {
+    /// Length of the run (> 0).
+    pub t_end: f64,
+    /// Renormalisation interval `Δt` (> 0); default 1.
+    pub interval: f64,
+    /// Integrator options for the 12-dimensional system.
+    pub ode: OdeOptions,
+}
+
+impl LyapunovOptions {
+    /// A run of length `t_end` with `Δt = 1` and the default integrator options.
+    pub fn new(t_end: f64) -> Self {
+        Self {
+            t_end,
+            interval: 1.0,
+            ode: OdeOptions::default(),
+        }
+    }
+}
+
+/// Result of [`largest_lyapunov`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Lyapunov {
+    /// The final estimate `λ(t_end)` (1 / time units).
+    pub lambda_max: f64,
+    /// Renormalisation times `t_k`.
+    pub times: Vec<f64>,
+    /// The running estimate `λ(t_k)`.
+    pub running: Vec<f64>,
+    /// The state at `t_end`.
+    pub final_state: State,
+    /// Work counters (all segments).
+    pub stats: OdeStats,
+}
+
+impl Lyapunov {
+    /// `max − min` of the running estimate over the last half of the run
+    /// (`t_k ≥ t_end / 2`).
+    pub fn spread_last_half(&self) -> f64 {
+        let t_end = self.times.last().copied().unwrap_or(0.0);
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for (t, l) in self.times.iter().zip(&self.running) {
+            if *t >= 0.5 * t_end {
+                lo = lo.min(*l);
+                hi = hi.max(*l);
+            }
+        }
+        if hi >= lo { hi - lo } else { 0.0 }
+    }
+
+    /// The running estimate at the last renormalisation time `≤ t`.
+    pub fn estimate_at(&self, t: f64) -> Option<f64> {
+        let n = self.times.partition_point(|s| *s <= t);
+        (n > 0).then(|| self.running[n - 1])
+    }
+}
+
+/// The largest Lyapunov exponent of the orbit of `x0` by Benettin's method (see the
+/// module docs). The initial tangent vector is a fixed generic unit vector, so results
+/// are reproducible.
+pub fn largest_lyapunov(
+    body: &Body,
+    x0: State,
+    opts: &LyapunovOptions,
+) -> Result<Lyapunov, TrajectoryError> {
+    check_state("initial state", &x0)?;
+    if !(opts.t_end.is_finite() && opts.t_end > 0.0) {
+        return Err(invalid(
+            "t_end",
+            format!("{} must be finite and > 0", opts.t_end),
+        ));
+    }
+    if !(opts.interval.is_finite() && opts.interval > 0.0) {
+        return Err(invalid(
+            "interval",
+            format!("{} must be finite and > 0", opts.interval),
+        ));
+    }
+    let segments = (opts.t_end / opts.interval).ceil().max(1.0);
+    if segments > 1e8 {
+        return Err(invalid(
+            "interval",
+            "more than 1e8 renormalisations".to_string(),
+        ));
+    }
+    let segments = segments as usize;
+    opts.ode.validate()?;
+    let sys = |_t: f64, y: &[f64; 12], dy: &mut [f64; 12]| {
+        let x = [y[0], y[1], y[2], y[3], y[4], y[5]];
+        let d = [y[6], y[7], y[8], y[9], y[10], y[11]];
+        let f = body.rhs(&x);
+        let g = body.tangent(&x, &d);
+        dy[..6].copy_from_slice(&f);
+        dy[6..].copy_from_slice(&g);
+    };
+    // a fixed generic direction
+    let raw = [0.4, -0.3, 0.5, 0.2, 0.6, -0.3];
+    let rn = norm6(&raw);
+    let mut y = [0.0; 12];
+    y[..6].copy_from_slice(&x0);
+    for j in 0..6 {
+        y[6 + j] = raw[j] / rn;
+    }
+    let mut stats = OdeStats::default();
+    let mut sum_log = 0.0;
+    let mut times = Vec::with_capacity(segments);
+    let mut running = Vec::with_capacity(segments);
+    let mut ode = opts.ode;
+    let mut t = 0.0;
+    for k in 0..segments {
+        let t1 = if k + 1 == segments {
+            opts.t_end
+        } else {
+            (k + 1) as f64 * opts.interval
+        };
+        let out = Dop853::new(ode)?.integrate(&sys, t, y, t1)?;
+        stats += out.stats;
+        // restart the next segment with the mean accepted step of this one
+        if out.stats.accepted > 0 {
+            ode.h_init = ((t1 - t) / out.stats.accepted as f64).min(opts.interval);
+        }
+        y = out.y;
+        let dn = (6..12).map(|j| y[j] * y[j]).sum::<f64>().sqrt();
+        if !(dn.is_finite() && dn > 0.0) {
+            return Err(TrajectoryError::Ode(OdeError::NonFiniteState { t }));
+        }
+        sum_log += dn.ln();
+        for j in 6..12 {
+            y[j] /= dn;
+        }
+        t = t1;
+        times.push(t1);
+        running.push(sum_log / t1);
+    }
+    Ok(Lyapunov {
+        lambda_max: sum_log / opts.t_end,
+        times,
+        running,
+        final_state: [y[0], y[1], y[2], y[3], y[4], y[5]],
+        stats,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::testutil::assert_close;
+
+    #[test]
+    fn analytic_tangent_equals_jacobian() {
+        let body = Body::from_tensors(
+            [[3.0, 0.2, 0.1], [0.2, 2.5, 0.0], [0.1, 0.0, 4.0]],
+            [[0.5, 0.01, 0.0], [0.01, 0.6, 0.02], [0.0, 0.02, 0.7]],
+            [[0.1, 0.0, 0.05], [0.0, -0.1, 0.0], [0.02, 0.0, 0.0]],
+        )
+        .unwrap();
+        for b in [body, Body::paper()] {
+            let x = [0.3, -1.2, 0.7, 0.4, 0.1, -0.5];
+            let d = [0.1, 0.2, -0.3, 0.5, -0.7, 0.11];
+            let jac = b.jacobian(&x);
+            let t = b.tangent(&x, &d);
+            for r in 0..6 {
+                let jd: f64 = (0..6).map(|c| jac[r][c] * d[c]).sum();
+                assert_close(t[r], jd, 1e-13, 1e-14);
+            }
+        }
+    }
+
+    #[test]
+    fn regress_lyapunov_pure_rotation_decays() {
+        // A free rigid body near its stable a-axis rotation is integrable: the
+        // estimate decays like ln(t)/t.
+        let body = Body::paper();
+        let x0 = [0.0, 0.0, 0.0, 1.0, 0.2, 0.3];
+        let run = |t: f64| largest_lyapunov(&body, x0, &LyapunovOptions::new(t)).unwrap();
+        let (a, b) = (run(100.0), run(400.0));
+        assert!(
+            b.lambda_max < 0.5 * a.lambda_max,
+            "{} {}",
+            a.lambda_max,
+            b.lambda_max
+        );
+        assert!(b.lambda_max < 0.05);
+        // the history is consistent with the final value
+        assert_eq!(*b.running.last().unwrap(), b.lambda_max);
+        assert_eq!(b.estimate_at(100.0), b.running.get(99).copied());
+        assert!(b.spread_last_half() >= 0.0);
+    }
+}
