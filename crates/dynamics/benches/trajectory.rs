@@ -82,7 +82,7 @@ fn bench(c: &mut Criterion) {
                 )
             })
         });
-        let plane = Plane::coordinate(5, 0.0);
+        let plane = Plane::coordinate(5, 0.0).unwrap();
         g.bench_function(format!("{name}/poincare_lc0_1000tu"), |b| {
             b.iter(|| {
                 black_box(
@@ -98,8 +98,8 @@ fn bench(c: &mut Criterion) {
     let problem = IcProblem {
         base: [0.0, 0.0, 0.0, 0.0, 0.0, 0.02],
         unknowns: vec![
-            Unknown::component(1, Sign::Negative),
-            Unknown::component(3, Sign::Positive),
+            Unknown::component(1, Sign::Negative).unwrap(),
+            Unknown::component(3, Sign::Positive).unwrap(),
         ],
         targets: Targets {
             p_dot_p: Some(446.3902),

@@ -99,16 +99,27 @@ fn exp_sinh_quadrature(f: impl Fn(f64) -> f64, scale: f64) -> f64 {
     sum * h
 }
 
-/// Lamb's `α, β, γ` for semiaxes `a, b, c` (Carlson form, `α + β + γ = 2`).
-pub fn lamb_coefficients(a: f64, b: f64, c: f64) -> Vec3 {
+/// Lamb's `α, β, γ` for semiaxes `a, b, c` (Carlson form, `α + β + γ = 2`). Each semiaxis
+/// must be a number in `[1e-30, 1e30]`, as in [`Body::ellipsoid`].
+pub fn lamb_coefficients(a: f64, b: f64, c: f64) -> Result<Vec3, DynamicsError> {
+    check_positive("a", a)?;
+    check_positive("b", b)?;
+    check_positive("c", c)?;
     let (a2, b2, c2) = (a * a, b * b, c * c);
     let abc = a * b * c;
-    let rd = |x: f64, y: f64, z: f64| ellip::elliprd(x, y, z).expect("R_D arguments are positive");
-    [
-        2.0 / 3.0 * abc * rd(b2, c2, a2),
-        2.0 / 3.0 * abc * rd(c2, a2, b2),
-        2.0 / 3.0 * abc * rd(a2, b2, c2),
-    ]
+    // R_D(x, y, z) needs x, y ≥ 0 and z > 0: guaranteed by the checks above.
+    let rd = |x: f64, y: f64, z: f64| {
+        ellip::elliprd(x, y, z).map_err(|_| DynamicsError::InvalidParameter {
+            name: "semiaxes",
+            value: x.min(y).min(z).sqrt(),
+            allowed: "positive numbers (Carlson's R_D)",
+        })
+    };
+    Ok([
+        2.0 / 3.0 * abc * rd(b2, c2, a2)?,
+        2.0 / 3.0 * abc * rd(c2, a2, b2)?,
+        2.0 / 3.0 * abc * rd(a2, b2, c2)?,
+    ])
 }
 
 /// `J_yz = abc ∫₀^∞ dλ / ((y+λ)(z+λ)Δ)` for squared semiaxes `x2, y2, z2` (see module docs).
@@ -133,7 +144,7 @@ impl Body {
         let (a2, b2, c2) = (a * a, b * b, c * c);
         let abc = a * b * c;
         let vol = 4.0 * std::f64::consts::PI / 3.0 * abc;
-        let abg = lamb_coefficients(a, b, c);
+        let abg = lamb_coefficients(a, b, c)?;
         let mut m = [[0.0; 3]; 3];
         for n in 0..3 {
             m[n][n] = e.rho_s * vol + e.rho_f * vol * abg[n] / (2.0 - abg[n]);
@@ -480,7 +491,7 @@ mod tests {
     fn analytic_cross_integral_matches_carlson() {
         // J_bc (b² − c²) = γ − β where the difference does not cancel badly.
         for &(a, b, c) in &[(1.0, 0.8, 0.6), (3.0, 1.0, 0.2), (1.0, 2.0, 5.0)] {
-            let abg = lamb_coefficients(a, b, c);
+            let abg = lamb_coefficients(a, b, c).unwrap();
             let (a2, b2, c2) = (a * a, b * b, c * c);
             let j = lamb_cross_integral(a * b * c, a2, b2, c2);
             assert_close(j * (b2 - c2), abg[2] - abg[1], 1e-13, 0.0);
@@ -593,5 +604,23 @@ mod tests {
             [[2.0, 0.0, 0.0], [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]],
         );
         assert!(big_s.is_err());
+    }
+
+    #[test]
+    fn regress_lamb_coefficients_reject_bad_semiaxes() {
+        // Was a panic in R_D ("R_D arguments are positive") for a negative semiaxis.
+        for (a, b, c, name) in [
+            (-1.0, 0.8, 0.6, "a"),
+            (1.0, 0.0, 0.6, "b"),
+            (1.0, 0.8, f64::NAN, "c"),
+            (1.0, f64::INFINITY, 0.6, "b"),
+        ] {
+            match lamb_coefficients(a, b, c) {
+                Err(DynamicsError::InvalidParameter { name: n, .. }) => assert_eq!(n, name),
+                other => panic!("({a}, {b}, {c}): {other:?}"),
+            }
+        }
+        let abg = lamb_coefficients(1.0, 0.8, 0.6).unwrap();
+        assert_close(abg.iter().sum::<f64>(), 2.0, 1e-14, 0.0);
     }
 }

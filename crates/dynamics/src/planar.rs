@@ -19,6 +19,11 @@ use crate::{Body, DynamicsError, State};
 /// Axis names in body order.
 pub const AXIS_NAMES: [char; 3] = ['a', 'b', 'c'];
 
+/// The letter of axis `j`, `?` for an index outside `0..3` (names never panic).
+fn axis_letter(j: usize) -> char {
+    AXIS_NAMES.get(j).copied().unwrap_or('?')
+}
+
 /// Tumbling (`k < 1`, end-over-end rotation) or fluttering (`k > 1`, libration).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Family {
@@ -73,7 +78,7 @@ impl Mode {
         Mode::new(0, Family::Flutter),
     ];
 
-    /// A mode about `axis` (0, 1, 2).
+    /// A mode about `axis` (0, 1, 2; [`PlanarOrbit::new`] rejects any other axis).
     pub const fn new(axis: usize, family: Family) -> Self {
         Self { axis, family }
     }
@@ -94,8 +99,8 @@ impl Mode {
     pub fn name(&self, body: &Body) -> String {
         let ax = self.axes(body);
         match self.family {
-            Family::Tumble => format!("T_{}", AXIS_NAMES[ax.j]),
-            Family::Flutter => format!("F_{}{}", AXIS_NAMES[ax.j], AXIS_NAMES[ax.k]),
+            Family::Tumble => format!("T_{}", axis_letter(ax.j)),
+            Family::Flutter => format!("F_{}{}", axis_letter(ax.j), axis_letter(ax.k)),
         }
     }
 
@@ -176,6 +181,13 @@ impl PlanarOrbit {
             return Err(DynamicsError::UnsupportedBody(
                 "planar modes need diagonal M and I and S = 0".into(),
             ));
+        }
+        if mode.axis > 2 {
+            return Err(DynamicsError::InvalidParameter {
+                name: "axis",
+                value: mode.axis as f64,
+                allowed: "0, 1 or 2 (a, b, c)",
+            });
         }
         if !(ratio.is_finite() && ratio > 0.0) {
             return Err(DynamicsError::InvalidParameter {
@@ -325,5 +337,17 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn regress_mode_axis_out_of_range() {
+        // A mode built with axis 3 made PlanarOrbit::new index I by it (a panic).
+        let b = Body::paper();
+        let bad = Mode::new(3, Family::Tumble);
+        assert!(matches!(
+            PlanarOrbit::new(&b, bad, 1.0, 1.0),
+            Err(DynamicsError::InvalidParameter { name: "axis", .. })
+        ));
+        assert_eq!(bad.name(&b), "T_?");
     }
 }

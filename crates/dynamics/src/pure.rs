@@ -44,7 +44,15 @@ fn check(body: &Body, axis: usize, l_over_p: f64) -> Result<(), DynamicsError> {
 
 /// The coefficients `(c₀, c₂)` of the characteristic polynomial `λ⁴ + 2c₂λ² + c₀` of the
 /// pure mode about `axis` with `L₀ = (L/P)·P₀` (paper §3.1, cyclically permuted).
-pub fn characteristic_coefficients(body: &Body, axis: usize, l_over_p: f64, p0: f64) -> (f64, f64) {
+/// Errors as [`eigenvalues`] (an axis other than 0, 1, 2, a body that is not diagonal,
+/// a non-finite `L/P`).
+pub fn characteristic_coefficients(
+    body: &Body,
+    axis: usize,
+    l_over_p: f64,
+    p0: f64,
+) -> Result<(f64, f64), DynamicsError> {
+    check(body, axis, l_over_p)?;
     let (x, y, z) = triple(axis);
     let (m, i) = (body.m_diag(), body.i_diag());
     let l0 = l_over_p * p0;
@@ -54,7 +62,7 @@ pub fn characteristic_coefficients(body: &Body, axis: usize, l_over_p: f64, p0: 
         * ((i[z] - i[x]) / (i[x] * i[x]) * l2 + (m[z] - m[x]) / (m[z] * m[x]) * p2);
     let two_c2 = 1.0 / (i[x] * i[x]) * (1.0 - (i[x] / i[y] - 1.0) * (1.0 - i[x] / i[z])) * l2
         + ((m[x] - m[y]) / (m[x] * m[y] * i[z]) - (m[z] - m[x]) / (m[z] * m[x] * i[y])) * p2;
-    (c0, 0.5 * two_c2)
+    Ok((c0, 0.5 * two_c2))
 }
 
 /// Principal square root of a complex number.
@@ -78,8 +86,7 @@ pub fn eigenvalues(
     l_over_p: f64,
     p0: f64,
 ) -> Result<[Complex; 4], DynamicsError> {
-    check(body, axis, l_over_p)?;
-    let (c0, c2) = characteristic_coefficients(body, axis, l_over_p, p0);
+    let (c0, c2) = characteristic_coefficients(body, axis, l_over_p, p0)?;
     let d = csqrt([c2 * c2 - c0, 0.0]);
     let s1 = csqrt([-c2 + d[0], d[1]]);
     let s2 = csqrt([-c2 - d[0], -d[1]]);
@@ -171,7 +178,7 @@ mod tests {
             for lp in [0.0, 0.1, 1.0 / 3.0, 0.5, 0.8, 2.0] {
                 let a = linearization(&b, axis, lp, 1.7).unwrap();
                 let cp = charpoly(&a);
-                let (c0, c2) = characteristic_coefficients(&b, axis, lp, 1.7);
+                let (c0, c2) = characteristic_coefficients(&b, axis, lp, 1.7).unwrap();
                 let scale = 1.0 + c0.abs() + c2.abs();
                 assert!(cp[0].abs() < 1e-13 * scale && cp[2].abs() < 1e-13 * scale);
                 assert_close(cp[1], 2.0 * c2, 1e-12, 1e-14 * scale);
@@ -253,5 +260,30 @@ mod tests {
         }
         let crit = paper_critical_ratio_sq(&b).unwrap().sqrt();
         assert_close(0.5 * (lo + hi), crit, 1e-6, 0.0);
+    }
+
+    #[test]
+    fn regress_axis_out_of_range_is_an_error() {
+        // characteristic_coefficients indexed the tensors by `axis` unchecked (a panic
+        // for axis > 2); every pure-mode function now rejects it.
+        let b = Body::paper();
+        let is_axis_error =
+            |e: DynamicsError| matches!(e, DynamicsError::InvalidParameter { name: "axis", .. });
+        assert!(is_axis_error(
+            characteristic_coefficients(&b, 3, 0.5, 1.0).unwrap_err()
+        ));
+        assert!(is_axis_error(eigenvalues(&b, 3, 0.5, 1.0).unwrap_err()));
+        assert!(is_axis_error(linearization(&b, 7, 0.5, 1.0).unwrap_err()));
+        assert!(is_axis_error(max_re_lambda(&b, 3, 0.5, 1.0).unwrap_err()));
+        let general = Body::from_tensors(
+            [[3.0, 0.2, 0.1], [0.2, 2.5, 0.0], [0.1, 0.0, 4.0]],
+            [[0.5, 0.01, 0.0], [0.01, 0.6, 0.02], [0.0, 0.02, 0.7]],
+            [[0.0; 3]; 3],
+        )
+        .unwrap();
+        assert!(matches!(
+            characteristic_coefficients(&general, 0, 0.5, 1.0),
+            Err(DynamicsError::UnsupportedBody(_))
+        ));
     }
 }

@@ -84,6 +84,9 @@ impl LaneState {
 }
 
 /// `B` DOP853 integrations advanced together (see the module documentation).
+///
+/// [`Lanes::start`] rejects a lane index `l ≥ B` with an error; the per-lane accessors
+/// ([`Lanes::t`], [`Lanes::y`], [`Lanes::stop`], …) index like a slice and panic for it.
 #[derive(Clone, Debug)]
 pub struct Lanes<const N: usize, const B: usize> {
     opts: OdeOptions,
@@ -116,7 +119,7 @@ impl<const N: usize, const B: usize> Lanes<N, B> {
     /// Starts lane `l` on the integration from `(t0, y0)` to `t_end` with initial step
     /// `h_init` (`0` = automatic, as [`OdeOptions::h_init`]). Errors as
     /// [`Dop853::integrate`](super::Dop853::integrate) for the span, a non-finite `y0`
-    /// or a bad `h_init`; the lane is then idle.
+    /// or a bad `h_init`; the lane is then idle. [`OdeError::InvalidLane`] for `l ≥ B`.
     pub fn start(
         &mut self,
         l: usize,
@@ -125,6 +128,9 @@ impl<const N: usize, const B: usize> Lanes<N, B> {
         t_end: f64,
         h_init: f64,
     ) -> Result<(), OdeError> {
+        if l >= B {
+            return Err(OdeError::InvalidLane { lane: l, lanes: B });
+        }
         self.lane[l] = LaneState::IDLE;
         if !(t0.is_finite() && t_end.is_finite()) || t_end == t0 {
             return Err(OdeError::InvalidSpan { t0, t_end });
@@ -613,5 +619,17 @@ mod tests {
                 .iter()
                 .any(|e| matches!(e[0], LaneEvent::Failed(OdeError::TooManySteps { .. })))
         );
+    }
+
+    #[test]
+    fn regress_start_lane_out_of_range() {
+        // Was an index panic in Lanes::start.
+        let mut lanes = Lanes::<2, 2>::new(OdeOptions::default()).unwrap();
+        assert_eq!(
+            lanes.start(2, 0.0, &[1.0, 0.0], 1.0, 0.0),
+            Err(OdeError::InvalidLane { lane: 2, lanes: 2 })
+        );
+        assert!(!lanes.any_active());
+        assert!(lanes.start(1, 0.0, &[1.0, 0.0], 1.0, 0.0).is_ok());
     }
 }

@@ -136,6 +136,14 @@ pub enum OdeError {
         /// Step size at failure.
         h: f64,
     },
+    /// A lane index of [`Lanes::start`](super::Lanes::start) outside `0..B`.
+    #[error("lane {lane} out of range: the integrator has {lanes} lanes")]
+    InvalidLane {
+        /// The offending index.
+        lane: usize,
+        /// The number of lanes `B`.
+        lanes: usize,
+    },
     /// More than `max_steps` steps would be needed.
     #[error("more than max_steps = {max_steps} steps needed (stopped at t = {t:?})")]
     TooManySteps {

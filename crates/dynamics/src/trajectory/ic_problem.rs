@@ -119,17 +119,23 @@ pub struct Unknown {
 }
 
 impl Unknown {
-    /// The component `index` (0..6 = `P_a … L_c`).
-    pub fn component(index: usize, sign: Sign) -> Self {
-        assert!(index < 6, "component index {index} out of range");
+    /// The component `index` (0..6 = `P_a … L_c`); [`IcError::Invalid`] for any other
+    /// index.
+    pub fn component(index: usize, sign: Sign) -> Result<Self, IcError> {
+        let Some(name) = COMPONENT_NAMES.get(index) else {
+            return Err(IcError::Invalid(format!(
+                "component index {index} out of range: 0..6 are {}",
+                COMPONENT_NAMES.join(", ")
+            )));
+        };
         let mut direction = [0.0; 6];
         direction[index] = 1.0;
-        Self {
+        Ok(Self {
             direction,
             sign,
-            name: COMPONENT_NAMES[index].into(),
+            name: (*name).into(),
             whole_vector: false,
-        }
+        })
     }
 
     /// The magnitude `s ≥ 0` of `P = s d̂`.

@@ -465,7 +465,7 @@ mod tests {
     use crate::trajectory::Targets;
 
     fn comp(i: usize, s: Sign) -> Unknown {
-        Unknown::component(i, s)
+        Unknown::component(i, s).unwrap()
     }
 
     #[test]
@@ -554,7 +554,7 @@ mod tests {
         q.unknowns = vec![Unknown::l_magnitude([0.0, 0.0, 2.0])];
         let x = solve_ic(&body, &q).unwrap()[0].state;
         assert!(x[3] == 0.0 && x[4] == 0.0 && x[5] > 0.0);
-        q.unknowns.push(Unknown::component(4, Sign::Any));
+        q.unknowns.push(Unknown::component(4, Sign::Any).unwrap());
         assert!(matches!(solve_ic(&body, &q), Err(IcError::Invalid(_))));
     }
 
@@ -642,5 +642,20 @@ mod tests {
             solve_ic(&body, &p).unwrap_err(),
             IcError::Invalid(_)
         ));
+    }
+
+    #[test]
+    fn regress_component_index_out_of_range() {
+        // Was an assert! (a panic) in Unknown::component.
+        for index in [6, 7, usize::MAX] {
+            match Unknown::component(index, Sign::Any) {
+                Err(IcError::Invalid(msg)) => {
+                    assert!(msg.contains(&format!("component index {index}")), "{msg}")
+                }
+                other => panic!("{index}: {other:?}"),
+            }
+        }
+        let u = Unknown::component(5, Sign::Positive).unwrap();
+        assert_eq!((u.name.as_str(), u.direction[5]), ("L_c", 1.0));
     }
 }

@@ -59,7 +59,7 @@ impl Lyapunov {
     /// The running estimate at the last renormalisation time `≤ t`.
     pub fn estimate_at(&self, t: f64) -> Option<f64> {
         let n = self.times.partition_point(|s| *s <= t);
-        (n > 0).then(|| self.running[n - 1])
+        n.checked_sub(1).and_then(|k| self.running.get(k).copied())
     }
 }
 
@@ -193,5 +193,20 @@ mod tests {
         assert_eq!(*b.running.last().unwrap(), b.lambda_max);
         assert_eq!(b.estimate_at(100.0), b.running.get(99).copied());
         assert!(b.spread_last_half() >= 0.0);
+    }
+
+    #[test]
+    fn regress_estimate_at_inconsistent_history() {
+        // A hand-built result with fewer estimates than times: None, not an index panic.
+        let l = Lyapunov {
+            lambda_max: 0.0,
+            times: vec![1.0, 2.0],
+            running: vec![0.5],
+            final_state: [0.0; 6],
+            stats: OdeStats::default(),
+        };
+        assert_eq!(l.estimate_at(0.5), None);
+        assert_eq!(l.estimate_at(1.5), Some(0.5));
+        assert_eq!(l.estimate_at(2.5), None);
     }
 }

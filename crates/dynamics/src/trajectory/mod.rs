@@ -138,7 +138,7 @@ mod tests {
                 &body,
                 nan,
                 1.0,
-                &Plane::coordinate(3, 0.0),
+                &Plane::coordinate(3, 0.0).unwrap(),
                 Direction::Both,
                 opts(1e-10)
             )

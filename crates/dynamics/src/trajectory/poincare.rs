@@ -17,15 +17,21 @@ pub struct Plane {
 }
 
 impl Plane {
-    /// The plane `x[index] = value` (index 0..6 = `P_a … L_c`).
-    pub fn coordinate(index: usize, value: f64) -> Self {
-        assert!(index < 6, "component index {index} out of range");
+    /// The plane `x[index] = value` (index 0..6 = `P_a … L_c`); an error for any other
+    /// index.
+    pub fn coordinate(index: usize, value: f64) -> Result<Self, TrajectoryError> {
+        if index >= 6 {
+            return Err(invalid(
+                "plane",
+                format!("component index {index} out of range: 0..6 are P_a … L_c"),
+            ));
+        }
         let mut normal = [0.0; 6];
         normal[index] = 1.0;
-        Self {
+        Ok(Self {
             normal,
             offset: value,
-        }
+        })
     }
 
     /// `n·x − c` (positive on the side `n` points to).
@@ -151,7 +157,7 @@ mod tests {
             x0,
             IDENTITY,
             700.0,
-            &Plane::coordinate(4, 0.0),
+            &Plane::coordinate(4, 0.0).unwrap(),
             Direction::Rising,
             opts(1e-12),
         )
@@ -214,5 +220,20 @@ mod tests {
             "largest azimuth gap {gap}, {} crossings: {angles:?}",
             angles.len()
         );
+    }
+
+    #[test]
+    fn regress_plane_index_out_of_range() {
+        // Was an assert! (a panic) in Plane::coordinate.
+        for index in [6, 12] {
+            let err = Plane::coordinate(index, 0.0).unwrap_err();
+            assert!(
+                matches!(err, TrajectoryError::InvalidInput { name: "plane", .. }),
+                "{err:?}"
+            );
+            assert!(err.to_string().contains(&format!("index {index}")), "{err}");
+        }
+        let p = Plane::coordinate(5, 0.25).unwrap();
+        assert_eq!(p.signed(&[0.0, 0.0, 0.0, 0.0, 0.0, 1.0]), 0.75);
     }
 }
