@@ -24,6 +24,18 @@
 //! - [`elliptic`]: Jacobi elliptic functions and `K(m)`.
 //! - [`planar`]: the six planar modes (tumble and flutter) in closed form.
 //! - [`pure`]: pure modes and their closed-form linear stability (paper §3.1).
+//! - [`trajectory`]: the body's motion in space, initial conditions on the constraint
+//!   manifold, Poincaré sections and the largest Lyapunov exponent (paper §4–5).
+//! - [`roots`]: Brent's root finder, shared by the event locator and the Floquet crate.
+//!
+//! # A way in
+//! Two small programs in `crates/dynamics/examples/` show the library end to end:
+//! `trajectory_invariants.rs` integrates a trajectory of the paper's body and prints the
+//! drift of `E`, `P·P` and `L·P`; `initial_condition.rs` puts a state on the constraint
+//! manifold of given `P·P`, `E`, `L·P` with [`trajectory::solve_ic`] and checks it
+//! (`cargo run --release -p kirchhoff-dynamics --example initial_condition`). The main
+//! entry points [`ode::Dop853::integrate`], [`trajectory::solve_ic`] and
+//! [`planar::PlanarOrbit`] carry runnable examples.
 
 pub mod body;
 pub mod elliptic;

@@ -145,6 +145,26 @@ impl Mode {
 }
 
 /// A planar periodic orbit, analytic in time.
+///
+/// The tumbling mode `T_b` of the paper's body at `r = P·P/E = 1` and `E = 1`: the
+/// closed form keeps `E` and `P·P` and returns to its initial state after one period:
+///
+/// ```
+/// use kirchhoff_dynamics::Body;
+/// use kirchhoff_dynamics::planar::{Family, Mode, PlanarOrbit};
+///
+/// let body = Body::paper();
+/// let orbit = PlanarOrbit::new(&body, Mode::new(1, Family::Tumble), 1.0, 1.0)?;
+/// assert_eq!(orbit.mode.name(&body), "T_b");
+/// assert!(orbit.m < 1.0); // tumbling
+/// for t in [0.0, 0.3 * orbit.period, 0.77 * orbit.period] {
+///     let inv = body.invariants(&orbit.state_at(t));
+///     assert!((inv.energy - 1.0).abs() <= 1e-14 && (inv.p_dot_p - 1.0).abs() <= 1e-14);
+/// }
+/// let (x0, x1) = (orbit.initial_state(), orbit.state_at(orbit.period));
+/// assert!(x0.iter().zip(&x1).all(|(a, b)| (a - b).abs() <= 1e-13));
+/// # Ok::<(), kirchhoff_dynamics::DynamicsError>(())
+/// ```
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PlanarOrbit {
     /// The mode.

@@ -62,6 +62,26 @@ impl Dop853 {
 
     /// Integrates from `t0` to exactly `t_end` (forward or backward), landing on
     /// `t_end` exactly.
+    ///
+    /// The harmonic oscillator `y₀' = y₁`, `y₁' = −y₀` over ten periods, whose exact
+    /// solution from `(1, 0)` is `(cos t, −sin t)`; the global error stays within a small
+    /// multiple of the tolerance, and the statistics add up as in the module docs:
+    ///
+    /// ```
+    /// use kirchhoff_dynamics::ode::{Dop853, OdeOptions};
+    ///
+    /// let tol = 1e-10;
+    /// let solver = Dop853::new(OdeOptions { rtol: tol, atol: tol, ..OdeOptions::default() })?;
+    /// let f = |_t: f64, y: &[f64; 2], dy: &mut [f64; 2]| *dy = [y[1], -y[0]];
+    /// let t_end = 20.0 * std::f64::consts::PI;
+    /// let out = solver.integrate(&f, 0.0, [1.0, 0.0], t_end)?;
+    /// assert_eq!(out.t, t_end);
+    /// assert!((out.y[0] - t_end.cos()).abs() <= 50.0 * tol);
+    /// assert!((out.y[1] + t_end.sin()).abs() <= 50.0 * tol);
+    /// let st = out.stats; // 1 + 1 (initial step) + 12 per accepted + 11 per rejected step
+    /// assert_eq!(st.rhs_evals, 2 + 12 * st.accepted + 11 * st.rejected);
+    /// # Ok::<(), kirchhoff_dynamics::ode::OdeError>(())
+    /// ```
     pub fn integrate<S: OdeSystem<N>, const N: usize>(
         &self,
         sys: &S,

@@ -299,6 +299,32 @@ fn solve_rec(
 /// Solves an initial-condition problem exactly (see the module docs): every real
 /// solution that respects the unknowns' signs, in increasing order of the first
 /// unknown's value.
+///
+/// The caption of the paper's figure zone7fol (dark grey): `P·P = 446.3902`,
+/// `E = 85.6795`, `L·P = 0` with `P = (0, P_b < 0, 0)` and `L = (L_a > 0, 0, 0.02)`;
+/// the caption prints `P_b = −21.1279`, `L_a = 2.9133`:
+///
+/// ```
+/// use kirchhoff_dynamics::Body;
+/// use kirchhoff_dynamics::trajectory::{IcProblem, Sign, Targets, Unknown, solve_ic};
+///
+/// let body = Body::paper();
+/// let problem = IcProblem {
+///     base: [0.0, 0.0, 0.0, 0.0, 0.0, 0.02],
+///     unknowns: vec![
+///         Unknown::component(1, Sign::Negative)?, // P_b
+///         Unknown::component(3, Sign::Positive)?, // L_a
+///     ],
+///     targets: Targets { p_dot_p: Some(446.3902), energy: Some(85.6795), l_dot_p: Some(0.0) },
+/// };
+/// let sols = solve_ic(&body, &problem)?;
+/// assert_eq!(sols.len(), 1);
+/// let (p_b, l_a) = (sols[0].values[0], sols[0].values[1]);
+/// assert!((p_b - -21.1279).abs() <= 0.5e-4 && (l_a - 2.9133).abs() <= 0.5e-4);
+/// let inv = body.invariants(&sols[0].state);
+/// assert!((inv.energy - 85.6795).abs() <= 1e-12 * 85.6795);
+/// # Ok::<(), kirchhoff_dynamics::trajectory::IcError>(())
+/// ```
 pub fn solve_ic(body: &Body, problem: &IcProblem) -> Result<Vec<IcSolution>, IcError> {
     let bad = |m: String| Err(IcError::Invalid(m));
     if !problem.base.iter().all(|v| v.is_finite()) {
