@@ -57,7 +57,10 @@ pub fn build_problem(
     for (k, s) in p.iter().chain(l.iter()).enumerate() {
         match s {
             Slot::Fixed(v) => base[k] = *v,
-            Slot::Unknown(sign) => unknowns.push(Unknown::component(k, *sign)),
+            // (k < 6: the six slots of P and L)
+            Slot::Unknown(sign) => unknowns.push(
+                Unknown::component(k, *sign).expect("a component index below 6"),
+            ),
         }
     }
     if let Some(d) = p_dir {

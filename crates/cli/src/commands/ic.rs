@@ -241,8 +241,8 @@ mod tests {
             let problem = IcProblem {
                 base,
                 unknowns: vec![
-                    Unknown::component(ka, sign(pr.p[ka])),
-                    Unknown::component(3 + kl, sign(pr.l[kl])),
+                    Unknown::component(ka, sign(pr.p[ka])).unwrap(),
+                    Unknown::component(3 + kl, sign(pr.l[kl])).unwrap(),
                 ],
                 targets: Targets {
                     p_dot_p: Some(pr.p_dot_p),

@@ -181,7 +181,7 @@ mod tests {
             &Body::paper(),
             x0,
             t_end,
-            &Plane::coordinate(5, 0.0),
+            &Plane::coordinate(5, 0.0).unwrap(),
             Direction::Both,
             opts,
         )

@@ -131,7 +131,7 @@ pub fn run(args: Args) -> Result<()> {
         atol: rtol,
         ..OdeOptions::default()
     };
-    let plane = Plane::coordinate(k, value);
+    let plane = Plane::coordinate(k, value).map_err(|e| usage(format!("--plane: {e}")))?;
     let (cr, stats) = poincare_section(&body, x0, t_end, &plane, direction, opts)?;
     let t = section_table(&body, &cr);
     let mut meta = base_metadata();
