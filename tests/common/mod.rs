@@ -1,13 +1,6 @@
 //! Shared helpers of the cross-crate tests.
 #![allow(dead_code)]
 
-/// Asserts `|actual − expected| ≤ atol + rtol·|expected|`.
-#[track_caller]
-pub fn assert_close(actual: f64, expected: f64, rtol: f64, atol: f64) {
-    let tol = atol + rtol * expected.abs();
-    assert!(
-        (actual - expected).abs() <= tol,
-        "actual {actual:e} vs expected {expected:e}: |diff| = {:e} > tol {tol:e}",
-        (actual - expected).abs()
-    );
-}
+/// Asserts `|actual − expected| ≤ atol + rtol·|expected|` (the one helper of the
+/// workspace, in the dynamics crate).
+pub use kirchhoff_dynamics::testutil::assert_close;

@@ -2,8 +2,8 @@
 
 use crate::usage;
 use anyhow::Result;
-use std::path::Path;
 use kirchhoff_dynamics::{Body, Ellipsoid};
+use std::path::Path;
 
 /// Parses `x,y,z` into three finite numbers; errors name the argument.
 pub fn parse_vec3(arg: &str, s: &str) -> Result<[f64; 3]> {
@@ -40,19 +40,19 @@ pub fn positive(arg: &str, v: f64) -> Result<f64> {
 #[derive(clap::Args, Clone, Debug)]
 pub struct BodyArgs {
     /// Semiaxis a.
-    #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
+    #[arg(long, default_value_t = Ellipsoid::PAPER.a, allow_hyphen_values = true)]
     pub a: f64,
     /// Semiaxis b.
-    #[arg(long, default_value_t = 0.8, allow_hyphen_values = true)]
+    #[arg(long, default_value_t = Ellipsoid::PAPER.b, allow_hyphen_values = true)]
     pub b: f64,
     /// Semiaxis c.
-    #[arg(long, default_value_t = 0.6, allow_hyphen_values = true)]
+    #[arg(long, default_value_t = Ellipsoid::PAPER.c, allow_hyphen_values = true)]
     pub c: f64,
     /// Solid density.
-    #[arg(long = "rho-s", default_value_t = 1.0, allow_hyphen_values = true)]
+    #[arg(long = "rho-s", default_value_t = Ellipsoid::PAPER.rho_s, allow_hyphen_values = true)]
     pub rho_s: f64,
     /// Fluid density.
-    #[arg(long = "rho-f", default_value_t = 1.0, allow_hyphen_values = true)]
+    #[arg(long = "rho-f", default_value_t = Ellipsoid::PAPER.rho_f, allow_hyphen_values = true)]
     pub rho_f: f64,
 }
 
@@ -79,7 +79,6 @@ impl BodyArgs {
     }
 }
 
-
 /// Checks a table path (`--out`) and an optional figure path (`--plot`, `.svg` or
 /// `.png`) before any work: both writable, and not the same file.
 pub fn check_outputs(out: &Path, plot: Option<&Path>) -> Result<()> {
@@ -95,4 +94,12 @@ pub fn check_outputs(out: &Path, plot: Option<&Path>) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// `--threads`, shared by the subcommands that fan work across the cores.
+#[derive(clap::Args, Clone, Copy, Debug)]
+pub struct ThreadsArg {
+    /// Worker threads (0 = all cores).
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
 }

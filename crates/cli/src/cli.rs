@@ -4,8 +4,8 @@
 
 use crate::UsageError;
 use crate::commands;
-use kirchhoff_sweep::SweepError;
 use clap::{Parser, Subcommand};
+use kirchhoff_sweep::SweepError;
 use std::process::ExitCode;
 
 /// Stability maps and trajectories of a rigid body in an ideal fluid (Kirchhoff equations).

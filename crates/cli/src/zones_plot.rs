@@ -4,11 +4,11 @@
 //! tumble/flutter transitions dashed, and a second axis in `r/M_s`.
 
 use crate::plot::{FONT, Figure};
-use kirchhoff_sweep::evaluate::RowStatus;
-use kirchhoff_sweep::zones::{BoundaryKind, ZoneMap};
 use anyhow::{Result, anyhow};
 use kirchhoff_dynamics::Body;
 use kirchhoff_dynamics::planar::{Family, Mode};
+use kirchhoff_sweep::evaluate::RowStatus;
+use kirchhoff_sweep::zones::{BoundaryKind, ZoneMap};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -103,7 +103,11 @@ impl Figure for ZoneFigure<'_> {
                 .map_err(e)?;
         }
         // tumble/flutter transitions, dashed red
-        for b in map.boundaries.iter().filter(|b| b.kind == BoundaryKind::Transition) {
+        for b in map
+            .boundaries
+            .iter()
+            .filter(|b| b.kind == BoundaryKind::Transition)
+        {
             chart
                 .draw_series(DashedLineSeries::new(
                     [(b.r, 0.0), (b.r, lam_max)],

@@ -9,6 +9,7 @@ use arrow_array::{Array, ArrowPrimitiveType, Float64Array};
 use kirchhoff_dynamics::Body;
 use kirchhoff_dynamics::ode::{Dop853, OdeOptions};
 use kirchhoff_dynamics::planar::Mode;
+use kirchhoff_dynamics::testutil::assert_close;
 use kirchhoff_floquet::{FloquetOptions, evaluate};
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 use serde_json::Value;
@@ -80,16 +81,6 @@ fn f64s(v: &Value) -> Vec<f64> {
         .iter()
         .map(|x| x.as_f64().unwrap())
         .collect()
-}
-
-#[track_caller]
-fn assert_close(actual: f64, expected: f64, rtol: f64, atol: f64) {
-    let tol = atol + rtol * expected.abs();
-    assert!(
-        (actual - expected).abs() <= tol,
-        "actual {actual:e} vs expected {expected:e}: |diff| = {:e} > tol {tol:e}",
-        (actual - expected).abs()
-    );
 }
 
 fn reference_body() -> Value {

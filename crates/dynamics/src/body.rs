@@ -37,16 +37,22 @@ pub struct Ellipsoid {
     pub rho_f: f64,
 }
 
+impl Ellipsoid {
+    /// The paper's body (§2.1): `a, b, c = 1, 0.8, 0.6`, `ρ_s = ρ_f = 1`; defined here
+    /// once for every crate, spec default and command-line default.
+    pub const PAPER: Ellipsoid = Ellipsoid {
+        a: 1.0,
+        b: 0.8,
+        c: 0.6,
+        rho_s: 1.0,
+        rho_f: 1.0,
+    };
+}
+
 impl Default for Ellipsoid {
-    /// The paper's body (§2.1): `a, b, c = 1, 0.8, 0.6`, `ρ_s = ρ_f = 1`.
+    /// The paper's body, [`Ellipsoid::PAPER`].
     fn default() -> Self {
-        Self {
-            a: 1.0,
-            b: 0.8,
-            c: 0.6,
-            rho_s: 1.0,
-            rho_f: 1.0,
-        }
+        Self::PAPER
     }
 }
 

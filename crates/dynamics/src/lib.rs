@@ -43,8 +43,8 @@ pub mod ode;
 pub mod planar;
 pub mod pure;
 pub mod roots;
-#[cfg(test)]
-pub(crate) mod testutil;
+#[doc(hidden)]
+pub mod testutil;
 pub mod trajectory;
 
 pub use body::{Body, Ellipsoid, Invariants, Mat3, State, Vec3};

@@ -1,4 +1,4 @@
-//! Test helpers.
+//! Test helpers shared by the workspace's tests (not part of the API).
 
 /// Asserts `|actual − expected| ≤ atol + rtol·|expected|`.
 #[track_caller]

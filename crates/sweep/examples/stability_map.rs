@@ -5,17 +5,19 @@
 //! cargo run --release -p kirchhoff-sweep --example stability_map -- /tmp/t_c.parquet
 //! ```
 
+use kirchhoff_floquet::Stability;
+use kirchhoff_sweep::Silent;
 use kirchhoff_sweep::evaluate::{RowStatus, evaluate_all};
 use kirchhoff_sweep::plan::Plan;
 use kirchhoff_sweep::provenance::base_metadata;
 use kirchhoff_sweep::schema::rows_table;
 use kirchhoff_sweep::spec::{Modes, RatioSpec, Spec};
 use kirchhoff_sweep::table::write_parquet;
-use kirchhoff_floquet::Stability;
-use kirchhoff_sweep::Silent;
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
-    let out = std::env::args().nth(1).unwrap_or_else(|| "t_c.parquet".into());
+    let out = std::env::args()
+        .nth(1)
+        .unwrap_or_else(|| "t_c.parquet".into());
     // T_c over its existence range (0, 2 M_a): 200 interior points and 50 log-spaced
     // points near each end, on the paper's body (the default [body])
     let spec = Spec {

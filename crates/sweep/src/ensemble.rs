@@ -44,7 +44,6 @@
 //! whose targets cannot be reached becomes a row with `status = "failed"` and the
 //! reason in `error`.
 
-
 use crate::error::{Result, SpecLocation, SweepError};
 use crate::ic::{Slot, build_problem, parse_slots};
 use crate::plan::{body_grid, expand};
@@ -61,7 +60,12 @@ use serde::Deserialize;
 use std::path::Path;
 
 /// A spec error at `(line, column)` of `path`, naming `key`.
-fn located(path: &Path, (line, column): (usize, usize), key: &str, msg: impl Into<String>) -> SweepError {
+fn located(
+    path: &Path,
+    (line, column): (usize, usize),
+    key: &str,
+    msg: impl Into<String>,
+) -> SweepError {
     SweepError::Spec {
         location: SpecLocation {
             file: path.to_path_buf(),
@@ -247,12 +251,18 @@ fn component_index(name: &str) -> Option<usize> {
 pub fn plan(path: &Path, text: &str, spec: &EnsembleSpec, body: &Body) -> Result<Vec<Planned>> {
     let mut out = Vec::new();
     if spec.members.is_empty() {
-        return Err(located(path, (1, 1), "member", "the spec has no [[member]]"));
+        return Err(located(
+            path,
+            (1, 1),
+            "member",
+            "the spec has no [[member]]",
+        ));
     }
     for (n, sm) in spec.members.iter().enumerate() {
         let m = sm.get_ref();
         let at_line = line_col(text, sm.span().start);
-        let at = |key: &str, msg: String| located(path, at_line, &format!("member[{n}].{key}"), msg);
+        let at =
+            |key: &str, msg: String| located(path, at_line, &format!("member[{n}].{key}"), msg);
         let strip = |e: SweepError| {
             e.to_string()
                 .split_once(": ")
@@ -318,8 +328,7 @@ pub fn plan(path: &Path, text: &str, spec: &EnsembleSpec, body: &Body) -> Result
                 let Some(g) = grid else {
                     return Err(at(
                         "vary",
-                        "needs grid = { linspace = [start, stop, n] } (or logspace, values)"
-                            .into(),
+                        "needs grid = { linspace = [start, stop, n] } (or logspace, values)".into(),
                     ));
                 };
                 let values = expand("member", "grid", g).map_err(|e| at("grid", e.message))?;
@@ -440,7 +449,6 @@ pub fn evaluate(body: &Body, spec: &EnsembleSpec, m: &Planned) -> MemberResult {
     }
     r
 }
-
 
 impl EnsembleSpec {
     /// Checks the top-level values (the members are checked by [`plan`]); errors are

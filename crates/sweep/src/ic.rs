@@ -58,9 +58,9 @@ pub fn build_problem(
         match s {
             Slot::Fixed(v) => base[k] = *v,
             // (k < 6: the six slots of P and L)
-            Slot::Unknown(sign) => unknowns.push(
-                Unknown::component(k, *sign).expect("a component index below 6"),
-            ),
+            Slot::Unknown(sign) => {
+                unknowns.push(Unknown::component(k, *sign).expect("a component index below 6"))
+            }
         }
     }
     if let Some(d) = p_dir {
@@ -79,4 +79,3 @@ pub fn build_problem(
         targets,
     }
 }
-

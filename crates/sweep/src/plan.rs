@@ -115,23 +115,24 @@ pub fn expand(table: &str, key: &str, g: &GridSpec) -> Result<Vec<f64>, KeyError
             return Err(KeyError::new(Some(table), key, "values is empty"));
         }
         if let Some(x) = v.iter().find(|x| !x.is_finite()) {
-            return Err(KeyError::new(Some(table), key, format!("value {x} is not finite")));
+            return Err(KeyError::new(
+                Some(table),
+                key,
+                format!("value {x} is not finite"),
+            ));
         }
         v
     };
     Ok(v)
 }
 
-fn check_range(
-    table: &str,
-    key: &str,
-    a: f64,
-    b: f64,
-    n: u64,
-    log: bool,
-) -> Result<(), KeyError> {
+fn check_range(table: &str, key: &str, a: f64, b: f64, n: u64, log: bool) -> Result<(), KeyError> {
     if !(a.is_finite() && b.is_finite()) {
-        return Err(KeyError::new(Some(table), key, "start and stop must be finite"));
+        return Err(KeyError::new(
+            Some(table),
+            key,
+            "start and stop must be finite",
+        ));
     }
     if n == 0 || n > 100_000_000 {
         return Err(KeyError::new(
@@ -157,7 +158,11 @@ fn positive(table: Option<&str>, key: &str, v: f64) -> Result<f64, KeyError> {
     if v.is_finite() && v > 0.0 {
         Ok(v)
     } else {
-        Err(KeyError::new(table, key, format!("{v}: must be a finite number > 0")))
+        Err(KeyError::new(
+            table,
+            key,
+            format!("{v}: must be a finite number > 0"),
+        ))
     }
 }
 
@@ -190,7 +195,11 @@ fn modes_for(spec: &Spec, body: &Body) -> Result<Vec<Mode>, KeyError> {
             for n in names {
                 let m = Mode::parse(n, body).map_err(|e| KeyError::new(None, "modes", e))?;
                 if out.contains(&m) {
-                    return Err(KeyError::new(None, "modes", format!("mode {n} is listed twice")));
+                    return Err(KeyError::new(
+                        None,
+                        "modes",
+                        format!("mode {n} is listed twice"),
+                    ));
                 }
                 out.push(m);
             }
@@ -199,13 +208,7 @@ fn modes_for(spec: &Spec, body: &Body) -> Result<Vec<Mode>, KeyError> {
     }
 }
 
-fn tolerance(
-    key: &str,
-    v: Option<f64>,
-    default: f64,
-    lo: f64,
-    hi: f64,
-) -> Result<f64, KeyError> {
+fn tolerance(key: &str, v: Option<f64>, default: f64, lo: f64, hi: f64) -> Result<f64, KeyError> {
     let v = v.unwrap_or(default);
     if v.is_finite() && v >= lo && v <= hi {
         Ok(v)
@@ -417,8 +420,7 @@ impl Plan {
         });
         let rtol = tolerance("rtol", t.rtol, 1e-10, 1e-14, 1e-3)?;
         let boundary_rtol = tolerance("boundary_rtol", t.boundary_rtol, 1e-13, 1e-14, 1e-3)?;
-        let boundary_r_tol =
-            tolerance("boundary_r_tol", t.boundary_r_tol, 1e-11, 1e-15, 1e-1)?;
+        let boundary_r_tol = tolerance("boundary_r_tol", t.boundary_r_tol, 1e-11, 1e-15, 1e-1)?;
         let out_dir = out
             .or_else(|| s.output.as_ref().and_then(|o| o.dir.clone()))
             .unwrap_or_else(|| PathBuf::from("results"));

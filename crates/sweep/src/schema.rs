@@ -118,7 +118,6 @@ pub fn rows_table(rows: &[Row]) -> Table {
     t
 }
 
-
 /// The boundaries as a table (`zone-boundaries.parquet`).
 pub fn boundaries_table(map: &ZoneMap, ms: Option<f64>) -> Table {
     let b = &map.boundaries;
@@ -301,7 +300,11 @@ pub fn pure_table(rows: &[PureResult]) -> Table {
     t.push(
         "axis",
         "",
-        Column::Str(rows.iter().map(|r| AXIS_NAMES[r.axis].to_string()).collect()),
+        Column::Str(
+            rows.iter()
+                .map(|r| AXIS_NAMES[r.axis].to_string())
+                .collect(),
+        ),
     );
     t.push(
         "ratio",
@@ -402,4 +405,3 @@ pub fn ensemble_table(body: &Body, results: &[MemberResult]) -> Table {
     }
     t
 }
-

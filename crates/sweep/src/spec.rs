@@ -246,6 +246,8 @@ impl fmt::Display for KeyError {
     }
 }
 
+impl std::error::Error for KeyError {}
+
 impl From<KeyError> for SweepError {
     fn from(e: KeyError) -> Self {
         SweepError::Usage(e.to_string())
@@ -331,7 +333,10 @@ impl SpecFile {
 
 /// Deserializes TOML text; a failure is one usage error line
 /// `file:line:column: key `k`: message`.
-pub fn parse_toml<T: serde::de::DeserializeOwned>(path: &Path, text: &str) -> Result<T, SweepError> {
+pub fn parse_toml<T: serde::de::DeserializeOwned>(
+    path: &Path,
+    text: &str,
+) -> Result<T, SweepError> {
     toml::from_str::<T>(text).map_err(|e| {
         let msg = e.message().replace('\n', " ");
         let ((line, column), key) = match e.span() {
@@ -363,12 +368,12 @@ impl BodySpec {
     pub fn first_grid_key(&self) -> &'static str {
         let b = self;
         [
-        ("a", &b.a),
-        ("b", &b.b),
-        ("c", &b.c),
-        ("rho_s", &b.rho_s),
-        ("rho_f", &b.rho_f),
-    ]
+            ("a", &b.a),
+            ("b", &b.b),
+            ("c", &b.c),
+            ("rho_s", &b.rho_s),
+            ("rho_f", &b.rho_f),
+        ]
         .into_iter()
         .find(|(_, d)| matches!(d, Some(Dim::Grid(_))))
         .map_or("a", |(k, _)| k)

@@ -24,9 +24,9 @@ pub struct Args {
     /// Output folder (created if missing): NAME.parquet and NAME.png.
     #[arg(long, default_value = ".")]
     pub out: PathBuf,
-    /// Worker threads (0 = all cores).
-    #[arg(long, default_value_t = 0)]
-    pub threads: usize,
+    /// Worker threads.
+    #[command(flatten)]
+    pub threads: crate::args::ThreadsArg,
     /// Figure format of the overlay plot: png, svg, or none.
     #[arg(long = "plot-format", default_value = "png")]
     pub plot_format: String,
@@ -72,7 +72,7 @@ pub fn run(args: Args) -> Result<()> {
     check_writable(&table_path, "--out")?;
     let plot_path = format.map(|f| args.out.join(format!("{name}.{f}")));
     let start = std::time::Instant::now();
-    let results: Vec<MemberResult> = with_threads(args.threads, || {
+    let results: Vec<MemberResult> = with_threads(args.threads.threads, || {
         run_members(&body, &spec, &planned, &Bar::new())
     })?;
     let secs = start.elapsed().as_secs_f64();
@@ -154,4 +154,3 @@ pub fn run(args: Args) -> Result<()> {
     }
     Ok(())
 }
-

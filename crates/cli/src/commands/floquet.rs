@@ -1,12 +1,12 @@
 //! `kirchhoff floquet`: Floquet stability of one planar mode.
 
+use crate::args::{BodyArgs, positive};
 use crate::commands::integrate::check_rtol;
 use crate::usage;
-use crate::args::{BodyArgs, positive};
-use kirchhoff_sweep::provenance::jnum;
 use anyhow::Result;
 use kirchhoff_dynamics::planar::Mode;
 use kirchhoff_floquet::{FloquetOptions, evaluate};
+use kirchhoff_sweep::provenance::jnum;
 
 /// Arguments of `kirchhoff floquet`.
 #[derive(clap::Args, Debug)]

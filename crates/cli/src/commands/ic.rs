@@ -17,9 +17,9 @@ use anyhow::Result;
 use kirchhoff_dynamics::trajectory::{
     IcError, IcProblem, IcSolution, Sign, Target, Targets, solve_ic,
 };
+use kirchhoff_dynamics::{Body, State};
 use kirchhoff_sweep::ic::{Slot, build_problem, parse_slots};
 use kirchhoff_sweep::provenance::{body_json, jnum};
-use kirchhoff_dynamics::{Body, State};
 
 /// The flag that sets a target.
 pub fn target_flag(t: Target) -> &'static str {
@@ -175,9 +175,9 @@ pub fn run(args: Args) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use kirchhoff_dynamics::trajectory::COMPONENT_NAMES;
     use kirchhoff_dynamics::trajectory::Unknown;
     use kirchhoff_sweep::paper::presets;
-    use kirchhoff_dynamics::trajectory::COMPONENT_NAMES;
 
     #[test]
     fn slots() {

@@ -1,14 +1,14 @@
 //! `kirchhoff integrate`: the full Kirchhoff equations from an initial condition to a
 //! Parquet time series with the invariants.
 
-use kirchhoff_sweep::provenance::base_metadata;
-use kirchhoff_sweep::table::{check_writable, write_parquet};
-use crate::usage;
 use crate::args::{BodyArgs, parse_vec3, positive};
-use kirchhoff_sweep::provenance::body_json;
+use crate::usage;
 use anyhow::Result;
 use kirchhoff_dynamics::State;
+use kirchhoff_sweep::provenance::base_metadata;
+use kirchhoff_sweep::provenance::body_json;
 use kirchhoff_sweep::schema::trajectory_table;
+use kirchhoff_sweep::table::{check_writable, write_parquet};
 use kirchhoff_sweep::trajectory::{max_drift, sample_trajectory};
 use std::path::PathBuf;
 

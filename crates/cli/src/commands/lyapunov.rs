@@ -2,14 +2,14 @@
 //! method on the variational equations, renormalised every `--interval`), with the
 //! spread of its running estimate over the last half of the run.
 
+use crate::args::{BodyArgs, positive};
 use crate::commands::integrate::check_rtol;
 use crate::commands::trajectory::{IcArgs, describe};
 use crate::usage;
-use crate::args::{BodyArgs, positive};
-use kirchhoff_sweep::provenance::jnum;
 use anyhow::Result;
 use kirchhoff_dynamics::ode::OdeOptions;
 use kirchhoff_dynamics::trajectory::{LyapunovOptions, largest_lyapunov};
+use kirchhoff_sweep::provenance::jnum;
 
 /// Arguments of `kirchhoff lyapunov`.
 #[derive(clap::Args, Debug)]
@@ -104,10 +104,10 @@ mod tests {
     //! (T_c flipping, Zone 3) and flutterregular/flutterchaotic (spinning near F_bc,
     //! Zone 10), initial conditions from the caption presets.
     use super::*;
-    use kirchhoff_sweep::paper::find_preset;
     use kirchhoff_dynamics::Body;
     use kirchhoff_dynamics::ode::{Direction, OdeOptions};
     use kirchhoff_dynamics::trajectory::{Lyapunov, Plane, poincare_section};
+    use kirchhoff_sweep::paper::find_preset;
 
     fn lyap(fig: &str, t: f64) -> Lyapunov {
         let x0 = find_preset(fig).unwrap().state();

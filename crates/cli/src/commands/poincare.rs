@@ -2,19 +2,19 @@
 //! trajectory of the full system (event location on the dense output), to a Parquet
 //! table and a scatter plot of two chosen coordinates.
 
+use crate::args::{BodyArgs, positive};
 use crate::commands::integrate::check_rtol;
 use crate::commands::trajectory::{IcArgs, describe, ic_metadata};
 use crate::plot::render;
 use crate::plot_trajectory::SectionFigure;
-use kirchhoff_sweep::provenance::base_metadata;
-use kirchhoff_sweep::schema::section_table;
-use kirchhoff_sweep::table::write_parquet;
 use crate::usage;
-use crate::args::{BodyArgs, positive};
-use kirchhoff_sweep::provenance::body_json;
 use anyhow::Result;
 use kirchhoff_dynamics::ode::{Direction, OdeOptions};
 use kirchhoff_dynamics::trajectory::{Plane, poincare_section};
+use kirchhoff_sweep::provenance::base_metadata;
+use kirchhoff_sweep::provenance::body_json;
+use kirchhoff_sweep::schema::section_table;
+use kirchhoff_sweep::table::write_parquet;
 use std::path::PathBuf;
 
 /// Column names of the six state components.

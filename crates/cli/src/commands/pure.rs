@@ -1,7 +1,7 @@
 //! `kirchhoff pure`: linear stability of a pure mode.
 
-use crate::usage;
 use crate::args::{BodyArgs, positive};
+use crate::usage;
 use anyhow::Result;
 use kirchhoff_floquet::pure::analyse;
 
@@ -140,7 +140,10 @@ fn run_range(args: &Args, body: &kirchhoff_dynamics::Body, range: &str) -> Resul
     }
     let t = kirchhoff_sweep::schema::pure_table(&rows);
     let mut meta = kirchhoff_sweep::provenance::base_metadata();
-    meta.push(("body".into(), kirchhoff_sweep::provenance::body_json(body).to_string()));
+    meta.push((
+        "body".into(),
+        kirchhoff_sweep::provenance::body_json(body).to_string(),
+    ));
     meta.push(("p".into(), p.to_string()));
     write_parquet(&out, &t, &meta)?;
     if let Some(plot) = &args.plot {

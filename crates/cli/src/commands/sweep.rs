@@ -18,9 +18,9 @@ pub struct Args {
     /// Output folder (overrides `[output] dir`).
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Worker threads (0 = all cores).
-    #[arg(long, default_value_t = 0)]
-    pub threads: usize,
+    /// Worker threads.
+    #[command(flatten)]
+    pub threads: crate::args::ThreadsArg,
 }
 
 /// Creates the output folder (if missing) and checks it can be written.
@@ -44,7 +44,7 @@ pub fn prepare_out_dir(dir: &std::path::Path) -> Result<()> {
 
 /// Runs `kirchhoff sweep`.
 pub fn run(args: Args) -> Result<()> {
-    check_threads(args.threads)?;
+    check_threads(args.threads.threads)?;
     let spec = SpecFile::read(&args.spec)?;
     let plan = Plan::from_spec(&spec, args.out.clone())?;
     if point_count(&plan) == 0 {
@@ -59,7 +59,7 @@ pub fn run(args: Args) -> Result<()> {
     prepare_out_dir(&plan.out_dir)?;
     let meta = plan_metadata(&spec, &plan);
     let path = plan.out_dir.join("stability.parquet");
-    let n = run_sweep(&plan, &path, &meta, args.threads, &Bar::new())?;
+    let n = run_sweep(&plan, &path, &meta, args.threads.threads, &Bar::new())?;
     println!("wrote {n} rows to {}", path.display());
     Ok(())
 }

@@ -7,21 +7,21 @@
 //! in the paper's captions, with its figure label, colour label, zone and the printed
 //! invariants. It is the one source of truth for `--figure`.
 
+use crate::args::{BodyArgs, positive};
 use crate::commands::integrate::{check_rtol, initial_condition};
-use kirchhoff_sweep::schema::{push_body_frame_columns, trajectory_table};
-use kirchhoff_sweep::trajectory::{Sampled, max_drift, sample_trajectory};
 use crate::plot::render;
 use crate::plot_trajectory::TrajectoryFigure;
-use kirchhoff_sweep::provenance::base_metadata;
-use kirchhoff_sweep::table::write_parquet;
 use crate::usage;
-use crate::args::{BodyArgs, positive};
-use kirchhoff_sweep::provenance::{body_json, jnum};
 use anyhow::Result;
-use kirchhoff_sweep::paper::{Preset, find_preset, presets};
 use kirchhoff_dynamics::ode::OdeOptions;
 use kirchhoff_dynamics::trajectory::{IDENTITY, sample_body_frame};
 use kirchhoff_dynamics::{Body, State};
+use kirchhoff_sweep::paper::{Preset, find_preset, presets};
+use kirchhoff_sweep::provenance::base_metadata;
+use kirchhoff_sweep::provenance::{body_json, jnum};
+use kirchhoff_sweep::schema::{push_body_frame_columns, trajectory_table};
+use kirchhoff_sweep::table::write_parquet;
+use kirchhoff_sweep::trajectory::{Sampled, max_drift, sample_trajectory};
 use std::path::PathBuf;
 
 /// The initial condition arguments shared by `trajectory`, `poincare` and `lyapunov`.

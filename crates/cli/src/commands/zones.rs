@@ -22,9 +22,9 @@ pub struct Args {
     /// Output folder (overrides `[output] dir`; default results/).
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Worker threads (0 = all cores).
-    #[arg(long, default_value_t = 0)]
-    pub threads: usize,
+    /// Worker threads.
+    #[command(flatten)]
+    pub threads: crate::args::ThreadsArg,
     /// Skip the figures.
     #[arg(long)]
     pub no_plot: bool,
@@ -57,25 +57,29 @@ pub fn print_zones(map: &ZoneMap, ms: Option<f64>) {
 
 /// Runs `kirchhoff zones`.
 pub fn run(args: Args) -> Result<()> {
-    check_threads(args.threads)?;
+    check_threads(args.threads.threads)?;
     let spec = match &args.spec {
         Some(p) => SpecFile::read(p)?,
         None => paper::zones_spec(),
     };
     let plan = Plan::from_spec(&spec, args.out.clone())?;
     if plan.bodies.len() != 1 {
-        return Err(spec.error_at(
-            Some("body"),
-            kirchhoff_sweep::spec::first_grid_key(&spec.spec),
-            format!("zones needs one body, the spec has {}", plan.bodies.len()),
-        ).into());
+        return Err(spec
+            .error_at(
+                Some("body"),
+                kirchhoff_sweep::spec::first_grid_key(&spec.spec),
+                format!("zones needs one body, the spec has {}", plan.bodies.len()),
+            )
+            .into());
     }
     if !matches!(plan.ratio, RatioGrid::Existence { .. }) {
-        return Err(spec.error_at(
-            Some("ratio"),
-            "existence",
-            "zones samples every mode over its existence range: use existence = n",
-        ).into());
+        return Err(spec
+            .error_at(
+                Some("ratio"),
+                "existence",
+                "zones samples every mode over its existence range: use existence = n",
+            )
+            .into());
     }
     let min_width = spec
         .spec
@@ -84,26 +88,32 @@ pub fn run(args: Args) -> Result<()> {
         .and_then(|z| z.min_width)
         .unwrap_or(0.01);
     if !(min_width.is_finite() && min_width >= 0.0) {
-        return Err(spec.error_at(
-            Some("zones"),
-            "min_width",
-            format!("{min_width}: must be a finite number >= 0"),
-        ).into());
+        return Err(spec
+            .error_at(
+                Some("zones"),
+                "min_width",
+                format!("{min_width}: must be a finite number >= 0"),
+            )
+            .into());
     }
     let bp = &plan.bodies[0];
     if bp.modes.iter().all(|m| {
         let (lo, hi) = m.existence(&bp.body);
         hi <= lo
     }) {
-        return Err(spec.error_at(
-            None,
-            "modes",
-            "none of the modes exists for this body (empty existence ranges)",
-        ).into());
+        return Err(spec
+            .error_at(
+                None,
+                "modes",
+                "none of the modes exists for this body (empty existence ranges)",
+            )
+            .into());
     }
     prepare_out_dir(&plan.out_dir)?;
     let started = std::time::Instant::now();
-    let map = with_threads(args.threads, || zone_map_with(&plan, min_width, &Bar::new()))??;
+    let map = with_threads(args.threads.threads, || {
+        zone_map_with(&plan, min_width, &Bar::new())
+    })??;
     for w in &map.warnings {
         eprintln!("warning: {w}");
     }
@@ -113,7 +123,7 @@ pub fn run(args: Args) -> Result<()> {
     meta.push(("min_width".into(), min_width.to_string()));
     let dir = &plan.out_dir;
     // the large sweep table is written alongside the small tables and the figures
-    let (sweep, rest) = with_threads(args.threads, || {
+    let (sweep, rest) = with_threads(args.threads.threads, || {
         rayon::join(
             || {
                 write_parquet(

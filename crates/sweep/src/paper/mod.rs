@@ -169,7 +169,6 @@ pub fn find_preset(spec: &str) -> Result<&'static Preset> {
     }
 }
 
-
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -177,7 +176,10 @@ mod tests {
     #[test]
     fn regress_built_in_zone_spec_is_the_committed_file() {
         let committed = include_str!("../../../../sweeps/zones.toml");
-        assert_eq!(ZONES_SPEC, committed, "sweeps/zones.toml and the built-in spec differ");
+        assert_eq!(
+            ZONES_SPEC, committed,
+            "sweeps/zones.toml and the built-in spec differ"
+        );
         assert!(crate::plan::Plan::from_spec(&zones_spec(), None).is_ok());
     }
 
