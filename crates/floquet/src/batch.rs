@@ -2,12 +2,15 @@
 //! of [`Lanes`], so that the integrator's arithmetic runs as vector operations across
 //! points. Points of any body and mode share the lanes (the coefficients are per lane).
 //!
-//! Each lane follows exactly the segments and steps that [`monodromy`](crate::monodromy)
+//! Each lane follows exactly the segments and steps that [`monodromy`](crate::monodromy())
 //! takes for its point alone, with the same floating-point operations, so the results are
 //! bitwise those of [`evaluate`](crate::evaluate) (tested): batching changes the speed,
 //! never a number. A lane that finishes its point takes the next one.
 
-use crate::{Accumulator, FloquetError, FloquetOptions, FloquetResult, Setup, Variational};
+use crate::accumulator::Accumulator;
+use crate::monodromy::Setup;
+use crate::variational::Variational;
+use crate::{FloquetError, FloquetOptions, FloquetResult};
 use kirchhoff_dynamics::Body;
 use kirchhoff_dynamics::ode::{LaneEvent, LaneSystem, Lanes};
 use kirchhoff_dynamics::planar::{Mode, PlanarOrbit};
@@ -217,7 +220,7 @@ fn run_avx2(
 }
 
 /// The lane driver: loads points into free lanes, steps all lanes, ends and restarts
-/// segments as [`monodromy`](crate::monodromy) does.
+/// segments as [`monodromy`](crate::monodromy()) does.
 #[inline(always)]
 fn run<const B: usize>(
     setups: &[Option<Setup>],

@@ -1,0 +1,93 @@
+//! The scalar drivers: one point's monodromy, segment by segment, and what a monodromy
+//! needs of the body and the mode.
+
+use crate::accumulator::Accumulator;
+use crate::symmetry::{S_REV, reversor};
+use crate::variational::Variational;
+use crate::{FloquetError, FloquetOptions, FloquetResult, OutOfPlane};
+use kirchhoff_dynamics::Body;
+use kirchhoff_dynamics::ode::{Control, Dop853, Step};
+use kirchhoff_dynamics::planar::{Mode, ModeAxes, PlanarOrbit};
+
+/// Floquet analysis of `mode` at `r = P·P/E = ratio` and energy `E` (computed at
+/// `E = 1` and scaled: `λ ∝ √E`, `τ ∝ 1/√E`, `C` and `μ` independent of `E`).
+pub fn evaluate(
+    body: &Body,
+    mode: Mode,
+    ratio: f64,
+    energy: f64,
+    opts: &FloquetOptions,
+) -> Result<FloquetResult, FloquetError> {
+    opts.validate()?;
+    let orbit = PlanarOrbit::new(body, mode, ratio, energy)?;
+    if energy == 1.0 {
+        return monodromy(body, &orbit, opts);
+    }
+    // Scaling (P, L) → s(P, L), t → t/s maps solutions to solutions (DESIGN.md §1): C and
+    // μ do not depend on E, τ scales like 1/√E. Integrate at E = 1, where the time and
+    // momentum scales are O(1), and report the orbit at E.
+    let unit = PlanarOrbit::new(body, mode, ratio, 1.0)?;
+    let mut res = monodromy(body, &unit, opts)?;
+    res.orbit = orbit;
+    res.lambda = res.mu / orbit.period;
+    Ok(res)
+}
+
+/// The monodromy of a given planar orbit (see [`evaluate`]).
+pub fn monodromy(
+    body: &Body,
+    orbit: &PlanarOrbit,
+    opts: &FloquetOptions,
+) -> Result<FloquetResult, FloquetError> {
+    opts.validate()?;
+    let setup = Setup::new(body, orbit.axes, orbit.family(), opts)?;
+    let mut acc = Accumulator::new(&setup, orbit, orbit, opts);
+    let growth = opts.max_segment_growth;
+    let mut ode = opts.ode();
+    while let Some((t0, y0, t1)) = acc.next_segment() {
+        let mut obs = |step: &Step<'_, 12>| {
+            if step.y()[3..].iter().any(|v| v.abs() > growth) {
+                Control::Stop
+            } else {
+                Control::Continue
+            }
+        };
+        ode.h_init = acc.h_init;
+        let out = Dop853::new(ode)?.integrate_with(&setup.sys, t0, y0, t1, &mut obs)?;
+        acc.end_segment(&out.y, out.t, out.stopped, out.stats, out.h_next);
+    }
+    Ok(acc.finish())
+}
+
+/// What a monodromy needs of the body and the mode, shared by all orbits of the mode.
+pub(crate) struct Setup {
+    pub(crate) sys: Variational,
+    /// `1`, `2` or `4` (see [`FloquetResult::symmetry_fold`]).
+    pub(crate) fold: u32,
+    /// The reversor about `τ/4`.
+    pub(crate) r_sgn: [f64; 3],
+}
+
+impl Setup {
+    pub(crate) fn new(
+        body: &Body,
+        axes: ModeAxes,
+        family: kirchhoff_dynamics::planar::Family,
+        opts: &FloquetOptions,
+    ) -> Result<Self, FloquetError> {
+        let oop = OutOfPlane::new(body, axes);
+        let sys = Variational::new(body, &oop)?;
+        let (r_sgn, r_parity) = match family {
+            kirchhoff_dynamics::planar::Family::Tumble => ([1.0, 1.0, -1.0], [-1.0, 1.0, -1.0]),
+            kirchhoff_dynamics::planar::Family::Flutter => ([1.0, -1.0, -1.0], [-1.0, -1.0, 1.0]),
+        };
+        let fold: u32 = if !opts.symmetry || !reversor(&oop, S_REV, [1.0, -1.0, -1.0]) {
+            1
+        } else if opts.quarter && reversor(&oop, r_sgn, r_parity) {
+            4
+        } else {
+            2
+        };
+        Ok(Self { sys, fold, r_sgn })
+    }
+}
