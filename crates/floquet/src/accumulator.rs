@@ -208,13 +208,7 @@ impl<'a> Accumulator<'a> {
             0.0
         };
         let tol_scaled = TRACE_TOL_FACTOR * self.rtol * max_abs(&c).max(amp).max(level_scale);
-        let stability = if trace_scaled - 3.0 * level_scale > tol_scaled {
-            Stability::Unstable
-        } else if trace_scaled + level_scale < -tol_scaled {
-            Stability::UnstableFlip
-        } else {
-            Stability::Stable
-        };
+        let stability = Stability::of_scaled_trace(trace_scaled, level_scale, tol_scaled);
         // (infinite where Tr C itself overflows; the classification above does not)
         let trace_tolerance = tol_scaled * exp_or_one(log_scale);
         // δ(L·P) covector w = (L_j, P_i, P_k) in the order (p_j, l_i, l_k)

@@ -51,6 +51,20 @@ impl Stability {
             Stability::Stable
         }
     }
+
+    /// [`Stability::of_trace_within`] in a scaled frame, where every number is divided by
+    /// `e^{log_scale}` so that neither the trace nor its tolerance overflow: the scaled
+    /// trace and tolerance, and `level_scale = e^{−log_scale}` (the levels 3 and −1 become
+    /// `3·level_scale` and `−level_scale`).
+    pub(crate) fn of_scaled_trace(trace_scaled: f64, level_scale: f64, tol_scaled: f64) -> Self {
+        if trace_scaled - 3.0 * level_scale > tol_scaled {
+            Stability::Unstable
+        } else if trace_scaled + level_scale < -tol_scaled {
+            Stability::UnstableFlip
+        } else {
+            Stability::Stable
+        }
+    }
 }
 
 /// `μ = acosh(|t|)` from `t = (Tr C − 1)/2 = e^{log_scale}·t_n − ½`, accurate when huge.
