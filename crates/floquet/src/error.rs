@@ -37,4 +37,49 @@ pub enum FloquetError {
         /// `Tr C − level` at `hi`.
         f_hi: f64,
     },
+    /// A monodromy whose trace or trace tolerance is not a finite number (in the scaled
+    /// frame, where both stay finite for any finite `C`), so that it cannot be classified.
+    #[error(
+        "monodromy at r = {ratio}, E = {energy} is not finite: Tr C = {trace_scaled:e} and its \
+         tolerance {tol_scaled:e}, both in units of e^{log_scale}"
+    )]
+    NonFiniteMonodromy {
+        /// `r` of the orbit.
+        ratio: f64,
+        /// `E` of the orbit.
+        energy: f64,
+        /// `Tr C / e^{log_scale}`.
+        trace_scaled: f64,
+        /// Its tolerance, in the same units.
+        tol_scaled: f64,
+        /// The scale exponent.
+        log_scale: f64,
+    },
+    /// The eigenvalues of a pure mode are not finite: `L₀ = ratio·P₀` or `P₀` is so large
+    /// (or not finite) that the squares in the characteristic polynomial overflow.
+    #[error(
+        "pure mode about axis {axis} at L/P = {ratio:e}, P₀ = {p0:e}: the eigenvalues are not \
+         finite (the coefficients of the characteristic polynomial, of order L₀⁴ and P₀⁴, \
+         overflow)"
+    )]
+    NonFinitePure {
+        /// Axis 0, 1, 2 (a, b, c).
+        axis: usize,
+        /// `L₀/P₀`.
+        ratio: f64,
+        /// `P₀`.
+        p0: f64,
+    },
+    /// The eigenvalues of a 4×4 matrix could not be computed (faer's iteration does not
+    /// converge on a matrix with non-finite entries) or are not finite.
+    #[error(
+        "no eigenvalues of the 4×4 matrix: {non_finite} of its 16 entries are not finite, \
+         the largest finite one is {max_abs:e}"
+    )]
+    Eigenvalues {
+        /// Number of entries that are NaN or infinite.
+        non_finite: usize,
+        /// The largest finite `|entry|`.
+        max_abs: f64,
+    },
 }

@@ -1,8 +1,9 @@
 //! Pure modes (paper §3.1): eigenvalues of the 4×4 linearization computed numerically
 //! (faer) next to the closed form of `kirchhoff_dynamics::pure`.
 
+use crate::FloquetError;
+use kirchhoff_dynamics::Body;
 use kirchhoff_dynamics::pure::{self as closed, Complex};
-use kirchhoff_dynamics::{Body, DynamicsError};
 
 /// Pure-mode stability at one `L/P`.
 #[derive(Clone, Debug, PartialEq)]
@@ -24,22 +25,40 @@ pub struct PureResult {
     pub stable: bool,
 }
 
-/// Eigenvalues of a real 4×4 matrix by faer.
-pub fn eigenvalues4(a: &[[f64; 4]; 4]) -> [Complex; 4] {
+/// Eigenvalues of a real 4×4 matrix by faer; an error for a matrix with non-finite
+/// entries (where faer's iteration does not converge) or non-finite eigenvalues.
+pub fn eigenvalues4(a: &[[f64; 4]; 4]) -> Result<[Complex; 4], FloquetError> {
+    let failed = || FloquetError::Eigenvalues {
+        non_finite: a.iter().flatten().filter(|v| !v.is_finite()).count(),
+        max_abs: a
+            .iter()
+            .flatten()
+            .filter(|v| v.is_finite())
+            .fold(0.0f64, |m, v| m.max(v.abs())),
+    };
     let m = faer::Mat::<f64>::from_fn(4, 4, |r, c| a[r][c]);
-    let ev = m.eigenvalues().expect("4x4 eigenvalues converge");
+    let ev = m.eigenvalues().map_err(|_| failed())?;
     let mut out = [[0.0; 2]; 4];
     for (o, e) in out.iter_mut().zip(ev.iter()) {
         *o = [e.re, e.im];
     }
+    if !out.iter().flatten().all(|v| v.is_finite()) {
+        return Err(failed());
+    }
     out.sort_by(|p, q| p[0].total_cmp(&q[0]).then(p[1].total_cmp(&q[1])));
-    out
+    Ok(out)
 }
 
-/// Analyses the pure mode about `axis` with `L₀ = ratio·P₀` (`P₀ = p0`).
-pub fn analyse(body: &Body, axis: usize, ratio: f64, p0: f64) -> Result<PureResult, DynamicsError> {
+/// Analyses the pure mode about `axis` with `L₀ = ratio·P₀` (`P₀ = p0`); an error
+/// ([`FloquetError::NonFinitePure`]) where the eigenvalues are not finite: where `L₀⁴` or
+/// `P₀⁴` overflows (`|L₀|`, `|P₀|` beyond about `1e77`), or for a non-finite `p0`.
+pub fn analyse(body: &Body, axis: usize, ratio: f64, p0: f64) -> Result<PureResult, FloquetError> {
     let eigenvalues = closed::eigenvalues(body, axis, ratio, p0)?;
-    let numeric = eigenvalues4(&closed::linearization(body, axis, ratio, p0)?);
+    // (the folds below skip NaN: NaN eigenvalues would give max Re λ = −∞, "stable")
+    if !eigenvalues.iter().flatten().all(|v| v.is_finite()) {
+        return Err(FloquetError::NonFinitePure { axis, ratio, p0 });
+    }
+    let numeric = eigenvalues4(&closed::linearization(body, axis, ratio, p0)?)?;
     let scale = eigenvalues
         .iter()
         .fold(0.0f64, |m, l| m.max(l[0].hypot(l[1])))
@@ -98,10 +117,42 @@ mod tests {
         let max_re_num = |lp: f64| {
             let a = closed::linearization(&b, 0, lp, 1.0).unwrap();
             eigenvalues4(&a)
+                .unwrap()
                 .iter()
                 .fold(f64::NEG_INFINITY, |m, l| m.max(l[0]))
         };
         assert!(max_re_num(crit * 0.99) > 1e-4);
         assert!(max_re_num(crit * 1.01) < 1e-7);
+    }
+
+    /// `kirchhoff pure --ratio 1.7e308` panicked in faer ("4x4 eigenvalues converge"), and
+    /// `--ratio 1e200` reported NaN eigenvalues as stable (the folds skip NaN).
+    #[test]
+    fn regress_pure_beyond_the_f64_range_is_an_error() {
+        let b = Body::paper();
+        for (ratio, p0) in [(1.7e308, 1.0), (1e200, 1.0), (1e78, 1.0), (1.0, f64::NAN)] {
+            let err = analyse(&b, 0, ratio, p0).unwrap_err();
+            assert!(
+                matches!(err, FloquetError::NonFinitePure { axis: 0, ratio: r, .. } if r == ratio),
+                "L/P {ratio:e}, P₀ {p0:e}: {err}"
+            );
+        }
+        // just inside: L₀⁴ ≈ 1e304
+        assert!(analyse(&b, 0, 1e76, 1.0).unwrap().max_re_lambda.is_finite());
+    }
+
+    #[test]
+    fn regress_eigenvalues_of_a_non_finite_matrix_are_an_error() {
+        let mut a = [[0.0; 4]; 4];
+        a[0][1] = 2.0;
+        a[1][0] = f64::NAN;
+        a[2][3] = f64::INFINITY;
+        assert_eq!(
+            eigenvalues4(&a),
+            Err(FloquetError::Eigenvalues {
+                non_finite: 2,
+                max_abs: 2.0
+            })
+        );
     }
 }
