@@ -6,7 +6,10 @@ use crate::classify::growth_from_trace;
 use crate::mat3::{adjugate3, det3, exp_or_one, max_abs, mul3, rescale};
 use crate::monodromy::Setup;
 use crate::symmetry::{S_REV, conj};
-use crate::{FloquetOptions, FloquetResult, Stability, TRACE_TOL_FACTOR, multipliers_from_trace};
+use crate::{
+    FloquetError, FloquetOptions, FloquetResult, Stability, TRACE_TOL_FACTOR,
+    multipliers_from_trace,
+};
 use kirchhoff_dynamics::ode::OdeStats;
 use kirchhoff_dynamics::planar::PlanarOrbit;
 
@@ -167,8 +170,9 @@ impl<'a> Accumulator<'a> {
         };
     }
 
-    /// `C` from the integrated span, its trace, multipliers, classification and residuals.
-    pub(crate) fn finish(self) -> FloquetResult {
+    /// `C` from the integrated span, its trace, multipliers, classification and residuals;
+    /// an error rather than a classification when `C` or the tolerance is not finite.
+    pub(crate) fn finish(self) -> Result<FloquetResult, FloquetError> {
         let (fold, r_sgn) = (self.setup.fold, self.setup.r_sgn);
         let half = fold > 1;
         let (phi_acc, ls_phi, inv_acc, ls_inv) =
@@ -208,6 +212,16 @@ impl<'a> Accumulator<'a> {
             0.0
         };
         let tol_scaled = TRACE_TOL_FACTOR * self.rtol * max_abs(&c).max(amp).max(level_scale);
+        // (a NaN would classify as stable: every comparison with it is false)
+        if !(tol_scaled.is_finite() && c.iter().flatten().all(|v| v.is_finite())) {
+            return Err(FloquetError::NonFiniteMonodromy {
+                ratio: self.report_orbit.ratio,
+                energy: self.report_orbit.energy,
+                trace_scaled,
+                tol_scaled,
+                log_scale,
+            });
+        }
         let stability = Stability::of_scaled_trace(trace_scaled, level_scale, tol_scaled);
         // (infinite where Tr C itself overflows; the classification above does not)
         let trace_tolerance = tol_scaled * exp_or_one(log_scale);
@@ -224,7 +238,7 @@ impl<'a> Accumulator<'a> {
         }
         let first_integral_drift = drift / (wn * cnorm);
         let multipliers = multipliers_from_trace(trace);
-        FloquetResult {
+        Ok(FloquetResult {
             orbit: *self.report_orbit,
             monodromy: c,
             log_scale,
@@ -240,6 +254,40 @@ impl<'a> Accumulator<'a> {
             segments: self.segments,
             symmetry_fold: fold,
             stats: self.stats,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use kirchhoff_dynamics::Body;
+    use kirchhoff_dynamics::planar::Mode;
+
+    /// A NaN in the integrated fundamental matrix classified as stable (every comparison
+    /// with NaN is false); the integrator rejects non-finite states, so the segments are
+    /// fed by hand here.
+    #[test]
+    fn regress_a_monodromy_that_is_not_finite_is_an_error() {
+        let b = Body::paper();
+        let mode = Mode::ALL[2];
+        let (lo, hi) = mode.existence(&b);
+        let orbit = PlanarOrbit::new(&b, mode, 0.5 * (lo + hi), 1.0).unwrap();
+        for opts in [
+            FloquetOptions::default(),
+            FloquetOptions::default().single_shot(),
+        ] {
+            let setup = Setup::new(&b, orbit.axes, orbit.family(), &opts).unwrap();
+            let mut acc = Accumulator::new(&setup, &orbit, &orbit, &opts);
+            while let Some((_, mut y, t1)) = acc.next_segment() {
+                y[4] = f64::NAN;
+                acc.end_segment(&y, t1, false, OdeStats::default(), 0.0);
+            }
+            let err = acc.finish().unwrap_err();
+            assert!(
+                matches!(err, FloquetError::NonFiniteMonodromy { ratio, .. } if ratio == orbit.ratio),
+                "{err}"
+            );
         }
     }
 }

@@ -289,7 +289,7 @@ fn run<const B: usize>(
                 if begin(&mut lanes, l, idx, &mut acc, &mut results, &mut failed) {
                     slots[l] = Some((idx, acc));
                 } else if !failed[idx] {
-                    results[idx] = Ok(acc.finish());
+                    results[idx] = acc.finish();
                 }
             }
         }
@@ -328,7 +328,7 @@ fn run<const B: usize>(
             if done {
                 let (idx, acc) = slots[l].take().expect("a finished lane has a point");
                 if !failed[idx] {
-                    results[idx] = Ok(acc.finish());
+                    results[idx] = acc.finish();
                 }
             }
         }

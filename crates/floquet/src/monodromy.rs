@@ -5,9 +5,9 @@ use crate::accumulator::Accumulator;
 use crate::symmetry::{S_REV, reversor};
 use crate::variational::Variational;
 use crate::{FloquetError, FloquetOptions, FloquetResult, OutOfPlane};
-use kirchhoff_dynamics::Body;
 use kirchhoff_dynamics::ode::{Control, Dop853, Step};
 use kirchhoff_dynamics::planar::{Mode, ModeAxes, PlanarOrbit};
+use kirchhoff_dynamics::{Body, DynamicsError};
 
 /// Floquet analysis of `mode` at `r = P·P/E = ratio` and energy `E` (computed at
 /// `E = 1` and scaled: `λ ∝ √E`, `τ ∝ 1/√E`, `C` and `μ` independent of `E`).
@@ -40,6 +40,16 @@ pub fn monodromy(
     opts: &FloquetOptions,
 ) -> Result<FloquetResult, FloquetError> {
     opts.validate()?;
+    // (the fields are public: an orbit built by hand with a NaN period would give no
+    // segment at all and C = 1, "stable")
+    if !(orbit.period.is_finite() && orbit.period > 0.0) {
+        return Err(DynamicsError::InvalidParameter {
+            name: "period",
+            value: orbit.period,
+            allowed: "a finite number > 0 (an orbit from PlanarOrbit::new)",
+        }
+        .into());
+    }
     let setup = Setup::new(body, orbit.axes, orbit.family(), opts)?;
     let mut acc = Accumulator::new(&setup, orbit, orbit, opts);
     let growth = opts.max_segment_growth;
@@ -56,7 +66,7 @@ pub fn monodromy(
         let out = Dop853::new(ode)?.integrate_with(&setup.sys, t0, y0, t1, &mut obs)?;
         acc.end_segment(&out.y, out.t, out.stopped, out.stats, out.h_next);
     }
-    Ok(acc.finish())
+    acc.finish()
 }
 
 /// What a monodromy needs of the body and the mode, shared by all orbits of the mode.
@@ -89,5 +99,31 @@ impl Setup {
             2
         };
         Ok(Self { sys, fold, r_sgn })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// An orbit built by hand with a NaN period integrated no segment and reported `C = 1`
+    /// (`Tr C = 3`, stable).
+    #[test]
+    fn regress_monodromy_rejects_an_orbit_whose_period_is_not_a_number() {
+        let b = Body::paper();
+        let mode = Mode::ALL[2];
+        let (lo, hi) = mode.existence(&b);
+        let mut orbit = PlanarOrbit::new(&b, mode, 0.5 * (lo + hi), 1.0).unwrap();
+        for period in [f64::NAN, f64::INFINITY, 0.0] {
+            orbit.period = period;
+            let err = monodromy(&b, &orbit, &FloquetOptions::default()).unwrap_err();
+            assert!(
+                matches!(
+                    err,
+                    FloquetError::Dynamics(DynamicsError::InvalidParameter { name: "period", .. })
+                ),
+                "{err}"
+            );
+        }
     }
 }
