@@ -44,7 +44,7 @@ pub fn trace_minus(
 }
 
 /// Finds the crossing of `Tr C = level` in `[lo, hi]` by Brent's method to `r_tol`
-/// (absolute, in `r`). The bracket must have a sign change.
+/// (absolute, in `r`, finite and `>= 0`). The bracket must have a sign change.
 pub fn find_crossing(
     body: &Body,
     mode: Mode,
@@ -54,6 +54,14 @@ pub fn find_crossing(
     r_tol: f64,
     opts: &FloquetOptions,
 ) -> Result<Crossing, FloquetError> {
+    if !(r_tol >= 0.0 && r_tol.is_finite()) {
+        // (a NaN tolerance never converges: 200 evaluations, then the last iterate)
+        return Err(FloquetError::InvalidOption {
+            name: "r_tol",
+            value: r_tol,
+            allowed: "a finite number >= 0",
+        });
+    }
     let f = |r: f64| trace_minus(body, mode, r, level, opts);
     let (fa, fb) = (f(lo)?, f(hi)?);
     if fa != 0.0 && fb != 0.0 && fa.signum() == fb.signum() {
@@ -72,4 +80,27 @@ pub fn find_crossing(
         bracket: root.bracket,
         evaluations: root.evaluations + 2,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A NaN tolerance ran Brent's 200 iterations (200 Floquet evaluations) and returned
+    /// the last iterate as a crossing.
+    #[test]
+    fn regress_find_crossing_rejects_a_tolerance_that_is_not_a_number() {
+        let b = Body::paper();
+        let mode = Mode::ALL[2];
+        let (lo, hi) = mode.existence(&b);
+        let (lo, hi) = (lo + 0.25 * (hi - lo), lo + 0.75 * (hi - lo));
+        for r_tol in [f64::NAN, -1e-9, f64::INFINITY] {
+            let err = find_crossing(&b, mode, 3.0, lo, hi, r_tol, &FloquetOptions::default())
+                .unwrap_err();
+            assert!(
+                matches!(err, FloquetError::InvalidOption { name: "r_tol", .. }),
+                "{err}"
+            );
+        }
+    }
 }

@@ -34,7 +34,8 @@ impl Stability {
         !matches!(self, Stability::Stable)
     }
 
-    /// The classification of a trace (exact levels).
+    /// The classification of a trace (exact levels). A NaN trace is not checked for and
+    /// classifies as stable: the results of this crate never carry one.
     pub fn of_trace(trace: f64) -> Self {
         Self::of_trace_within(trace, 0.0)
     }
@@ -81,9 +82,13 @@ pub(crate) fn growth_from_trace(trace_scaled: f64, log_scale: f64) -> f64 {
     }
 }
 
-/// Multipliers `[1, ℓ, 1/ℓ]` from `t = (Tr C − 1)/2` (`ℓ + 1/ℓ = 2t`).
+/// Multipliers `[1, ℓ, 1/ℓ]` from `t = (Tr C − 1)/2` (`ℓ + 1/ℓ = 2t`); `ℓ` and `1/ℓ` are
+/// NaN for a NaN trace.
 pub fn multipliers_from_trace(trace: f64) -> [Complex; 3] {
     let t = (trace - 1.0) / 2.0;
+    if t.is_nan() {
+        return [[1.0, 0.0], [f64::NAN, f64::NAN], [f64::NAN, f64::NAN]];
+    }
     if !t.is_finite() {
         let big = if t > 0.0 {
             f64::INFINITY
@@ -98,5 +103,23 @@ pub fn multipliers_from_trace(trace: f64) -> [Complex; 3] {
     } else {
         let l = t + t.signum() * (t * t - 1.0).sqrt();
         [[1.0, 0.0], [l, 0.0], [1.0 / l, 0.0]]
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A NaN trace gave the multipliers `[1, −∞, 0]`, a real pair passed off as a result.
+    #[test]
+    fn regress_multipliers_of_a_trace_that_is_not_a_number_are_nan() {
+        let m = multipliers_from_trace(f64::NAN);
+        assert_eq!(m[0], [1.0, 0.0]);
+        assert!(m[1..].iter().flatten().all(|v| v.is_nan()), "{m:?}");
+        // infinite traces keep their pair
+        assert_eq!(
+            multipliers_from_trace(f64::INFINITY),
+            [[1.0, 0.0], [f64::INFINITY, 0.0], [0.0, 0.0]]
+        );
     }
 }
