@@ -4,7 +4,7 @@
 Runs, one after the other on the shared point set bench/peers/points.json (60 points, 10 per
 planar mode; reference Tr C = ours at rtol 1e-13):
 
-1. ours: `cargo run --release -p kirchhoff-floquet --example peer_points -- --json`
+1. ours: `cargo run --release -p kirchhoff-peer-points -- --json` (bench/peers/points-driver)
    (single thread), once with `--breakdown` and once right before each peer (each peer's
    ratio is to the run just before it), and on the zone grid (`--zone-grid`);
 2. the `ode_solvers` peer (bench/peers/rust-ode-solvers, built standalone into
@@ -51,14 +51,14 @@ def run_json(cmd, **kw):
 
 
 def ours(rtols, breakdown=False):
-    return run_json([CARGO, "run", "--quiet", "--release", "-p", "kirchhoff-floquet",
-                     "--example", "peer_points", "--", "--json", "--rtol", rtols]
+    return run_json([CARGO, "run", "--quiet", "--release", "-p", "kirchhoff-peer-points",
+                     "--bin", "peer_points", "--", "--json", "--rtol", rtols]
                     + (["--breakdown"] if breakdown else []))
 
 
 def ours_zone_grid():
-    return run_json([CARGO, "run", "--quiet", "--release", "-p", "kirchhoff-floquet",
-                     "--example", "peer_points", "--", "--json", "--zone-grid",
+    return run_json([CARGO, "run", "--quiet", "--release", "-p", "kirchhoff-peer-points",
+                     "--bin", "peer_points", "--", "--json", "--zone-grid",
                      "--rtol", "1e-10", "--samples", "3"])
 
 
@@ -229,7 +229,7 @@ STAGE_FLOPS = sum(2 * n + 1 for n in STAGE_NNZ)            # 111 per component
 # division), scaled e5 and e3 (2), the two sums of squares (4)
 COMBINE_FLOPS = 15 + 15 + 2 + 6 + 3 + 2 + 4                # 47 per component
 N = 12
-# Variational::rhs (crates/floquet/src/lib.rs) writes out the fixed pattern of A:
+# Variational::rhs (crates/floquet/src/variational.rs) writes out the fixed pattern of A:
 # RHS_FLOPS_FIXED. The earlier sparse form (6 entries: v·base (1) and 3 multiply-adds
 # (6) each) and the dense form are kept for the comparison rows.
 RHS_FLOPS_SPARSE = 10 + 6 * 7                               # 52
@@ -419,7 +419,7 @@ def main():
     rows = build_table(results, rtols)
     table = markdown_table(rows)
     versions = [f"- ours: kirchhoff {results['ours'][0]['version']} "
-                f"(`peer_points` example, release profile, default `x86-64` target)"]
+                f"(`peer_points`, bench/peers/points-driver, release profile, default `x86-64` target)"]
     for name in ("ode_solvers", "scipy", "jax"):
         if name in results:
             versions.append(f"- {results[name]['tool']}: {results[name]['version']}")

@@ -18,7 +18,7 @@
 //! point set, which is what the ≤ 10 µs target of issue 6 refers to.
 //!
 //! Usage:
-//! `cargo run --release -p kirchhoff-floquet --example peer_points -- [--points FILE]
+//! `cargo run --release -p kirchhoff-peer-points -- [--points FILE]
 //! [--rtol 1e-10,1e-12] [--breakdown] [--zone-grid] [--json]`
 
 use kirchhoff_dynamics::Body;
@@ -628,7 +628,7 @@ struct Args {
 
 fn parse_args() -> Args {
     let mut a = Args {
-        points: concat!(env!("CARGO_MANIFEST_DIR"), "/../../bench/peers/points.json").into(),
+        points: concat!(env!("CARGO_MANIFEST_DIR"), "/../points.json").into(),
         rtols: vec![1e-10, 1e-12],
         breakdown: false,
         zone_grid: false,
