@@ -120,6 +120,33 @@ pub fn evaluate_batch(
 
 /// [`evaluate`](crate::evaluate) at every point (any bodies and modes, one energy),
 /// results in the order of `points`; identical to calling `evaluate` on each.
+///
+/// # Example
+/// Three points of the paper's body, one of them outside its mode's range:
+/// ```
+/// use kirchhoff_dynamics::Body;
+/// use kirchhoff_dynamics::planar::Mode;
+/// use kirchhoff_floquet::{BatchPoint, FloquetError, FloquetOptions, Stability};
+/// use kirchhoff_floquet::{evaluate, evaluate_many};
+///
+/// let body = Body::paper();
+/// let point = |name: &str, ratio: f64| -> Result<BatchPoint<'_>, String> {
+///     Ok(BatchPoint { body: &body, mode: Mode::parse(name, &body)?, ratio })
+/// };
+/// let points = [point("T_c", 3.9231)?, point("T_b", 2.645517821131577)?, point("T_a", 100.0)?];
+/// let opts = FloquetOptions::default();
+/// let results = evaluate_many(&points, 1.0, &opts);
+/// // in the order of the points (references: tests/data/floquet_reference.json)
+/// assert_eq!(results[0].clone()?.stability, Stability::Unstable); // Tr C = 4.234…
+/// assert_eq!(results[1].clone()?.stability, Stability::Stable); // Tr C = 2.802…
+/// // a point that fails is that point's error, not the batch's
+/// assert!(matches!(results[2], Err(FloquetError::Dynamics(_))));
+/// // bitwise the results of `evaluate`, one by one
+/// for (p, r) in points.iter().zip(&results) {
+///     assert_eq!(*r, evaluate(p.body, p.mode, p.ratio, 1.0, &opts));
+/// }
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn evaluate_many(
     points: &[BatchPoint<'_>],
     energy: f64,

@@ -31,6 +31,11 @@
 //! ([`kirchhoff_dynamics::ode::Lanes`]; AVX2 where the CPU has it, detected at run time).
 //! Every lane repeats the operations of [`evaluate`] for its point, so the results are
 //! bitwise the same; the sweeps use it. About 2× faster per point than one by one.
+//!
+//! # A way in
+//! [`evaluate`] and [`evaluate_many`] show one point and a batch in their examples;
+//! `examples/one_point.rs` prints one point with its residuals
+//! (`cargo run --release -p kirchhoff-floquet --example one_point -- T_c 3.9231`).
 
 mod accumulator;
 mod batch;

@@ -11,6 +11,35 @@ use kirchhoff_dynamics::{Body, DynamicsError};
 
 /// Floquet analysis of `mode` at `r = P·P/E = ratio` and energy `E` (computed at
 /// `E = 1` and scaled: `λ ∝ √E`, `τ ∝ 1/√E`, `C` and `μ` independent of `E`).
+///
+/// # Example
+/// The paper's body, mode `T_c` at `r = 3.9231`; the reference `Tr C = 4.23436945327177`
+/// is the 30-digit Taylor-series monodromy of tests/data/floquet_reference.json.
+/// ```
+/// use kirchhoff_dynamics::Body;
+/// use kirchhoff_dynamics::planar::Mode;
+/// use kirchhoff_floquet::{FloquetOptions, Stability, evaluate};
+///
+/// let body = Body::paper();
+/// let mode = Mode::parse("T_c", &body)?;
+/// let opts = FloquetOptions::with_rtol(1e-10);
+/// let res = evaluate(&body, mode, 3.9231, 1.0, &opts)?;
+/// assert!((res.trace - 4.23436945327177).abs() <= 10.0 * opts.rtol * res.trace);
+/// assert_eq!(res.stability, Stability::Unstable); // Tr C > 3
+/// // multipliers 1, ℓ, 1/ℓ with ℓ + 1/ℓ = Tr C − 1, and μ = ln ℓ
+/// let [one, l, inv] = res.multipliers;
+/// assert_eq!(one, [1.0, 0.0]);
+/// assert!((l[0] + inv[0] - (res.trace - 1.0)).abs() <= 1e-14 * res.trace);
+/// assert!((res.mu - l[0].ln()).abs() <= 1e-14);
+/// // det C = 1 and the linear first integral, to the tolerance
+/// assert!(res.det_residual <= 100.0 * opts.rtol);
+/// assert!(res.first_integral_drift <= 100.0 * opts.rtol);
+/// // E only scales time: the same C at E = 4, half the period, twice λ
+/// let at4 = evaluate(&body, mode, 3.9231, 4.0, &opts)?;
+/// assert_eq!(at4.trace, res.trace);
+/// assert!((at4.lambda - 2.0 * res.lambda).abs() <= 1e-14 * res.lambda);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn evaluate(
     body: &Body,
     mode: Mode,
