@@ -426,9 +426,13 @@ pub fn cross(a: &Vec3, b: &Vec3) -> Vec3 {
 }
 
 /// Inverse of a symmetric positive definite 6×6 matrix by Cholesky; `None` if not SPD.
+///
+/// A pivot counts as positive when it exceeds `1e-13` times its own diagonal entry: the
+/// test is invariant under `K → D K D` for any positive diagonal `D`, so it does not
+/// depend on the units of `M` (mass) and `I` (mass·length²), nor on the size of the
+/// body (the paper's body scaled by 1e-8 or 1e8 is accepted).
 fn spd_inverse(k: &[[f64; 6]; 6]) -> Option<[[f64; 6]; 6]> {
     let mut lo = [[0.0; 6]; 6];
-    let scale = (0..6).fold(0.0f64, |a, n| a.max(k[n][n].abs()));
     for r in 0..6 {
         for c in 0..=r {
             let mut sum = k[r][c];
@@ -436,7 +440,7 @@ fn spd_inverse(k: &[[f64; 6]; 6]) -> Option<[[f64; 6]; 6]> {
                 sum -= lo[r][q] * lo[c][q];
             }
             if r == c {
-                if !(sum > 1e-13 * scale) {
+                if !(k[r][r] > 0.0 && sum > 1e-13 * k[r][r]) {
                     return None;
                 }
                 lo[r][r] = sum.sqrt();
@@ -628,5 +632,41 @@ mod tests {
         }
         let abg = lamb_coefficients(1.0, 0.8, 0.6).unwrap();
         assert_close(abg.iter().sum::<f64>(), 2.0, 1e-14, 0.0);
+    }
+
+    #[test]
+    fn regress_positive_definiteness_is_scale_invariant() {
+        // the paper's body scaled by 1e-8 and 1e8: M scales as s³, I as s⁵, so a pivot
+        // threshold relative to the largest entry of the whole matrix rejected them
+        for scale in [1e-8, 1e8] {
+            let e = Ellipsoid {
+                a: scale,
+                b: 0.8 * scale,
+                c: 0.6 * scale,
+                ..Ellipsoid::PAPER
+            };
+            let b = Body::ellipsoid(e).unwrap();
+            let p = Body::paper();
+            for n in 0..3 {
+                assert_close(b.m_diag()[n], p.m_diag()[n] * scale.powi(3), 1e-13, 0.0);
+            }
+            let t = Body::from_tensors(mat_diag(b.m_diag()), mat_diag(b.i_diag()), [[0.0; 3]; 3]);
+            assert!(t.is_ok(), "scale {scale}: {t:?}");
+        }
+        // still refused: a coupling S that makes the 6×6 matrix indefinite, whatever the
+        // units, and a zero inertia
+        let mut s = [[0.0; 3]; 3];
+        s[0][0] = 2.0;
+        let one = mat_diag([1.0; 3]);
+        assert!(Body::from_tensors(one, one, s).is_err());
+        assert!(Body::from_tensors(one, mat_diag([1.0, 0.0, 1.0]), [[0.0; 3]; 3]).is_err());
+    }
+
+    fn mat_diag(d: [f64; 3]) -> Mat3 {
+        let mut m = [[0.0; 3]; 3];
+        for n in 0..3 {
+            m[n][n] = d[n];
+        }
+        m
     }
 }

@@ -70,6 +70,16 @@ pub struct Point {
     pub ratio: f64,
 }
 
+/// The number of values a grid gives, without expanding it (0 for a grid that
+/// [`expand`] refuses for giving none or several kinds).
+pub fn grid_len(g: &GridSpec) -> u64 {
+    match (g.linspace, g.logspace, &g.values) {
+        (Some((_, _, n)), None, None) | (None, Some((_, _, n)), None) => n,
+        (None, None, Some(v)) => v.len() as u64,
+        _ => 0,
+    }
+}
+
 /// The values of a grid (`linspace`, `logspace` or `values`), checked; errors name
 /// `table.key`.
 pub fn expand(table: &str, key: &str, g: &GridSpec) -> Result<Vec<f64>, KeyError> {
@@ -249,6 +259,33 @@ pub fn body_grid(bs: &BodySpec) -> Result<Vec<(Option<Ellipsoid>, Body)>, KeyErr
     }
     {
         let e0 = Ellipsoid::default();
+        // the size of the grid, in checked arithmetic, before anything is expanded
+        let keyed = [
+            ("a", &bs.a),
+            ("b", &bs.b),
+            ("c", &bs.c),
+            ("rho_s", &bs.rho_s),
+            ("rho_f", &bs.rho_f),
+        ];
+        let mut total = Some(1u64);
+        for (_, d) in keyed {
+            let n = match d {
+                Some(Dim::Grid(g)) => grid_len(g),
+                _ => 1,
+            };
+            total = total.and_then(|t| t.checked_mul(n));
+        }
+        match total {
+            Some(t) if t <= 1_000_000 => {}
+            t => {
+                let shown = t.map_or("more than 18446744073709551615".into(), |t| t.to_string());
+                return Err(KeyError::new(
+                    Some("body"),
+                    bs.first_grid_key(),
+                    format!("{shown} bodies: at most 1000000"),
+                ));
+            }
+        }
         let dims = [
             dim_values("a", &bs.a, e0.a)?,
             dim_values("b", &bs.b, e0.b)?,
@@ -257,13 +294,6 @@ pub fn body_grid(bs: &BodySpec) -> Result<Vec<(Option<Ellipsoid>, Body)>, KeyErr
             dim_values("rho_f", &bs.rho_f, e0.rho_f)?,
         ];
         let total: usize = dims.iter().map(Vec::len).product();
-        if total > 1_000_000 {
-            return Err(KeyError::new(
-                Some("body"),
-                "a",
-                format!("{total} bodies: at most 1000000"),
-            ));
-        }
         let mut bodies = Vec::with_capacity(total);
         for idx in 0..total {
             let mut rem = idx;
@@ -457,6 +487,14 @@ impl Plan {
         })
     }
 
+    /// The number of points (every body, mode and ratio).
+    pub fn point_count(&self) -> usize {
+        self.bodies
+            .iter()
+            .flat_map(|b| b.modes.iter().map(move |&m| self.ratios(b, m).len()))
+            .sum()
+    }
+
     /// The ratios of `mode` for body `b`, increasing.
     pub fn ratios(&self, b: &BodyPoint, mode: Mode) -> Vec<f64> {
         match &self.ratio {
@@ -543,4 +581,55 @@ pub fn existence_grid((lo, hi): (f64, f64), n: usize, end_points: usize, end_min
     v.sort_by(f64::total_cmp);
     v.dedup();
     v
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::spec::BodySpec;
+
+    fn lin(n: u64) -> Option<Dim> {
+        Some(Dim::Grid(GridSpec {
+            linspace: Some((0.5, 1.5, n)),
+            logspace: None,
+            values: None,
+        }))
+    }
+
+    #[test]
+    fn regress_body_grid_size_is_checked_before_expansion() {
+        // three linspaces whose product overflows 64 bits (issue 11, class 1: the count
+        // wrapped, passed the limit and gave 4 rows); nothing is expanded to refuse it
+        let bs = BodySpec {
+            a: lin(7_695_460),
+            b: lin(49_477),
+            c: lin(48_448_661),
+            ..BodySpec::default()
+        };
+        let e = body_grid(&bs).unwrap_err();
+        assert_eq!(e.key, "a");
+        assert!(e.message.ends_with("bodies: at most 1000000"), "{e}");
+        // five 10^8-point grids (a product of 10^40) are refused as quickly
+        let bs = BodySpec {
+            a: lin(100_000_000),
+            b: lin(100_000_000),
+            c: lin(100_000_000),
+            rho_s: lin(100_000_000),
+            rho_f: lin(100_000_000),
+            ..BodySpec::default()
+        };
+        assert!(body_grid(&bs).unwrap_err().message.contains("more than"));
+        // at the limit: 1000 × 1000 is refused only for exceeding it by one grid point
+        let bs = BodySpec {
+            b: lin(1000),
+            c: lin(1001),
+            ..BodySpec::default()
+        };
+        assert!(
+            body_grid(&bs)
+                .unwrap_err()
+                .message
+                .starts_with("1001000 bodies")
+        );
+    }
 }
