@@ -1,6 +1,6 @@
 //! The paper's body and figure captions against the engine: body tensors against mpmath
 //! (tests/data/body.json), every caption initial condition's invariants against the printed
-//! values (tests/data/captions.json, made by tests/data/make_reference.py), conservation of
+//! values (crates/sweep/src/paper/captions.json, made by tests/data/make_reference.py), conservation of
 //! the invariants over long runs, integrated planar orbits against the closed-form
 //! elliptic-function solutions, and the zone of every §4–5 caption example against the
 //! stability of the planar modes at its ratio.

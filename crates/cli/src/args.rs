@@ -7,22 +7,7 @@ use std::path::Path;
 
 /// Parses `x,y,z` into three finite numbers; errors name the argument.
 pub fn parse_vec3(arg: &str, s: &str) -> Result<[f64; 3]> {
-    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
-    if parts.len() != 3 {
-        return Err(usage(format!(
-            "{arg}: expected three comma-separated numbers like 1,0.5,-2, got '{s}'"
-        )));
-    }
-    let mut v = [0.0; 3];
-    for (o, p) in v.iter_mut().zip(&parts) {
-        *o = p
-            .parse::<f64>()
-            .map_err(|_| usage(format!("{arg}: '{p}' is not a number (in '{s}')")))?;
-        if !o.is_finite() {
-            return Err(usage(format!("{arg}: '{p}' is not finite (in '{s}')")));
-        }
-    }
-    Ok(v)
+    Ok(kirchhoff_sweep::ic::parse_vec3(arg, s)?)
 }
 
 /// Checks a positive finite value; the error names the argument.

@@ -128,7 +128,7 @@ fn analytic_boundaries_pass_an_independent_check() {
 #[test]
 fn paper_captions_lie_in_their_zones() {
     // Every caption example of §4–5 with a zone: r = P·P/E from its initial condition
-    // (tests/data/captions.json; several captions print a ratio computed from rounded
+    // (crates/sweep/src/paper/captions.json; several captions print a ratio computed from rounded
     // P·P and E, which does not change the zone) lies in the zone the caption names.
     let data: serde_json::Value =
         serde_json::from_str(kirchhoff_sweep::paper::CAPTIONS_JSON).unwrap();

@@ -19,7 +19,7 @@ use ode_solvers::{OutputType, System, Vector6};
 use std::hint::black_box;
 use std::time::Duration;
 
-/// Initial condition of Figure `tcflipchao` (paper §4.2; tests/data/captions.json).
+/// Initial condition of Figure `tcflipchao` (paper §4.2; crates/sweep/src/paper/captions.json).
 const TCFLIPCHAO: State = [3.2, 0.0, 0.0001, 0.0001, 0.0001, 1.0];
 
 /// A body with full symmetric `M`, `I` and a non-zero `S` (SPD generalized mass matrix),

@@ -6,7 +6,7 @@
 //!
 //! Orbits: Figure `tcflipchao` (E ≈ 2.67, Zone 3) and Figure `zone7fol` dark grey
 //! (E = 85.68, Zone 7; faster motion, more steps per time unit), initial conditions from
-//! tests/data/captions.json. Criterion's "elements" are time units.
+//! crates/sweep/src/paper/captions.json. Criterion's "elements" are time units.
 //!
 //! Run with `cargo bench -p kirchhoff-dynamics --bench trajectory`.
 

@@ -45,7 +45,7 @@
 //! reason in `error`.
 
 use crate::error::{Result, SpecLocation, SweepError};
-use crate::ic::{Slot, build_problem, parse_slots};
+use crate::ic::{Slot, build_problem, parse_slots, parse_vec3};
 use crate::plan::{body_grid, expand};
 use crate::progress::Progress;
 use crate::spec::{BodySpec, GridSpec, line_col};
@@ -87,27 +87,6 @@ fn error_chain(e: &dyn std::error::Error) -> String {
         src = x.source();
     }
     s
-}
-
-/// Parses `x,y,z` into three finite numbers; errors name the key.
-fn parse_vec3(key: &str, s: &str) -> Result<[f64; 3]> {
-    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
-    let bad = |m: String| SweepError::Usage(format!("{key}: {m}"));
-    if parts.len() != 3 {
-        return Err(bad(format!(
-            "expected three comma-separated numbers like 1,0.5,-2, got '{s}'"
-        )));
-    }
-    let mut v = [0.0; 3];
-    for (o, p) in v.iter_mut().zip(&parts) {
-        *o = p
-            .parse::<f64>()
-            .map_err(|_| bad(format!("'{p}' is not a number (in '{s}')")))?;
-        if !o.is_finite() {
-            return Err(bad(format!("'{p}' is not finite (in '{s}')")));
-        }
-    }
-    Ok(v)
 }
 
 /// Target values in a spec.

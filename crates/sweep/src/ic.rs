@@ -2,7 +2,28 @@
 //! ensemble specs write them: three slots for `P` and for `L`, each a number or an
 //! unknown (`?`, `+?`, `-?`), or a direction with unknown magnitude.
 
-use crate::error::{Result, usage};
+use crate::error::{Result, SweepError, usage};
+
+/// Parses `x,y,z` into three finite numbers; errors name `arg`.
+pub fn parse_vec3(arg: &str, s: &str) -> Result<[f64; 3]> {
+    let parts: Vec<&str> = s.split(',').map(str::trim).collect();
+    let bad = |m: String| SweepError::Usage(format!("{arg}: {m}"));
+    if parts.len() != 3 {
+        return Err(bad(format!(
+            "expected three comma-separated numbers like 1,0.5,-2, got '{s}'"
+        )));
+    }
+    let mut v = [0.0; 3];
+    for (o, p) in v.iter_mut().zip(&parts) {
+        *o = p
+            .parse::<f64>()
+            .map_err(|_| bad(format!("'{p}' is not a number (in '{s}')")))?;
+        if !o.is_finite() {
+            return Err(bad(format!("'{p}' is not finite (in '{s}')")));
+        }
+    }
+    Ok(v)
+}
 use kirchhoff_dynamics::trajectory::{IcProblem, Sign, Targets, Unknown};
 
 /// One slot of `--p` / `--l`: a fixed number or an unknown.

@@ -14,14 +14,6 @@ use std::path::Path;
 /// batch n + 1 is computed.
 pub const BATCH: usize = 8_192;
 
-/// The number of points of a plan (every body, mode and ratio).
-pub fn point_count(plan: &Plan) -> usize {
-    plan.bodies
-        .iter()
-        .flat_map(|b| b.modes.iter().map(move |&m| plan.ratios(b, m).len()))
-        .sum()
-}
-
 /// Evaluates every point of `plan` on a pool of `threads` threads (0 = all cores) and
 /// writes the stability table to `path` (temporary file, renamed when complete) with
 /// the key-value metadata `meta`; progress is one phase `sweep`. Returns the number of
@@ -33,7 +25,7 @@ pub fn run_sweep(
     threads: usize,
     progress: &dyn Progress,
 ) -> Result<usize> {
-    let total = point_count(plan);
+    let total = plan.point_count();
     with_threads(threads, || -> Result<usize> {
         let (tx, rx) = std::sync::mpsc::sync_channel::<Vec<Row>>(1);
         std::thread::scope(|scope| {

@@ -1,5 +1,6 @@
 //! Progress of long work, reported to a caller-supplied observer: the library prints
-//! nothing. The command line shows a progress bar; the Python module checks for Ctrl-C.
+//! nothing. The command line shows a progress bar; other callers may count, log, or check
+//! for an interruption between batches.
 
 /// An observer of long-running work. Calls come from worker threads, so it must be
 /// `Sync`; every method has a default that does nothing.

@@ -3,7 +3,7 @@
 use crate::progress::Bar;
 use anyhow::Result;
 use kirchhoff_sweep::evaluate::check_threads;
-use kirchhoff_sweep::pipeline::{point_count, run_sweep};
+use kirchhoff_sweep::pipeline::run_sweep;
 use kirchhoff_sweep::plan::Plan;
 use kirchhoff_sweep::provenance::plan_metadata;
 use kirchhoff_sweep::spec::SpecFile;
@@ -47,7 +47,7 @@ pub fn run(args: Args) -> Result<()> {
     check_threads(args.threads.threads)?;
     let spec = SpecFile::read(&args.spec)?;
     let plan = Plan::from_spec(&spec, args.out.clone())?;
-    if point_count(&plan) == 0 {
+    if plan.point_count() == 0 {
         return Err(spec
             .error_at(
                 None,

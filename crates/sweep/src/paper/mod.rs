@@ -1,7 +1,6 @@
 //! The paper (Oguns & Hanna, "Some explorations of Kirchhoff dynamics") as data: the
 //! initial conditions printed in its figure captions (the presets of `--figure`) and the
-//! default zone spec. The command line, the tests and the Python module all read them
-//! from here.
+//! default zone spec. The command line and the tests read them from here.
 
 use crate::error::{Result, usage};
 use crate::spec::SpecFile;
