@@ -19,7 +19,7 @@ impl Bar {
 }
 
 /// A progress bar on stderr with rate and ETA (hidden when stderr is not a terminal).
-pub fn progress(n: usize, what: &str) -> ProgressBar {
+fn progress(n: usize, what: &str) -> ProgressBar {
     let bar = ProgressBar::new(n as u64);
     if let Ok(style) = ProgressStyle::with_template(
         "{msg:>12} [{elapsed_precise}] {wide_bar} {pos}/{len} ({per_sec}, ETA {eta})",

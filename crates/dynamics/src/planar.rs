@@ -19,11 +19,6 @@ use crate::{Body, DynamicsError, State};
 /// Axis names in body order.
 pub const AXIS_NAMES: [char; 3] = ['a', 'b', 'c'];
 
-/// The letter of axis `j`, `?` for an index outside `0..3` (names never panic).
-fn axis_letter(j: usize) -> char {
-    AXIS_NAMES.get(j).copied().unwrap_or('?')
-}
-
 /// Tumbling (`k < 1`, end-over-end rotation) or fluttering (`k > 1`, libration).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
 pub enum Family {
@@ -97,10 +92,27 @@ impl Mode {
 
     /// The name, e.g. `T_a`, `F_bc` (the flutter axis letter depends on the body).
     pub fn name(&self, body: &Body) -> String {
+        self.label(body).to_string()
+    }
+
+    /// The name as a static string (no allocation: sweeps write it once per row);
+    /// `T_?` / `F_??` for an axis outside 0..3.
+    pub fn label(&self, body: &Body) -> &'static str {
+        const TUMBLE: [&str; 3] = ["T_a", "T_b", "T_c"];
+        // [rotation axis j][flutter axis k]; j = k does not occur
+        const FLUTTER: [[&str; 3]; 3] = [
+            ["F_aa", "F_ab", "F_ac"],
+            ["F_ba", "F_bb", "F_bc"],
+            ["F_ca", "F_cb", "F_cc"],
+        ];
         let ax = self.axes(body);
         match self.family {
-            Family::Tumble => format!("T_{}", axis_letter(ax.j)),
-            Family::Flutter => format!("F_{}{}", axis_letter(ax.j), axis_letter(ax.k)),
+            Family::Tumble => TUMBLE.get(ax.j).copied().unwrap_or("T_?"),
+            Family::Flutter => FLUTTER
+                .get(ax.j)
+                .and_then(|r| r.get(ax.k))
+                .copied()
+                .unwrap_or("F_??"),
         }
     }
 

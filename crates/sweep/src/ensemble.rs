@@ -44,11 +44,11 @@
 //! whose targets cannot be reached becomes a row with `status = "failed"` and the
 //! reason in `error`.
 
-use crate::error::{Result, SpecLocation, SweepError};
+use crate::error::{Result, SweepError};
 use crate::ic::{Slot, build_problem, parse_slots, parse_vec3};
 use crate::plan::{body_grid, expand};
 use crate::progress::Progress;
-use crate::spec::{BodySpec, GridSpec, line_col};
+use crate::spec::{BodySpec, GridSpec, line_col, locate};
 use crate::trajectory::{max_drift, sample_trajectory};
 use kirchhoff_dynamics::ode::OdeOptions;
 use kirchhoff_dynamics::trajectory::{
@@ -58,24 +58,6 @@ use kirchhoff_dynamics::{Body, State};
 use rayon::prelude::*;
 use serde::Deserialize;
 use std::path::Path;
-
-/// A spec error at `(line, column)` of `path`, naming `key`.
-fn located(
-    path: &Path,
-    (line, column): (usize, usize),
-    key: &str,
-    msg: impl Into<String>,
-) -> SweepError {
-    SweepError::Spec {
-        location: SpecLocation {
-            file: path.to_path_buf(),
-            line,
-            column,
-            key: Some(key.to_string()),
-        },
-        message: msg.into(),
-    }
-}
 
 /// An error and its sources on one line (`a: b: c`).
 fn error_chain(e: &dyn std::error::Error) -> String {
@@ -180,24 +162,6 @@ pub struct EnsembleSpec {
     pub members: Vec<toml::Spanned<MemberSpec>>,
 }
 
-/// Line and column of the top-level `key = …` (1:1 if absent).
-pub fn locate_key(text: &str, key: &str) -> (usize, usize) {
-    let mut offset = 0;
-    for line in text.split_inclusive('\n') {
-        let t = line.trim_start();
-        if let Some(rest) = t.strip_prefix(key)
-            && rest.trim_start().starts_with('=')
-        {
-            return line_col(text, offset + line.len() - t.len());
-        }
-        if t.starts_with('[') {
-            break;
-        }
-        offset += line.len();
-    }
-    (1, 1)
-}
-
 /// Parses spec text; errors are one-line usage errors `file:line:col: key …: message`.
 pub fn parse_spec(path: &Path, text: &str) -> Result<EnsembleSpec> {
     crate::spec::parse_toml(path, text)
@@ -220,7 +184,7 @@ fn short(v: f64) -> String {
 
 /// Index of `p_a` … `l_c`.
 fn component_index(name: &str) -> Option<usize> {
-    ["p_a", "p_b", "p_c", "l_a", "l_b", "l_c"]
+    crate::schema::STATE_COLUMNS
         .iter()
         .position(|c| c.eq_ignore_ascii_case(name.trim()))
 }
@@ -230,18 +194,19 @@ fn component_index(name: &str) -> Option<usize> {
 pub fn plan(path: &Path, text: &str, spec: &EnsembleSpec, body: &Body) -> Result<Vec<Planned>> {
     let mut out = Vec::new();
     if spec.members.is_empty() {
-        return Err(located(
+        return Err(SweepError::spec(
             path,
             (1, 1),
-            "member",
+            Some("member".into()),
             "the spec has no [[member]]",
         ));
     }
     for (n, sm) in spec.members.iter().enumerate() {
         let m = sm.get_ref();
         let at_line = line_col(text, sm.span().start);
-        let at =
-            |key: &str, msg: String| located(path, at_line, &format!("member[{n}].{key}"), msg);
+        let at = |key: &str, msg: String| {
+            SweepError::spec(path, at_line, Some(format!("member[{n}].{key}")), msg)
+        };
         let strip = |e: SweepError| {
             e.to_string()
                 .split_once(": ")
@@ -433,7 +398,7 @@ impl EnsembleSpec {
     /// Checks the top-level values (the members are checked by [`plan`]); errors are
     /// located at the key in `text`, the spec's source read from `path`.
     pub fn validate(&self, path: &Path, text: &str) -> Result<()> {
-        let bad = |key: &str, msg: String| located(path, locate_key(text, key), key, msg);
+        let bad = |key: &str, msg: String| locate(path, text, None, key, msg);
         if !(self.t_end.is_finite() && self.t_end > 0.0) {
             return Err(bad(
                 "t_end",
@@ -473,26 +438,38 @@ impl EnsembleSpec {
                 ),
             ));
         }
-        if let Some(name) = &self.name
-            && (name.is_empty() || name.contains(['/', '\\']))
-        {
-            return Err(bad("name", format!("'{name}' is not a file stem")));
-        }
         Ok(())
+    }
+
+    /// The output stem: `name`, or the stem of the spec file `path`; it must be a file
+    /// name (not empty, no `/` or `\\`). Errors are located at `name` in `text`.
+    pub fn output_name(&self, path: &Path, text: &str) -> Result<String> {
+        let name = self.name.clone().unwrap_or_else(|| {
+            path.file_stem()
+                .map_or("ensemble".into(), |s| s.to_string_lossy().into_owned())
+        });
+        if name.is_empty() || name.contains(['/', '\\']) {
+            return Err(locate(
+                path,
+                text,
+                None,
+                "name",
+                format!("'{name}' is not a file stem"),
+            ));
+        }
+        Ok(name)
     }
 
     /// The body (default: the paper's); one body, no grids. Errors are located at the
     /// `[body]` key in `text`.
     pub fn body(&self, path: &Path, text: &str) -> Result<Body> {
-        let spec = crate::spec::SpecFile {
-            path: path.to_path_buf(),
-            text: text.to_string(),
-            spec: crate::spec::Spec::default(),
-        };
         let bs = self.body.clone().unwrap_or_default();
-        let mut bodies = body_grid(&bs).map_err(|e| spec.locate(e))?;
+        let mut bodies = body_grid(&bs)
+            .map_err(|e| locate(path, text, e.table.as_deref(), &e.key, e.message))?;
         if bodies.len() != 1 {
-            return Err(spec.error_at(
+            return Err(locate(
+                path,
+                text,
                 Some("body"),
                 bs.first_grid_key(),
                 format!("an ensemble has one body, the grid gives {}", bodies.len()),

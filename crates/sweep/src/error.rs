@@ -87,6 +87,24 @@ impl SweepError {
         matches!(self, SweepError::Spec { .. } | SweepError::Usage(_))
     }
 
+    /// A spec error at `(line, column)` of `file`, naming `key` when known.
+    pub fn spec(
+        file: &std::path::Path,
+        (line, column): (usize, usize),
+        key: Option<String>,
+        message: impl Into<String>,
+    ) -> Self {
+        SweepError::Spec {
+            location: SpecLocation {
+                file: file.to_path_buf(),
+                line,
+                column,
+                key,
+            },
+            message: message.into(),
+        }
+    }
+
     /// A file operation error with its context.
     pub fn io(context: impl Into<String>, source: std::io::Error) -> Self {
         SweepError::Io {

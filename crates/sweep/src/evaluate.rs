@@ -4,7 +4,6 @@
 use crate::error::{SweepError, usage};
 use crate::plan::{Plan, Point};
 use crate::progress::Progress;
-use crate::schema::mode_label;
 use kirchhoff_dynamics::planar::{Family, Mode};
 use kirchhoff_floquet::{
     BatchPoint, FloquetError, FloquetOptions, FloquetResult, Stability, evaluate, evaluate_many,
@@ -142,7 +141,7 @@ fn skeleton(plan: &Plan, p: &Point) -> Row {
         index: p.index,
         body_index: b.index,
         mode: p.mode,
-        mode_name: mode_label(p.mode, body),
+        mode_name: p.mode.label(body),
         family: p.mode.family,
         ratio: p.ratio,
         ratio_over_ms: ms.map(|m| p.ratio / m),

@@ -17,7 +17,7 @@ use crate::evaluate::Row;
 use crate::table::{Column, Table};
 use crate::trajectory::Sampled;
 use crate::zones::ZoneMap;
-use kirchhoff_dynamics::planar::{AXIS_NAMES, Family, Mode};
+use kirchhoff_dynamics::planar::AXIS_NAMES;
 use kirchhoff_dynamics::trajectory::{BodyFrameSamples, Crossing};
 use kirchhoff_dynamics::{Body, State};
 use kirchhoff_floquet::pure::PureResult;
@@ -25,23 +25,6 @@ use rayon::prelude::*;
 
 /// The names of the state components, in state order.
 pub const STATE_COLUMNS: [&str; 6] = ["p_a", "p_b", "p_c", "l_a", "l_b", "l_c"];
-
-/// The name of `mode` for `body` (`T_a`, `F_bc` …) as a static string: the same as
-/// [`Mode::name`], without an allocation per row.
-pub fn mode_label(mode: Mode, body: &Body) -> &'static str {
-    const TUMBLE: [&str; 3] = ["T_a", "T_b", "T_c"];
-    // [rotation axis j][flutter axis k]; j = k does not occur
-    const FLUTTER: [[&str; 3]; 3] = [
-        ["F_aa", "F_ab", "F_ac"],
-        ["F_ba", "F_bb", "F_bc"],
-        ["F_ca", "F_cb", "F_cc"],
-    ];
-    let ax = mode.axes(body);
-    match mode.family {
-        Family::Tumble => TUMBLE[ax.j],
-        Family::Flutter => FLUTTER[ax.j][ax.k],
-    }
-}
 
 /// The rows as a table (the `stability.parquet` schema).
 pub fn rows_table(rows: &[Row]) -> Table {

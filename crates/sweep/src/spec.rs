@@ -38,7 +38,7 @@
 //! Body keys given as grids make further dimensions of the sweep (a stability atlas
 //! across shapes); [`crate::plan`] expands them in row-major order.
 
-use crate::error::{SpecLocation, SweepError};
+use crate::error::SweepError;
 use serde::Deserialize;
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -297,38 +297,64 @@ impl SpecFile {
 
     /// Locates a [`KeyError`] from planning in this file.
     pub fn locate(&self, e: KeyError) -> SweepError {
-        self.error_at(e.table.as_deref(), &e.key, e.message)
+        locate(
+            &self.path,
+            &self.text,
+            e.table.as_deref(),
+            &e.key,
+            e.message,
+        )
     }
 
-    /// A usage error located at `key` (searched after the header `[table]`, or at the top
-    /// level for `table = None`).
+    /// A usage error located at `key` in this file (see [`locate`]).
     pub fn error_at(&self, table: Option<&str>, key: &str, msg: impl fmt::Display) -> SweepError {
-        let start = table
-            .and_then(|t| self.text.find(&format!("[{t}]")))
-            .unwrap_or(0);
-        let pos = self.text[start..]
-            .match_indices(key)
-            .map(|(p, _)| start + p)
-            .find(|&p| {
-                let rest = self.text[p + key.len()..].trim_start();
-                let line_start = self.text[..p].rfind('\n').map_or(0, |q| q + 1);
-                rest.starts_with('=') && self.text[line_start..p].trim().is_empty()
-            });
-        let (l, c) = pos.map_or((1, 1), |p| line_col(&self.text, p));
-        let shown = match table {
-            Some(t) => format!("{t}.{key}"),
-            None => key.to_string(),
-        };
-        SweepError::Spec {
-            location: SpecLocation {
-                file: self.path.clone(),
-                line: l,
-                column: c,
-                key: Some(shown),
-            },
-            message: msg.to_string(),
-        }
+        locate(&self.path, &self.text, table, key, msg)
     }
+}
+
+/// A usage error located at `key` in the spec `text` read from `path`: the first line
+/// that starts with `key =` after the header `[table]`, or, for `table = None`, before
+/// the first table header (where TOML's top-level keys are); `1:1` if there is none.
+pub fn locate(
+    path: &Path,
+    text: &str,
+    table: Option<&str>,
+    key: &str,
+    msg: impl fmt::Display,
+) -> SweepError {
+    let (start, end) = match table {
+        Some(t) => (text.find(&format!("[{t}]")).unwrap_or(0), text.len()),
+        None => {
+            let mut offset = 0;
+            let mut end = text.len();
+            for line in text.split_inclusive('\n') {
+                if line.trim_start().starts_with('[') {
+                    end = offset;
+                    break;
+                }
+                offset += line.len();
+            }
+            (0, end)
+        }
+    };
+    let pos = text[start..end]
+        .match_indices(key)
+        .map(|(p, _)| start + p)
+        .find(|&p| {
+            let rest = text[p + key.len()..].trim_start();
+            let line_start = text[..p].rfind('\n').map_or(0, |q| q + 1);
+            rest.starts_with('=') && text[line_start..p].trim().is_empty()
+        });
+    let shown = match table {
+        Some(t) => format!("{t}.{key}"),
+        None => key.to_string(),
+    };
+    SweepError::spec(
+        path,
+        pos.map_or((1, 1), |p| line_col(text, p)),
+        Some(shown),
+        msg.to_string(),
+    )
 }
 
 /// Deserializes TOML text; a failure is one usage error line
@@ -346,15 +372,7 @@ pub fn parse_toml<T: serde::de::DeserializeOwned>(
             ),
             None => ((1, 1), None),
         };
-        SweepError::Spec {
-            location: SpecLocation {
-                file: path.to_path_buf(),
-                line,
-                column,
-                key,
-            },
-            message: msg.trim().to_string(),
-        }
+        SweepError::spec(path, (line, column), key, msg.trim())
     })
 }
 

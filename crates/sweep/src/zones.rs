@@ -14,7 +14,6 @@
 use crate::evaluate::{Row, RowStatus, evaluate_all};
 use crate::plan::Plan;
 use crate::progress::{Progress, Silent};
-use crate::schema::mode_label;
 use kirchhoff_dynamics::Body;
 use kirchhoff_dynamics::planar::Mode;
 use kirchhoff_floquet::boundary::{find_crossing, trace_minus};
@@ -302,7 +301,7 @@ pub fn zone_map_with(
             // a bracket from the sweep (at rtol) that the tighter boundary tolerance does
             // not confirm is reported, not dropped silently
             let c = c.map_err(|e| Warning::UnconfirmedBracket {
-                mode: mode_label(m, body),
+                mode: m.label(body),
                 level,
                 lo,
                 hi,
@@ -310,7 +309,7 @@ pub fn zone_map_with(
             })?;
             Ok(Boundary {
                 mode: m,
-                mode_name: mode_label(m, body),
+                mode_name: m.label(body),
                 r: c.ratio,
                 kind: BoundaryKind::Stability,
                 level: Some(level),
@@ -348,7 +347,7 @@ pub fn zone_map_with(
     // closed-form limits
     for &m in &bp.modes {
         let (lo, hi) = m.existence(body);
-        let name = mode_label(m, body);
+        let name = m.label(body);
         let t = m.transition(body);
         for r in [lo, hi] {
             if r > 0.0 {
@@ -393,12 +392,12 @@ fn character(
     for &m in modes {
         let (lo, hi) = m.existence(body);
         if r > lo && r < hi {
-            present.push(mode_label(m, body));
+            present.push(m.label(body));
             let opts = FloquetOptions::with_rtol(plan.boundary_rtol);
             if let Ok(res) = evaluate(body, m, r, 1.0, &opts)
                 && res.stability != Stability::Stable
             {
-                unstable.push(mode_label(m, body));
+                unstable.push(m.label(body));
             }
         }
     }

@@ -48,17 +48,7 @@ pub fn run(args: Args) -> Result<()> {
         }
     };
     let body = spec.body(&args.spec, &text)?;
-    let name = spec.name.clone().unwrap_or_else(|| {
-        args.spec
-            .file_stem()
-            .map_or("ensemble".into(), |s| s.to_string_lossy().into_owned())
-    });
-    if name.is_empty() || name.contains(['/', '\\']) {
-        return Err(usage(format!(
-            "{}:1:1: key `name`: '{name}' is not a file stem",
-            args.spec.display()
-        )));
-    }
+    let name = spec.output_name(&args.spec, &text)?;
     let planned = plan(&args.spec, &text, &spec, &body)?;
     if args.out.exists() && !args.out.is_dir() {
         return Err(usage(format!(

@@ -13,12 +13,9 @@ use kirchhoff_dynamics::ode::{Direction, OdeOptions};
 use kirchhoff_dynamics::trajectory::{Plane, poincare_section};
 use kirchhoff_sweep::provenance::base_metadata;
 use kirchhoff_sweep::provenance::body_json;
-use kirchhoff_sweep::schema::section_table;
+use kirchhoff_sweep::schema::{STATE_COLUMNS as COLUMNS, section_table};
 use kirchhoff_sweep::table::write_parquet;
 use std::path::PathBuf;
-
-/// Column names of the six state components.
-pub const COLUMNS: [&str; 6] = ["p_a", "p_b", "p_c", "l_a", "l_b", "l_c"];
 
 /// The index of a coordinate name (`p_a` … `l_c`, case-insensitive, `P_a` too).
 pub fn coordinate(arg: &str, name: &str) -> Result<usize> {
