@@ -158,6 +158,7 @@ impl Dop853 {
             if stats.accepted + stats.rejected >= o.max_steps {
                 return Err(OdeError::TooManySteps {
                     t,
+                    h,
                     max_steps: o.max_steps,
                 });
             }

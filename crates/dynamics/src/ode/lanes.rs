@@ -59,6 +59,8 @@ struct LaneState {
     last: bool,
     /// The controller's proposal after the last accepted step (as [`super::Outcome`]).
     h_next: f64,
+    /// The step limit of the current integration ([`Lanes::limit_steps`]).
+    max_steps: u64,
     stats: OdeStats,
 }
 
@@ -75,6 +77,7 @@ impl LaneState {
         reject: false,
         last: false,
         h_next: 0.0,
+        max_steps: u64::MAX,
         stats: OdeStats {
             rhs_evals: 0,
             accepted: 0,
@@ -162,9 +165,19 @@ impl<const N: usize, const B: usize> Lanes<N, B> {
             },
             h_max,
             posneg,
+            max_steps: self.opts.max_steps,
             ..LaneState::IDLE
         };
         Ok(())
+    }
+
+    /// Lowers the step limit of lane `l`'s current integration (started by
+    /// [`Lanes::start`] with the options' `max_steps`) to `max_steps`, e.g. to what is
+    /// left of a [`StepBudget`](super::StepBudget); the lane then fails with
+    /// [`OdeError::TooManySteps`] as the scalar integrator with that `max_steps` would.
+    pub fn limit_steps(&mut self, l: usize, max_steps: u64) {
+        let s = &mut self.lane[l];
+        s.max_steps = s.max_steps.min(max_steps);
     }
 
     /// Ends lane `l`'s integration where it is (after an accepted step, like an observer's
@@ -280,11 +293,12 @@ impl<const N: usize, const B: usize> Lanes<N, B> {
             if !s.active {
                 continue;
             }
-            if s.stats.accepted + s.stats.rejected >= o.max_steps {
+            if s.stats.accepted + s.stats.rejected >= s.max_steps {
                 s.active = false;
                 ev[l] = LaneEvent::Failed(OdeError::TooManySteps {
                     t: s.t,
-                    max_steps: o.max_steps,
+                    h: s.h,
+                    max_steps: s.max_steps,
                 });
                 continue;
             }
@@ -619,6 +633,44 @@ mod tests {
                 .iter()
                 .any(|e| matches!(e[0], LaneEvent::Failed(OdeError::TooManySteps { .. })))
         );
+    }
+
+    #[test]
+    fn analytic_lane_step_limit_is_the_scalar_max_steps() {
+        // Lane 0 limited to 7 steps, lane 1 to 1000 (it lands): the failure is the one
+        // the scalar integrator with max_steps = 7 reports, t and h bitwise.
+        let mut lanes = Lanes::<2, 2>::new(OdeOptions::default()).unwrap();
+        lanes.start(0, 0.0, &[2.0, 0.0], 50.0, 0.0).unwrap();
+        lanes.limit_steps(0, 7);
+        lanes.start(1, 0.0, &[2.0, 0.0], 1.0, 0.0).unwrap();
+        lanes.limit_steps(1, 1000);
+        // (a limit can only be lowered: 10⁹ leaves lane 1 at 1000)
+        lanes.limit_steps(1, 1_000_000_000);
+        let mut ev: [LaneEvent; 2] = std::array::from_fn(|_| LaneEvent::Idle);
+        let mut failed = None;
+        let mut landed = false;
+        while lanes.any_active() {
+            lanes.step(&Vdp, &mut ev);
+            if let LaneEvent::Failed(e) = &ev[0] {
+                failed = Some(e.clone());
+            }
+            landed |= ev[1] == LaneEvent::Accepted { last: true };
+        }
+        let f = |_t: f64, y: &[f64; 2], d: &mut [f64; 2]| *d = vdp(y);
+        let scalar = Dop853::new(OdeOptions {
+            max_steps: 7,
+            ..OdeOptions::default()
+        })
+        .unwrap()
+        .integrate(&f, 0.0, [2.0, 0.0], 50.0)
+        .unwrap_err();
+        assert!(matches!(
+            scalar,
+            OdeError::TooManySteps { max_steps: 7, .. }
+        ));
+        assert_eq!(failed, Some(scalar));
+        assert!(landed);
+        assert!(lanes.stats(1).accepted < 1000);
     }
 
     #[test]

@@ -44,6 +44,7 @@
 //! - `rk_step.rs`: one explicit step (the 12 stages) and its scaled error estimate.
 //! - `controller.rs`: the step-size controller and the initial step (`HINIT`).
 //! - `options.rs`: [`OdeOptions`] with `validate`, [`OdeStats`] and [`OdeError`].
+//! - `budget.rs`: [`StepBudget`], one bound on the steps of several integrations.
 //! - `system.rs`: the right-hand side and observer traits ([`OdeSystem`], [`Observer`]).
 //! - `dop853.rs`: the driver [`Dop853`] and its [`Outcome`].
 //! - `dense.rs`: an accepted [`Step`] with its order-7 dense output, and
@@ -51,6 +52,7 @@
 //! - `events.rs`: event location on the dense output ([`EventLocator`]).
 //! - `lanes.rs`: the same integrator on `B` independent problems at once ([`Lanes`]).
 
+mod budget;
 mod controller;
 mod dense;
 mod dop853;
@@ -63,6 +65,7 @@ mod tableau;
 #[cfg(test)]
 mod test_problems;
 
+pub use budget::StepBudget;
 pub use dense::{Step, integrate_sampled};
 pub use dop853::{Dop853, Outcome};
 pub use events::{Direction, Event, EventLocator};

@@ -18,7 +18,9 @@ pub struct OdeOptions {
     /// Largest step magnitude, `> 0` (may be `∞`, the default; steps never exceed
     /// `|t_end − t0|` anyway).
     pub h_max: f64,
-    /// Maximum number of attempted (accepted + rejected) steps, `≥ 1`; default `10⁷`.
+    /// Maximum number of attempted (accepted + rejected) steps of one integration, `≥ 1`;
+    /// default `10⁷`. (A computation made of several integrations bounds its total with a
+    /// [`StepBudget`](super::StepBudget).)
     pub max_steps: u64,
     /// Safety factor of the step-size prediction, in `(0, 1)`; default `0.9`.
     pub safety: f64,
@@ -145,12 +147,34 @@ pub enum OdeError {
         lanes: usize,
     },
     /// More than `max_steps` steps would be needed.
-    #[error("more than max_steps = {max_steps} steps needed (stopped at t = {t:?})")]
+    #[error(
+        "more than max_steps = {max_steps} steps needed (stopped at t = {t:?} with step size \
+         h = {h:e})"
+    )]
     TooManySteps {
         /// Time reached.
         t: f64,
+        /// The step size that would have been tried next.
+        h: f64,
         /// The limit.
         max_steps: u64,
+    },
+    /// The total of a [`StepBudget`](super::StepBudget) shared by several integrations
+    /// is spent.
+    #[error(
+        "step budget of {limit} steps (over {integrations} integrations) spent: stopped at \
+         t = {t:?} with step size h = {h:e}"
+    )]
+    BudgetExhausted {
+        /// The budget's total of attempted steps.
+        limit: u64,
+        /// Integrations run under the budget, the one that stopped (or could not start)
+        /// included.
+        integrations: u64,
+        /// Time reached.
+        t: f64,
+        /// The step size that would have been tried next.
+        h: f64,
     },
 }
 
