@@ -10,7 +10,7 @@ use crate::{
     FloquetError, FloquetOptions, FloquetResult, Stability, TRACE_TOL_FACTOR,
     multipliers_from_trace,
 };
-use kirchhoff_dynamics::ode::OdeStats;
+use kirchhoff_dynamics::ode::{OdeError, OdeStats, StepBudget};
 use kirchhoff_dynamics::planar::PlanarOrbit;
 
 /// One monodromy in progress: the segments integrated so far and the next one. The
@@ -37,6 +37,8 @@ pub(crate) struct Accumulator<'a> {
     ls_inv: f64,
     det_prod: f64,
     stats: OdeStats,
+    /// The point's work budget ([`FloquetOptions::max_steps`]), shared by the segments.
+    budget: StepBudget,
     segments: u32,
     closure_error: f64,
     /// Start of the next segment.
@@ -85,6 +87,8 @@ impl<'a> Accumulator<'a> {
             ls_inv: 0.0,
             det_prod: 1.0,
             stats: OdeStats::default(),
+            // (validated options: max_steps >= 1)
+            budget: StepBudget::new(opts.max_steps.max(1)).expect("max_steps >= 1"),
             segments: 0,
             closure_error: 0.0,
             t: 0.0,
@@ -124,6 +128,39 @@ impl<'a> Accumulator<'a> {
         Some((self.t, y, self.checkpoint(self.k_sync)))
     }
 
+    /// The `max_steps` of the next segment: what is left of the point's budget, or the
+    /// point's [`FloquetError::WorkBudget`] when nothing is.
+    pub(crate) fn segment_max_steps(&self) -> Result<u64, FloquetError> {
+        match self.budget.remaining() {
+            0 => Err(self.fail(self.budget.exhausted_at(self.t, self.h_init))),
+            n => Ok(n),
+        }
+    }
+
+    /// The point's error for the error of its current segment (run with
+    /// [`Accumulator::segment_max_steps`]): the spent budget as
+    /// [`FloquetError::WorkBudget`], every other error as it is.
+    pub(crate) fn fail(&self, err: OdeError) -> FloquetError {
+        match self.budget.explain(err, self.budget.limit()) {
+            OdeError::BudgetExhausted {
+                limit,
+                integrations,
+                t,
+                h,
+            } => FloquetError::WorkBudget {
+                ratio: self.report_orbit.ratio,
+                energy: self.report_orbit.energy,
+                steps: limit,
+                segments: integrations,
+                t,
+                span: self.t_span,
+                percent: 100.0 * t / self.t_span,
+                h,
+            },
+            other => other.into(),
+        }
+    }
+
     /// Takes the end of a segment: its state `y` at `t_out` (`stopped` if it ended by
     /// growth), its statistics and the controller's next step.
     pub(crate) fn end_segment(
@@ -137,6 +174,7 @@ impl<'a> Accumulator<'a> {
         let t_seg_end = self.checkpoint(self.k_sync);
         self.h_init = h_next;
         self.stats += stats;
+        self.budget.charge(&stats);
         self.segments += 1;
         let mut seg = [[0.0; 3]; 3];
         for r in 0..3 {

@@ -283,16 +283,23 @@ fn run<const B: usize>(
                  results: &mut Vec<Result<FloquetResult, FloquetError>>,
                  failed: &mut Vec<bool>|
      -> bool {
-        match acc.next_segment() {
-            Some((t0, y0, t1)) => match lanes.start(l, t0, &y0, t1, acc.h_init) {
-                Ok(()) => true,
-                Err(e) => {
-                    results[idx] = Err(e.into());
-                    failed[idx] = true;
-                    false
-                }
-            },
-            None => false,
+        let Some((t0, y0, t1)) = acc.next_segment() else {
+            return false;
+        };
+        let started = acc.segment_max_steps().and_then(|max_steps| {
+            lanes
+                .start(l, t0, &y0, t1, acc.h_init)
+                .map_err(|e| acc.fail(e))?;
+            lanes.limit_steps(l, max_steps);
+            Ok(())
+        });
+        match started {
+            Ok(()) => true,
+            Err(e) => {
+                results[idx] = Err(e);
+                failed[idx] = true;
+                false
+            }
         }
     };
     loop {
@@ -345,8 +352,8 @@ fn run<const B: usize>(
                     !begin(&mut lanes, l, *idx, acc, &mut results, &mut failed)
                 }
                 LaneEvent::Failed(e) => {
-                    let (idx, _) = slots[l].as_ref().expect("a failed lane has a point");
-                    results[*idx] = Err(e.clone().into());
+                    let (idx, acc) = slots[l].as_ref().expect("a failed lane has a point");
+                    results[*idx] = Err(acc.fail(e.clone()));
                     failed[*idx] = true;
                     true
                 }

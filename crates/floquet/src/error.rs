@@ -23,6 +23,31 @@ pub enum FloquetError {
         /// Allowed range.
         allowed: &'static str,
     },
+    /// The point's work budget ([`FloquetOptions::max_steps`](crate::FloquetOptions)) is
+    /// spent before its monodromy is complete.
+    #[error(
+        "work budget spent at r = {ratio}, E = {energy}: {steps} steps (max_steps, the limit \
+         per point) in {segments} segment(s) reached t = {t:.4e} of {span:.4e} to integrate \
+         ({percent:.3}%); last step size h = {h:.4e}"
+    )]
+    WorkBudget {
+        /// `r` of the orbit.
+        ratio: f64,
+        /// `E` of the orbit.
+        energy: f64,
+        /// Attempted steps taken, the budget's total.
+        steps: u64,
+        /// Segments started, the unfinished one included.
+        segments: u64,
+        /// Time reached (at `E = 1`, where the monodromy is integrated).
+        t: f64,
+        /// The span to integrate (`τ / symmetry_fold` at `E = 1`).
+        span: f64,
+        /// `100 t / span`.
+        percent: f64,
+        /// The step size that would have been tried next.
+        h: f64,
+    },
     /// A bracket for root finding that does not bracket a crossing.
     #[error("no crossing of Tr C = {level} in [{lo}, {hi}]: Tr C − level = {f_lo:e} and {f_hi:e}")]
     NoBracket {

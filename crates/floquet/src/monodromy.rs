@@ -54,12 +54,9 @@ pub fn evaluate(
     }
     // Scaling (P, L) → s(P, L), t → t/s maps solutions to solutions (DESIGN.md §1): C and
     // μ do not depend on E, τ scales like 1/√E. Integrate at E = 1, where the time and
-    // momentum scales are O(1), and report the orbit at E.
+    // momentum scales are O(1), and report the orbit at E (in the result and in errors).
     let unit = PlanarOrbit::new(body, mode, ratio, 1.0)?;
-    let mut res = monodromy(body, &unit, opts)?;
-    res.orbit = orbit;
-    res.lambda = res.mu / orbit.period;
-    Ok(res)
+    monodromy_of(body, &unit, &orbit, opts)
 }
 
 /// The monodromy of a given planar orbit (see [`evaluate`]).
@@ -69,6 +66,17 @@ pub fn monodromy(
     opts: &FloquetOptions,
 ) -> Result<FloquetResult, FloquetError> {
     opts.validate()?;
+    monodromy_of(body, orbit, orbit, opts)
+}
+
+/// The monodromy of `orbit`, reported as that of `report` (the same orbit at another
+/// energy: its period gives `λ`).
+fn monodromy_of(
+    body: &Body,
+    orbit: &PlanarOrbit,
+    report: &PlanarOrbit,
+    opts: &FloquetOptions,
+) -> Result<FloquetResult, FloquetError> {
     // (the fields are public: an orbit built by hand with a NaN period would give no
     // segment at all and C = 1, "stable")
     if !(orbit.period.is_finite() && orbit.period > 0.0) {
@@ -80,7 +88,7 @@ pub fn monodromy(
         .into());
     }
     let setup = Setup::new(body, orbit.axes, orbit.family(), opts)?;
-    let mut acc = Accumulator::new(&setup, orbit, orbit, opts);
+    let mut acc = Accumulator::new(&setup, orbit, report, opts);
     let growth = opts.max_segment_growth;
     let mut ode = opts.ode();
     while let Some((t0, y0, t1)) = acc.next_segment() {
@@ -92,7 +100,10 @@ pub fn monodromy(
             }
         };
         ode.h_init = acc.h_init;
-        let out = Dop853::new(ode)?.integrate_with(&setup.sys, t0, y0, t1, &mut obs)?;
+        ode.max_steps = acc.segment_max_steps()?;
+        let out = Dop853::new(ode)?
+            .integrate_with(&setup.sys, t0, y0, t1, &mut obs)
+            .map_err(|e| acc.fail(e))?;
         acc.end_segment(&out.y, out.t, out.stopped, out.stats, out.h_next);
     }
     acc.finish()

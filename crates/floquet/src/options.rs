@@ -24,6 +24,10 @@ pub struct FloquetOptions {
     /// With `symmetry`, also use the reversing symmetry about `τ/4`: integrate a quarter
     /// period. Default `true`.
     pub quarter: bool,
+    /// The work budget of one point: attempted steps (accepted + rejected) summed over
+    /// all its segments, `≥ 1`. Default [`FloquetOptions::DEFAULT_MAX_STEPS`]. A point
+    /// that needs more fails with [`FloquetError::WorkBudget`] (steps, `t`, `h`).
+    pub max_steps: u64,
 }
 
 impl Default for FloquetOptions {
@@ -35,11 +39,19 @@ impl Default for FloquetOptions {
             resync: 4,
             symmetry: true,
             quarter: true,
+            max_steps: Self::DEFAULT_MAX_STEPS,
         }
     }
 }
 
 impl FloquetOptions {
+    /// The default [`FloquetOptions::max_steps`]: `10⁶` attempted steps, about half a
+    /// second of one core. Every point of the paper's body and of the committed sweeps
+    /// takes fewer than 10⁴ (the most: the boundaries next to the separatrices, at
+    /// `boundary_rtol = 1e-13`); a point of an extreme tensor body whose out-of-plane
+    /// motion is 10⁹ times faster than its orbit would otherwise integrate for hours.
+    pub const DEFAULT_MAX_STEPS: u64 = 1_000_000;
+
     /// The given tolerance with default segmentation.
     pub fn with_rtol(rtol: f64) -> Self {
         Self {
@@ -81,6 +93,9 @@ impl FloquetOptions {
         if !(self.max_segment_growth >= 2.0) {
             return bad("max_segment_growth", self.max_segment_growth, ">= 2");
         }
+        if self.max_steps < 1 {
+            return bad("max_steps", self.max_steps as f64, ">= 1");
+        }
         Ok(())
     }
 
@@ -92,6 +107,9 @@ impl FloquetOptions {
             } else {
                 self.rtol
             },
+            // (no segment can use more than the point; the segments share the budget
+            // through the accumulator's StepBudget)
+            max_steps: self.max_steps,
             ..OdeOptions::default()
         }
     }

@@ -259,6 +259,40 @@ mod tests {
     use std::path::Path;
 
     #[test]
+    fn regress_a_spent_work_budget_is_a_failed_row_with_its_reason() {
+        // The extreme tensor body of issue 11 (the row said only "integration failed",
+        // after minutes): a failed row whose error says that the budget is spent, how
+        // many steps, and how far the point got. (A small budget keeps the test fast.)
+        let text = r#"
+            modes = ["T_c"]
+            [body]
+            m = [1, 1.0000001, 1e6]
+            i = [1e-6, 1, 1e6]
+            [ratio]
+            values = [1.0]
+        "#;
+        let spec = SpecFile::parse(Path::new("extreme.toml"), text.to_string()).unwrap();
+        let plan = Plan::from_spec(&spec, None).unwrap();
+        let p = &plan.points()[0];
+        let mut row = skeleton(&plan, p);
+        assert_eq!(row.status, RowStatus::Ok);
+        let opts = FloquetOptions {
+            max_steps: 3000,
+            ..FloquetOptions::with_rtol(1e-10)
+        };
+        let b = &plan.bodies[p.body].body;
+        fill(&mut row, evaluate(b, p.mode, p.ratio, plan.energy, &opts));
+        assert_eq!(row.status, RowStatus::Failed);
+        let error = row.error.unwrap();
+        assert!(
+            error.starts_with("work budget spent at r = 1, E = 1: 3000 steps"),
+            "{error}"
+        );
+        assert!(error.contains("t = ") && error.contains("h = "), "{error}");
+        assert_eq!((row.trace, row.steps, row.stability), (None, None, None));
+    }
+
+    #[test]
     fn batched_rows_equal_single_rows() {
         // two bodies (a grid over c), all modes, ratios over the whole axis (absent
         // points in between), log-spaced to the ends of every range
