@@ -2,7 +2,7 @@
 
 use super::{TrajectoryError, check_state, invalid, norm6};
 use crate::body::{Body, State};
-use crate::ode::{Dop853, OdeError, OdeOptions, OdeStats};
+use crate::ode::{Dop853, OdeError, OdeOptions, OdeStats, StepBudget};
 
 /// Options of [`largest_lyapunov`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -11,7 +11,9 @@ pub struct LyapunovOptions {
     pub t_end: f64,
     /// Renormalisation interval `Δt` (> 0); default 1.
     pub interval: f64,
-    /// Integrator options for the 12-dimensional system.
+    /// Integrator options for the 12-dimensional system. Its `max_steps` bounds the whole
+    /// run, all renormalisation intervals together (a [`StepBudget`]): a run that needs
+    /// more fails with [`OdeError::BudgetExhausted`].
     pub ode: OdeOptions,
 }
 
@@ -114,6 +116,8 @@ pub fn largest_lyapunov(
     let mut times = Vec::with_capacity(segments);
     let mut running = Vec::with_capacity(segments);
     let mut ode = opts.ode;
+    let cap = opts.ode.max_steps;
+    let mut budget = StepBudget::new(cap)?;
     let mut t = 0.0;
     for k in 0..segments {
         let t1 = if k + 1 == segments {
@@ -121,7 +125,14 @@ pub fn largest_lyapunov(
         } else {
             (k + 1) as f64 * opts.interval
         };
-        let out = Dop853::new(ode)?.integrate(&sys, t, y, t1)?;
+        ode.max_steps = budget.segment_limit(cap);
+        if ode.max_steps == 0 {
+            return Err(budget.exhausted_at(t, ode.h_init).into());
+        }
+        let out = Dop853::new(ode)?
+            .integrate(&sys, t, y, t1)
+            .map_err(|e| budget.explain(e, cap))?;
+        budget.charge(&out.stats);
         stats += out.stats;
         // restart the next segment with the mean accepted step of this one
         if out.stats.accepted > 0 {
@@ -193,6 +204,38 @@ mod tests {
         assert_eq!(*b.running.last().unwrap(), b.lambda_max);
         assert_eq!(b.estimate_at(100.0), b.running.get(99).copied());
         assert!(b.spread_last_half() >= 0.0);
+    }
+
+    #[test]
+    fn regress_lyapunov_max_steps_bounds_the_whole_run() {
+        // max_steps was the limit of each renormalisation interval: 10⁸ intervals could
+        // each take 10⁷ steps. It bounds the run: the steps of the whole run suffice, one
+        // less fails with the budget's error (the last interval alone takes far fewer).
+        let body = Body::paper();
+        let x0 = [0.0, 0.0, 0.0, 1.0, 0.2, 0.3];
+        let full = largest_lyapunov(&body, x0, &LyapunovOptions::new(50.0)).unwrap();
+        let total = full.stats.accepted + full.stats.rejected;
+        let with = |max_steps| LyapunovOptions {
+            ode: OdeOptions {
+                max_steps,
+                ..OdeOptions::default()
+            },
+            ..LyapunovOptions::new(50.0)
+        };
+        assert_eq!(largest_lyapunov(&body, x0, &with(total)).unwrap(), full);
+        let err = largest_lyapunov(&body, x0, &with(total - 1)).unwrap_err();
+        match err {
+            TrajectoryError::Ode(OdeError::BudgetExhausted {
+                limit,
+                integrations,
+                t,
+                ..
+            }) => {
+                assert_eq!((limit, integrations), (total - 1, 50));
+                assert!((49.0..50.0).contains(&t), "t = {t}");
+            }
+            other => panic!("{other}"),
+        }
     }
 
     #[test]
