@@ -367,7 +367,12 @@ pub fn evaluate(body: &Body, spec: &EnsembleSpec, m: &Planned) -> MemberResult {
     };
     match sample_trajectory(body, x0, spec.t_end, spec.rtol, spec.samples) {
         Ok(s) => {
-            r.drift = Some(max_drift(body, &s.x));
+            let drift = max_drift(body, &s.x);
+            if !drift.iter().all(|d| d.is_finite()) {
+                r.error = Some(format!("the invariants' drift {drift:?} is not finite"));
+                return r;
+            }
+            r.drift = Some(drift);
             r.steps = Some(s.steps);
             r.samples = Some((s.t, s.x));
         }
@@ -387,6 +392,13 @@ pub fn evaluate(body: &Body, spec: &EnsembleSpec, m: &Planned) -> MemberResult {
             },
         };
         match largest_lyapunov(body, x0, &opts) {
+            Ok(l) if !(l.lambda_max.is_finite() && l.spread_last_half().is_finite()) => {
+                r.error = Some(format!(
+                    "lyapunov: the exponent {} (spread {}) is not a finite number",
+                    l.lambda_max,
+                    l.spread_last_half()
+                ))
+            }
             Ok(l) => r.lyapunov = Some((l.lambda_max, l.spread_last_half())),
             Err(e) => r.error = Some(format!("lyapunov: {e}")),
         }

@@ -55,7 +55,7 @@ pub struct Row {
     pub k: Option<f64>,
     /// Period `τ`.
     pub period: Option<f64>,
-    /// `Tr C` (`±inf` beyond the f64 range; see `log10_abs_trace`).
+    /// `Tr C` (`None` beyond the f64 range; see `log10_abs_trace`).
     pub trace: Option<f64>,
     /// `log10 |Tr C|`, finite even when `Tr C` overflows.
     pub log10_abs_trace: Option<f64>,
@@ -65,7 +65,8 @@ pub struct Row {
     pub lambda: Option<f64>,
     /// The classification.
     pub stability: Option<Stability>,
-    /// Uncertainty of `Tr C` (within it of 3 or −1 counts as marginal: stable).
+    /// Uncertainty of `Tr C` (within it of 3 or −1 counts as marginal: stable; `None`
+    /// beyond the f64 range).
     pub trace_tol: Option<f64>,
     /// `|det C − 1|`.
     pub det_residual: Option<f64>,
@@ -167,20 +168,41 @@ fn skeleton(plan: &Plan, p: &Point) -> Row {
     }
 }
 
-/// Fills a row from its evaluation.
+/// Fills a row from its evaluation: every number finite (`Tr C` and its tolerance
+/// beyond the f64 range as `None`, `log10_abs_trace` carrying the size), or the row
+/// failed with the reason (schema.rs: finite or flagged).
 fn fill(row: &mut Row, res: Result<FloquetResult, FloquetError>) {
     match res {
         Ok(res) => {
             let tr_n: f64 = (0..3).map(|n| res.monodromy[n][n]).sum();
+            let log10_abs_trace = tr_n.abs().log10() + res.log_scale / std::f64::consts::LN_10;
+            let required = [
+                ("k", res.orbit.k()),
+                ("period", res.orbit.period),
+                ("log10_abs_trace", log10_abs_trace),
+                ("mu", res.mu),
+                ("lambda", res.lambda),
+                ("det_residual", res.det_residual),
+                ("first_integral_drift", res.first_integral_drift),
+                ("closure_error", res.closure_error),
+            ];
+            if let Some((name, v)) = required.iter().find(|(_, v)| !v.is_finite()) {
+                row.status = RowStatus::Failed;
+                row.error = Some(format!(
+                    "the evaluation gave {name} = {v}, not a finite number (Tr C = {:e})",
+                    res.trace
+                ));
+                return;
+            }
+            let finite = |v: f64| Some(v).filter(|v| v.is_finite());
             row.k = Some(res.orbit.k());
             row.period = Some(res.orbit.period);
-            row.trace = Some(res.trace);
-            row.log10_abs_trace =
-                Some(tr_n.abs().log10() + res.log_scale / std::f64::consts::LN_10);
+            row.trace = finite(res.trace);
+            row.log10_abs_trace = Some(log10_abs_trace);
             row.mu = Some(res.mu);
             row.lambda = Some(res.lambda);
             row.stability = Some(res.stability);
-            row.trace_tol = Some(res.trace_tolerance);
+            row.trace_tol = finite(res.trace_tolerance);
             row.det_residual = Some(res.det_residual);
             row.first_integral_drift = Some(res.first_integral_drift);
             row.closure_error = Some(res.closure_error);

@@ -11,8 +11,17 @@
 //! | Poincaré sections | [`section_table`] |
 //! | ensembles | [`ensemble_table`] |
 //! | pure-mode sweeps | [`pure_table`] |
+//!
+//! **Finite or flagged.** Every float a table holds is a finite number or a null: a
+//! result that is not finite is never written as one. The producers mark it — a row
+//! whose `status` is `failed` with the reason in `error` (a Floquet point, an ensemble
+//! member), a null with a documented meaning (`trace` beyond the `f64` range, carried by
+//! `log10_abs_trace`), or an error for the whole computation (a trajectory whose state
+//! runs away) — and [`check_finite`], run on every table the sink writes, refuses
+//! anything that slipped through.
 
 use crate::ensemble::MemberResult;
+use crate::error::{Result, SweepError};
 use crate::evaluate::Row;
 use crate::table::{Column, Table};
 use crate::trajectory::Sampled;
@@ -25,6 +34,45 @@ use rayon::prelude::*;
 
 /// The names of the state components, in state order.
 pub const STATE_COLUMNS: [&str; 6] = ["p_a", "p_b", "p_c", "l_a", "l_b", "l_c"];
+
+/// The tables' rule (module docs): every float is finite or null. The first value that
+/// is not is an error naming its column and row (and the row's `status`, if the table
+/// has one): a producer that let it through has a bug.
+pub fn check_finite(t: &Table) -> Result<()> {
+    for f in &t.fields {
+        let bad = match &f.data {
+            Column::F64(v) => v.iter().position(|x| !x.is_finite()).map(|i| (i, v[i])),
+            Column::OptF64(v) => v
+                .iter()
+                .position(|x| x.is_some_and(|x| !x.is_finite()))
+                .map(|i| (i, v[i].unwrap_or(f64::NAN))),
+            _ => None,
+        };
+        let Some((row, value)) = bad else {
+            continue;
+        };
+        let status = t
+            .fields
+            .iter()
+            .find(|s| s.name == "status")
+            .and_then(|s| match &s.data {
+                Column::Str(v) => v.get(row).cloned(),
+                Column::Cat { names, codes, .. } => {
+                    codes.get(row).and_then(|&c| names.get(c as usize)).cloned()
+                }
+                _ => None,
+            })
+            .map(|s| format!(" (status {s})"))
+            .unwrap_or_default();
+        return Err(SweepError::Internal(format!(
+            "column `{}` of row {row}{status} is {value}, not a finite number: a table holds \
+             finite numbers or nulls only (a result that is not finite is a failed row with \
+             its reason)",
+            f.name
+        )));
+    }
+    Ok(())
+}
 
 /// The rows as a table (the `stability.parquet` schema).
 pub fn rows_table(rows: &[Row]) -> Table {
@@ -57,7 +105,11 @@ pub fn rows_table(rows: &[Row]) -> Table {
         }),
         ("k", "elliptic modulus", |rows| opt(rows, |r| r.k)),
         ("period", "time", |rows| opt(rows, |r| r.period)),
-        ("trace", "Tr C", |rows| opt(rows, |r| r.trace)),
+        (
+            "trace",
+            "Tr C (null beyond the f64 range: see log10_abs_trace)",
+            |rows| opt(rows, |r| r.trace),
+        ),
         ("log10_abs_trace", "log10|Tr C|", |rows| {
             opt(rows, |r| r.log10_abs_trace)
         }),
@@ -68,9 +120,11 @@ pub fn rows_table(rows: &[Row]) -> Table {
         ("stability", "", |rows| {
             Column::categories(rows.iter().map(|r| r.stability.map(|s| s.as_str())), true)
         }),
-        ("trace_tol", "uncertainty of Tr C", |rows| {
-            opt(rows, |r| r.trace_tol)
-        }),
+        (
+            "trace_tol",
+            "uncertainty of Tr C (null beyond the f64 range)",
+            |rows| opt(rows, |r| r.trace_tol),
+        ),
         ("det_residual", "|det C - 1|", |rows| {
             opt(rows, |r| r.det_residual)
         }),
@@ -387,4 +441,48 @@ pub fn ensemble_table(body: &Body, results: &[MemberResult]) -> Table {
         t.push(name, unit, Column::OptF64(c));
     }
     t
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn regress_check_finite_refuses_what_is_not_finite_or_null() {
+        let mut t = Table::default();
+        t.push("x", "", Column::F64(vec![1.0, 2.0]))
+            .push("y", "", Column::OptF64(vec![None, Some(3.0)]))
+            .push(
+                "status",
+                "",
+                Column::categories([Some("ok"), Some("failed")].into_iter(), false),
+            );
+        assert!(check_finite(&t).is_ok());
+        for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+            let mut u = t.clone();
+            u.fields[1].data = Column::OptF64(vec![None, Some(bad)]);
+            let msg = check_finite(&u).unwrap_err().to_string();
+            assert!(
+                msg.contains("column `y` of row 1 (status failed)") && msg.contains("finite"),
+                "{msg}"
+            );
+            let mut u = t.clone();
+            u.fields[0].data = Column::F64(vec![bad, 1.0]);
+            let msg = check_finite(&u).unwrap_err().to_string();
+            assert!(msg.contains("column `x` of row 0 (status ok)"), "{msg}");
+        }
+    }
+
+    #[cfg(feature = "parquet")]
+    #[test]
+    fn regress_the_sink_writes_no_table_with_a_value_that_is_not_finite() {
+        let dir = std::env::temp_dir().join(format!("kirchhoff-finite-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("t.parquet");
+        let mut t = Table::default();
+        t.push("energy", "", Column::F64(vec![1.0, f64::INFINITY]));
+        assert!(crate::table::write_parquet(&path, &t, &[]).is_err());
+        assert!(!path.exists() && !crate::table::temp_path(&path).exists());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 }

@@ -320,6 +320,7 @@ mod sink {
         /// row group (a column per task), which is closed once it has
         /// `ROW_GROUP_ROWS` rows.
         pub fn write(&mut self, t: &Table) -> Result<()> {
+            crate::schema::check_finite(t)?;
             let cols: Vec<ArrayRef> = t.fields.iter().map(|f| array(&f.data)).collect();
             let batch = RecordBatch::try_new(self.schema.clone(), cols)?;
             let n = batch.num_rows();
