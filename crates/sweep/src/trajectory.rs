@@ -1,8 +1,50 @@
 //! Sampled trajectories of the full system and their invariants' drift.
+//!
+//! Every number these produce is finite or the computation is an error: an initial state
+//! whose invariants overflow `f64` is refused up front ([`check_initial_state`]), a sample
+//! whose invariants are not finite fails the trajectory (with its `t`), and a drift that
+//! cannot be computed is NaN, never a silent 0 ([`max_drift`]).
 
-use crate::error::Result;
+use crate::error::{Result, SweepError, usage};
 use kirchhoff_dynamics::ode::{Dop853, OdeOptions, integrate_sampled};
 use kirchhoff_dynamics::{Body, State};
+
+/// Why the state `x` cannot start a trajectory whose invariants are reported: `E`, `P·P`,
+/// `L·P` or the scale `|P|·|L|` of the `L·P` drift is not a finite `f64` (or `x` is not
+/// finite). The equations scale, `(P, L) → s(P, L)` with `t → t/s`, so such a state is a
+/// scaled copy of one that can be computed. `Ok` for every state these can be reported for.
+pub fn check_initial_state(body: &Body, x: &State) -> std::result::Result<(), String> {
+    let fmt = |v: &[f64]| {
+        let parts: Vec<String> = v.iter().map(|c| format!("{c:e}")).collect();
+        format!("({})", parts.join(", "))
+    };
+    if !x.iter().all(|v| v.is_finite()) {
+        return Err(format!(
+            "P = {}, L = {} is not finite",
+            fmt(&x[..3]),
+            fmt(&x[3..])
+        ));
+    }
+    let inv = body.invariants(x);
+    let norm = |v: &[f64]| v.iter().map(|c| c * c).sum::<f64>().sqrt();
+    let scale = norm(&x[..3]) * norm(&x[3..]);
+    if [inv.energy, inv.p_dot_p, inv.l_dot_p, scale]
+        .iter()
+        .all(|v| v.is_finite())
+    {
+        return Ok(());
+    }
+    Err(format!(
+        "P = {}, L = {}: its invariants overflow (E = {:e}, P·P = {:e}, L·P = {:e}, |P||L| = \
+         {scale:e}); allowed are states whose E, P·P, L·P and |P||L| are finite numbers (the \
+         equations scale: (P, L) → s(P, L) with t → t/s gives the same motion)",
+        fmt(&x[..3]),
+        fmt(&x[3..]),
+        inv.energy,
+        inv.p_dot_p,
+        inv.l_dot_p
+    ))
+}
 
 /// A sampled trajectory of the full system.
 #[derive(Clone, Debug, PartialEq)]
@@ -16,7 +58,9 @@ pub struct Sampled {
 }
 
 /// Integrates the full equations (`rtol` = `atol`) and samples `samples` equally spaced
-/// times from 0 to `t_end`, both included.
+/// times from 0 to `t_end`, both included. An initial state whose invariants overflow is
+/// bad input ([`check_initial_state`]); a sample whose invariants are not finite fails
+/// the trajectory.
 pub fn sample_trajectory(
     body: &Body,
     x0: State,
@@ -24,6 +68,7 @@ pub fn sample_trajectory(
     rtol: f64,
     samples: usize,
 ) -> Result<Sampled> {
+    check_initial_state(body, &x0).map_err(|r| usage(format!("initial state: {r}")))?;
     let solver = Dop853::new(OdeOptions {
         rtol,
         atol: rtol,
@@ -34,6 +79,7 @@ pub fn sample_trajectory(
         .collect();
     let sys = |_t: f64, y: &State, dy: &mut State| *dy = body.rhs(y);
     let (x, stats) = integrate_sampled(&solver, &sys, 0.0, x0, &times)?;
+    check_samples(body, &times, &x)?;
     Ok(Sampled {
         t: times,
         x,
@@ -41,19 +87,92 @@ pub fn sample_trajectory(
     })
 }
 
+/// Fails a trajectory at its first sample whose state or invariants are not finite
+/// (states stay finite while the invariants are conserved; one that runs away is a
+/// failure, not a result).
+pub fn check_samples(body: &Body, t: &[f64], xs: &[State]) -> Result<()> {
+    for (t, x) in t.iter().zip(xs) {
+        let inv = body.invariants(x);
+        if !(x.iter().all(|v| v.is_finite())
+            && [inv.energy, inv.p_dot_p, inv.l_dot_p]
+                .iter()
+                .all(|v| v.is_finite()))
+        {
+            return Err(SweepError::Ode(
+                kirchhoff_dynamics::ode::OdeError::NonFiniteState { t: *t },
+            ));
+        }
+    }
+    Ok(())
+}
+
 /// Largest relative drift of `E`, `P·P`, `L·P` over the samples (`L·P` relative to
-/// `max(|L·P|, |P||L|)` at `t = 0`).
+/// `max(|L·P|, |P||L|)` at `t = 0`); NaN for an invariant whose drift is not a number
+/// (a non-finite invariant: `f64::max` would drop the NaN and report 0). An empty
+/// slice has no drift (zeros).
 pub fn max_drift(body: &Body, xs: &[State]) -> [f64; 3] {
-    let i0 = body.invariants(&xs[0]);
-    let x0 = &xs[0];
+    let Some(x0) = xs.first() else {
+        return [0.0; 3];
+    };
+    let i0 = body.invariants(x0);
     let pn = (x0[0] * x0[0] + x0[1] * x0[1] + x0[2] * x0[2]).sqrt();
     let ln = (x0[3] * x0[3] + x0[4] * x0[4] + x0[5] * x0[5]).sqrt();
     let mut d = [0.0f64; 3];
     for x in xs {
         let dr = i0.drift(&body.invariants(x), pn * ln);
         for n in 0..3 {
-            d[n] = d[n].max(dr[n]);
+            d[n] = if dr[n].is_nan() || d[n].is_nan() {
+                f64::NAN
+            } else {
+                d[n].max(dr[n])
+            };
         }
     }
     d
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn regress_drift_of_non_finite_invariants_is_nan_not_zero() {
+        // f64::max drops a NaN: inf − inf gave a drift of 0.
+        let body = Body::paper();
+        let x = [1e200, 0.0, 0.0, 1e200, 0.0, 0.0];
+        let d = max_drift(&body, &[x, x]);
+        assert!(d.iter().all(|v| v.is_nan()), "{d:?}");
+        let x = [1.0, 0.0, 0.1, 0.2, 0.0, 1.0];
+        assert_eq!(max_drift(&body, &[x, x]), [0.0; 3]);
+        assert_eq!(max_drift(&body, &[]), [0.0; 3]);
+    }
+
+    #[test]
+    fn regress_initial_states_whose_invariants_overflow_are_refused() {
+        let body = Body::paper();
+        let err = sample_trajectory(&body, [1e200, 0.0, 0.0, 1e200, 0.0, 0.0], 1.0, 1e-10, 3)
+            .unwrap_err();
+        assert!(err.is_usage(), "{err}");
+        let msg = err.to_string();
+        assert!(
+            msg.starts_with("initial state: P = (1e200, 0e0, 0e0)") && msg.contains("E = inf"),
+            "{msg}"
+        );
+        // |P||L| overflows although E, P·P and L·P do not (P ⟂ L, a large I)
+        let heavy = Body::diagonal([1.0; 3], [1e6; 3]).unwrap();
+        let x = [1e153, 0.0, 0.0, 0.0, 1e157, 0.0];
+        let inv = heavy.invariants(&x);
+        assert!(inv.p_dot_p.is_finite() && inv.energy.is_finite());
+        assert!(
+            check_initial_state(&heavy, &x)
+                .unwrap_err()
+                .contains("|P||L| = inf")
+        );
+        let bad = [f64::NAN, 0.0, 0.0, 1.0, 0.0, 0.0];
+        assert!(check_initial_state(&body, &bad).is_err());
+        // large but representable: integrated, finite samples
+        let s =
+            sample_trajectory(&body, [1e150, 0.0, 0.0, 1e150, 0.0, 0.0], 1.0, 1e-10, 3).unwrap();
+        assert!(max_drift(&body, &s.x).iter().all(|d| d.is_finite()));
+    }
 }

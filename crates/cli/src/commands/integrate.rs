@@ -61,10 +61,18 @@ pub fn initial_condition(p: &str, l: &str) -> Result<State> {
     Ok([p[0], p[1], p[2], l[0], l[1], l[2]])
 }
 
+/// Refuses an initial state whose invariants overflow `f64` (bad input: the tables and
+/// drifts report them), naming the arguments.
+pub fn check_state(body: &kirchhoff_dynamics::Body, x0: &State) -> Result<()> {
+    kirchhoff_sweep::trajectory::check_initial_state(body, x0)
+        .map_err(|reason| usage(format!("--p, --l: {reason}")))
+}
+
 /// Runs `kirchhoff integrate`.
 pub fn run(args: Args) -> Result<()> {
     let body = args.body.body()?;
     let x0 = initial_condition(&args.p, &args.l)?;
+    check_state(&body, &x0)?;
     let t_end = positive("--t-end", args.t_end)?;
     let rtol = check_rtol("--rtol", args.rtol)?;
     if args.samples < 2 || args.samples > 100_000_000 {

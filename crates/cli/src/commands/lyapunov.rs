@@ -49,6 +49,7 @@ pub fn check_interval(interval: f64, t_end: f64) -> Result<f64> {
 pub fn run(args: Args) -> Result<()> {
     let body = args.body.body()?;
     let (x0, preset) = args.ic.resolve()?;
+    crate::commands::integrate::check_state(&body, &x0)?;
     let t_end = positive("--t-end", args.t_end)?;
     let interval = check_interval(args.interval, t_end)?;
     let rtol = check_rtol("--rtol", args.rtol)?;

@@ -175,6 +175,7 @@ pub fn run(args: Args) -> Result<()> {
     }
     let body = args.body.body()?;
     let (x0, preset) = args.ic.resolve()?;
+    crate::commands::integrate::check_state(&body, &x0)?;
     let t_end = positive(
         "--t-end",
         args.t_end
