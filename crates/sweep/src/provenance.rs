@@ -71,7 +71,37 @@ pub fn body_json(body: &Body) -> serde_json::Value {
     o
 }
 
-/// A float as JSON, `null` when not finite.
+/// Floats for a JSON object, finite or flagged: a finite value is a number; any other is
+/// `null` with its reason recorded under its key, and [`JsonFloats::finish`] adds the
+/// reasons as the object's `"non_finite"` member. (JSON has no NaN or infinity, and a bare
+/// `null` would pass an overflow off as a missing value.)
+#[derive(Debug, Default)]
+pub struct JsonFloats {
+    flags: serde_json::Map<String, serde_json::Value>,
+}
+
+impl JsonFloats {
+    /// `v` as JSON; if it is not finite, `null`, recording `why` (and the value) for `key`.
+    pub fn num(&mut self, key: &str, v: f64, why: &str) -> serde_json::Value {
+        if v.is_finite() {
+            return v.into();
+        }
+        self.flags
+            .entry(key.to_string())
+            .or_insert_with(|| format!("{v}: {why}").into());
+        serde_json::Value::Null
+    }
+
+    /// Adds `"non_finite": {key: reason, …}` to `obj` (an object) if any value was flagged.
+    pub fn finish(self, obj: &mut serde_json::Value) {
+        if !self.flags.is_empty() {
+            obj["non_finite"] = serde_json::Value::Object(self.flags);
+        }
+    }
+}
+
+/// A float as JSON, `null` when not finite (for values finite by construction; where a
+/// value may not be, [`JsonFloats`] says why it is null).
 pub fn jnum(v: f64) -> serde_json::Value {
     if v.is_finite() {
         v.into()

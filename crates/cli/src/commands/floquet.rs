@@ -6,7 +6,7 @@ use crate::usage;
 use anyhow::Result;
 use kirchhoff_dynamics::planar::Mode;
 use kirchhoff_floquet::{FloquetOptions, evaluate};
-use kirchhoff_sweep::provenance::jnum;
+use kirchhoff_sweep::provenance::JsonFloats;
 
 /// Arguments of `kirchhoff floquet`.
 #[derive(clap::Args, Debug)]
@@ -58,32 +58,41 @@ pub fn run(args: Args) -> Result<()> {
     let res = evaluate(&body, mode, ratio, energy, &FloquetOptions::with_rtol(rtol))?;
     let o = &res.orbit;
     if args.json {
+        // every float finite, or null with its reason under "non_finite"
+        let mut n = JsonFloats::default();
+        let overflow = "beyond the f64 range (mu = ln|multiplier| holds its size)";
         let mults: Vec<[serde_json::Value; 2]> = res
             .multipliers
             .iter()
-            .map(|z| [jnum(z[0]), jnum(z[1])])
+            .map(|z| [0, 1].map(|c| n.num("multipliers", z[c], overflow)))
             .collect();
+        let scaled = "not computed while C is kept scaled (entries beyond 1e100: the \
+                      cubic's coefficients overflow)";
         let cubic: Vec<[serde_json::Value; 2]> = res
             .cubic_roots()
             .iter()
-            .map(|z| [jnum(z[0]), jnum(z[1])])
+            .map(|z| [0, 1].map(|c| n.num("cubic_roots", z[c], scaled)))
             .collect();
-        println!(
-            "{}",
-            serde_json::json!({
-                "mode": name, "ratio": ratio, "ratio_over_ms": ms.map(|m| ratio / m),
-                "energy": energy, "exists": true, "exists_for": [lo, hi],
-                "family": mode.family.as_str(), "k": o.k(), "m": o.m, "period": o.period,
-                "trace": jnum(res.trace), "multipliers": mults, "cubic_roots": cubic,
-                "mu": res.mu, "lambda": res.lambda, "stability": res.stability.as_str(),
-                "det_residual": res.det_residual,
-                "first_integral_drift": res.first_integral_drift,
-                "closure_error": res.closure_error,
-                "segments": res.segments, "symmetry_fold": res.symmetry_fold, "trace_tolerance": jnum(res.trace_tolerance), "steps": res.stats.accepted,
-                "rejected_steps": res.stats.rejected, "rhs_evals": res.stats.rhs_evals,
-                "rtol": rtol,
-            })
-        );
+        let mut f = |key: &str, v: f64| n.num(key, v, "not a finite number");
+        let mut o_json = serde_json::json!({
+            "mode": name, "ratio": ratio, "ratio_over_ms": ms.map(|m| ratio / m),
+            "energy": energy, "exists": true, "exists_for": [lo, hi],
+            "family": mode.family.as_str(), "k": f("k", o.k()), "m": f("m", o.m),
+            "period": f("period", o.period), "multipliers": mults, "cubic_roots": cubic,
+            "mu": f("mu", res.mu), "lambda": f("lambda", res.lambda),
+            "stability": res.stability.as_str(),
+            "det_residual": f("det_residual", res.det_residual),
+            "first_integral_drift": f("first_integral_drift", res.first_integral_drift),
+            "closure_error": f("closure_error", res.closure_error),
+            "segments": res.segments, "symmetry_fold": res.symmetry_fold,
+            "steps": res.stats.accepted,
+            "rejected_steps": res.stats.rejected, "rhs_evals": res.stats.rhs_evals,
+            "rtol": rtol,
+        });
+        o_json["trace"] = n.num("trace", res.trace, overflow);
+        o_json["trace_tolerance"] = n.num("trace_tolerance", res.trace_tolerance, overflow);
+        n.finish(&mut o_json);
+        println!("{o_json}");
     } else {
         println!(
             "{name} at r = P·P/E = {ratio:?} (E = {energy:?}): {}",

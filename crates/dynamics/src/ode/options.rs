@@ -162,7 +162,7 @@ pub enum OdeError {
     /// The total of a [`StepBudget`](super::StepBudget) shared by several integrations
     /// is spent.
     #[error(
-        "step budget of {limit} steps (over {integrations} integrations) spent: stopped at \
+        "step budget of {limit} steps (over {integrations} integration(s)) spent: stopped at \
          t = {t:?} with step size h = {h:e}"
     )]
     BudgetExhausted {
