@@ -280,26 +280,26 @@ fn property_floquet_results_are_finite_or_fail_with_a_reason() {
             // 10× the base orbit's closure error (integrated over the whole period, the
             // base orbit near a separatrix drifts far more than over a quarter, and Tr C
             // with it; the trace tolerance does not count that either)
-            if res.symmetry_fold > 1 && res.trace.is_finite() {
-                if let Ok(f) = evaluate(&body, mode, ratio, 1.0, &full) {
-                    if f.trace.is_finite() {
-                        compared.set(compared.get() + 1);
-                        let segments = f64::from(res.segments + f.segments);
-                        let closure = res.closure_error.max(f.closure_error);
-                        let tol = res.trace_tolerance
-                            + f.trace_tolerance
-                            + res.trace.abs() * (100.0 * rtol * segments + 10.0 * closure);
-                        prop_assert!(
-                            (res.trace - f.trace).abs() <= tol,
-                            "Tr C {:e} (fold {}) vs {:e} (whole period): differ by {:e} > {:e}",
-                            res.trace,
-                            res.symmetry_fold,
-                            f.trace,
-                            (res.trace - f.trace).abs(),
-                            tol
-                        );
-                    }
-                }
+            let second = (res.symmetry_fold > 1 && res.trace.is_finite())
+                .then(|| evaluate(&body, mode, ratio, 1.0, &full).ok())
+                .flatten()
+                .filter(|f| f.trace.is_finite());
+            if let Some(f) = second {
+                compared.set(compared.get() + 1);
+                let segments = f64::from(res.segments + f.segments);
+                let closure = res.closure_error.max(f.closure_error);
+                let tol = res.trace_tolerance
+                    + f.trace_tolerance
+                    + res.trace.abs() * (100.0 * rtol * segments + 10.0 * closure);
+                prop_assert!(
+                    (res.trace - f.trace).abs() <= tol,
+                    "Tr C {:e} (fold {}) vs {:e} (whole period): differ by {:e} > {:e}",
+                    res.trace,
+                    res.symmetry_fold,
+                    f.trace,
+                    (res.trace - f.trace).abs(),
+                    tol
+                );
             }
             Ok(())
         },
