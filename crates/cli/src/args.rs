@@ -3,6 +3,7 @@
 use crate::usage;
 use anyhow::Result;
 use kirchhoff_dynamics::{Body, Ellipsoid};
+use kirchhoff_sweep::output::{OutputPlan, OutputSet};
 use std::path::Path;
 
 /// Parses `x,y,z` into three finite numbers; errors name the argument.
@@ -64,20 +65,47 @@ impl BodyArgs {
     }
 }
 
-/// Checks a table path (`--out`) and an optional figure path (`--plot`, `.svg` or
-/// `.png`) before any work: both writable, and not the same file.
-pub fn check_outputs(out: &Path, plot: Option<&Path>) -> Result<()> {
-    kirchhoff_sweep::table::check_writable(out, "--out")?;
-    if let Some(p) = plot {
-        crate::plot::format_of(p, "--plot")?;
-        kirchhoff_sweep::table::check_writable(p, "--plot")?;
-        if p == out {
-            return Err(usage(format!(
-                "--plot: '{}' is also the --out table: give two different files",
-                p.display()
-            )));
+/// The declared outputs of a table command: the `--out` table and the optional `--plot`
+/// figure (`.svg` or `.png`), checked before any work (see
+/// [`kirchhoff_sweep::output`]: existing links, fifos, devices, folders and read-only
+/// files refused, the two must be different files).
+pub struct Outputs {
+    /// The declared set (open it with [`open_outputs`] once the input is validated).
+    pub plan: OutputPlan,
+    /// Handle of the table.
+    pub table: usize,
+    /// Handle of the figure, if any.
+    pub plot: Option<usize>,
+}
+
+/// Checks `--out` and `--plot` of `command` (see [`Outputs`]).
+pub fn check_outputs(command: &str, out: &Path, plot: Option<&Path>) -> Result<Outputs> {
+    let mut plan = OutputPlan::new(command);
+    let table = plan.file(out, "--out")?;
+    let plot = match plot {
+        Some(p) => {
+            crate::plot::format_of(p, "--plot")?;
+            Some(plan.file(p, "--plot")?)
         }
+        None => None,
+    };
+    Ok(Outputs { plan, table, plot })
+}
+
+/// Opens a declared output set (locks, staging) and reports on stderr what it found
+/// (stale locks, debris of interrupted runs).
+pub fn open_outputs(plan: OutputPlan) -> Result<OutputSet> {
+    let set = plan.open()?;
+    for n in set.notes() {
+        eprintln!("note: {n}");
     }
+    Ok(set)
+}
+
+/// Checks for a signal, then commits the set (see [`kirchhoff_sweep::output`]).
+pub fn commit_outputs(set: OutputSet) -> Result<()> {
+    crate::signals::check()?;
+    set.commit()?;
     Ok(())
 }
 

@@ -1,6 +1,7 @@
 //! Argument definitions and the thin `main`: parse → run → exit code.
 //!
-//! Exit codes: 0 success, 2 bad input (one line naming the argument), 1 anything else.
+//! Exit codes: see the crate docs (0, 1, 2 bad input, 3 output folder in use, 130/143
+//! interrupted).
 
 use crate::UsageError;
 use crate::commands;
@@ -46,6 +47,7 @@ pub enum Command {
 
 /// Runs the command line and maps errors to exit codes.
 pub fn main() -> ExitCode {
+    crate::signals::install();
     let cli = match Cli::try_parse() {
         Ok(c) => c,
         Err(e) => {
@@ -106,6 +108,16 @@ pub fn main() -> ExitCode {
             {
                 eprintln!("error: {u}");
                 ExitCode::from(2)
+            } else if let Some(u @ SweepError::Busy { .. }) = e.downcast_ref::<SweepError>() {
+                eprintln!("error: {u}");
+                ExitCode::from(3)
+            } else if let Some(SweepError::Interrupted) = e.downcast_ref::<SweepError>() {
+                let sig = crate::signals::received().unwrap_or(signal_hook::consts::SIGINT);
+                eprintln!(
+                    "error: stopped by {}: nothing was written (the previous outputs are untouched)",
+                    crate::signals::name(sig)
+                );
+                ExitCode::from((128 + sig) as u8)
             } else {
                 eprintln!("error: {e:#}");
                 ExitCode::from(1)

@@ -4,8 +4,11 @@
 //! [`plot_trajectory`]). The only crate of the workspace that uses clap, indicatif,
 //! plotters or anyhow.
 //!
-//! Exit codes: 0 success, 2 bad input (one line naming the argument or spec key), 1
-//! anything else.
+//! Exit codes: 0 success; 1 a failure of the machine or the computation (I/O, a full
+//! disk, an integration that fails where a result was required); 2 bad input (one line
+//! naming the argument or spec key; nothing written); 3 the output folder is in use by
+//! another run (the message names it); 130 / 143 stopped by SIGINT / SIGTERM (nothing
+//! written, the previous outputs untouched).
 
 pub mod args;
 pub mod cli;
@@ -13,6 +16,7 @@ pub mod commands;
 pub mod plot;
 pub mod plot_trajectory;
 pub mod progress;
+pub mod signals;
 pub mod zones_plot;
 
 /// A usage error: bad input from the user. Printed as one line, exit code 2.

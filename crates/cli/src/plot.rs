@@ -1,8 +1,11 @@
 //! Shared plotting set-up: fonts embedded in the binary (DejaVu, via the `dejavu` crate),
 //! registered once with plotters' `ab_glyph` backend, so plots need no system fontconfig.
-//! Figures are written like tables: to a temporary file, then renamed.
+//! Figures are rendered in memory and written as files of an output set
+//! ([`kirchhoff_sweep::output`]), like tables.
 
 use anyhow::{Context, Result};
+use image::ImageEncoder;
+use kirchhoff_sweep::output::OutputSet;
 use std::path::Path;
 use std::sync::Once;
 
@@ -53,38 +56,41 @@ pub trait Figure {
         DB::ErrorType: 'static;
 }
 
-/// Renders `fig` at `size` pixels to `path` (`.svg` or `.png`), through a temporary
-/// sibling file renamed into place.
-pub fn render(path: &Path, size: (u32, u32), fig: &impl Figure) -> Result<()> {
+/// Renders `fig` at `size` pixels as the bytes of an `.svg` or `.png` file (the format
+/// from `path`'s extension), in memory: writing them is the output set's job, so that a
+/// full disk is reported like any other write, naming the file.
+pub fn render_bytes(path: &Path, size: (u32, u32), fig: &impl Figure) -> Result<Vec<u8>> {
     init_fonts();
-    let format = format_of(path, "plot path")?;
-    // `.NAME.tmp-PID.svg`: the backend picks the format from the extension
-    let tmp_ext = kirchhoff_sweep::table::temp_path(path).with_extension(format!(
-        "tmp-{}.{}",
-        std::process::id(),
-        match format {
-            Format::Svg => "svg",
-            Format::Png => "png",
-        }
-    ));
-    let result = (|| -> Result<()> {
-        match format {
-            Format::Svg => {
-                let root = SVGBackend::new(&tmp_ext, size).into_drawing_area();
+    match format_of(path, "plot path")? {
+        Format::Svg => {
+            let mut text = String::new();
+            {
+                let root = SVGBackend::with_string(&mut text, size).into_drawing_area();
                 fig.draw(&root)?;
                 root.present().map_err(|e| anyhow::anyhow!("{e}"))?;
             }
-            Format::Png => {
-                let root = BitMapBackend::new(&tmp_ext, size).into_drawing_area();
+            Ok(text.into_bytes())
+        }
+        Format::Png => {
+            let (w, h) = size;
+            let mut rgb = vec![0u8; w as usize * h as usize * 3];
+            {
+                let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
                 fig.draw(&root)?;
                 root.present().map_err(|e| anyhow::anyhow!("{e}"))?;
             }
+            let mut png = Vec::new();
+            image::codecs::png::PngEncoder::new(&mut png)
+                .write_image(&rgb, w, h, image::ColorType::Rgb8)
+                .context("cannot encode the PNG image")?;
+            Ok(png)
         }
-        Ok(())
-    })();
-    if let Err(e) = result {
-        let _ = std::fs::remove_file(&tmp_ext);
-        return Err(e);
     }
-    std::fs::rename(&tmp_ext, path).with_context(|| format!("cannot write '{}'", path.display()))
+}
+
+/// Renders `fig` into the output set's file `handle`; a failure to write names the file.
+pub fn render(set: &OutputSet, handle: usize, size: (u32, u32), fig: &impl Figure) -> Result<()> {
+    let bytes = render_bytes(set.final_path(handle), size, fig)?;
+    set.write_file(handle, &bytes)?;
+    Ok(())
 }

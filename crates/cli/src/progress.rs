@@ -55,4 +55,8 @@ impl Progress for Bar {
             bar.finish_and_clear();
         }
     }
+
+    fn cancelled(&self) -> bool {
+        crate::signals::received().is_some()
+    }
 }

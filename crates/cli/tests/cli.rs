@@ -224,7 +224,7 @@ fn invariant_integrate_writes_parquet() {
         ],
     );
     // The table, and no leftover temporary file.
-    assert_eq!(dir.entries(), ["traj.parquet"]);
+    assert_eq!(dir.entries(), ["kirchhoff-manifest.json", "traj.parquet"]);
     assert!(
         out.starts_with("wrote 101 samples to traj.parquet ("),
         "{out}"

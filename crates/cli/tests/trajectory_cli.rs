@@ -177,7 +177,10 @@ fn trajectory_figure_preset_with_body_frame_and_plot() {
         out.contains("figure tcflipreg") && out.contains("max relative drift"),
         "{out}"
     );
-    assert_eq!(dir.entries(), ["t.parquet", "t.svg"]);
+    assert_eq!(
+        dir.entries(),
+        ["kirchhoff-manifest.json", "t.parquet", "t.svg"]
+    );
     let r = Read::open(&dir.path().join("t.parquet"));
     let names = r.names();
     for c in [
@@ -233,7 +236,10 @@ fn trajectory_from_p_l_and_list() {
             "a.png",
         ],
     );
-    assert_eq!(dir.entries(), ["a.parquet", "a.png"]);
+    assert_eq!(
+        dir.entries(),
+        ["a.parquet", "a.png", "kirchhoff-manifest.json"]
+    );
     let r = Read::open(&dir.path().join("a.parquet"));
     assert!(!r.names().contains(&"q_w".to_string()));
     assert!(!r.meta.contains_key("figure"));
@@ -502,7 +508,10 @@ fn poincare_of_a_pure_rotation_is_the_free_rigid_body() {
         ],
     );
     assert!(out.contains("crossings"), "{out}");
-    assert_eq!(dir.entries(), ["s.parquet", "s.png"]);
+    assert_eq!(
+        dir.entries(),
+        ["kirchhoff-manifest.json", "s.parquet", "s.png"]
+    );
     let r = Read::open(&dir.path().join("s.parquet"));
     assert_eq!(r.meta["plane"], "l_b = 0");
     let (la, lb, lc) = (r.f64("l_a"), r.f64("l_b"), r.f64("l_c"));

@@ -347,6 +347,22 @@ pub struct MemberResult {
     pub error: Option<String>,
 }
 
+impl MemberResult {
+    /// A member skipped because the work was interrupted (never written: see
+    /// [`Progress::cancelled`]).
+    fn interrupted() -> Self {
+        MemberResult {
+            label: String::new(),
+            x0: None,
+            samples: None,
+            lyapunov: None,
+            drift: None,
+            steps: None,
+            error: Some("interrupted".into()),
+        }
+    }
+}
+
 /// Evaluates one member (trajectory and exponent).
 pub fn evaluate(body: &Body, spec: &EnsembleSpec, m: &Planned) -> MemberResult {
     let mut r = MemberResult {
@@ -491,6 +507,9 @@ pub fn run_members(
     let r = planned
         .par_iter()
         .map(|m| {
+            if progress.cancelled() {
+                return MemberResult::interrupted();
+            }
             let r = evaluate(body, spec, m);
             progress.advance(1);
             r

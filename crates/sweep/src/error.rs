@@ -76,6 +76,30 @@ pub enum SweepError {
     /// The thread pool could not be built.
     #[error(transparent)]
     ThreadPool(#[from] rayon::ThreadPoolBuildError),
+    /// An output could not be written (a full disk, a quota, a vanished folder): the
+    /// message names the output's final path once, with the operating system's reason.
+    #[error("cannot write '{}': {reason}", path.display())]
+    Output {
+        /// The output as the user named it.
+        path: PathBuf,
+        /// Why (the operating system's message).
+        reason: String,
+    },
+    /// Another run holds the output folder's lock.
+    #[error(
+        "'{}' is in use by another kirchhoff run ({holder}): wait for it to end or write to another folder",
+        dir.display()
+    )]
+    Busy {
+        /// The output folder.
+        dir: PathBuf,
+        /// Who holds it: pid, host, start time, command.
+        holder: String,
+    },
+    /// The caller asked the work to stop ([`crate::Progress::cancelled`]); nothing was
+    /// written.
+    #[error("interrupted before the outputs were committed: nothing was written")]
+    Interrupted,
     /// A worker thread panicked (a bug: please report it).
     #[error("internal error: {0}")]
     Internal(String),
@@ -111,6 +135,15 @@ impl SweepError {
             context: context.into(),
             source,
         }
+    }
+}
+
+/// The operating system's message for `e` without the `(os error N)` suffix.
+pub fn os_message(e: &std::io::Error) -> String {
+    let s = e.to_string();
+    match s.rfind(" (os error ") {
+        Some(i) if s.ends_with(')') => s[..i].to_string(),
+        _ => s,
     }
 }
 

@@ -224,6 +224,9 @@ pub fn evaluate_in_phase(
     rows.par_chunks_mut(chunk)
         .zip(points.par_chunks(chunk))
         .for_each(|(r, c)| {
+            if progress.cancelled() {
+                return;
+            }
             fill_rows(plan, c, rtol, r);
             progress.advance(c.len() as u64);
         });

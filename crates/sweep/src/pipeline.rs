@@ -49,17 +49,29 @@ pub fn run_sweep(
                 }
             });
             progress.begin(total as u64, "sweep");
+            let mut interrupted = false;
             for chunk in plan.point_chunks(BATCH) {
                 let rows = evaluate_in_phase(plan, &chunk, plan.rtol, progress);
+                // (a batch cut short is not sent: its rows are unevaluated)
+                if progress.cancelled() {
+                    interrupted = true;
+                    break;
+                }
                 if tx.send(rows).is_err() {
                     break; // the writer failed: its error is reported below
                 }
             }
             progress.end();
             drop(tx);
-            writer
+            let written = writer
                 .join()
-                .map_err(|_| SweepError::Internal("the Parquet writer thread panicked".into()))?
+                .map_err(|_| SweepError::Internal("the Parquet writer thread panicked".into()))?;
+            if interrupted {
+                // the partial table is only in the caller's staging folder or a temporary
+                // file; it is not returned as a result
+                return Err(SweepError::Interrupted);
+            }
+            written
         })
     })?
 }

@@ -2,6 +2,8 @@
 //! nothing. The command line shows a progress bar; other callers may count, log, or check
 //! for an interruption between batches.
 
+use crate::error::SweepError;
+
 /// An observer of long-running work. Calls come from worker threads, so it must be
 /// `Sync`; every method has a default that does nothing.
 pub trait Progress: Sync {
@@ -15,6 +17,25 @@ pub trait Progress: Sync {
     }
     /// The phase ended.
     fn end(&self) {}
+    /// Whether the caller wants the work to stop (a signal, a notebook's interrupt).
+    /// Polled between points and batches; once true it must stay true. Work stopped
+    /// this way ends with [`SweepError::Interrupted`] from the engine's entry points
+    /// ([`crate::pipeline::run_sweep`], [`crate::zones::zone_map_with`]); the lower-level
+    /// [`crate::evaluate::evaluate_in_phase`] and [`crate::ensemble::run_members`] return
+    /// early with rows left unevaluated, which the caller must check with [`check`] and
+    /// discard.
+    fn cancelled(&self) -> bool {
+        false
+    }
+}
+
+/// `Err(SweepError::Interrupted)` if `progress` asks the work to stop.
+pub fn check(progress: &dyn Progress) -> Result<(), SweepError> {
+    if progress.cancelled() {
+        Err(SweepError::Interrupted)
+    } else {
+        Ok(())
+    }
 }
 
 /// Reports nothing.

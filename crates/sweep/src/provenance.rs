@@ -42,15 +42,27 @@ pub fn base_metadata() -> Vec<(String, String)> {
         ("tool_version".into(), VERSION.into()),
         ("git_commit".into(), GIT_COMMIT.into()),
         ("created".into(), now_rfc3339()),
-        (
-            "command_line".into(),
-            // (lossy: a non-UTF-8 argument is recorded, not a reason to fail)
-            std::env::args_os()
-                .map(|a| a.to_string_lossy().into_owned())
-                .collect::<Vec<_>>()
-                .join(" "),
-        ),
+        ("command_line".into(), command_line()),
     ]
+}
+
+/// The command line, space-separated (lossy: a non-UTF-8 argument is recorded, not a
+/// reason to fail).
+pub fn command_line() -> String {
+    std::env::args_os()
+        .map(|a| a.to_string_lossy().into_owned())
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// This machine's host name (`unknown` if it cannot be read).
+pub fn hostname() -> String {
+    ["/proc/sys/kernel/hostname", "/etc/hostname"]
+        .iter()
+        .find_map(|p| std::fs::read_to_string(p).ok())
+        .map(|s| s.trim().to_string())
+        .filter(|s| !s.is_empty())
+        .unwrap_or_else(|| "unknown".into())
 }
 
 /// Body parameters as provenance metadata (JSON).

@@ -128,13 +128,20 @@ impl Table {
     }
 }
 
-/// The temporary sibling of `path` a table is first written to.
+/// The temporary sibling of `path` a table is first written to:
+/// `.kirchhoff-tmp-PID-HASH`, short whatever the length of the name (a legal 255-byte
+/// name stays writable), and recognised as debris by [`crate::output`] once the run is
+/// gone.
 pub fn temp_path(path: &Path) -> PathBuf {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    path.with_file_name(format!(".{name}.tmp-{}", std::process::id()))
+    use std::hash::{Hash, Hasher};
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    path.file_name().hash(&mut h);
+    path.with_file_name(format!(
+        "{}{}-{:016x}",
+        crate::output::TEMP_PREFIX,
+        std::process::id(),
+        h.finish()
+    ))
 }
 
 /// Checks up front that a table can be written at `path` (its folder exists and is

@@ -275,6 +275,7 @@ pub fn zone_map_with(
     let body = &bp.body;
     let points = plan.points();
     let rows = evaluate_all(plan, &points, plan.rtol, "sweep", progress);
+    crate::progress::check(progress)?;
     let bopts = FloquetOptions::with_rtol(plan.boundary_rtol);
     // stability crossings per mode
     // brackets per mode in parallel (the extremum searches evaluate the trace)
@@ -296,6 +297,15 @@ pub fn zone_map_with(
     let found: Vec<Result<Boundary, Warning>> = jobs
         .par_iter()
         .map(|&(m, lo, hi, level)| {
+            if progress.cancelled() {
+                return Err(Warning::UnconfirmedBracket {
+                    mode: m.label(body),
+                    level,
+                    lo,
+                    hi,
+                    reason: "interrupted".into(),
+                });
+            }
             let c = find_crossing(body, m, level, lo, hi, plan.boundary_r_tol, &bopts);
             progress.advance(1);
             // a bracket from the sweep (at rtol) that the tighter boundary tolerance does
@@ -321,6 +331,7 @@ pub fn zone_map_with(
         })
         .collect();
     progress.end();
+    crate::progress::check(progress)?;
     let mut warnings = vec![];
     let mut boundaries = vec![];
     for f in found {

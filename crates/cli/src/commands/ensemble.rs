@@ -11,9 +11,9 @@ use crate::usage;
 use anyhow::Result;
 use kirchhoff_sweep::ensemble::{MemberResult, parse_spec, plan, run_members};
 use kirchhoff_sweep::evaluate::with_threads;
+use kirchhoff_sweep::output::OutputPlan;
 use kirchhoff_sweep::provenance::{base_metadata, body_json, jnum};
 use kirchhoff_sweep::schema::ensemble_table;
-use kirchhoff_sweep::table::{check_writable, write_parquet};
 use std::path::PathBuf;
 
 /// Arguments of `kirchhoff ensemble`.
@@ -56,24 +56,25 @@ pub fn run(args: Args) -> Result<()> {
             args.out.display()
         )));
     }
-    if !args.out.exists() {
-        std::fs::create_dir_all(&args.out).map_err(|e| {
-            usage(format!(
-                "--out: cannot create '{}': {e}",
-                args.out.display()
-            ))
-        })?;
-    }
+    let mut outputs = OutputPlan::new("ensemble");
+    let h_table = outputs.file_in(&args.out, &format!("{name}.parquet"), "--out")?;
+    let plot_name = format.map(|f| format!("{name}.{f}"));
+    let h_plot = match &plot_name {
+        Some(n) => Some(outputs.file_in(&args.out, n, "--out")?),
+        None => None,
+    };
     let table_path = args.out.join(format!("{name}.parquet"));
-    check_writable(&table_path, "--out")?;
-    let plot_path = format.map(|f| args.out.join(format!("{name}.{f}")));
+    let plot_path = plot_name.map(|n| args.out.join(n));
+    let set = crate::args::open_outputs(outputs)?;
     let start = std::time::Instant::now();
     let results: Vec<MemberResult> = with_threads(args.threads.threads, || {
         run_members(&body, &spec, &planned, &Bar::new())
     })?;
+    crate::signals::check()?;
     let secs = start.elapsed().as_secs_f64();
     let table = ensemble_table(&body, &results);
     let mut meta = base_metadata();
+    meta.push(set.metadata());
     meta.push(("spec_path".into(), args.spec.display().to_string()));
     meta.push(("spec".into(), text.clone()));
     meta.push(("body".into(), body_json(&body).to_string()));
@@ -97,7 +98,30 @@ pub fn run(args: Args) -> Result<()> {
         )
         .to_string(),
     ));
-    write_parquet(&table_path, &table, &meta)?;
+    set.write_table(h_table, &table, &meta)?;
+    if let Some(h) = h_plot {
+        let failed = results.iter().filter(|r| r.error.is_some()).count();
+        let fig = EnsembleFigure {
+            title: format!(
+                "{name}: {} trajectories in L space, t ≤ {}",
+                results.len() - failed,
+                spec.t_end
+            ),
+            members: results
+                .iter()
+                .filter_map(|r| {
+                    r.samples.as_ref().map(|(_, x)| {
+                        (
+                            r.label.clone(),
+                            x.iter().map(|x| [x[3], x[4], x[5]]).collect(),
+                        )
+                    })
+                })
+                .collect(),
+        };
+        render(&set, h, (1400, 1400), &fig)?;
+    }
+    crate::args::commit_outputs(set)?;
     let failed = results.iter().filter(|r| r.error.is_some()).count();
     for (n, r) in results.iter().enumerate() {
         match (&r.error, r.x0) {
@@ -127,25 +151,6 @@ pub fn run(args: Args) -> Result<()> {
         eprintln!("warning: {failed} member(s) failed (see the status and error columns)");
     }
     if let Some(pp) = plot_path {
-        let fig = EnsembleFigure {
-            title: format!(
-                "{name}: {} trajectories in L space, t ≤ {}",
-                results.len() - failed,
-                spec.t_end
-            ),
-            members: results
-                .iter()
-                .filter_map(|r| {
-                    r.samples.as_ref().map(|(_, x)| {
-                        (
-                            r.label.clone(),
-                            x.iter().map(|x| [x[3], x[4], x[5]]).collect(),
-                        )
-                    })
-                })
-                .collect(),
-        };
-        render(&pp, (1400, 1400), &fig)?;
         println!("wrote {}", pp.display());
     }
     Ok(())

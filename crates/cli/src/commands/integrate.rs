@@ -8,7 +8,6 @@ use kirchhoff_dynamics::State;
 use kirchhoff_sweep::provenance::base_metadata;
 use kirchhoff_sweep::provenance::body_json;
 use kirchhoff_sweep::schema::trajectory_table;
-use kirchhoff_sweep::table::{check_writable, write_parquet};
 use kirchhoff_sweep::trajectory::{max_drift, sample_trajectory};
 use std::path::PathBuf;
 
@@ -73,17 +72,20 @@ pub fn run(args: Args) -> Result<()> {
             args.samples
         )));
     }
-    check_writable(&args.out, "--out")?;
+    let outputs = crate::args::check_outputs("integrate", &args.out, None)?;
+    let set = crate::args::open_outputs(outputs.plan)?;
     let s = sample_trajectory(&body, x0, t_end, rtol, args.samples)?;
     let table = trajectory_table(&body, &s);
     let drift = max_drift(&body, &s.x);
     let mut meta = base_metadata();
+    meta.push(set.metadata());
     meta.push(("body".into(), body_json(&body).to_string()));
     meta.push(("rtol".into(), rtol.to_string()));
     meta.push(("atol".into(), rtol.to_string()));
     meta.push(("initial_state".into(), format!("{x0:?}")));
     meta.push(("steps".into(), s.steps.to_string()));
-    write_parquet(&args.out, &table, &meta)?;
+    set.write_table(outputs.table, &table, &meta)?;
+    crate::args::commit_outputs(set)?;
     println!(
         "wrote {} samples to {} ({} steps)",
         s.t.len(),

@@ -14,7 +14,6 @@ use kirchhoff_dynamics::trajectory::{Plane, poincare_section};
 use kirchhoff_sweep::provenance::base_metadata;
 use kirchhoff_sweep::provenance::body_json;
 use kirchhoff_sweep::schema::{STATE_COLUMNS as COLUMNS, section_table};
-use kirchhoff_sweep::table::write_parquet;
 use std::path::PathBuf;
 
 /// The index of a coordinate name (`p_a` … `l_c`, case-insensitive, `P_a` too).
@@ -122,16 +121,18 @@ pub fn run(args: Args) -> Result<()> {
         }
         None => default_axes(k),
     };
-    crate::args::check_outputs(&args.out, args.plot.as_deref())?;
+    let outputs = crate::args::check_outputs("poincare", &args.out, args.plot.as_deref())?;
     let opts = OdeOptions {
         rtol,
         atol: rtol,
         ..OdeOptions::default()
     };
     let plane = Plane::coordinate(k, value).map_err(|e| usage(format!("--plane: {e}")))?;
+    let set = crate::args::open_outputs(outputs.plan)?;
     let (cr, stats) = poincare_section(&body, x0, t_end, &plane, direction, opts)?;
     let t = section_table(&body, &cr);
     let mut meta = base_metadata();
+    meta.push(set.metadata());
     meta.extend(ic_metadata(&x0, preset));
     meta.push(("body".into(), body_json(&body).to_string()));
     meta.push(("plane".into(), format!("{} = {value}", COLUMNS[k])));
@@ -141,15 +142,8 @@ pub fn run(args: Args) -> Result<()> {
     meta.push(("t_end".into(), t_end.to_string()));
     meta.push(("steps".into(), stats.accepted.to_string()));
     println!("{}", describe(&body, &x0, preset));
-    write_parquet(&args.out, &t, &meta)?;
-    println!(
-        "wrote {} crossings of {} = {value} to {} ({} steps)",
-        cr.len(),
-        COLUMNS[k],
-        args.out.display(),
-        stats.accepted
-    );
-    if let Some(path) = &args.plot {
+    set.write_table(outputs.table, &t, &meta)?;
+    if let Some(h) = outputs.plot {
         let pick = |rising: bool| {
             cr.iter()
                 .filter(|c| c.rising == rising)
@@ -168,7 +162,17 @@ pub fn run(args: Args) -> Result<()> {
             rising: pick(true),
             falling: pick(false),
         };
-        render(path, (900, 800), &fig)?;
+        render(&set, h, (900, 800), &fig)?;
+    }
+    crate::args::commit_outputs(set)?;
+    println!(
+        "wrote {} crossings of {} = {value} to {} ({} steps)",
+        cr.len(),
+        COLUMNS[k],
+        args.out.display(),
+        stats.accepted
+    );
+    if let Some(path) = &args.plot {
         println!("wrote {}", path.display());
     }
     Ok(())

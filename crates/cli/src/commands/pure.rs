@@ -99,7 +99,6 @@ pub fn run(args: Args) -> Result<()> {
 
 /// `--range START,STOP,N`: the eigenvalues over a grid of `L/P`, as a table and a figure.
 fn run_range(args: &Args, body: &kirchhoff_dynamics::Body, range: &str) -> Result<()> {
-    use kirchhoff_sweep::table::write_parquet;
     let axes: Vec<usize> = match args.axis.as_str() {
         "a" => vec![0],
         "b" => vec![1],
@@ -130,7 +129,8 @@ fn run_range(args: &Args, body: &kirchhoff_dynamics::Body, range: &str) -> Resul
     }
     let p = positive("--p", args.p)?;
     let out = args.out.clone().expect("clap: --range requires --out");
-    crate::args::check_outputs(&out, args.plot.as_deref())?;
+    let outputs = crate::args::check_outputs("pure", &out, args.plot.as_deref())?;
+    let set = crate::args::open_outputs(outputs.plan)?;
     let mut rows = vec![];
     for &axis in &axes {
         for k in 0..n {
@@ -140,19 +140,21 @@ fn run_range(args: &Args, body: &kirchhoff_dynamics::Body, range: &str) -> Resul
     }
     let t = kirchhoff_sweep::schema::pure_table(&rows);
     let mut meta = kirchhoff_sweep::provenance::base_metadata();
+    meta.push(set.metadata());
     meta.push((
         "body".into(),
         kirchhoff_sweep::provenance::body_json(body).to_string(),
     ));
     meta.push(("p".into(), p.to_string()));
-    write_parquet(&out, &t, &meta)?;
-    if let Some(plot) = &args.plot {
+    set.write_table(outputs.table, &t, &meta)?;
+    if let Some(h) = outputs.plot {
         let fig = PureFigure {
             rows: &rows,
             axes: &axes,
         };
-        crate::plot::render(plot, (1200, 380 * axes.len() as u32), &fig)?;
+        crate::plot::render(&set, h, (1200, 380 * axes.len() as u32), &fig)?;
     }
+    crate::args::commit_outputs(set)?;
     let worst = rows
         .iter()
         .map(|r| r.closed_vs_numeric)

@@ -3,11 +3,11 @@
 use crate::progress::Bar;
 use anyhow::Result;
 use kirchhoff_sweep::evaluate::check_threads;
+use kirchhoff_sweep::output::OutputPlan;
 use kirchhoff_sweep::pipeline::run_sweep;
 use kirchhoff_sweep::plan::Plan;
 use kirchhoff_sweep::provenance::plan_metadata;
 use kirchhoff_sweep::spec::SpecFile;
-use kirchhoff_sweep::table::check_writable;
 use std::path::PathBuf;
 
 /// Arguments of `kirchhoff sweep`.
@@ -21,25 +21,6 @@ pub struct Args {
     /// Worker threads.
     #[command(flatten)]
     pub threads: crate::args::ThreadsArg,
-}
-
-/// Creates the output folder (if missing) and checks it can be written.
-pub fn prepare_out_dir(dir: &std::path::Path) -> Result<()> {
-    if dir.exists() && !dir.is_dir() {
-        return Err(crate::usage(format!(
-            "--out: '{}' is a file, not a folder",
-            dir.display()
-        )));
-    }
-    if !dir.exists() {
-        std::fs::create_dir_all(dir).map_err(|e| {
-            crate::usage(format!(
-                "--out: cannot create folder '{}': {e}",
-                dir.display()
-            ))
-        })?;
-    }
-    Ok(check_writable(&dir.join("stability.parquet"), "--out")?)
 }
 
 /// Runs `kirchhoff sweep`.
@@ -56,10 +37,21 @@ pub fn run(args: Args) -> Result<()> {
             )
             .into());
     }
-    prepare_out_dir(&plan.out_dir)?;
-    let meta = plan_metadata(&spec, &plan);
+    let mut outputs = OutputPlan::new("sweep");
+    let h = outputs.file_in(&plan.out_dir, "stability.parquet", "--out")?;
+    let set = crate::args::open_outputs(outputs)?;
+    let mut meta = plan_metadata(&spec, &plan);
+    meta.push(set.metadata());
     let path = plan.out_dir.join("stability.parquet");
-    let n = run_sweep(&plan, &path, &meta, args.threads.threads, &Bar::new())?;
+    let n = run_sweep(
+        &plan,
+        set.staged(h),
+        &meta,
+        args.threads.threads,
+        &Bar::new(),
+    )
+    .map_err(|e| set.write_error(h, e))?;
+    crate::args::commit_outputs(set)?;
     println!("wrote {n} rows to {}", path.display());
     Ok(())
 }

@@ -20,7 +20,6 @@ use kirchhoff_sweep::paper::{Preset, find_preset, presets};
 use kirchhoff_sweep::provenance::base_metadata;
 use kirchhoff_sweep::provenance::{body_json, jnum};
 use kirchhoff_sweep::schema::{push_body_frame_columns, trajectory_table};
-use kirchhoff_sweep::table::write_parquet;
 use kirchhoff_sweep::trajectory::{Sampled, max_drift, sample_trajectory};
 use std::path::PathBuf;
 
@@ -186,7 +185,8 @@ pub fn run(args: Args) -> Result<()> {
         .out
         .as_ref()
         .ok_or_else(|| usage("--out: missing (the output Parquet file)"))?;
-    crate::args::check_outputs(out, args.plot.as_deref())?;
+    let outputs = crate::args::check_outputs("trajectory", out, args.plot.as_deref())?;
+    let set = crate::args::open_outputs(outputs.plan)?;
     let opts = OdeOptions {
         rtol,
         atol: rtol,
@@ -212,6 +212,7 @@ pub fn run(args: Args) -> Result<()> {
     }
     let drift = max_drift(&body, &sampled.x);
     let mut meta = base_metadata();
+    meta.push(set.metadata());
     meta.extend(ic_metadata(&x0, preset));
     meta.push(("body".into(), body_json(&body).to_string()));
     meta.push(("rtol".into(), format!("{rtol:e}")));
@@ -235,7 +236,21 @@ pub fn run(args: Args) -> Result<()> {
         ));
     }
     println!("{}", describe(&body, &x0, preset));
-    write_parquet(out, &table, &meta)?;
+    set.write_table(outputs.table, &table, &meta)?;
+    if let Some(h) = outputs.plot {
+        let title = match preset {
+            Some(p) => format!("Figure {} ({}), t ∈ [0, {t_end}]", p.figure, p.label),
+            None => format!("P = {:?}, L = {:?}, t ∈ [0, {t_end}]", &x0[..3], &x0[3..]),
+        };
+        let fig = TrajectoryFigure {
+            title,
+            t: &sampled.t,
+            x: &sampled.x,
+            body_frame: frame.as_ref().map(|f| (f.q.as_slice(), f.r.as_slice())),
+        };
+        render(&set, h, fig.size(), &fig)?;
+    }
+    crate::args::commit_outputs(set)?;
     println!(
         "wrote {} samples to {} ({} steps)",
         sampled.t.len(),
@@ -253,17 +268,6 @@ pub fn run(args: Args) -> Result<()> {
         );
     }
     if let Some(path) = &args.plot {
-        let title = match preset {
-            Some(p) => format!("Figure {} ({}), t ∈ [0, {t_end}]", p.figure, p.label),
-            None => format!("P = {:?}, L = {:?}, t ∈ [0, {t_end}]", &x0[..3], &x0[3..]),
-        };
-        let fig = TrajectoryFigure {
-            title,
-            t: &sampled.t,
-            x: &sampled.x,
-            body_frame: frame.as_ref().map(|f| (f.q.as_slice(), f.r.as_slice())),
-        };
-        render(path, fig.size(), &fig)?;
         println!("wrote {}", path.display());
     }
     Ok(())

@@ -1,16 +1,15 @@
 //! `kirchhoff zones [SPEC]`: the stability diagram, its boundaries and zones, as tables
 //! and figures (what `make zones` runs).
 
-use crate::commands::sweep::prepare_out_dir;
 use crate::progress::Bar;
 use anyhow::Result;
 use kirchhoff_sweep::evaluate::{check_threads, with_threads};
+use kirchhoff_sweep::output::OutputPlan;
 use kirchhoff_sweep::paper;
 use kirchhoff_sweep::plan::{Plan, RatioGrid};
 use kirchhoff_sweep::provenance::plan_metadata;
 use kirchhoff_sweep::schema::{boundaries_table, rows_table, zones_table};
 use kirchhoff_sweep::spec::SpecFile;
-use kirchhoff_sweep::table::write_parquet;
 use kirchhoff_sweep::zones::{ZoneMap, zone_map_with};
 use std::path::PathBuf;
 
@@ -109,7 +108,20 @@ pub fn run(args: Args) -> Result<()> {
             )
             .into());
     }
-    prepare_out_dir(&plan.out_dir)?;
+    let dir = &plan.out_dir;
+    let mut outputs = OutputPlan::new("zones");
+    let h_sweep = outputs.file_in(dir, "stability.parquet", "--out")?;
+    let h_bounds = outputs.file_in(dir, "zone-boundaries.parquet", "--out")?;
+    let h_zones = outputs.file_in(dir, "zones.parquet", "--out")?;
+    let h_figs = if args.no_plot {
+        None
+    } else {
+        Some((
+            outputs.file_in(dir, "zones.svg", "--out")?,
+            outputs.file_in(dir, "zones.png", "--out")?,
+        ))
+    };
+    let set = crate::args::open_outputs(outputs)?;
     let started = std::time::Instant::now();
     let map = with_threads(args.threads.threads, || {
         zone_map_with(&plan, min_width, &Bar::new())
@@ -121,28 +133,18 @@ pub fn run(args: Args) -> Result<()> {
     let ms = plan.bodies[0].body.solid_mass();
     let mut meta = plan_metadata(&spec, &plan);
     meta.push(("min_width".into(), min_width.to_string()));
-    let dir = &plan.out_dir;
+    meta.push(set.metadata());
     // the large sweep table is written alongside the small tables and the figures
     let (sweep, rest) = with_threads(args.threads.threads, || {
         rayon::join(
-            || {
-                write_parquet(
-                    &dir.join("stability.parquet"),
-                    &rows_table(&map.rows),
-                    &meta,
-                )
-            },
+            || set.write_table(h_sweep, &rows_table(&map.rows), &meta),
             || -> Result<()> {
-                write_parquet(
-                    &dir.join("zone-boundaries.parquet"),
-                    &boundaries_table(&map, ms),
-                    &meta,
-                )?;
-                write_parquet(&dir.join("zones.parquet"), &zones_table(&map, ms), &meta)?;
-                if !args.no_plot {
+                set.write_table(h_bounds, &boundaries_table(&map, ms), &meta)?;
+                set.write_table(h_zones, &zones_table(&map, ms), &meta)?;
+                if let Some((svg, png)) = h_figs {
                     let fig = crate::zones_plot::ZoneFigure::new(&map, &plan.bodies[0].body);
-                    crate::plot::render(&dir.join("zones.svg"), (1400, 800), &fig)?;
-                    crate::plot::render(&dir.join("zones.png"), (1400, 800), &fig)?;
+                    crate::plot::render(&set, svg, (1400, 800), &fig)?;
+                    crate::plot::render(&set, png, (1400, 800), &fig)?;
                 }
                 Ok(())
             },
@@ -150,6 +152,7 @@ pub fn run(args: Args) -> Result<()> {
     })?;
     sweep?;
     rest?;
+    crate::args::commit_outputs(set)?;
     print_zones(&map, ms);
     let n_zones = map.zones.iter().filter(|z| !z.window).count();
     let n_windows = map.zones.len() - n_zones;

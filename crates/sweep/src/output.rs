@@ -1,0 +1,976 @@
+//! Output sets: everything one run writes, committed all-or-nothing.
+//!
+//! A run declares its outputs before any work ([`OutputPlan::file`],
+//! [`OutputPlan::file_in`]); each path is checked then, on the resolved file: an existing
+//! symbolic link, fifo, device, socket, folder or read-only file is refused rather than
+//! replaced, and two outputs that are the same file (compared by device and inode, so
+//! `x.png` and `./x.png` or a hard link are caught) are refused. Nothing is created by a
+//! refusal.
+//!
+//! [`OutputPlan::open`] then, for each destination folder, takes the folder's run lock
+//! (`.kirchhoff.lock`, an advisory `flock` held for the whole run: a second run into the
+//! same folder is refused with [`SweepError::Busy`] naming the holder's pid, host, start
+//! time and command; a lock left by a killed run is released by the kernel and only
+//! reported), clears the debris of runs that died (their staging folders and temporary
+//! files), and makes a hidden staging folder `.kirchhoff-stage-PID-N` beside the outputs.
+//! The run writes its files into the staging folder ([`OutputSet::staged`]).
+//!
+//! [`OutputSet::commit`] makes the staged files durable (`fsync`), updates the folder's
+//! manifest `kirchhoff-manifest.json` (which files belong to which run: the run id,
+//! command, command line, time, and every file's size), marks the staging folder complete
+//! (a `COMMIT` marker), renames every file into place (the manifest last) and removes the
+//! staging folder. A run that fails or is interrupted before the commit leaves the
+//! previous outputs untouched and its staging folder is removed; a run killed during the
+//! commit (between the marker and the last rename) is completed by the next run into the
+//! folder, which replays the marked staging folder before anything else. Each folder's
+//! set is all-or-nothing; outputs spread over several folders are committed folder by
+//! folder.
+
+use crate::error::{Result, SweepError, usage};
+use std::collections::BTreeMap;
+use std::ffi::OsString;
+use std::fs::{self, File, OpenOptions};
+use std::io::{Read, Write};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// The lock file of an output folder.
+pub const LOCK_FILE: &str = ".kirchhoff.lock";
+/// The manifest of an output folder.
+pub const MANIFEST_FILE: &str = "kirchhoff-manifest.json";
+/// Prefix of staging folders.
+pub const STAGE_PREFIX: &str = ".kirchhoff-stage-";
+/// Prefix of temporary files (see [`crate::table::temp_path`]).
+pub const TEMP_PREFIX: &str = ".kirchhoff-tmp-";
+/// The marker that makes a staging folder complete (to be renamed into place).
+const COMMIT_MARKER: &str = "COMMIT";
+
+static SEQ: AtomicU64 = AtomicU64::new(0);
+
+/// One declared output file.
+#[derive(Clone, Debug)]
+struct Target {
+    /// The path as given (for messages).
+    path: PathBuf,
+    /// Its folder as given (`.` for a bare name).
+    dir: PathBuf,
+    /// Its file name.
+    name: OsString,
+    /// The argument or spec key that named it (for messages).
+    arg: String,
+    /// Whether the folder may be created by [`OutputPlan::open`].
+    create_dir: bool,
+    /// The identity of the file: (device, inode) of its folder and its name.
+    key: FileKey,
+    /// (device, inode) of the file itself when it exists (hard links).
+    inode: Option<(u64, u64)>,
+}
+
+/// Identifies a folder by its (device, inode); one that does not exist yet by its nearest
+/// existing ancestor's and the path below it.
+#[derive(Clone, Debug, PartialEq, Eq)]
+struct FolderKey {
+    ancestor: (u64, u64),
+    rest: PathBuf,
+}
+
+/// Identifies a file by its folder and its name.
+#[derive(Clone, Debug, PartialEq, Eq)]
+struct FileKey {
+    folder: FolderKey,
+    name: OsString,
+}
+
+/// The outputs a run will write, checked before any work. See the module docs.
+#[derive(Debug)]
+pub struct OutputPlan {
+    command: String,
+    targets: Vec<Target>,
+}
+
+fn folder_of(path: &Path) -> PathBuf {
+    match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    }
+}
+
+#[cfg(unix)]
+fn dev_ino(m: &fs::Metadata) -> (u64, u64) {
+    use std::os::unix::fs::MetadataExt;
+    (m.dev(), m.ino())
+}
+
+#[cfg(not(unix))]
+fn dev_ino(_m: &fs::Metadata) -> (u64, u64) {
+    (0, 0)
+}
+
+/// What kind of non-regular file `m` is, for messages.
+fn kind_of(m: &fs::Metadata) -> &'static str {
+    let t = m.file_type();
+    if t.is_symlink() {
+        return "symbolic link";
+    }
+    if t.is_dir() {
+        return "folder";
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if t.is_fifo() {
+            return "fifo";
+        }
+        if t.is_char_device() {
+            return "character device";
+        }
+        if t.is_block_device() {
+            return "block device";
+        }
+        if t.is_socket() {
+            return "socket";
+        }
+    }
+    "special file"
+}
+
+#[cfg(unix)]
+fn read_only(m: &fs::Metadata) -> bool {
+    use std::os::unix::fs::PermissionsExt;
+    // the mode bits, not access(2): root may write anything, but a file nobody may
+    // write is one the user protected
+    m.permissions().mode() & 0o222 == 0
+}
+
+#[cfg(not(unix))]
+fn read_only(m: &fs::Metadata) -> bool {
+    m.permissions().readonly()
+}
+
+/// The identity of the folder `dir`, which may not exist yet.
+fn folder_key(dir: &Path) -> std::io::Result<FolderKey> {
+    let mut rest = PathBuf::new();
+    let mut cur = dir.to_path_buf();
+    loop {
+        match fs::metadata(&cur) {
+            Ok(m) => {
+                return Ok(FolderKey {
+                    ancestor: dev_ino(&m),
+                    rest,
+                });
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
+                let Some(last) = cur.file_name().map(PathBuf::from) else {
+                    return Err(e);
+                };
+                rest = last.join(rest);
+                cur = folder_of(&cur);
+            }
+            Err(e) => return Err(e),
+        }
+    }
+}
+
+impl OutputPlan {
+    /// An empty plan for a run of `command` (recorded in the lock and the manifest).
+    pub fn new(command: &str) -> Self {
+        Self {
+            command: command.to_string(),
+            targets: vec![],
+        }
+    }
+
+    /// Declares the output file `path`, named by the argument `arg` in messages; its
+    /// folder must exist. Returns the handle for [`OutputSet::staged`].
+    pub fn file(&mut self, path: &Path, arg: &str) -> Result<usize> {
+        self.declare(path, arg, false)
+    }
+
+    /// Declares the file `name` inside the output folder `dir` (named by `arg`), which
+    /// [`OutputPlan::open`] creates if it is missing.
+    pub fn file_in(&mut self, dir: &Path, name: &str, arg: &str) -> Result<usize> {
+        if dir.exists() && !dir.is_dir() {
+            return Err(usage(format!(
+                "{arg}: '{}' is a file, not a folder",
+                dir.display()
+            )));
+        }
+        self.declare(&dir.join(name), arg, true)
+    }
+
+    fn declare(&mut self, path: &Path, arg: &str, create_dir: bool) -> Result<usize> {
+        let shown = path.display();
+        let trailing_slash = path.as_os_str().as_encoded_bytes().last() == Some(&b'/');
+        let name = match path.file_name() {
+            Some(n) if !trailing_slash => n.to_os_string(),
+            _ => return Err(usage(format!("{arg}: '{shown}' is not a file path"))),
+        };
+        let dir = folder_of(path);
+        match fs::metadata(&dir) {
+            Ok(m) if m.is_dir() => {}
+            Ok(_) => {
+                return Err(usage(format!(
+                    "{arg}: '{}' is a file, not a folder",
+                    dir.display()
+                )));
+            }
+            Err(_) if create_dir => {}
+            Err(_) => {
+                return Err(usage(format!(
+                    "{arg}: folder '{}' does not exist",
+                    dir.display()
+                )));
+            }
+        }
+        let mut inode = None;
+        match fs::symlink_metadata(path) {
+            Ok(m) if m.file_type().is_file() => {
+                if read_only(&m) {
+                    return Err(usage(format!(
+                        "{arg}: '{shown}' is read-only: make it writable or choose another path"
+                    )));
+                }
+                inode = Some(dev_ino(&m));
+            }
+            Ok(m) if m.is_dir() => {
+                return Err(usage(format!(
+                    "{arg}: '{shown}' is a folder, not a file path"
+                )));
+            }
+            Ok(m) => {
+                return Err(usage(format!(
+                    "{arg}: '{shown}' is a {}: kirchhoff replaces only regular files; \
+                     choose another path",
+                    kind_of(&m)
+                )));
+            }
+            Err(_) => {}
+        }
+        let key = folder_key(&dir).map_err(|e| {
+            usage(format!(
+                "{arg}: cannot resolve '{shown}': {}",
+                crate::error::os_message(&e)
+            ))
+        })?;
+        let key = FileKey {
+            folder: key,
+            name: name.clone(),
+        };
+        for t in &self.targets {
+            if t.key == key || (inode.is_some() && t.inode == inode) {
+                return Err(usage(format!(
+                    "{arg}: '{shown}' is the same file as the {} output '{}': give two \
+                     different files",
+                    t.arg,
+                    t.path.display()
+                )));
+            }
+        }
+        self.targets.push(Target {
+            path: path.to_path_buf(),
+            dir,
+            name,
+            arg: arg.to_string(),
+            create_dir,
+            key,
+            inode,
+        });
+        Ok(self.targets.len() - 1)
+    }
+
+    /// Creates missing output folders, takes each folder's lock, replays or removes what
+    /// dead runs left, and makes the staging folders. On any failure, everything made
+    /// here is removed again.
+    pub fn open(self) -> Result<OutputSet> {
+        let run_id = format!(
+            "{}-{}-{}",
+            crate::provenance::now_rfc3339(),
+            std::process::id(),
+            SEQ.fetch_add(1, Ordering::Relaxed)
+        );
+        let mut set = OutputSet {
+            command: self.command.clone(),
+            run_id,
+            dirs: vec![],
+            targets: vec![],
+            notes: vec![],
+        };
+        for t in &self.targets {
+            let di = match set.dirs.iter().position(|d| d.key == t.key.folder) {
+                Some(i) => i,
+                None => {
+                    let d = FolderStage::open(
+                        &t.dir,
+                        t.key.folder.clone(),
+                        t.create_dir,
+                        &t.arg,
+                        &self.command,
+                    )?;
+                    set.notes.extend(d.notes.iter().cloned());
+                    set.dirs.push(d);
+                    set.dirs.len() - 1
+                }
+            };
+            let staged = set.dirs[di].stage.join(&t.name);
+            set.targets.push(Staged {
+                path: t.path.clone(),
+                staged,
+                name: t.name.clone(),
+                dir: di,
+            });
+        }
+        Ok(set)
+    }
+}
+
+/// A file of an open set: where it goes and where it is written first.
+#[derive(Debug)]
+struct Staged {
+    path: PathBuf,
+    staged: PathBuf,
+    name: OsString,
+    dir: usize,
+}
+
+/// An output folder taken by this run: its lock and staging folder.
+#[derive(Debug)]
+struct FolderStage {
+    key: FolderKey,
+    dir: PathBuf,
+    stage: PathBuf,
+    /// The topmost folder this run created (removed again if nothing is committed).
+    created: Option<PathBuf>,
+    lock: Option<DirLock>,
+    notes: Vec<String>,
+}
+
+impl FolderStage {
+    fn open(dir: &Path, key: FolderKey, create: bool, arg: &str, command: &str) -> Result<Self> {
+        let mut created = None;
+        if create && !dir.exists() {
+            // the topmost missing ancestor, removed again on failure
+            let mut top = dir.to_path_buf();
+            while let Some(p) = top.parent() {
+                if p.as_os_str().is_empty() || p.exists() {
+                    break;
+                }
+                top = p.to_path_buf();
+            }
+            fs::create_dir_all(dir).map_err(|e| {
+                usage(format!(
+                    "{arg}: cannot create folder '{}': {}",
+                    dir.display(),
+                    crate::error::os_message(&e)
+                ))
+            })?;
+            created = Some(top);
+        }
+        let mut me = FolderStage {
+            key,
+            dir: dir.to_path_buf(),
+            stage: PathBuf::new(),
+            created,
+            lock: None,
+            notes: vec![],
+        };
+        let lock = DirLock::acquire(dir, arg, command)?;
+        if let Some(stale) = &lock.stale {
+            me.notes.push(format!(
+                "a lock left in '{}' by a run that ended without releasing it ({stale}) was cleared",
+                dir.display()
+            ));
+        }
+        me.lock = Some(lock);
+        me.notes.extend(recover(dir)?);
+        let stage = dir.join(format!(
+            "{STAGE_PREFIX}{}-{}",
+            std::process::id(),
+            SEQ.fetch_add(1, Ordering::Relaxed)
+        ));
+        fs::create_dir(&stage).map_err(|e| {
+            usage(format!(
+                "{arg}: folder '{}' is not writable ({})",
+                dir.display(),
+                crate::error::os_message(&e)
+            ))
+        })?;
+        me.stage = stage;
+        Ok(me)
+    }
+}
+
+impl Drop for FolderStage {
+    fn drop(&mut self) {
+        if !self.stage.as_os_str().is_empty() {
+            let _ = fs::remove_dir_all(&self.stage);
+        }
+        // the lock goes before a folder this run created (it lives inside)
+        self.lock.take();
+        if let Some(top) = &self.created {
+            // only empty folders: nothing else may be lost
+            let mut cur = self.dir.clone();
+            loop {
+                if fs::remove_dir(&cur).is_err() || cur == *top {
+                    break;
+                }
+                match cur.parent() {
+                    Some(p) => cur = p.to_path_buf(),
+                    None => break,
+                }
+            }
+        }
+    }
+}
+
+/// Replays a complete staging folder of a dead run (rename its files into place) or
+/// removes an incomplete one, and removes temporary files; the caller holds the lock.
+fn recover(dir: &Path) -> Result<Vec<String>> {
+    let mut notes = vec![];
+    let entries = fs::read_dir(dir)
+        .map_err(|e| SweepError::io(format!("cannot list '{}'", dir.display()), e))?;
+    let mut removed = 0usize;
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let s = name.to_string_lossy();
+        let path = entry.path();
+        if s.starts_with(STAGE_PREFIX) {
+            if path.join(COMMIT_MARKER).exists() {
+                let n = move_into_place(&path, dir)?;
+                notes.push(format!(
+                    "completed the commit of {n} file(s) in '{}' that a killed run had begun",
+                    dir.display()
+                ));
+            }
+            if fs::remove_dir_all(&path).is_ok() {
+                removed += 1;
+            }
+        } else if (s.starts_with(TEMP_PREFIX) || s.starts_with(".kirchhoff-probe-"))
+            && fs::remove_file(&path).is_ok()
+        {
+            removed += 1;
+        } else if let Some(pid) = legacy_temp_pid(&s)
+            && !Path::new(&format!("/proc/{pid}")).exists()
+            && fs::remove_file(&path).is_ok()
+        {
+            removed += 1;
+        }
+    }
+    if removed > 0 {
+        notes.push(format!(
+            "removed {removed} temporary file(s) or folder(s) that interrupted runs left in '{}'",
+            dir.display()
+        ));
+    }
+    Ok(notes)
+}
+
+/// The pid in a temporary name of kirchhoff before output sets (`.NAME.tmp-PID`, figures
+/// `.NAME.tmp-PID.tmp-PID.EXT`).
+fn legacy_temp_pid(name: &str) -> Option<u32> {
+    if !name.starts_with('.') {
+        return None;
+    }
+    let i = name.find(".tmp-")?;
+    let digits: String = name[i + 5..]
+        .chars()
+        .take_while(char::is_ascii_digit)
+        .collect();
+    digits.parse().ok()
+}
+
+/// Renames every file of the staging folder `stage` into `dir`, the manifest last;
+/// returns the number of files moved.
+fn move_into_place(stage: &Path, dir: &Path) -> Result<usize> {
+    let mut names: Vec<OsString> = fs::read_dir(stage)
+        .map_err(|e| SweepError::io(format!("cannot list '{}'", stage.display()), e))?
+        .flatten()
+        .map(|e| e.file_name())
+        .filter(|n| {
+            let s = n.to_string_lossy();
+            s != COMMIT_MARKER && !s.starts_with(TEMP_PREFIX)
+        })
+        .collect();
+    // the manifest last: it describes files that are then all in place
+    names.sort_by_key(|n| n == MANIFEST_FILE);
+    for n in &names {
+        let to = dir.join(n);
+        fs::rename(stage.join(n), &to).map_err(|e| SweepError::Output {
+            path: to.clone(),
+            reason: crate::error::os_message(&e),
+        })?;
+    }
+    sync_dir(dir)?;
+    Ok(names.len())
+}
+
+fn sync_dir(dir: &Path) -> Result<()> {
+    // (fsync on a folder makes its entries durable; not supported everywhere)
+    if let Ok(f) = File::open(dir) {
+        let _ = f.sync_all();
+    }
+    Ok(())
+}
+
+/// An output folder's run lock: `flock` on `.kirchhoff.lock`, whose content names the
+/// holder. Released (and the file removed) on drop.
+#[derive(Debug)]
+struct DirLock {
+    file: File,
+    path: PathBuf,
+    /// The holder recorded by a run that ended without releasing the lock.
+    stale: Option<String>,
+}
+
+/// `pid=… host=… started=… command=…` for this process.
+fn holder_line(command: &str) -> String {
+    format!(
+        "pid {} on host {}, started {}, `kirchhoff {command}`",
+        std::process::id(),
+        crate::provenance::hostname(),
+        crate::provenance::now_rfc3339()
+    )
+}
+
+impl DirLock {
+    fn acquire(dir: &Path, arg: &str, command: &str) -> Result<Self> {
+        let path = dir.join(LOCK_FILE);
+        for _ in 0..8 {
+            let mut file = OpenOptions::new()
+                .read(true)
+                .write(true)
+                .create(true)
+                .truncate(false)
+                .open(&path)
+                .map_err(|e| {
+                    usage(format!(
+                        "{arg}: folder '{}' is not writable ({})",
+                        dir.display(),
+                        crate::error::os_message(&e)
+                    ))
+                })?;
+            match file.try_lock() {
+                Ok(()) => {}
+                Err(fs::TryLockError::WouldBlock) => {
+                    let mut holder = String::new();
+                    let _ = file.read_to_string(&mut holder);
+                    let holder = holder.trim();
+                    return Err(SweepError::Busy {
+                        dir: dir.to_path_buf(),
+                        holder: if holder.is_empty() {
+                            "a run that is just starting".into()
+                        } else {
+                            holder.to_string()
+                        },
+                    });
+                }
+                Err(fs::TryLockError::Error(e)) => {
+                    return Err(SweepError::io(
+                        format!("cannot lock '{}'", path.display()),
+                        e,
+                    ));
+                }
+            }
+            // the holder before us may have removed the file after we opened it: then
+            // our lock is on a deleted file and we try again
+            let same = match (file.metadata(), fs::metadata(&path)) {
+                (Ok(a), Ok(b)) => dev_ino(&a) == dev_ino(&b),
+                _ => false,
+            };
+            if !same {
+                continue;
+            }
+            let mut old = String::new();
+            let _ = file.read_to_string(&mut old);
+            let stale = (!old.trim().is_empty()).then(|| old.trim().to_string());
+            let line = holder_line(command);
+            file.set_len(0)
+                .and_then(|()| {
+                    use std::io::Seek;
+                    file.seek(std::io::SeekFrom::Start(0))?;
+                    file.write_all(line.as_bytes())?;
+                    file.write_all(b"\n")
+                })
+                .map_err(|e| SweepError::io(format!("cannot write '{}'", path.display()), e))?;
+            return Ok(Self { file, path, stale });
+        }
+        Err(SweepError::Busy {
+            dir: dir.to_path_buf(),
+            holder: "runs that keep starting and ending".into(),
+        })
+    }
+}
+
+impl Drop for DirLock {
+    fn drop(&mut self) {
+        // removed while held: a run that opened it meanwhile sees a deleted file and
+        // retries (see acquire)
+        let _ = fs::remove_file(&self.path);
+        let _ = self.file.unlock();
+    }
+}
+
+/// The open outputs of a run: staging folders under lock. Dropped without
+/// [`OutputSet::commit`], it removes everything staged and leaves the folders as they were.
+#[derive(Debug)]
+pub struct OutputSet {
+    command: String,
+    run_id: String,
+    dirs: Vec<FolderStage>,
+    targets: Vec<Staged>,
+    notes: Vec<String>,
+}
+
+/// One file entry of the manifest.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize, PartialEq)]
+pub struct ManifestFile {
+    /// The run that wrote it.
+    pub run: String,
+    /// Its size in bytes.
+    pub bytes: u64,
+}
+
+/// One run entry of the manifest.
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize, PartialEq)]
+pub struct ManifestRun {
+    /// The subcommand.
+    pub command: String,
+    /// The command line (lossy UTF-8).
+    pub command_line: String,
+    /// When it committed (UTC, RFC 3339).
+    pub committed: String,
+    /// The tool version and git commit.
+    pub tool_version: String,
+    /// The files it wrote into this folder, in declaration order.
+    pub files: Vec<String>,
+}
+
+/// The manifest of an output folder: which run wrote each file, so that a reader can
+/// tell what belongs together (tables also carry their `run_id` in their metadata).
+#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize, PartialEq)]
+pub struct Manifest {
+    /// Format version (1).
+    pub version: u32,
+    /// File name → entry.
+    pub files: BTreeMap<String, ManifestFile>,
+    /// Run id → entry (only runs that still own a file).
+    pub runs: BTreeMap<String, ManifestRun>,
+}
+
+impl Manifest {
+    /// Reads the manifest of `dir` (empty if there is none or it cannot be parsed).
+    pub fn read(dir: &Path) -> Manifest {
+        fs::read_to_string(dir.join(MANIFEST_FILE))
+            .ok()
+            .and_then(|s| serde_json::from_str(&s).ok())
+            .unwrap_or_default()
+    }
+}
+
+impl OutputSet {
+    /// Where to write the declared file `handle` (inside the staging folder).
+    pub fn staged(&self, handle: usize) -> &Path {
+        &self.targets[handle].staged
+    }
+
+    /// The final path of the declared file `handle`.
+    pub fn final_path(&self, handle: usize) -> &Path {
+        &self.targets[handle].path
+    }
+
+    /// The run id (also recorded in the manifest; add it to tables' metadata with
+    /// [`OutputSet::metadata`]).
+    pub fn run_id(&self) -> &str {
+        &self.run_id
+    }
+
+    /// The `run_id` metadata entry for tables of this set.
+    pub fn metadata(&self) -> (String, String) {
+        ("run_id".to_string(), self.run_id.clone())
+    }
+
+    /// What opening found and fixed (stale locks cleared, debris removed, commits of
+    /// killed runs completed), one sentence each, for the caller to report.
+    pub fn notes(&self) -> &[String] {
+        &self.notes
+    }
+
+    /// Turns a failure to write the file `handle` into [`SweepError::Output`] naming its
+    /// final path and the operating system's reason, if an I/O error caused it (other
+    /// errors are returned unchanged).
+    pub fn write_error(&self, handle: usize, e: SweepError) -> SweepError {
+        match io_cause(&e) {
+            Some(reason) => SweepError::Output {
+                path: self.targets[handle].path.clone(),
+                reason,
+            },
+            None => e,
+        }
+    }
+
+    /// Writes `table` as the Parquet file `handle` with the key-value metadata `meta`;
+    /// errors name its final path. Returns the number of rows.
+    #[cfg(feature = "parquet")]
+    pub fn write_table(
+        &self,
+        handle: usize,
+        table: &crate::table::Table,
+        meta: &[(String, String)],
+    ) -> Result<usize> {
+        crate::table::write_parquet(self.staged(handle), table, meta)
+            .map_err(|e| self.write_error(handle, e))
+    }
+
+    /// Writes `bytes` as the file `handle` (a figure); errors name its final path.
+    pub fn write_file(&self, handle: usize, bytes: &[u8]) -> Result<()> {
+        let t = &self.targets[handle];
+        let fail = |e: std::io::Error| SweepError::Output {
+            path: t.path.clone(),
+            reason: crate::error::os_message(&e),
+        };
+        let mut f = File::create(&t.staged).map_err(fail)?;
+        f.write_all(bytes).map_err(fail)?;
+        f.sync_all().map_err(fail)
+    }
+
+    /// Commits every declared file: all of them must have been written. See the module
+    /// docs for the sequence.
+    pub fn commit(self) -> Result<()> {
+        for t in &self.targets {
+            let f = File::open(&t.staged).map_err(|e| {
+                SweepError::Internal(format!(
+                    "the output '{}' was not written ({})",
+                    t.path.display(),
+                    crate::error::os_message(&e)
+                ))
+            })?;
+            f.sync_all().map_err(|e| SweepError::Output {
+                path: t.path.clone(),
+                reason: crate::error::os_message(&e),
+            })?;
+        }
+        let committed = crate::provenance::now_rfc3339();
+        let command_line = crate::provenance::command_line();
+        for (di, d) in self.dirs.iter().enumerate() {
+            let mut m = Manifest::read(&d.dir);
+            m.version = 1;
+            let mut files = vec![];
+            for t in self.targets.iter().filter(|t| t.dir == di) {
+                let name = t.name.to_string_lossy().into_owned();
+                let bytes = fs::metadata(&t.staged).map(|m| m.len()).unwrap_or(0);
+                m.files.insert(
+                    name.clone(),
+                    ManifestFile {
+                        run: self.run_id.clone(),
+                        bytes,
+                    },
+                );
+                files.push(name);
+            }
+            m.runs.insert(
+                self.run_id.clone(),
+                ManifestRun {
+                    command: self.command.clone(),
+                    command_line: command_line.clone(),
+                    committed: committed.clone(),
+                    tool_version: format!(
+                        "{} ({})",
+                        crate::provenance::VERSION,
+                        crate::provenance::GIT_COMMIT
+                    ),
+                    files,
+                },
+            );
+            // runs whose files have all been replaced are forgotten
+            let owners: std::collections::BTreeSet<&String> =
+                m.files.values().map(|f| &f.run).collect();
+            m.runs.retain(|id, _| owners.contains(id));
+            let owned = &m.files;
+            for (id, r) in m.runs.iter_mut() {
+                r.files
+                    .retain(|f| owned.get(f).is_some_and(|e| &e.run == id));
+            }
+            let text = serde_json::to_string_pretty(&m)
+                .map_err(|e| SweepError::Internal(format!("manifest: {e}")))?;
+            write_synced(&d.stage.join(MANIFEST_FILE), text.as_bytes(), &d.dir)?;
+        }
+        // every folder's staging is complete before anything moves
+        for d in &self.dirs {
+            write_synced(&d.stage.join(COMMIT_MARKER), b"", &d.dir)?;
+            sync_dir(&d.stage)?;
+        }
+        for d in &self.dirs {
+            move_into_place(&d.stage, &d.dir)?;
+        }
+        Ok(())
+    }
+}
+
+/// The message of the first I/O error in `e`'s chain of sources.
+pub fn io_cause(e: &(dyn std::error::Error + 'static)) -> Option<String> {
+    let mut cur = Some(e);
+    while let Some(c) = cur {
+        if let Some(io) = c.downcast_ref::<std::io::Error>() {
+            return Some(crate::error::os_message(io));
+        }
+        cur = c.source();
+    }
+    None
+}
+
+fn write_synced(path: &Path, bytes: &[u8], dir: &Path) -> Result<()> {
+    let fail = |e: std::io::Error| SweepError::Output {
+        path: dir.join(path.file_name().unwrap_or_default()),
+        reason: crate::error::os_message(&e),
+    };
+    let mut f = File::create(path).map_err(fail)?;
+    f.write_all(bytes).and_then(|()| f.sync_all()).map_err(fail)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn temp(tag: &str) -> PathBuf {
+        let d = std::env::temp_dir().join(format!(
+            "kirchhoff-output-{tag}-{}-{}",
+            std::process::id(),
+            SEQ.fetch_add(1, Ordering::Relaxed)
+        ));
+        let _ = fs::remove_dir_all(&d);
+        fs::create_dir_all(&d).unwrap();
+        d
+    }
+
+    fn names(dir: &Path) -> Vec<String> {
+        let mut v: Vec<String> = fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    }
+
+    #[test]
+    fn a_set_dropped_without_commit_leaves_nothing() {
+        let d = temp("drop");
+        let mut plan = OutputPlan::new("test");
+        let a = plan
+            .file_in(&d.join("new/deeper"), "a.txt", "--out")
+            .unwrap();
+        let set = plan.open().unwrap();
+        set.write_file(a, b"x").unwrap();
+        assert!(d.join("new/deeper").is_dir());
+        drop(set);
+        assert_eq!(
+            names(&d),
+            Vec::<String>::new(),
+            "created folders removed again"
+        );
+        fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[test]
+    fn a_commit_moves_every_file_and_writes_the_manifest() {
+        let d = temp("commit");
+        fs::write(d.join("a.txt"), b"old").unwrap();
+        let mut plan = OutputPlan::new("test");
+        let a = plan.file(&d.join("a.txt"), "--out").unwrap();
+        let b = plan.file(&d.join("b.txt"), "--plot").unwrap();
+        let set = plan.open().unwrap();
+        set.write_file(a, b"new a").unwrap();
+        set.write_file(b, b"new b").unwrap();
+        // before the commit, the old file is in place
+        assert_eq!(fs::read(d.join("a.txt")).unwrap(), b"old");
+        let id = set.run_id().to_string();
+        set.commit().unwrap();
+        assert_eq!(names(&d), ["a.txt", "b.txt", MANIFEST_FILE]);
+        assert_eq!(fs::read(d.join("a.txt")).unwrap(), b"new a");
+        let m = Manifest::read(&d);
+        assert_eq!(m.files["b.txt"].run, id);
+        assert_eq!(m.files["b.txt"].bytes, 5);
+        assert_eq!(m.runs[&id].files, ["a.txt", "b.txt"]);
+        fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[test]
+    fn a_missing_output_is_an_internal_error_at_commit() {
+        let d = temp("missing");
+        let mut plan = OutputPlan::new("test");
+        plan.file(&d.join("a.txt"), "--out").unwrap();
+        let set = plan.open().unwrap();
+        assert!(matches!(set.commit(), Err(SweepError::Internal(_))));
+        assert_eq!(names(&d), Vec::<String>::new());
+        fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[test]
+    fn a_held_lock_refuses_a_second_set_naming_the_holder() {
+        let d = temp("lock");
+        let mut p1 = OutputPlan::new("first");
+        p1.file(&d.join("a.txt"), "--out").unwrap();
+        let held = p1.open().unwrap();
+        let mut p2 = OutputPlan::new("second");
+        p2.file(&d.join("b.txt"), "--out").unwrap();
+        match p2.open() {
+            Err(SweepError::Busy { holder, .. }) => {
+                assert!(
+                    holder.contains(&format!("pid {}", std::process::id())),
+                    "{holder}"
+                );
+                assert!(holder.contains("`kirchhoff first`"), "{holder}");
+            }
+            other => panic!("expected Busy, got {other:?}"),
+        }
+        drop(held);
+        let mut p3 = OutputPlan::new("third");
+        p3.file(&d.join("b.txt"), "--out").unwrap();
+        let s = p3.open().unwrap();
+        assert!(s.notes().is_empty(), "{:?}", s.notes());
+        drop(s);
+        fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[test]
+    fn a_commit_begun_by_a_killed_run_is_completed_by_the_next() {
+        // what a run killed between its COMMIT marker and its last rename leaves
+        let d = temp("replay");
+        fs::write(d.join("a.txt"), b"old a").unwrap();
+        let stage = d.join(format!("{STAGE_PREFIX}999999-0"));
+        fs::create_dir(&stage).unwrap();
+        fs::write(stage.join("b.txt"), b"new b").unwrap();
+        fs::write(stage.join(MANIFEST_FILE), b"{}").unwrap();
+        fs::write(stage.join(COMMIT_MARKER), b"").unwrap();
+        fs::write(d.join("b.txt.unrelated"), b"kept").unwrap();
+        // an unfinished stage and a temporary file are removed instead
+        let unfinished = d.join(format!("{STAGE_PREFIX}999998-0"));
+        fs::create_dir(&unfinished).unwrap();
+        fs::write(unfinished.join("a.txt"), b"half").unwrap();
+        fs::write(d.join(format!("{TEMP_PREFIX}999998-0")), b"half").unwrap();
+        let mut plan = OutputPlan::new("test");
+        plan.file(&d.join("c.txt"), "--out").unwrap();
+        let set = plan.open().unwrap();
+        assert_eq!(set.notes().len(), 2, "{:?}", set.notes());
+        drop(set);
+        assert_eq!(
+            names(&d),
+            ["a.txt", "b.txt", "b.txt.unrelated", MANIFEST_FILE]
+        );
+        assert_eq!(fs::read(d.join("a.txt")).unwrap(), b"old a");
+        assert_eq!(fs::read(d.join("b.txt")).unwrap(), b"new b");
+        fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[test]
+    fn legacy_temporaries_are_recognised() {
+        assert_eq!(legacy_temp_pid(".stability.parquet.tmp-4242"), Some(4242));
+        assert_eq!(legacy_temp_pid(".zones.svg.tmp-77.tmp-77.svg"), Some(77));
+        assert_eq!(legacy_temp_pid("stability.parquet.tmp-4242"), None);
+        assert_eq!(legacy_temp_pid(".notes.tmp-x"), None);
+    }
+
+    #[test]
+    fn os_messages_lose_the_error_number() {
+        let e = std::io::Error::from_raw_os_error(28);
+        assert_eq!(crate::error::os_message(&e), "No space left on device");
+    }
+}
