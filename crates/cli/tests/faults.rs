@@ -256,6 +256,37 @@ fn fault_signals_during_an_ensemble_keep_the_previous_set() {
 }
 
 #[test]
+fn fault_signals_during_a_trajectory_keep_the_previous_table_and_figure() {
+    // one integration that cannot stop half-way: the signal watcher removes what is
+    // staged and exits at once
+    let dir = TempDir::new("sig-traj");
+    std::fs::create_dir(dir.path().join("out")).unwrap();
+    let args = |t_end: &str, samples: &str| -> Vec<String> {
+        [
+            "trajectory",
+            "--figure",
+            "tcflipreg",
+            "--t-end",
+            t_end,
+            "--samples",
+            samples,
+            "--out",
+            "out/t.parquet",
+            "--plot",
+            "out/t.png",
+        ]
+        .iter()
+        .map(|s| s.to_string())
+        .collect()
+    };
+    let long = args("50000", "2000000");
+    let short = args("1", "11");
+    let long: Vec<&str> = long.iter().map(String::as_str).collect();
+    let short: Vec<&str> = short.iter().map(String::as_str).collect();
+    interrupt_all_ways(dir.path(), "out", &long, &short, 4);
+}
+
+#[test]
 fn fault_a_second_run_into_the_same_folder_is_refused_naming_the_first() {
     let dir = TempDir::new("lock");
     let long = sweep_spec(dir.path(), "long", 400_000, "out");

@@ -32,6 +32,7 @@ use std::ffi::OsString;
 use std::fs::{self, File, OpenOptions};
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 /// The lock file of an output folder.
@@ -46,6 +47,51 @@ pub const TEMP_PREFIX: &str = ".kirchhoff-tmp-";
 const COMMIT_MARKER: &str = "COMMIT";
 
 static SEQ: AtomicU64 = AtomicU64::new(0);
+
+/// The staging folders and locks of this process's open sets, for [`abandon_all`]; a
+/// commit holds the mutex for its whole sequence, so an abandon never cuts one in half.
+static OPEN: Mutex<Vec<Registered>> = Mutex::new(Vec::new());
+
+/// An open folder of a set: its staging folder, its lock file, whether it is committed.
+struct Registered {
+    stage: PathBuf,
+    lock: PathBuf,
+    committed: bool,
+}
+
+fn open_sets() -> std::sync::MutexGuard<'static, Vec<Registered>> {
+    OPEN.lock().unwrap_or_else(|p| p.into_inner())
+}
+
+/// What [`abandon_all`] found.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Abandoned {
+    /// Output folders whose staged files were removed (nothing written there).
+    pub removed: usize,
+    /// Output folders whose set had already been committed.
+    pub committed: usize,
+}
+
+/// Removes the staging folders and lock files of every set this process has open (after
+/// any commit in progress has finished), for a process about to exit at once (a signal
+/// during work that cannot stop between batches). The sets themselves are not usable
+/// afterwards; the caller exits.
+pub fn abandon_all() -> Abandoned {
+    let mut open = open_sets();
+    let mut found = Abandoned::default();
+    for r in open.drain(..) {
+        if r.committed {
+            found.committed += 1;
+        } else {
+            let _ = fs::remove_dir_all(&r.stage);
+            found.removed += 1;
+        }
+        let _ = fs::remove_file(&r.lock);
+    }
+    // (kept locked: no set may start committing before the process exits)
+    std::mem::forget(open);
+    found
+}
 
 /// One declared output file.
 #[derive(Clone, Debug)]
@@ -394,6 +440,11 @@ impl FolderStage {
                 crate::error::os_message(&e)
             ))
         })?;
+        open_sets().push(Registered {
+            stage: stage.clone(),
+            lock: dir.join(LOCK_FILE),
+            committed: false,
+        });
         me.stage = stage;
         Ok(me)
     }
@@ -401,6 +452,7 @@ impl FolderStage {
 
 impl Drop for FolderStage {
     fn drop(&mut self) {
+        open_sets().retain(|r| r.stage != self.stage);
         if !self.stage.as_os_str().is_empty() {
             let _ = fs::remove_dir_all(&self.stage);
         }
@@ -735,6 +787,7 @@ impl OutputSet {
     /// Commits every declared file: all of them must have been written. See the module
     /// docs for the sequence.
     pub fn commit(self) -> Result<()> {
+        let mut registry = open_sets();
         for t in &self.targets {
             let f = File::open(&t.staged).map_err(|e| {
                 SweepError::Internal(format!(
@@ -800,7 +853,11 @@ impl OutputSet {
         }
         for d in &self.dirs {
             move_into_place(&d.stage, &d.dir)?;
+            for r in registry.iter_mut().filter(|r| r.stage == d.stage) {
+                r.committed = true;
+            }
         }
+        drop(registry);
         Ok(())
     }
 }

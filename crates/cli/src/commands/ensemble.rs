@@ -34,6 +34,7 @@ pub struct Args {
 
 /// Runs `kirchhoff ensemble`.
 pub fn run(args: Args) -> Result<()> {
+    crate::signals::graceful();
     let text = std::fs::read_to_string(&args.spec)
         .map_err(|e| usage(format!("SPEC: cannot read '{}': {e}", args.spec.display())))?;
     let spec = parse_spec(&args.spec, &text)?;

@@ -25,6 +25,7 @@ pub struct Args {
 
 /// Runs `kirchhoff sweep`.
 pub fn run(args: Args) -> Result<()> {
+    crate::signals::graceful();
     check_threads(args.threads.threads)?;
     let spec = SpecFile::read(&args.spec)?;
     let plan = Plan::from_spec(&spec, args.out.clone())?;

@@ -56,6 +56,7 @@ pub fn print_zones(map: &ZoneMap, ms: Option<f64>) {
 
 /// Runs `kirchhoff zones`.
 pub fn run(args: Args) -> Result<()> {
+    crate::signals::graceful();
     check_threads(args.threads.threads)?;
     let spec = match &args.spec {
         Some(p) => SpecFile::read(p)?,
