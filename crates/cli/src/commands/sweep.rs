@@ -38,8 +38,14 @@ pub fn run(args: Args) -> Result<()> {
             )
             .into());
     }
+    // errors name where the folder came from: the flag, or the spec's key
+    let out_arg = if args.out.is_some() {
+        "--out"
+    } else {
+        "the spec's output.dir"
+    };
     let mut outputs = OutputPlan::new("sweep");
-    let h = outputs.file_in(&plan.out_dir, "stability.parquet", "--out")?;
+    let h = outputs.file_in(&plan.out_dir, "stability.parquet", out_arg)?;
     let set = crate::args::open_outputs(outputs)?;
     let mut meta = plan_metadata(&spec, &plan);
     meta.push(set.metadata());

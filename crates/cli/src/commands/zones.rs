@@ -110,16 +110,22 @@ pub fn run(args: Args) -> Result<()> {
             .into());
     }
     let dir = &plan.out_dir;
+    // errors name where the folder came from: the flag, or the spec's key
+    let out_arg = if args.out.is_some() {
+        "--out"
+    } else {
+        "the spec's output.dir"
+    };
     let mut outputs = OutputPlan::new("zones");
-    let h_sweep = outputs.file_in(dir, "stability.parquet", "--out")?;
-    let h_bounds = outputs.file_in(dir, "zone-boundaries.parquet", "--out")?;
-    let h_zones = outputs.file_in(dir, "zones.parquet", "--out")?;
+    let h_sweep = outputs.file_in(dir, "stability.parquet", out_arg)?;
+    let h_bounds = outputs.file_in(dir, "zone-boundaries.parquet", out_arg)?;
+    let h_zones = outputs.file_in(dir, "zones.parquet", out_arg)?;
     let h_figs = if args.no_plot {
         None
     } else {
         Some((
-            outputs.file_in(dir, "zones.svg", "--out")?,
-            outputs.file_in(dir, "zones.png", "--out")?,
+            outputs.file_in(dir, "zones.svg", out_arg)?,
+            outputs.file_in(dir, "zones.png", out_arg)?,
         ))
     };
     let set = crate::args::open_outputs(outputs)?;
