@@ -2,7 +2,12 @@
 //! carries its location (file, line, column, key) as data, an argument error names the
 //! argument; [`SweepError::is_usage`] tells the two apart from failures of the machine
 //! (I/O, encoding, a thread pool that cannot start).
+//!
+//! Messages are one line whatever the input: user values are shown with their control
+//! characters escaped ([`escape`]), and numbers in their shortest round-trip form
+//! ([`Num`]: `1e-300`, not three hundred decimals).
 
+use std::borrow::Cow;
 use std::fmt;
 use std::path::PathBuf;
 
@@ -21,9 +26,10 @@ pub struct SpecLocation {
 
 impl fmt::Display for SpecLocation {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}:{}:{}:", self.file.display(), self.line, self.column)?;
+        let file = self.file.display().to_string();
+        write!(f, "{}:{}:{}:", escape(&file), self.line, self.column)?;
         if let Some(k) = &self.key {
-            write!(f, " key `{k}`:")?;
+            write!(f, " key `{}`:", escape(k))?;
         }
         Ok(())
     }
@@ -34,7 +40,7 @@ impl fmt::Display for SpecLocation {
 #[non_exhaustive]
 pub enum SweepError {
     /// A spec that cannot be parsed or planned, located in its file.
-    #[error("{location} {message}")]
+    #[error("{location} {}", escape(message))]
     Spec {
         /// Where.
         location: SpecLocation,
@@ -42,10 +48,21 @@ pub enum SweepError {
         message: String,
     },
     /// A bad argument; the message starts with the argument's name.
-    #[error("{0}")]
+    #[error("{}", escape(.0))]
     Usage(String),
-    /// A file operation failed (the context names the path).
-    #[error("{context}")]
+    /// A bad value of an argument the caller supplies (a spec file, a figure preset, a
+    /// thread count), named neutrally: a front end shows `name` its own way (the command
+    /// line as `SPEC`, `--figure`, `--threads`).
+    #[error("{name}: {}", escape(message))]
+    Argument {
+        /// The argument, e.g. `spec`, `figure`, `threads`.
+        name: &'static str,
+        /// What is wrong and what is allowed.
+        message: String,
+    },
+    /// A file operation failed: the context names the path, the source says why (shown
+    /// once, by whoever prints the error chain).
+    #[error("{}", escape(context))]
     Io {
         /// What was being done, with the path.
         context: String,
@@ -77,14 +94,17 @@ pub enum SweepError {
     #[error(transparent)]
     ThreadPool(#[from] rayon::ThreadPoolBuildError),
     /// A worker thread panicked (a bug: please report it).
-    #[error("internal error: {0}")]
+    #[error("internal error: {}", escape(.0))]
     Internal(String),
 }
 
 impl SweepError {
     /// Whether this is bad input (exit code 2 at the command line) rather than a failure.
     pub fn is_usage(&self) -> bool {
-        matches!(self, SweepError::Spec { .. } | SweepError::Usage(_))
+        matches!(
+            self,
+            SweepError::Spec { .. } | SweepError::Usage(_) | SweepError::Argument { .. }
+        )
     }
 
     /// A spec error at `(line, column)` of `file`, naming `key` when known.
@@ -105,11 +125,71 @@ impl SweepError {
         }
     }
 
+    /// This error, met while writing the table at `path`: a Parquet error that is an I/O
+    /// failure underneath (a full disk, a lost mount) becomes an [`SweepError::Io`]
+    /// naming the path once (Parquet's own message, `External: …`, only repeats its
+    /// source); every other error is returned as it is.
+    #[cfg(feature = "parquet")]
+    pub fn while_writing(self, path: &std::path::Path) -> Self {
+        match self {
+            SweepError::Parquet(parquet::errors::ParquetError::External(b)) => {
+                match b.downcast::<std::io::Error>() {
+                    Ok(io) => SweepError::io(format!("cannot write '{}'", path.display()), *io),
+                    Err(b) => SweepError::Parquet(parquet::errors::ParquetError::External(b)),
+                }
+            }
+            e => e,
+        }
+    }
+
     /// A file operation error with its context.
     pub fn io(context: impl Into<String>, source: std::io::Error) -> Self {
         SweepError::Io {
             context: context.into(),
             source,
+        }
+    }
+}
+
+/// A bad value of the argument `name` (see [`SweepError::Argument`]).
+pub fn argument(name: &'static str, msg: impl Into<String>) -> SweepError {
+    SweepError::Argument {
+        name,
+        message: msg.into(),
+    }
+}
+
+/// `s` with its control characters escaped (`\n`, `\r`, `\t`, `\u{1b}`, …) so that a
+/// message quoting it stays on one line; borrowed when there is nothing to escape.
+pub fn escape(s: &str) -> Cow<'_, str> {
+    if !s.chars().any(char::is_control) {
+        return Cow::Borrowed(s);
+    }
+    let mut out = String::with_capacity(s.len() + 8);
+    for c in s.chars() {
+        match c {
+            '\n' => out.push_str("\\n"),
+            '\r' => out.push_str("\\r"),
+            '\t' => out.push_str("\\t"),
+            c if c.is_control() => out.push_str(&format!("\\u{{{:x}}}", c as u32)),
+            c => out.push(c),
+        }
+    }
+    Cow::Owned(out)
+}
+
+/// A number as messages show it: its shortest round-trip form, in scientific notation
+/// when it is very small or very large (`0.8`, `-2`, `1e-300`, `1.7e308`, `NaN`, `inf`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Num(pub f64);
+
+impl fmt::Display for Num {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let a = self.0.abs();
+        if a == 0.0 || !a.is_finite() || (1e-4..1e16).contains(&a) {
+            write!(f, "{}", self.0)
+        } else {
+            write!(f, "{:e}", self.0)
         }
     }
 }
@@ -121,3 +201,56 @@ pub fn usage(msg: impl Into<String>) -> SweepError {
 
 /// Results of the engine library.
 pub type Result<T, E = SweepError> = std::result::Result<T, E>;
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_are_short_and_round_trip() {
+        for (v, shown) in [
+            (0.8, "0.8"),
+            (-2.0, "-2"),
+            (0.0, "0"),
+            (-0.0, "-0"),
+            (1e-300, "1e-300"),
+            (-1e-300, "-1e-300"),
+            (1.7e308, "1.7e308"),
+            (123456.5, "123456.5"),
+            (5e-324, "5e-324"),
+            (f64::NAN, "NaN"),
+            (f64::NEG_INFINITY, "-inf"),
+        ] {
+            assert_eq!(Num(v).to_string(), shown);
+        }
+        for v in [
+            0.1 + 0.2,
+            1e-5 / 3.0,
+            2.0f64.sqrt() * 1e20,
+            f64::MIN_POSITIVE,
+        ] {
+            assert_eq!(Num(v).to_string().parse::<f64>().unwrap(), v);
+        }
+    }
+
+    #[test]
+    fn messages_stay_on_one_line() {
+        assert_eq!(escape("a\nb\tc\r\u{1b}[0m"), "a\\nb\\tc\\r\\u{1b}[0m");
+        assert!(matches!(escape("plain · ü"), Cow::Borrowed(_)));
+        let e = SweepError::spec(
+            std::path::Path::new("we\nird.toml"),
+            (1, 2),
+            Some("na\nme".into()),
+            "value 'x\ny' is bad",
+        );
+        assert_eq!(
+            e.to_string(),
+            "we\\nird.toml:1:2: key `na\\nme`: value 'x\\ny' is bad"
+        );
+        assert_eq!(usage("--p: 'a\nb'").to_string(), "--p: 'a\\nb'");
+        assert_eq!(
+            argument("threads", "5000\n").to_string(),
+            "threads: 5000\\n"
+        );
+    }
+}

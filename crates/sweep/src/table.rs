@@ -298,7 +298,7 @@ mod sink {
                 Ok(p) => p,
                 Err(e) => {
                     let _ = std::fs::remove_file(&tmp);
-                    return Err(e.into());
+                    return Err(SweepError::from(e).while_writing(path));
                 }
             };
             Ok(Self {
@@ -320,6 +320,10 @@ mod sink {
         /// row group (a column per task), which is closed once it has
         /// `ROW_GROUP_ROWS` rows.
         pub fn write(&mut self, t: &Table) -> Result<()> {
+            self.write_batch(t).map_err(|e| e.while_writing(&self.path))
+        }
+
+        fn write_batch(&mut self, t: &Table) -> Result<()> {
             let cols: Vec<ArrayRef> = t.fields.iter().map(|f| array(&f.data)).collect();
             let batch = RecordBatch::try_new(self.schema.clone(), cols)?;
             let n = batch.num_rows();
@@ -374,9 +378,11 @@ mod sink {
 
         /// Closes the file and renames it into place; returns the number of rows.
         pub fn finish(mut self) -> Result<usize> {
-            self.close_row_group()?;
+            let path = self.path.clone();
+            self.close_row_group().map_err(|e| e.while_writing(&path))?;
             let w = self.writer.take().expect("finish once");
-            w.close()?;
+            w.close()
+                .map_err(|e| SweepError::from(e).while_writing(&path))?;
             std::fs::rename(&self.tmp, &self.path).map_err(|e| {
                 SweepError::io(format!("cannot rename into '{}'", self.path.display()), e)
             })?;
