@@ -242,7 +242,13 @@ impl KeyError {
 
 impl fmt::Display for KeyError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "key `{}`: {}", self.shown_key(), self.message)
+        let key = self.shown_key();
+        write!(
+            f,
+            "key `{}`: {}",
+            crate::error::escape(&key),
+            crate::error::escape(&self.message)
+        )
     }
 }
 
@@ -252,6 +258,14 @@ impl From<KeyError> for SweepError {
     fn from(e: KeyError) -> Self {
         SweepError::Usage(e.to_string())
     }
+}
+
+/// The text of the spec file at `path`; a file that cannot be read (missing, a folder,
+/// not UTF-8) is a bad value of the argument `spec`.
+pub fn read_spec(path: &Path) -> Result<String, SweepError> {
+    std::fs::read_to_string(path).map_err(|e| {
+        crate::error::argument("spec", format!("cannot read '{}': {e}", path.display()))
+    })
 }
 
 /// 1-based line and column of a byte offset.
@@ -265,24 +279,72 @@ pub(crate) fn line_col(text: &str, offset: usize) -> (usize, usize) {
     (line, col)
 }
 
-/// The key on the line containing `offset` (text before `=`), if any.
+/// The part of a spec line before its comment (a `#` outside a string), trimmed.
+fn code_of(line: &str) -> &str {
+    let mut quote: Option<char> = None;
+    for (n, c) in line.char_indices() {
+        match (quote, c) {
+            (None, '#') => return line[..n].trim(),
+            (None, '"' | '\'') => quote = Some(c),
+            (Some(q), c) if c == q => quote = None,
+            _ => {}
+        }
+    }
+    line.trim()
+}
+
+/// The key assigned on a line of code (`key = …`, `a.b = …`), if it is one: a comment,
+/// a table header or a value's continuation line is not a key.
+fn assigned_key(code: &str) -> Option<&str> {
+    let (k, _) = code.split_once('=')?;
+    let k = k.trim();
+    let bare = |c: char| c.is_ascii_alphanumeric() || "_-. \t\"'".contains(c);
+    (!k.is_empty() && !k.starts_with('[') && k.chars().all(bare)).then_some(k)
+}
+
+/// The key on the line containing `offset` (text before `=`, outside a comment), if any.
 fn key_at(text: &str, offset: usize) -> Option<String> {
     let start = text[..offset.min(text.len())]
         .rfind('\n')
         .map_or(0, |p| p + 1);
     let line = text[start..].lines().next().unwrap_or("");
-    let (k, _) = line.split_once('=')?;
-    let k = k.trim();
-    (!k.is_empty() && !k.starts_with('[')).then(|| k.to_string())
+    assigned_key(code_of(line)).map(str::to_string)
+}
+
+/// The byte offset of the line assigning `key` in `table` (`None`: the top level, before
+/// the first header), of the dotted `table.key = …` at the top level, or of the header
+/// `[table.key]`. Comments and
+/// headers inside comments are skipped; the search ends at the table's end.
+fn find_key(text: &str, table: Option<&str>, key: &str) -> Option<usize> {
+    let dotted = table.map(|t| format!("{t}.{key}"));
+    let mut current: Option<&str> = None;
+    let mut offset = 0;
+    for line in text.split_inclusive('\n') {
+        let code = code_of(line);
+        if code.starts_with('[') {
+            let name = code.trim_matches(|c| c == '[' || c == ']').trim();
+            if dotted.as_deref() == Some(name) {
+                // the key given as a table of its own, `[body.a]`
+                return Some(offset + line.len() - line.trim_start().len());
+            }
+            current = Some(name);
+        } else if let Some(k) = assigned_key(code) {
+            let here = (current == table && k == key)
+                || (current.is_none() && dotted.as_deref() == Some(k));
+            if here {
+                return Some(offset + line.len() - line.trim_start().len());
+            }
+        }
+        offset += line.len();
+    }
+    None
 }
 
 impl SpecFile {
-    /// Reads and parses a spec; errors are usage errors with file:line:column and key.
+    /// Reads and parses a spec; errors are usage errors with file:line:column and key
+    /// (a file that cannot be read is the argument `spec`, see [`read_spec`]).
     pub fn read(path: &Path) -> Result<Self, SweepError> {
-        let text = std::fs::read_to_string(path).map_err(|e| {
-            crate::error::usage(format!("SPEC: cannot read '{}': {e}", path.display()))
-        })?;
-        Self::parse(path, text)
+        Self::parse(path, read_spec(path)?)
     }
 
     /// Parses spec text (see [`SpecFile::read`]).
@@ -312,9 +374,9 @@ impl SpecFile {
     }
 }
 
-/// A usage error located at `key` in the spec `text` read from `path`: the first line
-/// that starts with `key =` after the header `[table]`, or, for `table = None`, before
-/// the first table header (where TOML's top-level keys are); `1:1` if there is none.
+/// A usage error located at `key` in the spec `text` read from `path`: the line that
+/// assigns `key` in the table `[table]`, or, for `table = None`, at the top level before
+/// the first table header (comments skipped); `1:1` if there is none.
 pub fn locate(
     path: &Path,
     text: &str,
@@ -322,29 +384,7 @@ pub fn locate(
     key: &str,
     msg: impl fmt::Display,
 ) -> SweepError {
-    let (start, end) = match table {
-        Some(t) => (text.find(&format!("[{t}]")).unwrap_or(0), text.len()),
-        None => {
-            let mut offset = 0;
-            let mut end = text.len();
-            for line in text.split_inclusive('\n') {
-                if line.trim_start().starts_with('[') {
-                    end = offset;
-                    break;
-                }
-                offset += line.len();
-            }
-            (0, end)
-        }
-    };
-    let pos = text[start..end]
-        .match_indices(key)
-        .map(|(p, _)| start + p)
-        .find(|&p| {
-            let rest = text[p + key.len()..].trim_start();
-            let line_start = text[..p].rfind('\n').map_or(0, |q| q + 1);
-            rest.starts_with('=') && text[line_start..p].trim().is_empty()
-        });
+    let pos = find_key(text, table, key);
     let shown = match table {
         Some(t) => format!("{t}.{key}"),
         None => key.to_string(),
@@ -368,7 +408,7 @@ pub fn parse_toml<T: serde::de::DeserializeOwned>(
         let ((line, column), key) = match e.span() {
             Some(s) => (
                 line_col(text, s.start),
-                unknown_key(&msg).or_else(|| key_at(text, s.start)),
+                named_key(&msg).or_else(|| key_at(text, s.start)),
             ),
             None => ((1, 1), None),
         };
@@ -398,9 +438,11 @@ impl BodySpec {
     }
 }
 
-/// The key named in an "unknown field `x`" message.
-fn unknown_key(msg: &str) -> Option<String> {
-    let rest = msg.strip_prefix("unknown field `")?;
+/// The key named in an "unknown field `x`" or "missing field `x`" message.
+fn named_key(msg: &str) -> Option<String> {
+    let rest = msg
+        .strip_prefix("unknown field `")
+        .or_else(|| msg.strip_prefix("missing field `"))?;
     Some(rest.split('`').next()?.to_string())
 }
 
@@ -432,5 +474,44 @@ mod tests {
         let e = err("energy = \"high\"\n");
         assert!(e.starts_with("s.toml:1:10: key `energy`:"), "{e}");
         assert_eq!(e.lines().count(), 1);
+    }
+
+    #[test]
+    fn regress_comments_are_not_keys() {
+        // issue 11, class 10: a missing field was blamed on the first line, a comment
+        let e = parse_toml::<crate::ensemble::EnsembleSpec>(
+            Path::new("s.toml"),
+            "# An ensemble (P·P = 4): a comment\nrtol = 1e-10\n",
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            e.starts_with("s.toml:1:1: key `t_end`: missing field `t_end`"),
+            "{e}"
+        );
+        let text = "# see [body] below; a = 1\n[ratio]\n# a = 2\nvalues = [1.0] # a = 3\n\
+                    [body]\n  # a = 4\n  a = -1 # a = 5\n[zones]\nmin_width = 1\n";
+        let at = |table, key| {
+            locate(Path::new("s.toml"), text, table, key, "bad")
+                .to_string()
+                .split(" key")
+                .next()
+                .unwrap()
+                .to_string()
+        };
+        assert_eq!(at(Some("body"), "a"), "s.toml:7:3:");
+        assert_eq!(at(Some("ratio"), "values"), "s.toml:4:1:");
+        // a key of another table is not found in this one
+        assert_eq!(at(Some("ratio"), "min_width"), "s.toml:1:1:");
+        assert_eq!(at(None, "a"), "s.toml:1:1:");
+        // dotted keys at the top level and sub-tables of the key
+        let text = "body.b = 2\n[body.a]\nlinspace = [1.0, 2.0, 3]\n";
+        let shown = locate(Path::new("s.toml"), text, Some("body"), "b", "x").to_string();
+        assert!(shown.starts_with("s.toml:1:1: key `body.b`"), "{shown}");
+        let shown = locate(Path::new("s.toml"), text, Some("body"), "a", "x").to_string();
+        assert!(shown.starts_with("s.toml:2:1: key `body.a`"), "{shown}");
+        // a '#' inside a string is not a comment
+        assert_eq!(key_at("name = \"a#b\" # c = 1\n", 3).as_deref(), Some("name"));
+        assert_eq!(key_at("  # c = 1\n", 3), None);
     }
 }
