@@ -44,7 +44,7 @@
 //! whose targets cannot be reached becomes a row with `status = "failed"` and the
 //! reason in `error`.
 
-use crate::error::{Result, SweepError};
+use crate::error::{Num, Result, SweepError};
 use crate::ic::{Slot, build_problem, parse_slots, parse_vec3};
 use crate::plan::{body_grid, expand};
 use crate::progress::Progress;
@@ -402,13 +402,13 @@ impl EnsembleSpec {
         if !(self.t_end.is_finite() && self.t_end > 0.0) {
             return Err(bad(
                 "t_end",
-                format!("must be finite and > 0, got {}", self.t_end),
+                format!("must be finite and > 0, got {}", Num(self.t_end)),
             ));
         }
         if !(self.rtol.is_finite() && (1e-14..=1e-3).contains(&self.rtol)) {
             return Err(bad(
                 "rtol",
-                format!("must be between 1e-14 and 1e-3, got {}", self.rtol),
+                format!("must be between 1e-14 and 1e-3, got {}", Num(self.rtol)),
             ));
         }
         if !(2..=10_000_000).contains(&self.samples) {
@@ -422,7 +422,7 @@ impl EnsembleSpec {
         {
             return Err(bad(
                 "lyapunov_t_end",
-                format!("must be finite and > 0, got {t}"),
+                format!("must be finite and > 0, got {}", Num(t)),
             ));
         }
         let lt = self.lyapunov_t_end.unwrap_or(self.t_end);
@@ -434,7 +434,7 @@ impl EnsembleSpec {
                 "lyapunov_interval",
                 format!(
                     "must be > 0 with at most 1e8 renormalisations, got {}",
-                    self.lyapunov_interval
+                    Num(self.lyapunov_interval)
                 ),
             ));
         }

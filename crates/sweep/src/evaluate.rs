@@ -1,7 +1,7 @@
 //! Evaluation of plan points in parallel (rayon, input order kept): the rows of the
 //! stability table.
 
-use crate::error::{SweepError, usage};
+use crate::error::SweepError;
 use crate::plan::{Plan, Point};
 use crate::progress::Progress;
 use kirchhoff_dynamics::planar::{Family, Mode};
@@ -242,12 +242,14 @@ pub fn with_threads<T: Send>(
     Ok(pool.install(f))
 }
 
-/// `--threads` must be 0 (all cores) or at most 4096.
+/// The thread count must be 0 (all cores) or at most 4096; the error is the argument
+/// `threads`.
 pub fn check_threads(threads: usize) -> Result<(), SweepError> {
     if threads > 4096 {
-        return Err(usage(format!(
-            "--threads: {threads}: allowed 0 (all cores) ..= 4096"
-        )));
+        return Err(crate::error::argument(
+            "threads",
+            format!("{threads}: allowed 0 (all cores) ..= 4096"),
+        ));
     }
     Ok(())
 }

@@ -1,6 +1,6 @@
 //! From a parsed spec to a validated plan of indexed points, before any work is done.
 
-use crate::error::SweepError;
+use crate::error::{Num, SweepError};
 use crate::spec::{BodySpec, Dim, GridSpec, KeyError, Modes, Spec, SpecFile};
 use kirchhoff_dynamics::planar::Mode;
 use kirchhoff_dynamics::{Body, Ellipsoid};
@@ -128,7 +128,7 @@ pub fn expand(table: &str, key: &str, g: &GridSpec) -> Result<Vec<f64>, KeyError
             return Err(KeyError::new(
                 Some(table),
                 key,
-                format!("value {x} is not finite"),
+                format!("value {} is not finite", Num(*x)),
             ));
         }
         v
@@ -155,7 +155,11 @@ fn check_range(table: &str, key: &str, a: f64, b: f64, n: u64, log: bool) -> Res
         return Err(KeyError::new(
             Some(table),
             key,
-            format!("start {a} must be below stop {b} (grids run upwards)"),
+            format!(
+                "start {} must be below stop {} (grids run upwards)",
+                Num(a),
+                Num(b)
+            ),
         ));
     }
     if log && a <= 0.0 {
@@ -171,7 +175,7 @@ fn positive(table: Option<&str>, key: &str, v: f64) -> Result<f64, KeyError> {
         Err(KeyError::new(
             table,
             key,
-            format!("{v}: must be a finite number > 0"),
+            format!("{}: must be a finite number > 0", Num(v)),
         ))
     }
 }
@@ -226,7 +230,7 @@ fn tolerance(key: &str, v: Option<f64>, default: f64, lo: f64, hi: f64) -> Resul
         Err(KeyError::new(
             Some("tolerances"),
             key,
-            format!("{v}: allowed {lo:e} ..= {hi:e}"),
+            format!("{}: allowed {lo:e} ..= {hi:e}", Num(v)),
         ))
     }
 }
@@ -380,7 +384,7 @@ impl Plan {
                 return Err(KeyError::new(
                     Some("ratio"),
                     "end_min",
-                    format!("{end_min}: allowed 1e-15 ..< 1e-2"),
+                    format!("{}: allowed 1e-15 ..< 1e-2", Num(end_min)),
                 ));
             }
             RatioGrid::Existence {
@@ -418,7 +422,7 @@ impl Plan {
                 return Err(KeyError::new(
                     Some("ratio"),
                     key,
-                    format!("ratio {x}: r = P·P/E must be > 0"),
+                    format!("ratio {}: r = P·P/E must be > 0", Num(*x)),
                 ));
             }
             // every ratio must be inside some mode's range for some body
@@ -438,7 +442,11 @@ impl Plan {
                 return Err(KeyError::new(
                     Some("ratio"),
                     key,
-                    format!("ratio {x} is outside every mode's range (0 < r < {hi})"),
+                    format!(
+                        "ratio {} is outside every mode's range (0 < r < {})",
+                        Num(*x),
+                        Num(hi)
+                    ),
                 ));
             }
             RatioGrid::Global(v)

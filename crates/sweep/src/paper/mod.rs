@@ -2,7 +2,7 @@
 //! initial conditions printed in its figure captions (the presets of `--figure`) and the
 //! default zone spec. The command line and the tests read them from here.
 
-use crate::error::{Result, usage};
+use crate::error::{Result, argument};
 use crate::spec::SpecFile;
 use kirchhoff_dynamics::State;
 use serde::Deserialize;
@@ -116,7 +116,7 @@ pub fn presets() -> &'static [Preset] {
 
 /// The preset named `NAME[:LABEL]` (figure label, then the curve label normalised as
 /// in [`normalize`]; a unique substring of the label is enough; the label may be
-/// omitted when the figure has one initial condition).
+/// omitted when the figure has one initial condition). Errors are the argument `figure`.
 pub fn find_preset(spec: &str) -> Result<&'static Preset> {
     let (fig, label) = match spec.split_once(':') {
         Some((f, l)) => (f.trim(), Some(normalize(l))),
@@ -130,10 +130,13 @@ pub fn find_preset(spec: &str) -> Result<&'static Preset> {
     if of_fig.is_empty() {
         let mut figs: Vec<&str> = all.iter().map(|p| p.figure.as_str()).collect();
         figs.dedup();
-        return Err(usage(format!(
-            "--figure: unknown figure '{fig}'; the captions have: {}",
-            figs.join(", ")
-        )));
+        return Err(argument(
+            "figure",
+            format!(
+                "unknown figure '{fig}'; the captions have: {}",
+                figs.join(", ")
+            ),
+        ));
     }
     let labels = || {
         of_fig
@@ -144,11 +147,14 @@ pub fn find_preset(spec: &str) -> Result<&'static Preset> {
     };
     match label {
         None if of_fig.len() == 1 => Ok(of_fig[0]),
-        None => Err(usage(format!(
-            "--figure: {fig} has {} initial conditions: use {fig}:LABEL with LABEL one of {}",
-            of_fig.len(),
-            labels()
-        ))),
+        None => Err(argument(
+            "figure",
+            format!(
+                "{fig} has {} initial conditions: use {fig}:LABEL with LABEL one of {}",
+                of_fig.len(),
+                labels()
+            ),
+        )),
         Some(l) => {
             if let Some(p) = of_fig.iter().find(|p| normalize(&p.label) == l) {
                 return Ok(p);
@@ -159,10 +165,10 @@ pub fn find_preset(spec: &str) -> Result<&'static Preset> {
                 .collect();
             match hits.as_slice() {
                 [one] => Ok(one),
-                _ => Err(usage(format!(
-                    "--figure: {fig} has no unique label '{l}'; labels: {}",
-                    labels()
-                ))),
+                _ => Err(argument(
+                    "figure",
+                    format!("{fig} has no unique label '{l}'; labels: {}", labels()),
+                )),
             }
         }
     }
