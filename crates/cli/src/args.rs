@@ -3,6 +3,7 @@
 use crate::usage;
 use anyhow::Result;
 use kirchhoff_dynamics::{Body, Ellipsoid};
+use kirchhoff_sweep::error::Num;
 use std::path::Path;
 
 /// Parses `x,y,z` into three finite numbers; errors name the argument.
@@ -16,7 +17,8 @@ pub fn positive(arg: &str, v: f64) -> Result<f64> {
         Ok(v)
     } else {
         Err(usage(format!(
-            "{arg}: must be a finite number > 0, got {v}"
+            "{arg}: must be a finite number > 0, got {}",
+            Num(v)
         )))
     }
 }
@@ -75,6 +77,38 @@ pub fn check_outputs(out: &Path, plot: Option<&Path>) -> Result<()> {
             return Err(usage(format!(
                 "--plot: '{}' is also the --out table: give two different files",
                 p.display()
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// Creates the output folder `dir` (named by `arg` in errors) and its missing parents. A
+/// refusal leaves nothing behind: if a level cannot be made (a name too long, no space)
+/// the levels made before it are removed again.
+pub fn create_out_dir(dir: &Path, arg: &str) -> Result<()> {
+    if dir.exists() {
+        if !dir.is_dir() {
+            return Err(usage(format!(
+                "{arg}: '{}' is a file, not a folder",
+                dir.display()
+            )));
+        }
+        return Ok(());
+    }
+    let missing: Vec<&Path> = dir
+        .ancestors()
+        .filter(|p| !p.as_os_str().is_empty())
+        .take_while(|p| std::fs::symlink_metadata(p).is_err())
+        .collect();
+    for (n, level) in missing.iter().rev().enumerate() {
+        if let Err(e) = std::fs::create_dir(level) {
+            for made in missing.iter().rev().take(n).rev() {
+                let _ = std::fs::remove_dir(made);
+            }
+            return Err(usage(format!(
+                "{arg}: cannot create folder '{}': {e}",
+                dir.display()
             )));
         }
     }

@@ -2,10 +2,9 @@
 //!
 //! Exit codes: 0 success, 2 bad input (one line naming the argument), 1 anything else.
 
-use crate::UsageError;
 use crate::commands;
+use crate::report;
 use clap::{Parser, Subcommand};
-use kirchhoff_sweep::SweepError;
 use std::process::ExitCode;
 
 /// Stability maps and trajectories of a rigid body in an ideal fluid (Kirchhoff equations).
@@ -50,35 +49,15 @@ pub fn main() -> ExitCode {
         Ok(c) => c,
         Err(e) => {
             use clap::error::ErrorKind;
-            if matches!(
-                e.kind(),
-                ErrorKind::DisplayHelp
-                    | ErrorKind::DisplayVersion
-                    | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
-            ) {
+            if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) {
                 let _ = e.print();
-                return if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
-                    ExitCode::from(2)
-                } else {
-                    ExitCode::SUCCESS
-                };
+                return ExitCode::SUCCESS;
             }
-            // one line: clap's first line, plus the list it puts below a trailing ':'
-            // (e.g. the missing required arguments)
-            let text = e.to_string();
-            let mut lines = text.lines();
-            let mut first = lines
-                .next()
-                .unwrap_or("error: invalid arguments")
-                .to_string();
-            if first.ends_with(':') {
-                let items: Vec<&str> = lines
-                    .take_while(|l| !l.trim().is_empty())
-                    .map(str::trim)
-                    .collect();
-                first = format!("{} {}", first, items.join(", "));
-            }
-            eprintln!("{first}");
+            let subcommands: Vec<String> = <Cli as clap::CommandFactory>::command()
+                .get_subcommands()
+                .map(|s| s.get_name().to_string())
+                .collect();
+            eprintln!("{}", report::clap_line(&e, &subcommands));
             return ExitCode::from(2);
         }
     };
@@ -98,16 +77,10 @@ pub fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            if let Some(u) = e.downcast_ref::<UsageError>() {
-                eprintln!("error: {u}");
-                ExitCode::from(2)
-            } else if let Some(u) = e.downcast_ref::<SweepError>()
-                && u.is_usage()
-            {
-                eprintln!("error: {u}");
+            report::print(&e);
+            if report::is_usage(&e) {
                 ExitCode::from(2)
             } else {
-                eprintln!("error: {e:#}");
                 ExitCode::from(1)
             }
         }

@@ -1,8 +1,8 @@
 //! The `kirchhoff` command line over the engine library `kirchhoff_sweep`: argument
 //! definitions ([`cli`], [`args`]), one module per subcommand ([`commands`]), terminal
-//! output, progress bars ([`progress`]) and the figures ([`plot`], [`zones_plot`],
-//! [`plot_trajectory`]). The only crate of the workspace that uses clap, indicatif,
-//! plotters or anyhow.
+//! output, progress bars ([`progress`]), the figures ([`plot`], [`zones_plot`],
+//! [`plot_trajectory`]) and the one error formatter ([`report`]). The only crate of the
+//! workspace that uses clap, indicatif, plotters or anyhow.
 //!
 //! Exit codes: 0 success, 2 bad input (one line naming the argument or spec key), 1
 //! anything else.
@@ -13,6 +13,7 @@ pub mod commands;
 pub mod plot;
 pub mod plot_trajectory;
 pub mod progress;
+pub mod report;
 pub mod zones_plot;
 
 /// A usage error: bad input from the user. Printed as one line, exit code 2.

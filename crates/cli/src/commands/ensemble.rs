@@ -10,7 +10,7 @@ use crate::progress::Bar;
 use crate::usage;
 use anyhow::Result;
 use kirchhoff_sweep::ensemble::{MemberResult, parse_spec, plan, run_members};
-use kirchhoff_sweep::evaluate::with_threads;
+use kirchhoff_sweep::evaluate::{check_threads, with_threads};
 use kirchhoff_sweep::provenance::{base_metadata, body_json, jnum};
 use kirchhoff_sweep::schema::ensemble_table;
 use kirchhoff_sweep::table::{check_writable, write_parquet};
@@ -34,8 +34,7 @@ pub struct Args {
 
 /// Runs `kirchhoff ensemble`.
 pub fn run(args: Args) -> Result<()> {
-    let text = std::fs::read_to_string(&args.spec)
-        .map_err(|e| usage(format!("SPEC: cannot read '{}': {e}", args.spec.display())))?;
+    let text = kirchhoff_sweep::spec::read_spec(&args.spec)?;
     let spec = parse_spec(&args.spec, &text)?;
     spec.validate(&args.spec, &text)?;
     let format = match args.plot_format.as_str() {
@@ -50,20 +49,8 @@ pub fn run(args: Args) -> Result<()> {
     let body = spec.body(&args.spec, &text)?;
     let name = spec.output_name(&args.spec, &text)?;
     let planned = plan(&args.spec, &text, &spec, &body)?;
-    if args.out.exists() && !args.out.is_dir() {
-        return Err(usage(format!(
-            "--out: '{}' is not a folder",
-            args.out.display()
-        )));
-    }
-    if !args.out.exists() {
-        std::fs::create_dir_all(&args.out).map_err(|e| {
-            usage(format!(
-                "--out: cannot create '{}': {e}",
-                args.out.display()
-            ))
-        })?;
-    }
+    check_threads(args.threads.threads)?;
+    crate::args::create_out_dir(&args.out, "--out")?;
     let table_path = args.out.join(format!("{name}.parquet"));
     check_writable(&table_path, "--out")?;
     let plot_path = format.map(|f| args.out.join(format!("{name}.{f}")));

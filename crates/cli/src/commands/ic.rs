@@ -18,6 +18,7 @@ use kirchhoff_dynamics::trajectory::{
     IcError, IcProblem, IcSolution, Sign, Target, Targets, solve_ic,
 };
 use kirchhoff_dynamics::{Body, State};
+use kirchhoff_sweep::error::Num;
 use kirchhoff_sweep::ic::{Slot, build_problem, parse_slots};
 use kirchhoff_sweep::provenance::{body_json, jnum};
 
@@ -92,7 +93,7 @@ fn parse_dir(arg: &str, s: &Option<String>) -> Result<Option<[f64; 3]>> {
 
 fn check_target(flag: &str, v: Option<f64>) -> Result<Option<f64>> {
     match v {
-        Some(x) if !x.is_finite() => Err(usage(format!("{flag}: {x} is not finite"))),
+        Some(x) if !x.is_finite() => Err(usage(format!("{flag}: {} is not finite", Num(x)))),
         _ => Ok(v),
     }
 }

@@ -5,6 +5,7 @@ use crate::args::{BodyArgs, parse_vec3, positive};
 use crate::usage;
 use anyhow::Result;
 use kirchhoff_dynamics::State;
+use kirchhoff_sweep::error::Num;
 use kirchhoff_sweep::provenance::base_metadata;
 use kirchhoff_sweep::provenance::body_json;
 use kirchhoff_sweep::schema::trajectory_table;
@@ -44,7 +45,8 @@ pub fn check_rtol(arg: &str, rtol: f64) -> Result<f64> {
         Ok(rtol)
     } else {
         Err(usage(format!(
-            "{arg}: must be between 1e-14 and 1e-3, got {rtol}"
+            "{arg}: must be between 1e-14 and 1e-3, got {}",
+            Num(rtol)
         )))
     }
 }

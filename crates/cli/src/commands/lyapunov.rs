@@ -9,6 +9,7 @@ use crate::usage;
 use anyhow::Result;
 use kirchhoff_dynamics::ode::OdeOptions;
 use kirchhoff_dynamics::trajectory::{LyapunovOptions, largest_lyapunov};
+use kirchhoff_sweep::error::Num;
 use kirchhoff_sweep::provenance::jnum;
 
 /// Arguments of `kirchhoff lyapunov`.
@@ -39,7 +40,9 @@ pub fn check_interval(interval: f64, t_end: f64) -> Result<f64> {
     let dt = positive("--interval", interval)?;
     if t_end / dt > 1e8 {
         return Err(usage(format!(
-            "--interval: {dt} gives more than 1e8 renormalisations over t_end = {t_end}"
+            "--interval: {} gives more than 1e8 renormalisations over t_end = {}",
+            Num(dt),
+            Num(t_end)
         )));
     }
     Ok(dt)

@@ -11,6 +11,7 @@ use crate::usage;
 use anyhow::Result;
 use kirchhoff_dynamics::ode::{Direction, OdeOptions};
 use kirchhoff_dynamics::trajectory::{Plane, poincare_section};
+use kirchhoff_sweep::error::Num;
 use kirchhoff_sweep::provenance::base_metadata;
 use kirchhoff_sweep::provenance::body_json;
 use kirchhoff_sweep::schema::{STATE_COLUMNS as COLUMNS, section_table};
@@ -41,7 +42,7 @@ pub fn parse_plane(s: &str) -> Result<(usize, f64)> {
         .parse()
         .map_err(|_| usage(format!("--plane: '{}' is not a number", v.trim())))?;
     if !v.is_finite() {
-        return Err(usage(format!("--plane: {v} is not finite")));
+        return Err(usage(format!("--plane: {} is not finite", Num(v))));
     }
     Ok((k, v))
 }

@@ -4,6 +4,7 @@ use crate::args::{BodyArgs, positive};
 use crate::usage;
 use anyhow::Result;
 use kirchhoff_floquet::pure::analyse;
+use kirchhoff_sweep::error::Num;
 
 /// Arguments of `kirchhoff pure`.
 #[derive(clap::Args, Debug)]
@@ -55,7 +56,8 @@ pub fn run(args: Args) -> Result<()> {
     let ratio = args.ratio.unwrap_or(f64::NAN);
     if !ratio.is_finite() {
         return Err(usage(format!(
-            "--ratio: must be a finite number, got {ratio}"
+            "--ratio: must be a finite number, got {}",
+            Num(ratio)
         )));
     }
     let p = positive("--p", args.p)?;

@@ -25,20 +25,7 @@ pub struct Args {
 
 /// Creates the output folder (if missing) and checks it can be written.
 pub fn prepare_out_dir(dir: &std::path::Path) -> Result<()> {
-    if dir.exists() && !dir.is_dir() {
-        return Err(crate::usage(format!(
-            "--out: '{}' is a file, not a folder",
-            dir.display()
-        )));
-    }
-    if !dir.exists() {
-        std::fs::create_dir_all(dir).map_err(|e| {
-            crate::usage(format!(
-                "--out: cannot create folder '{}': {e}",
-                dir.display()
-            ))
-        })?;
-    }
+    crate::args::create_out_dir(dir, "--out")?;
     Ok(check_writable(&dir.join("stability.parquet"), "--out")?)
 }
 

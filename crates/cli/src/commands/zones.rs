@@ -4,6 +4,7 @@
 use crate::commands::sweep::prepare_out_dir;
 use crate::progress::Bar;
 use anyhow::Result;
+use kirchhoff_sweep::error::Num;
 use kirchhoff_sweep::evaluate::{check_threads, with_threads};
 use kirchhoff_sweep::paper;
 use kirchhoff_sweep::plan::{Plan, RatioGrid};
@@ -92,7 +93,7 @@ pub fn run(args: Args) -> Result<()> {
             .error_at(
                 Some("zones"),
                 "min_width",
-                format!("{min_width}: must be a finite number >= 0"),
+                format!("{}: must be a finite number >= 0", Num(min_width)),
             )
             .into());
     }
