@@ -46,7 +46,8 @@
 
 use crate::error::{Num, Result, SweepError};
 use crate::ic::{Slot, build_problem, parse_slots, parse_vec3};
-use crate::plan::{body_grid, expand};
+use crate::limits::{ENSEMBLE_SAMPLE_BYTES, check_rows};
+use crate::plan::{body_grid, expand, grid_len};
 use crate::progress::Progress;
 use crate::spec::{BodySpec, GridSpec, line_col, locate};
 use crate::trajectory::{max_drift, sample_trajectory};
@@ -245,7 +246,10 @@ pub fn plan(path: &Path, text: &str, spec: &EnsembleSpec, body: &Body) -> Result
             if let Some(v) = v
                 && !v.is_finite()
             {
-                return Err(at(&format!("targets.{k}"), format!("{v} is not finite")));
+                return Err(at(
+                    &format!("targets.{k}"),
+                    format!("{} is not finite", Num(v)),
+                ));
             }
         }
         let label = m.label.clone().unwrap_or_else(|| format!("member {n}"));
@@ -275,6 +279,19 @@ pub fn plan(path: &Path, text: &str, spec: &EnsembleSpec, body: &Body) -> Result
                         "needs grid = { linspace = [start, stop, n] } (or logspace, values)".into(),
                     ));
                 };
+                // the samples of every member are held at once: check before expanding
+                let members = out.len() as u64 + grid_len(g);
+                check_rows(
+                    members.saturating_mul(spec.samples as u64),
+                    ENSEMBLE_SAMPLE_BYTES,
+                    "samples",
+                )
+                .map_err(|e| {
+                    at(
+                        "grid",
+                        format!("{members} members of {} samples: {e}", spec.samples),
+                    )
+                })?;
                 let values = expand("member", "grid", g).map_err(|e| at("grid", e.message))?;
                 if values.len() > 1_000_000 {
                     return Err(at(
@@ -325,6 +342,20 @@ pub fn plan(path: &Path, text: &str, spec: &EnsembleSpec, body: &Body) -> Result
             out.push(Planned { label, state });
         }
     }
+    check_rows(
+        (out.len() as u64).saturating_mul(spec.samples as u64),
+        ENSEMBLE_SAMPLE_BYTES,
+        "samples",
+    )
+    .map_err(|e| {
+        locate(
+            path,
+            text,
+            None,
+            "samples",
+            format!("{} members of {} samples: {e}", out.len(), spec.samples),
+        )
+    })?;
     Ok(out)
 }
 

@@ -28,6 +28,7 @@ pub mod ensemble;
 pub mod error;
 pub mod evaluate;
 pub mod ic;
+pub mod limits;
 pub mod paper;
 #[cfg(feature = "parquet")]
 pub mod pipeline;

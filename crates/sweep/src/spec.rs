@@ -511,7 +511,10 @@ mod tests {
         let shown = locate(Path::new("s.toml"), text, Some("body"), "a", "x").to_string();
         assert!(shown.starts_with("s.toml:2:1: key `body.a`"), "{shown}");
         // a '#' inside a string is not a comment
-        assert_eq!(key_at("name = \"a#b\" # c = 1\n", 3).as_deref(), Some("name"));
+        assert_eq!(
+            key_at("name = \"a#b\" # c = 1\n", 3).as_deref(),
+            Some("name")
+        );
         assert_eq!(key_at("  # c = 1\n", 3), None);
     }
 }

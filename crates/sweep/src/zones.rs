@@ -259,6 +259,28 @@ fn brackets(body: &Body, mode: Mode, rows: &[&Row], opts: &FloquetOptions) -> Ve
     out
 }
 
+/// Checks that the zone map of `plan` fits the memory budget (every point's row is kept,
+/// [`crate::limits::ZONE_POINT_BYTES`] each), counting its points without expanding the
+/// grid; the error is located at the ratio grid's key.
+pub fn check_size(plan: &Plan) -> Result<(), crate::spec::KeyError> {
+    let per_mode = match &plan.ratio {
+        crate::plan::RatioGrid::Existence { n, end_points, .. } => {
+            (*n as u64).saturating_add((*end_points as u64).saturating_mul(2))
+        }
+        crate::plan::RatioGrid::Global(v) => v.len() as u64,
+    };
+    let points = plan.bodies.iter().fold(0u64, |t, b| {
+        t.saturating_add((b.modes.len() as u64).saturating_mul(per_mode))
+    });
+    crate::limits::check_rows(points, crate::limits::ZONE_POINT_BYTES, "points").map_err(|e| {
+        let key = match &plan.ratio {
+            crate::plan::RatioGrid::Existence { .. } => "existence",
+            crate::plan::RatioGrid::Global(_) => "values",
+        };
+        crate::spec::KeyError::new(Some("ratio"), key, e)
+    })
+}
+
 /// Computes the zone map of the plan's single body, silently.
 pub fn zone_map(plan: &Plan, min_width: f64) -> crate::Result<ZoneMap> {
     zone_map_with(plan, min_width, &Silent)
@@ -271,6 +293,7 @@ pub fn zone_map_with(
     min_width: f64,
     progress: &dyn Progress,
 ) -> crate::Result<ZoneMap> {
+    check_size(plan)?;
     let bp = &plan.bodies[0];
     let body = &bp.body;
     let points = plan.points();

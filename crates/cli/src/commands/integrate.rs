@@ -69,12 +69,10 @@ pub fn run(args: Args) -> Result<()> {
     let x0 = initial_condition(&args.p, &args.l)?;
     let t_end = positive("--t-end", args.t_end)?;
     let rtol = check_rtol("--rtol", args.rtol)?;
-    if args.samples < 2 || args.samples > 100_000_000 {
-        return Err(usage(format!(
-            "--samples: must be between 2 and 100000000, got {}",
-            args.samples
-        )));
-    }
+    crate::commands::trajectory::check_samples(
+        args.samples,
+        kirchhoff_sweep::limits::SAMPLE_BYTES,
+    )?;
     check_writable(&args.out, "--out")?;
     let s = sample_trajectory(&body, x0, t_end, rtol, args.samples)?;
     let table = trajectory_table(&body, &s);

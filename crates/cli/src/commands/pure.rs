@@ -130,6 +130,12 @@ fn run_range(args: &Args, body: &kirchhoff_dynamics::Body, range: &str) -> Resul
     if !(a.is_finite() && b.is_finite() && a < b && (2..=10_000_000).contains(&n)) {
         return Err(bad());
     }
+    kirchhoff_sweep::limits::check_rows(
+        (axes.len() * n) as u64,
+        kirchhoff_sweep::limits::PURE_ROW_BYTES,
+        "rows",
+    )
+    .map_err(|e| usage(format!("--range: {e}")))?;
     let p = positive("--p", args.p)?;
     let out = args.out.clone().expect("clap: --range requires --out");
     crate::args::check_outputs(&out, args.plot.as_deref())?;

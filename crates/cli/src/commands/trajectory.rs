@@ -123,15 +123,15 @@ pub fn list_figures() {
     }
 }
 
-/// Checks `--samples`.
-pub fn check_samples(n: usize) -> Result<usize> {
-    if (2..=100_000_000).contains(&n) {
-        Ok(n)
-    } else {
-        Err(usage(format!(
-            "--samples: must be between 2 and 100000000, got {n}"
-        )))
+/// Checks `--samples`: at least 2, and no more than the memory budget holds at
+/// `bytes_per_sample` (see [`kirchhoff_sweep::limits`]).
+pub fn check_samples(n: usize, bytes_per_sample: u64) -> Result<usize> {
+    if n < 2 {
+        return Err(usage(format!("--samples: must be at least 2, got {n}")));
     }
+    kirchhoff_sweep::limits::check_rows(n as u64, bytes_per_sample, "samples")
+        .map_err(|e| usage(format!("--samples: {e}")))?;
+    Ok(n)
 }
 
 /// Arguments of `kirchhoff trajectory`.
@@ -181,7 +181,14 @@ pub fn run(args: Args) -> Result<()> {
             .ok_or_else(|| usage("--t-end: missing (the end time, > 0)"))?,
     )?;
     let rtol = check_rtol("--rtol", args.rtol)?;
-    let samples = check_samples(args.samples)?;
+    let samples = check_samples(
+        args.samples,
+        if args.body_frame {
+            kirchhoff_sweep::limits::BODY_FRAME_SAMPLE_BYTES
+        } else {
+            kirchhoff_sweep::limits::SAMPLE_BYTES
+        },
+    )?;
     let out = args
         .out
         .as_ref()

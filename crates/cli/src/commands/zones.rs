@@ -110,6 +110,7 @@ pub fn run(args: Args) -> Result<()> {
             )
             .into());
     }
+    kirchhoff_sweep::zones::check_size(&plan).map_err(|e| spec.locate(e))?;
     prepare_out_dir(&plan.out_dir)?;
     let started = std::time::Instant::now();
     let map = with_threads(args.threads.threads, || {
