@@ -233,6 +233,18 @@ mod tests {
         }
     }
 
+    #[cfg(feature = "parquet")]
+    #[test]
+    fn write_failures_name_the_path_once() {
+        let full = std::io::Error::from_raw_os_error(28);
+        let reason = full.to_string();
+        let e = SweepError::from(parquet::errors::ParquetError::External(Box::new(full)))
+            .while_writing(std::path::Path::new("out/t.parquet"));
+        assert_eq!(e.to_string(), "cannot write 'out/t.parquet'");
+        let source = std::error::Error::source(&e).unwrap().to_string();
+        assert_eq!(source, reason);
+    }
+
     #[test]
     fn messages_stay_on_one_line() {
         assert_eq!(escape("a\nb\tc\r\u{1b}[0m"), "a\\nb\\tc\\r\\u{1b}[0m");

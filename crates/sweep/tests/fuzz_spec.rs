@@ -106,11 +106,48 @@ const VALUES: &[&str] = &[
 
 /// Keys inserted or renamed to.
 const KEYS: &[&str] = &[
-    "energy", "modes", "name", "a", "b", "c", "rho_s", "rho_f", "m", "i", "linspace",
-    "logspace", "values", "existence", "end_points", "end_min", "rtol", "boundary_rtol",
-    "boundary_r_tol", "dir", "min_width", "t_end", "samples", "lyapunov", "lyapunov_t_end",
-    "lyapunov_interval", "p_dot_p", "l_dot_p", "label", "p", "l", "p_dir", "l_dir", "vary",
-    "grid", "targets", "x", "ÿ", "\"quoted key\"", "\"new\\nline\"", "a.b", "body.a",
+    "energy",
+    "modes",
+    "name",
+    "a",
+    "b",
+    "c",
+    "rho_s",
+    "rho_f",
+    "m",
+    "i",
+    "linspace",
+    "logspace",
+    "values",
+    "existence",
+    "end_points",
+    "end_min",
+    "rtol",
+    "boundary_rtol",
+    "boundary_r_tol",
+    "dir",
+    "min_width",
+    "t_end",
+    "samples",
+    "lyapunov",
+    "lyapunov_t_end",
+    "lyapunov_interval",
+    "p_dot_p",
+    "l_dot_p",
+    "label",
+    "p",
+    "l",
+    "p_dir",
+    "l_dir",
+    "vary",
+    "grid",
+    "targets",
+    "x",
+    "ÿ",
+    "\"quoted key\"",
+    "\"new\\nline\"",
+    "a.b",
+    "body.a",
 ];
 
 /// Lines inserted as they are: headers, comments, odd characters.
@@ -258,7 +295,7 @@ fn env_or(key: &str, default: u64) -> u64 {
 
 #[test]
 fn fuzz_spec_parse_and_plan() {
-    let cases = env_or("FUZZ_CASES", 4000);
+    let cases = env_or("FUZZ_CASES", 40000);
     let seed = env_or("FUZZ_SEED", 0x6b69_7263_6868_6f66);
     let started = std::time::Instant::now();
     let mut rng = Rng(seed);
@@ -281,9 +318,8 @@ fn fuzz_spec_parse_and_plan() {
         }
         let text = lines.join("\n");
         let result = catch_unwind(AssertUnwindSafe(|| refusals(&text)));
-        let errors = result.unwrap_or_else(|_| {
-            panic!("case {case} (from {name}) panicked on the spec:\n{text}")
-        });
+        let errors = result
+            .unwrap_or_else(|_| panic!("case {case} (from {name}) panicked on the spec:\n{text}"));
         for e in &errors {
             assert!(
                 !e.is_empty() && !e.chars().any(char::is_control),
