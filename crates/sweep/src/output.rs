@@ -402,13 +402,15 @@ impl FolderStage {
                 }
                 top = p.to_path_buf();
             }
-            fs::create_dir_all(dir).map_err(|e| {
-                usage(format!(
+            if let Err(e) = fs::create_dir_all(dir) {
+                // the levels made before the one that failed go again
+                remove_empty_up_to(dir, &top);
+                return Err(usage(format!(
                     "{arg}: cannot create folder '{}': {}",
                     dir.display(),
                     crate::error::os_message(&e)
-                ))
-            })?;
+                )));
+            }
             created = Some(top);
         }
         let mut me = FolderStage {
@@ -459,17 +461,23 @@ impl Drop for FolderStage {
         // the lock goes before a folder this run created (it lives inside)
         self.lock.take();
         if let Some(top) = &self.created {
-            // only empty folders: nothing else may be lost
-            let mut cur = self.dir.clone();
-            loop {
-                if fs::remove_dir(&cur).is_err() || cur == *top {
-                    break;
-                }
-                match cur.parent() {
-                    Some(p) => cur = p.to_path_buf(),
-                    None => break,
-                }
-            }
+            remove_empty_up_to(&self.dir, top);
+        }
+    }
+}
+
+/// Removes `dir` and its parents up to `top` while they are empty (and exist): nothing
+/// else may be lost.
+fn remove_empty_up_to(dir: &Path, top: &Path) {
+    let mut cur = dir.to_path_buf();
+    loop {
+        let gone = fs::remove_dir(&cur).is_ok() || !cur.exists();
+        if !gone || cur == top {
+            break;
+        }
+        match cur.parent() {
+            Some(p) if !p.as_os_str().is_empty() => cur = p.to_path_buf(),
+            _ => break,
         }
     }
 }

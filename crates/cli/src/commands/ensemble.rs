@@ -10,7 +10,7 @@ use crate::progress::Bar;
 use crate::usage;
 use anyhow::Result;
 use kirchhoff_sweep::ensemble::{MemberResult, parse_spec, plan, run_members};
-use kirchhoff_sweep::evaluate::with_threads;
+use kirchhoff_sweep::evaluate::{check_threads, with_threads};
 use kirchhoff_sweep::output::OutputPlan;
 use kirchhoff_sweep::provenance::{base_metadata, body_json, jnum};
 use kirchhoff_sweep::schema::ensemble_table;
@@ -35,8 +35,7 @@ pub struct Args {
 /// Runs `kirchhoff ensemble`.
 pub fn run(args: Args) -> Result<()> {
     crate::signals::graceful();
-    let text = std::fs::read_to_string(&args.spec)
-        .map_err(|e| usage(format!("SPEC: cannot read '{}': {e}", args.spec.display())))?;
+    let text = kirchhoff_sweep::spec::read_spec(&args.spec)?;
     let spec = parse_spec(&args.spec, &text)?;
     spec.validate(&args.spec, &text)?;
     let format = match args.plot_format.as_str() {
@@ -51,6 +50,7 @@ pub fn run(args: Args) -> Result<()> {
     let body = spec.body(&args.spec, &text)?;
     let name = spec.output_name(&args.spec, &text)?;
     let planned = plan(&args.spec, &text, &spec, &body)?;
+    check_threads(args.threads.threads)?;
     if args.out.exists() && !args.out.is_dir() {
         return Err(usage(format!(
             "--out: '{}' is not a folder",

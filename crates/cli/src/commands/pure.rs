@@ -4,6 +4,7 @@ use crate::args::{BodyArgs, positive};
 use crate::usage;
 use anyhow::Result;
 use kirchhoff_floquet::pure::analyse;
+use kirchhoff_sweep::error::Num;
 
 /// Arguments of `kirchhoff pure`.
 #[derive(clap::Args, Debug)]
@@ -55,7 +56,8 @@ pub fn run(args: Args) -> Result<()> {
     let ratio = args.ratio.unwrap_or(f64::NAN);
     if !ratio.is_finite() {
         return Err(usage(format!(
-            "--ratio: must be a finite number, got {ratio}"
+            "--ratio: must be a finite number, got {}",
+            Num(ratio)
         )));
     }
     let p = positive("--p", args.p)?;
@@ -127,6 +129,12 @@ fn run_range(args: &Args, body: &kirchhoff_dynamics::Body, range: &str) -> Resul
     if !(a.is_finite() && b.is_finite() && a < b && (2..=10_000_000).contains(&n)) {
         return Err(bad());
     }
+    kirchhoff_sweep::limits::check_rows(
+        (axes.len() * n) as u64,
+        kirchhoff_sweep::limits::PURE_ROW_BYTES,
+        "rows",
+    )
+    .map_err(|e| usage(format!("--range: {e}")))?;
     let p = positive("--p", args.p)?;
     let out = args.out.clone().expect("clap: --range requires --out");
     let outputs = crate::args::check_outputs("pure", &out, args.plot.as_deref())?;

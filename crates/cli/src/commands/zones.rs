@@ -3,6 +3,7 @@
 
 use crate::progress::Bar;
 use anyhow::Result;
+use kirchhoff_sweep::error::Num;
 use kirchhoff_sweep::evaluate::{check_threads, with_threads};
 use kirchhoff_sweep::output::OutputPlan;
 use kirchhoff_sweep::paper;
@@ -92,7 +93,7 @@ pub fn run(args: Args) -> Result<()> {
             .error_at(
                 Some("zones"),
                 "min_width",
-                format!("{min_width}: must be a finite number >= 0"),
+                format!("{}: must be a finite number >= 0", Num(min_width)),
             )
             .into());
     }
@@ -109,6 +110,7 @@ pub fn run(args: Args) -> Result<()> {
             )
             .into());
     }
+    kirchhoff_sweep::zones::check_size(&plan).map_err(|e| spec.locate(e))?;
     let dir = &plan.out_dir;
     // errors name where the folder came from: the flag, or the spec's key
     let out_arg = if args.out.is_some() {
