@@ -128,13 +128,20 @@ impl Table {
     }
 }
 
-/// The temporary sibling of `path` a table is first written to.
+/// The temporary sibling of `path` a table is first written to:
+/// `.kirchhoff-tmp-PID-HASH`, short whatever the length of the name (a legal 255-byte
+/// name stays writable), and recognised as debris by [`crate::output`] once the run is
+/// gone.
 pub fn temp_path(path: &Path) -> PathBuf {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    path.with_file_name(format!(".{name}.tmp-{}", std::process::id()))
+    use std::hash::{Hash, Hasher};
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    path.file_name().hash(&mut h);
+    path.with_file_name(format!(
+        "{}{}-{:016x}",
+        crate::output::TEMP_PREFIX,
+        std::process::id(),
+        h.finish()
+    ))
 }
 
 /// Checks up front that a table can be written at `path` (its folder exists and is
@@ -298,7 +305,7 @@ mod sink {
                 Ok(p) => p,
                 Err(e) => {
                     let _ = std::fs::remove_file(&tmp);
-                    return Err(e.into());
+                    return Err(SweepError::from(e).while_writing(path));
                 }
             };
             Ok(Self {
@@ -321,6 +328,10 @@ mod sink {
         /// `ROW_GROUP_ROWS` rows.
         pub fn write(&mut self, t: &Table) -> Result<()> {
             crate::schema::check_finite(t)?;
+            self.write_batch(t).map_err(|e| e.while_writing(&self.path))
+        }
+
+        fn write_batch(&mut self, t: &Table) -> Result<()> {
             let cols: Vec<ArrayRef> = t.fields.iter().map(|f| array(&f.data)).collect();
             let batch = RecordBatch::try_new(self.schema.clone(), cols)?;
             let n = batch.num_rows();
@@ -375,9 +386,11 @@ mod sink {
 
         /// Closes the file and renames it into place; returns the number of rows.
         pub fn finish(mut self) -> Result<usize> {
-            self.close_row_group()?;
+            let path = self.path.clone();
+            self.close_row_group().map_err(|e| e.while_writing(&path))?;
             let w = self.writer.take().expect("finish once");
-            w.close()?;
+            w.close()
+                .map_err(|e| SweepError::from(e).while_writing(&path))?;
             std::fs::rename(&self.tmp, &self.path).map_err(|e| {
                 SweepError::io(format!("cannot rename into '{}'", self.path.display()), e)
             })?;

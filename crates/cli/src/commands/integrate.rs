@@ -5,10 +5,10 @@ use crate::args::{BodyArgs, parse_vec3, positive};
 use crate::usage;
 use anyhow::Result;
 use kirchhoff_dynamics::State;
+use kirchhoff_sweep::error::Num;
 use kirchhoff_sweep::provenance::base_metadata;
 use kirchhoff_sweep::provenance::body_json;
 use kirchhoff_sweep::schema::trajectory_table;
-use kirchhoff_sweep::table::{check_writable, write_parquet};
 use kirchhoff_sweep::trajectory::{max_drift, sample_trajectory};
 use std::path::PathBuf;
 
@@ -44,7 +44,8 @@ pub fn check_rtol(arg: &str, rtol: f64) -> Result<f64> {
         Ok(rtol)
     } else {
         Err(usage(format!(
-            "{arg}: must be between 1e-14 and 1e-3, got {rtol}"
+            "{arg}: must be between 1e-14 and 1e-3, got {}",
+            Num(rtol)
         )))
     }
 }
@@ -75,23 +76,24 @@ pub fn run(args: Args) -> Result<()> {
     check_state(&body, &x0)?;
     let t_end = positive("--t-end", args.t_end)?;
     let rtol = check_rtol("--rtol", args.rtol)?;
-    if args.samples < 2 || args.samples > 100_000_000 {
-        return Err(usage(format!(
-            "--samples: must be between 2 and 100000000, got {}",
-            args.samples
-        )));
-    }
-    check_writable(&args.out, "--out")?;
+    crate::commands::trajectory::check_samples(
+        args.samples,
+        kirchhoff_sweep::limits::SAMPLE_BYTES,
+    )?;
+    let outputs = crate::args::check_outputs("integrate", &args.out, None)?;
+    let set = crate::args::open_outputs(outputs.plan)?;
     let s = sample_trajectory(&body, x0, t_end, rtol, args.samples)?;
     let table = trajectory_table(&body, &s);
     let drift = max_drift(&body, &s.x);
     let mut meta = base_metadata();
+    meta.push(set.metadata());
     meta.push(("body".into(), body_json(&body).to_string()));
     meta.push(("rtol".into(), rtol.to_string()));
     meta.push(("atol".into(), rtol.to_string()));
     meta.push(("initial_state".into(), format!("{x0:?}")));
     meta.push(("steps".into(), s.steps.to_string()));
-    write_parquet(&args.out, &table, &meta)?;
+    set.write_table(outputs.table, &table, &meta)?;
+    crate::args::commit_outputs(set)?;
     println!(
         "wrote {} samples to {} ({} steps)",
         s.t.len(),

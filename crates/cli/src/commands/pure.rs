@@ -4,6 +4,7 @@ use crate::args::{BodyArgs, positive};
 use crate::usage;
 use anyhow::Result;
 use kirchhoff_floquet::pure::analyse;
+use kirchhoff_sweep::error::Num;
 
 /// Arguments of `kirchhoff pure`.
 #[derive(clap::Args, Debug)]
@@ -55,7 +56,8 @@ pub fn run(args: Args) -> Result<()> {
     let ratio = args.ratio.unwrap_or(f64::NAN);
     if !ratio.is_finite() {
         return Err(usage(format!(
-            "--ratio: must be a finite number, got {ratio}"
+            "--ratio: must be a finite number, got {}",
+            Num(ratio)
         )));
     }
     let p = positive("--p", args.p)?;
@@ -99,7 +101,6 @@ pub fn run(args: Args) -> Result<()> {
 
 /// `--range START,STOP,N`: the eigenvalues over a grid of `L/P`, as a table and a figure.
 fn run_range(args: &Args, body: &kirchhoff_dynamics::Body, range: &str) -> Result<()> {
-    use kirchhoff_sweep::table::write_parquet;
     let axes: Vec<usize> = match args.axis.as_str() {
         "a" => vec![0],
         "b" => vec![1],
@@ -128,9 +129,16 @@ fn run_range(args: &Args, body: &kirchhoff_dynamics::Body, range: &str) -> Resul
     if !(a.is_finite() && b.is_finite() && a < b && (2..=10_000_000).contains(&n)) {
         return Err(bad());
     }
+    kirchhoff_sweep::limits::check_rows(
+        (axes.len() * n) as u64,
+        kirchhoff_sweep::limits::PURE_ROW_BYTES,
+        "rows",
+    )
+    .map_err(|e| usage(format!("--range: {e}")))?;
     let p = positive("--p", args.p)?;
     let out = args.out.clone().expect("clap: --range requires --out");
-    crate::args::check_outputs(&out, args.plot.as_deref())?;
+    let outputs = crate::args::check_outputs("pure", &out, args.plot.as_deref())?;
+    let set = crate::args::open_outputs(outputs.plan)?;
     let mut rows = vec![];
     for &axis in &axes {
         for k in 0..n {
@@ -140,19 +148,21 @@ fn run_range(args: &Args, body: &kirchhoff_dynamics::Body, range: &str) -> Resul
     }
     let t = kirchhoff_sweep::schema::pure_table(&rows);
     let mut meta = kirchhoff_sweep::provenance::base_metadata();
+    meta.push(set.metadata());
     meta.push((
         "body".into(),
         kirchhoff_sweep::provenance::body_json(body).to_string(),
     ));
     meta.push(("p".into(), p.to_string()));
-    write_parquet(&out, &t, &meta)?;
-    if let Some(plot) = &args.plot {
+    set.write_table(outputs.table, &t, &meta)?;
+    if let Some(h) = outputs.plot {
         let fig = PureFigure {
             rows: &rows,
             axes: &axes,
         };
-        crate::plot::render(plot, (1200, 380 * axes.len() as u32), &fig)?;
+        crate::plot::render(&set, h, (1200, 380 * axes.len() as u32), &fig)?;
     }
+    crate::args::commit_outputs(set)?;
     let worst = rows
         .iter()
         .map(|r| r.closed_vs_numeric)
