@@ -43,6 +43,10 @@ pub enum Command {
     Poincare(commands::poincare::Args),
     /// Largest Lyapunov exponent of a trajectory (Benettin's method).
     Lyapunov(commands::lyapunov::Args),
+    /// The state of a sharded run: shards done, missing, inconsistent; what to resubmit.
+    Status(commands::shards::StatusArgs),
+    /// Merge a complete sharded run into the single-machine table.
+    Merge(commands::shards::MergeArgs),
 }
 
 /// Runs the command line and maps errors to exit codes.
@@ -76,6 +80,8 @@ pub fn main() -> ExitCode {
         Command::Ensemble(a) => commands::ensemble::run(a),
         Command::Poincare(a) => commands::poincare::run(a),
         Command::Lyapunov(a) => commands::lyapunov::run(a),
+        Command::Status(a) => commands::shards::status_run(a),
+        Command::Merge(a) => commands::shards::merge_run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -37,6 +37,7 @@ pub mod plan;
 pub mod progress;
 pub mod provenance;
 pub mod schema;
+pub mod shard;
 pub mod spec;
 pub mod table;
 pub mod trajectory;

@@ -25,7 +25,20 @@ pub fn run_sweep(
     threads: usize,
     progress: &dyn Progress,
 ) -> Result<usize> {
-    let total = plan.point_count();
+    run_sweep_range(plan, 0..plan.point_count(), path, meta, threads, progress)
+}
+
+/// As [`run_sweep`], for the points whose indices are in `range` (a shard: see
+/// [`crate::shard`]); the rows are exactly those of the unsharded table's `range`.
+pub fn run_sweep_range(
+    plan: &Plan,
+    range: std::ops::Range<usize>,
+    path: &Path,
+    meta: &[(String, String)],
+    threads: usize,
+    progress: &dyn Progress,
+) -> Result<usize> {
+    let total = range.len();
     with_threads(threads, || -> Result<usize> {
         let (tx, rx) = std::sync::mpsc::sync_channel::<Vec<Row>>(1);
         std::thread::scope(|scope| {
@@ -45,12 +58,27 @@ pub fn run_sweep(
                 }
                 match sink {
                     Some(s) => s.finish(),
-                    None => Ok(0),
+                    // no rows (an empty shard): the table with its columns and no rows
+                    None => ParquetSink::create_with(path, &rows_table(&[]), meta, false)?.finish(),
                 }
             });
             progress.begin(total as u64, "sweep");
             let mut interrupted = false;
             for chunk in plan.point_chunks(BATCH) {
+                let (first, last) = match (chunk.first(), chunk.last()) {
+                    (Some(a), Some(b)) => (a.index, b.index),
+                    _ => continue,
+                };
+                if last < range.start {
+                    continue;
+                }
+                if first >= range.end {
+                    break;
+                }
+                let chunk: Vec<_> = chunk
+                    .into_iter()
+                    .filter(|p| range.contains(&p.index))
+                    .collect();
                 let rows = evaluate_in_phase(plan, &chunk, plan.rtol, progress);
                 // (a batch cut short is not sent: its rows are unevaluated)
                 if progress.cancelled() {

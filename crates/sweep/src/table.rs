@@ -333,6 +333,18 @@ mod sink {
         fn write_batch(&mut self, t: &Table) -> Result<()> {
             let cols: Vec<ArrayRef> = t.fields.iter().map(|f| array(&f.data)).collect();
             let batch = RecordBatch::try_new(self.schema.clone(), cols)?;
+            self.write_arrow_batch(batch)
+        }
+
+        /// Appends Arrow columns with the same names and types as the first table's (e.g.
+        /// read back from a table this sink's schema wrote: a shard being merged).
+        pub fn write_arrow(&mut self, batch: &RecordBatch) -> Result<()> {
+            let batch = RecordBatch::try_new(self.schema.clone(), batch.columns().to_vec())?;
+            self.write_arrow_batch(batch)
+                .map_err(|e| e.while_writing(&self.path))
+        }
+
+        fn write_arrow_batch(&mut self, batch: RecordBatch) -> Result<()> {
             let n = batch.num_rows();
             if self.open.is_none() {
                 self.open = Some(self.factory.create_column_writers(self.row_groups)?);

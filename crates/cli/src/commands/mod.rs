@@ -8,6 +8,7 @@ pub mod integrate;
 pub mod lyapunov;
 pub mod poincare;
 pub mod pure;
+pub mod shards;
 pub mod sweep;
 pub mod trajectory;
 pub mod zones;
