@@ -101,6 +101,24 @@ def main():
         check(rows["trajectory.parquet"] == 501, "trajectory rows")
         st = pl.read_parquet(d / "stability.parquet")
         check(st.filter(pl.col("status") == "ok").height == st.height, "every sweep row ok")
+        # a sharded run of the same spec, read as a Hive-style dataset by each library
+        run = d / "run"
+        spec = Path(__file__).resolve().parent.parent / "sweeps" / "zones.toml"
+        subprocess.run([args.bin, "sweep", str(spec), "--out", str(run), "--shards", "3",
+                        "--shard", "0-2"], check=True, stdout=subprocess.DEVNULL)
+        glob = str(run / "stability" / "*" / "*.parquet")
+        dset = __import__("pyarrow.dataset").dataset.dataset(
+            run / "stability", format="parquet", partitioning="hive")
+        sharded = dset.to_table().sort_by("index")
+        check(sharded.num_rows == st.height, f"sharded: pyarrow dataset rows {sharded.num_rows}")
+        check(sharded.column("shard").to_pylist()[-1] in (2, "0002"), "sharded: hive column")
+        check(sharded.drop(["shard"]).column("trace").equals(pa.table(st.to_arrow()).column("trace")),
+              "sharded: the same traces as the unsharded table")
+        n = duckdb.sql(f"SELECT count(*), count(DISTINCT shard) FROM read_parquet('{glob}', "
+                       "hive_partitioning = true)").fetchall()[0]
+        check(n == (st.height, 3), f"sharded: duckdb {n}")
+        lf = pl.scan_parquet(glob, hive_partitioning=True).select(pl.len()).collect()
+        check(lf.item() == st.height, f"sharded: polars scan {lf.item()}")
     print(f"dataframes: {passed} passed, {failed} failed")
     return 1 if failed else 0
 

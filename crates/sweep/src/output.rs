@@ -132,6 +132,7 @@ struct FileKey {
 pub struct OutputPlan {
     command: String,
     targets: Vec<Target>,
+    manifest: bool,
 }
 
 fn folder_of(path: &Path) -> PathBuf {
@@ -223,7 +224,15 @@ impl OutputPlan {
         Self {
             command: command.to_string(),
             targets: vec![],
+            manifest: true,
         }
+    }
+
+    /// Commits without the folder manifest (a folder whose files describe themselves,
+    /// such as a shard's, whose `_shard.json` is its manifest: see [`crate::shard`]).
+    pub fn without_manifest(mut self) -> Self {
+        self.manifest = false;
+        self
     }
 
     /// Declares the output file `path`, named by the argument `arg` in messages; its
@@ -335,6 +344,7 @@ impl OutputPlan {
             SEQ.fetch_add(1, Ordering::Relaxed)
         );
         let mut set = OutputSet {
+            manifest: self.manifest,
             command: self.command.clone(),
             run_id,
             dirs: vec![],
@@ -673,6 +683,7 @@ impl Drop for DirLock {
 /// [`OutputSet::commit`], it removes everything staged and leaves the folders as they were.
 #[derive(Debug)]
 pub struct OutputSet {
+    manifest: bool,
     command: String,
     run_id: String,
     dirs: Vec<FolderStage>,
@@ -812,6 +823,9 @@ impl OutputSet {
         let committed = crate::provenance::now_rfc3339();
         let command_line = crate::provenance::command_line();
         for (di, d) in self.dirs.iter().enumerate() {
+            if !self.manifest {
+                break;
+            }
             let mut m = Manifest::read(&d.dir);
             m.version = 1;
             let mut files = vec![];

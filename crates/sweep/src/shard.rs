@@ -8,13 +8,15 @@
 //! on the plan, never on the thread count or the machine.
 //!
 //! **Layout of a run folder** (Hive-style, read directly by DuckDB
-//! `read_parquet('RUN/**/*.parquet', hive_partitioning = true)`, polars `scan_parquet`
-//! with a glob, and pyarrow datasets):
+//! `read_parquet('RUN/stability/*/*.parquet', hive_partitioning = true)`, polars
+//! `scan_parquet` with the same glob, and `pyarrow.dataset.dataset('RUN/stability',
+//! partitioning = 'hive')`):
 //!
 //! ```text
 //! RUN/run.json                           the spec, its hash and K (written once)
 //! RUN/stability/shard=0003/part.parquet  shard 3's rows (index order)
-//! RUN/stability/shard=0003/shard.json    shard 3's manifest (outside the dataset files)
+//! RUN/stability/shard=0003/_shard.json   shard 3's manifest (a leading `_`: not data,
+//!                                        skipped by dataset readers)
 //! ```
 //!
 //! A shard's manifest records the spec hash, the shard index and point range, the rows,
@@ -35,7 +37,7 @@ pub const TABLE: &str = "stability";
 /// A shard's Parquet file.
 pub const PART_FILE: &str = "part.parquet";
 /// A shard's manifest.
-pub const SHARD_MANIFEST: &str = "shard.json";
+pub const SHARD_MANIFEST: &str = "_shard.json";
 /// The run's description.
 pub const RUN_FILE: &str = "run.json";
 /// The most shards a run may have.
@@ -207,7 +209,7 @@ pub struct RunInfo {
     pub spec: String,
 }
 
-/// A shard's manifest (`shard.json`).
+/// A shard's manifest (`_shard.json`).
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ShardManifest {
     /// Format version (1).

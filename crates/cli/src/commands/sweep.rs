@@ -111,7 +111,7 @@ fn run_shards(args: &Args, spec: &SpecFile, plan: &Plan, k: usize, sel: &str) ->
         }
         let started = std::time::Instant::now();
         let dir = shard_dir(run, i);
-        let mut outputs = OutputPlan::new("sweep");
+        let mut outputs = OutputPlan::new("sweep").without_manifest();
         let h = outputs.file_in(&dir, PART_FILE, "--out")?;
         let hm = outputs.file_in(&dir, SHARD_MANIFEST, "--out")?;
         let set = crate::args::open_outputs(outputs)?;
