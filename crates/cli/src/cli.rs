@@ -1,6 +1,6 @@
 //! Argument definitions and the thin `main`: parse → run → exit code.
 //!
-//! Exit codes: see the crate docs (0, 1, 2 bad input, 3 output folder in use, 130/143
+//! Exit codes: see the crate docs (0, 1, 2 bad input, 3 output folder in use, 130/143/138
 //! interrupted).
 
 use crate::commands;

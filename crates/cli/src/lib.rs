@@ -7,7 +7,7 @@
 //! Exit codes: 0 success; 1 a failure of the machine or the computation (I/O, a full
 //! disk, an integration that fails where a result was required); 2 bad input (one line
 //! naming the argument or spec key; nothing written); 3 the output folder is in use by
-//! another run (the message names it); 130 / 143 stopped by SIGINT / SIGTERM (nothing
+//! another run (the message names it); 130 / 143 / 138 stopped by SIGINT / SIGTERM / SIGUSR1 (nothing
 //! written, the previous outputs untouched).
 
 pub mod args;

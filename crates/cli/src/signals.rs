@@ -1,4 +1,5 @@
-//! SIGINT and SIGTERM. In a command whose work polls for them between points and batches
+//! SIGINT, SIGTERM and SIGUSR1 (which Slurm sends ahead of a time limit with
+//! `--signal=USR1@…`). In a command whose work polls for them between points and batches
 //! (`sweep`, `zones`, `ensemble`: [`graceful`]), the first signal asks the work to stop
 //! (through [`crate::progress::Bar`] or [`check`]); the run removes what it staged,
 //! releases its lock and exits with 128 + the signal's number (130 for SIGINT, 143 for
@@ -56,7 +57,11 @@ pub fn install() {
     FLAGS.get_or_init(|| {
         let any = Arc::new(AtomicBool::new(false));
         let which = Arc::new(AtomicUsize::new(0));
-        for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        for sig in [
+            signal_hook::consts::SIGINT,
+            signal_hook::consts::SIGTERM,
+            signal_hook::consts::SIGUSR1,
+        ] {
             // in this order: a second signal finds `any` set and exits at once
             let _ =
                 signal_hook::flag::register_conditional_shutdown(sig, 128 + sig, Arc::clone(&any));
@@ -94,6 +99,7 @@ pub fn name(sig: i32) -> &'static str {
     match sig {
         signal_hook::consts::SIGINT => "SIGINT",
         signal_hook::consts::SIGTERM => "SIGTERM",
+        signal_hook::consts::SIGUSR1 => "SIGUSR1",
         _ => "a signal",
     }
 }

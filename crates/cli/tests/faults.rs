@@ -163,15 +163,22 @@ fn interrupt_all_ways(dir: &Path, out: &str, long: &[&str], short: &[&str], seed
             .keys()
             .any(|k| k.ends_with("kirchhoff-manifest.json"))
     );
-    for (sig, delay) in ["TERM", "INT", "KILL"].into_iter().zip(delays(seed, 3)) {
+    for (sig, delay) in ["TERM", "INT", "USR1", "KILL"]
+        .into_iter()
+        .zip(delays(seed, 4))
+    {
         let mut child = spawn(dir, long);
         wait_running(&mut child, &out_dir);
         std::thread::sleep(Duration::from_millis(delay));
         signal(&child, sig);
         let o = finish(child);
         match sig {
-            "TERM" | "INT" => {
-                let code = if sig == "TERM" { 143 } else { 130 };
+            "TERM" | "INT" | "USR1" => {
+                let code = match sig {
+                    "TERM" => 143,
+                    "INT" => 130,
+                    _ => 138,
+                };
                 assert_eq!(o.status.code(), Some(code), "{sig}: {}", stderr(&o));
                 let line = one_line_error(&o);
                 assert!(line.contains(&format!("SIG{sig}")), "{line}");
