@@ -255,6 +255,30 @@ fn shards_resume_verify_and_refuse_a_different_spec() {
     );
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("a run of 3 shards"), "{}", stderr(&o));
+    // a run folder whose run.json is replaced by one of another shard count: the old
+    // shards' ranges do not match, so they are recomputed, never merged twice
+    std::fs::remove_file(d.join("run/run.json")).unwrap();
+    let out = ok(
+        d,
+        &[
+            "sweep", &s, "--out", "run", "--shards", "4", "--shard", "0-3",
+        ],
+    );
+    assert_eq!(out.matches("wrote").count(), 4, "{out}");
+    ok(d, &["merge", "run"]);
+    assert_same_data(
+        &want,
+        &read(&d.join("run/merged/stability.parquet")),
+        "re-sharded",
+    );
+    // the merged table stays outside the shards' dataset
+    let o = run(d, &["merge", "run", "--out", "run/stability/extra"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("inside the shards' dataset"),
+        "{}",
+        stderr(&o)
+    );
     // bad selections
     for sel in ["3", "1-0", "a"] {
         let o = run(

@@ -44,7 +44,7 @@ pub const STAGE_PREFIX: &str = ".kirchhoff-stage-";
 /// Prefix of temporary files (see [`crate::table::temp_path`]).
 pub const TEMP_PREFIX: &str = ".kirchhoff-tmp-";
 /// The marker that makes a staging folder complete (to be renamed into place).
-const COMMIT_MARKER: &str = "COMMIT";
+const COMMIT_MARKER: &str = ".kirchhoff-commit";
 
 static SEQ: AtomicU64 = AtomicU64::new(0);
 
@@ -260,6 +260,16 @@ impl OutputPlan {
             Some(n) if !trailing_slash => n.to_os_string(),
             _ => return Err(usage(format!("{arg}: '{shown}' is not a file path"))),
         };
+        let reserved = {
+            let n = name.to_string_lossy();
+            n.starts_with(".kirchhoff") || (self.manifest && n == MANIFEST_FILE)
+        };
+        if reserved {
+            return Err(usage(format!(
+                "{arg}: '{shown}' is a name kirchhoff keeps for itself (its lock, staging, \
+                 manifest): choose another name"
+            )));
+        }
         let dir = folder_of(path);
         match fs::metadata(&dir) {
             Ok(m) if m.is_dir() => {}
@@ -391,6 +401,9 @@ struct Staged {
 /// An output folder taken by this run: its lock and staging folder.
 #[derive(Debug)]
 struct FolderStage {
+    /// Set once the stage is marked complete: from then on it is never removed here but
+    /// moved into place, now or by the next run (replay).
+    keep: bool,
     key: FolderKey,
     dir: PathBuf,
     stage: PathBuf,
@@ -424,6 +437,7 @@ impl FolderStage {
             created = Some(top);
         }
         let mut me = FolderStage {
+            keep: false,
             key,
             dir: dir.to_path_buf(),
             stage: PathBuf::new(),
@@ -465,7 +479,7 @@ impl FolderStage {
 impl Drop for FolderStage {
     fn drop(&mut self) {
         open_sets().retain(|r| r.stage != self.stage);
-        if !self.stage.as_os_str().is_empty() {
+        if !self.stage.as_os_str().is_empty() && !self.keep {
             let _ = fs::remove_dir_all(&self.stage);
         }
         // the lock goes before a folder this run created (it lives inside)
@@ -503,7 +517,8 @@ fn recover(dir: &Path) -> Result<Vec<String>> {
         let name = entry.file_name();
         let s = name.to_string_lossy();
         let path = entry.path();
-        if s.starts_with(STAGE_PREFIX) {
+        let is_dir = entry.file_type().is_ok_and(|t| t.is_dir());
+        if s.starts_with(STAGE_PREFIX) && is_dir {
             if path.join(COMMIT_MARKER).exists() {
                 let n = move_into_place(&path, dir)?;
                 notes.push(format!(
@@ -537,15 +552,31 @@ fn recover(dir: &Path) -> Result<Vec<String>> {
 /// The pid in a temporary name of kirchhoff before output sets (`.NAME.tmp-PID`, figures
 /// `.NAME.tmp-PID.tmp-PID.EXT`).
 fn legacy_temp_pid(name: &str) -> Option<u32> {
-    if !name.starts_with('.') {
-        return None;
+    let rest = name.strip_prefix('.')?;
+    let digits = |s: &str| -> Option<u32> {
+        (!s.is_empty() && s.bytes().all(|b| b.is_ascii_digit()))
+            .then(|| s.parse().ok())
+            .flatten()
+    };
+    // tables: `.NAME.parquet.tmp-PID`
+    if let Some((base, pid)) = rest.rsplit_once(".tmp-")
+        && base.ends_with(".parquet")
+        && let Some(p) = digits(pid)
+    {
+        return Some(p);
     }
-    let i = name.find(".tmp-")?;
-    let digits: String = name[i + 5..]
-        .chars()
-        .take_while(char::is_ascii_digit)
-        .collect();
-    digits.parse().ok()
+    // figures: `.NAME.EXT.tmp-PID.tmp-PID.EXT` (EXT svg or png)
+    for ext in ["svg", "png"] {
+        if let Some(inner) = rest.strip_suffix(&format!(".{ext}"))
+            && let Some((first, pid2)) = inner.rsplit_once(".tmp-")
+            && let Some((base, pid1)) = first.rsplit_once(".tmp-")
+            && base.ends_with(&format!(".{ext}"))
+            && let (Some(a), Some(_)) = (digits(pid1), digits(pid2))
+        {
+            return Some(a);
+        }
+    }
+    None
 }
 
 /// Renames every file of the staging folder `stage` into `dir`, the manifest last;
@@ -557,7 +588,7 @@ fn move_into_place(stage: &Path, dir: &Path) -> Result<usize> {
         .map(|e| e.file_name())
         .filter(|n| {
             let s = n.to_string_lossy();
-            s != COMMIT_MARKER && !s.starts_with(TEMP_PREFIX)
+            !s.starts_with(".kirchhoff")
         })
         .collect();
     // the manifest last: it describes files that are then all in place
@@ -805,7 +836,8 @@ impl OutputSet {
 
     /// Commits every declared file: all of them must have been written. See the module
     /// docs for the sequence.
-    pub fn commit(self) -> Result<()> {
+    pub fn commit(mut self) -> Result<()> {
+        let manifest = self.manifest;
         let mut registry = open_sets();
         for t in &self.targets {
             let f = File::open(&t.staged).map_err(|e| {
@@ -823,7 +855,7 @@ impl OutputSet {
         let committed = crate::provenance::now_rfc3339();
         let command_line = crate::provenance::command_line();
         for (di, d) in self.dirs.iter().enumerate() {
-            if !self.manifest {
+            if !manifest {
                 break;
             }
             let mut m = Manifest::read(&d.dir);
@@ -868,15 +900,33 @@ impl OutputSet {
                 .map_err(|e| SweepError::Internal(format!("manifest: {e}")))?;
             write_synced(&d.stage.join(MANIFEST_FILE), text.as_bytes(), &d.dir)?;
         }
-        // every folder's staging is complete before anything moves
-        for d in &self.dirs {
+        // every folder's staging is complete before anything moves (`self`, a parameter,
+        // is dropped after `registry`: its Drop takes the registry's mutex again)
+        for d in &mut self.dirs {
             write_synced(&d.stage.join(COMMIT_MARKER), b"", &d.dir)?;
             sync_dir(&d.stage)?;
+            d.keep = true;
         }
-        for d in &self.dirs {
-            move_into_place(&d.stage, &d.dir)?;
-            for r in registry.iter_mut().filter(|r| r.stage == d.stage) {
-                r.committed = true;
+        for d in &mut self.dirs {
+            match move_into_place(&d.stage, &d.dir) {
+                Ok(_) => {
+                    // moved: the (empty) stage may go
+                    d.keep = false;
+                    for r in registry.iter_mut().filter(|r| r.stage == d.stage) {
+                        r.committed = true;
+                    }
+                }
+                Err(e) => {
+                    // half moved: the marked stage stays for the next run to complete
+                    return Err(SweepError::Output {
+                        path: d.dir.clone(),
+                        reason: format!(
+                            "{e}; the rest of this run's outputs are kept in '{}' and the next \
+                             run into the folder completes the commit",
+                            d.stage.display()
+                        ),
+                    });
+                }
             }
         }
         drop(registry);
@@ -1040,11 +1090,69 @@ mod tests {
     }
 
     #[test]
+    fn names_kirchhoff_keeps_are_refused() {
+        let d = temp("reserved");
+        for name in [
+            MANIFEST_FILE,
+            LOCK_FILE,
+            ".kirchhoff-commit",
+            ".kirchhoff-tmp-1-2",
+        ] {
+            let mut plan = OutputPlan::new("test");
+            let e = plan.file(&d.join(name), "--out").unwrap_err().to_string();
+            assert!(e.contains("keeps for itself"), "{name}: {e}");
+        }
+        // without a folder manifest, its name is an ordinary one
+        let mut plan = OutputPlan::new("test").without_manifest();
+        plan.file(&d.join(MANIFEST_FILE), "--out").unwrap();
+        fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[test]
+    fn a_commit_that_fails_half_way_is_kept_and_completed_by_the_next_run() {
+        let d = temp("halfway");
+        let mut plan = OutputPlan::new("test");
+        let a = plan.file(&d.join("a.txt"), "--out").unwrap();
+        let b = plan.file(&d.join("b.txt"), "--plot").unwrap();
+        let set = plan.open().unwrap();
+        set.write_file(a, b"new a").unwrap();
+        set.write_file(b, b"new b").unwrap();
+        // something appears at b.txt meanwhile that a rename cannot replace
+        fs::create_dir(d.join("b.txt")).unwrap();
+        fs::write(d.join("b.txt/x"), b"x").unwrap();
+        let e = set.commit().unwrap_err().to_string();
+        assert!(e.contains("completes the commit"), "{e}");
+        let stages: Vec<String> = names(&d)
+            .into_iter()
+            .filter(|n| n.starts_with(STAGE_PREFIX))
+            .collect();
+        assert_eq!(stages.len(), 1, "the marked stage is kept");
+        // cleared, the next run completes it before anything else
+        fs::remove_dir_all(d.join("b.txt")).unwrap();
+        let mut plan = OutputPlan::new("test");
+        plan.file(&d.join("c.txt"), "--out").unwrap();
+        let next = plan.open().unwrap();
+        assert!(
+            next.notes()[0].starts_with("completed the commit"),
+            "{:?}",
+            next.notes()
+        );
+        drop(next);
+        assert_eq!(names(&d), ["a.txt", "b.txt", MANIFEST_FILE]);
+        assert_eq!(fs::read(d.join("b.txt")).unwrap(), b"new b");
+        fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[test]
     fn legacy_temporaries_are_recognised() {
         assert_eq!(legacy_temp_pid(".stability.parquet.tmp-4242"), Some(4242));
         assert_eq!(legacy_temp_pid(".zones.svg.tmp-77.tmp-77.svg"), Some(77));
         assert_eq!(legacy_temp_pid("stability.parquet.tmp-4242"), None);
         assert_eq!(legacy_temp_pid(".notes.tmp-x"), None);
+        // another tool's temporaries are not ours
+        assert_eq!(legacy_temp_pid(".cfg.tmp-8812345"), None);
+        assert_eq!(legacy_temp_pid(".stability.parquet.tmp-12x"), None);
+        assert_eq!(legacy_temp_pid(".a.png.tmp-1.tmp-2.svg"), None);
     }
 
     #[test]

@@ -207,6 +207,25 @@ pub struct RunInfo {
     pub canonical: String,
     /// The spec's text as given.
     pub spec: String,
+    /// The shards' point ranges: shard `i` is `cuts[i]..cuts[i + 1]` (`K + 1` entries),
+    /// written once with the run, so that every shard, on any machine, uses the same
+    /// cuts.
+    pub cuts: Vec<usize>,
+}
+
+impl RunInfo {
+    /// The point range of shard `i`.
+    pub fn range(&self, i: usize) -> Range<usize> {
+        self.cuts[i]..self.cuts[i + 1]
+    }
+
+    /// Whether the cuts tile `0..points` in `shards` ranges.
+    pub fn cuts_are_valid(&self) -> bool {
+        self.cuts.len() == self.shards + 1
+            && self.cuts.first() == Some(&0)
+            && self.cuts.last() == Some(&self.points)
+            && self.cuts.windows(2).all(|w| w[0] <= w[1])
+    }
 }
 
 /// A shard's manifest (`_shard.json`).
@@ -262,9 +281,10 @@ pub enum ShardState {
     Inconsistent(String),
 }
 
-/// Checks shard `i` of a run whose spec hash is `hash`: manifest present, same hash,
-/// the Parquet file's SHA-256 and row count as recorded.
-pub fn verify_shard(run: &Path, i: usize, hash: &str) -> ShardState {
+/// Checks shard `i` of the run `info`: manifest present, same spec hash, the point range
+/// of the run's cuts, the Parquet file's SHA-256 and row count as recorded.
+pub fn verify_shard(run: &Path, i: usize, info: &RunInfo) -> ShardState {
+    let hash = info.spec_hash.as_str();
     let dir = shard_dir(run, i);
     let text = match std::fs::read_to_string(dir.join(SHARD_MANIFEST)) {
         Ok(t) => t,
@@ -285,6 +305,16 @@ pub fn verify_shard(run: &Path, i: usize, hash: &str) -> ShardState {
     }
     if m.shard != i {
         return ShardState::Inconsistent(format!("the manifest is shard {}'s", m.shard));
+    }
+    if m.shards != info.shards || (m.start..m.end) != info.range(i) {
+        return ShardState::Inconsistent(format!(
+            "points {}..{} of {} shards, the run's shard {i} is {:?} of {}",
+            m.start,
+            m.end,
+            m.shards,
+            info.range(i),
+            info.shards
+        ));
     }
     match sha256_file(&dir.join(PART_FILE)) {
         Ok(s) if s == m.sha256 => {}
@@ -338,7 +368,9 @@ pub fn read_run(run: &Path) -> Result<Option<RunInfo>> {
 
 /// Makes sure `RUN/run.json` describes `info`: writes it if missing (atomically, without
 /// replacing one a concurrent shard wrote first), refuses a different spec or shard count.
-pub fn claim_run(run: &Path, info: &RunInfo) -> Result<()> {
+/// Returns the run as recorded, whose cuts every shard uses (the first writer's, even if
+/// this machine would cut differently).
+pub fn claim_run(run: &Path, info: &RunInfo) -> Result<RunInfo> {
     std::fs::create_dir_all(run).map_err(|e| {
         usage(format!(
             "--out: cannot create folder '{}': {}",
@@ -348,9 +380,15 @@ pub fn claim_run(run: &Path, info: &RunInfo) -> Result<()> {
     })?;
     let path = run.join(RUN_FILE);
     if !path.exists() {
+        // unique across hosts and pid namespaces (shards of a job array start together)
+        let nanos = std::time::SystemTime::now()
+            .duration_since(std::time::UNIX_EPOCH)
+            .map(|d| d.as_nanos())
+            .unwrap_or(0);
         let tmp = run.join(format!(
-            "{}{}-run",
+            "{}{}-{}-{nanos}-run",
             crate::output::TEMP_PREFIX,
+            crate::provenance::hostname(),
             std::process::id()
         ));
         let text = serde_json::to_string_pretty(info)
@@ -387,7 +425,14 @@ pub fn claim_run(run: &Path, info: &RunInfo) -> Result<()> {
             info.shards
         )));
     }
-    Ok(())
+    if !have.cuts_are_valid() {
+        return Err(usage(format!(
+            "--out: '{}' has shard cuts that do not cover its {} points",
+            path.display(),
+            have.points
+        )));
+    }
+    Ok(have)
 }
 
 /// Key-value metadata keys of a shard's table that a merged table does not carry (they
@@ -471,8 +516,15 @@ pub fn status(run: &Path, arg: &str) -> Result<RunStatus> {
             run.display()
         ))
     })?;
+    if !info.cuts_are_valid() {
+        return Err(usage(format!(
+            "{arg}: '{}' has shard cuts that do not cover its {} points",
+            run.join(RUN_FILE).display(),
+            info.points
+        )));
+    }
     let shards = (0..info.shards)
-        .map(|i| verify_shard(run, i, &info.spec_hash))
+        .map(|i| verify_shard(run, i, &info))
         .collect();
     Ok(RunStatus { info, shards })
 }
@@ -492,6 +544,21 @@ pub fn merge_sweep(
     use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
     let st = status(run, arg)?;
     st.check_complete(run, arg)?;
+    let rows: usize = st
+        .shards
+        .iter()
+        .map(|s| match s {
+            ShardState::Done(m) => m.rows,
+            _ => 0,
+        })
+        .sum();
+    if rows != st.info.points {
+        return Err(SweepError::Internal(format!(
+            "the shards of '{}' hold {rows} rows for {} points",
+            run.display(),
+            st.info.points
+        )));
+    }
     let mut kv: Vec<(String, String)> = parquet_metadata(&shard_dir(run, 0).join(PART_FILE))?
         .into_iter()
         .filter(|(k, _)| !SHARD_KEYS.contains(&k.as_str()))

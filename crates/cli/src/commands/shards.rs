@@ -76,10 +76,26 @@ pub fn merge_run(args: MergeArgs) -> Result<()> {
     // refuse an incomplete run before creating anything
     let st = status(&args.run, "RUN")?;
     st.check_complete(&args.run, "RUN")?;
+    // not inside the shards' dataset, where it would be read as one more shard
+    if let (Ok(o), Ok(d)) = (
+        std::fs::canonicalize(out.parent().unwrap_or(&out)),
+        std::fs::canonicalize(args.run.join(kirchhoff_sweep::shard::TABLE)),
+    ) && o.starts_with(&d)
+    {
+        return Err(crate::usage(format!(
+            "--out: '{}' is inside the shards' dataset '{}': choose a folder outside it",
+            out.display(),
+            d.display()
+        )));
+    }
     let mut outputs = OutputPlan::new("merge");
     let h = outputs.file_in(&out, "stability.parquet", "--out")?;
     let set = crate::args::open_outputs(outputs)?;
-    let meta = vec![set.metadata()];
+    let mut meta: Vec<(String, String)> = kirchhoff_sweep::provenance::base_metadata()
+        .into_iter()
+        .filter(|(k, _)| k == "created" || k == "command_line")
+        .collect();
+    meta.push(set.metadata());
     let n = merge_sweep(&args.run, "RUN", set.staged(h), &meta, &Bar::new())
         .map_err(|e| set.write_error(h, e))?;
     crate::args::commit_outputs(set)?;

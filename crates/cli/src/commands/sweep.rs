@@ -91,6 +91,12 @@ fn run_shards(args: &Args, spec: &SpecFile, plan: &Plan, k: usize, sel: &str) ->
         spec_hash: spec_hash(plan),
         canonical: canonical(plan),
         spec: spec.text.clone(),
+        cuts: {
+            let r = partition(plan, k);
+            let mut c: Vec<usize> = r.iter().map(|r| r.start).collect();
+            c.push(plan.point_count());
+            c
+        },
     };
     if run.exists() && !run.is_dir() {
         return Err(crate::usage(format!(
@@ -99,10 +105,10 @@ fn run_shards(args: &Args, spec: &SpecFile, plan: &Plan, k: usize, sel: &str) ->
         )));
     }
     // the run description first: a different spec is refused before any work
-    kirchhoff_sweep::shard::claim_run(run, &info)?;
-    let ranges = partition(plan, k);
+    let info = kirchhoff_sweep::shard::claim_run(run, &info)?;
+    let mut busy = vec![];
     for &i in &selected {
-        if let ShardState::Done(m) = verify_shard(run, i, &info.spec_hash) {
+        if let ShardState::Done(m) = verify_shard(run, i, &info) {
             println!(
                 "shard {i} of {k}: already done ({} rows, checksum verified): nothing to do",
                 m.rows
@@ -114,8 +120,27 @@ fn run_shards(args: &Args, spec: &SpecFile, plan: &Plan, k: usize, sel: &str) ->
         let mut outputs = OutputPlan::new("sweep").without_manifest();
         let h = outputs.file_in(&dir, PART_FILE, "--out")?;
         let hm = outputs.file_in(&dir, SHARD_MANIFEST, "--out")?;
-        let set = crate::args::open_outputs(outputs)?;
-        let range = ranges[i].clone();
+        let set = match crate::args::open_outputs(outputs) {
+            Ok(s) => s,
+            Err(e) => match e.downcast_ref::<kirchhoff_sweep::SweepError>() {
+                // another task is computing it: go on with the others
+                Some(kirchhoff_sweep::SweepError::Busy { holder, .. }) => {
+                    println!("shard {i} of {k}: being computed by {holder}: skipped");
+                    busy.push(i);
+                    continue;
+                }
+                _ => return Err(e),
+            },
+        };
+        // it may have been committed between the check above and the lock
+        if let ShardState::Done(m) = verify_shard(run, i, &info) {
+            println!(
+                "shard {i} of {k}: already done ({} rows): nothing to do",
+                m.rows
+            );
+            continue;
+        }
+        let range = info.range(i);
         let mut meta = plan_metadata(spec, plan);
         meta.push(set.metadata());
         meta.push(("shard".into(), i.to_string()));
@@ -158,6 +183,16 @@ fn run_shards(args: &Args, spec: &SpecFile, plan: &Plan, k: usize, sel: &str) ->
             dir.display(),
             started.elapsed().as_secs_f64()
         );
+    }
+    if !busy.is_empty() {
+        return Err(kirchhoff_sweep::SweepError::Busy {
+            dir: run.clone(),
+            holder: format!(
+                "shards {} were being computed by other runs",
+                kirchhoff_sweep::shard::array_syntax(&busy)
+            ),
+        }
+        .into());
     }
     Ok(())
 }
