@@ -11,7 +11,8 @@
 //! - [`ensemble`]: families of trajectories on the constraint manifold, with Lyapunov
 //!   exponents; [`ic`] and [`trajectory`] the pieces they share with the command line.
 //! - [`schema`]: every output table's columns; [`table`] the Parquet sink (feature
-//!   `parquet`, on by default); [`provenance`] the metadata every table carries.
+//!   `parquet`, on by default) and the tables as Arrow record batches (feature `arrow`,
+//!   part of `parquet`); [`provenance`] the metadata every table carries.
 //! - [`paper`]: the paper's caption initial conditions and the default zone spec.
 //! - [`progress`]: progress reported to the caller; warnings come back as data
 //!   ([`zones::Warning`]). The library prints nothing.

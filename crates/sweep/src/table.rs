@@ -6,7 +6,6 @@
 use crate::error::{Result, SweepError, usage};
 use std::fs::File;
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 
 /// One column's data.
 #[derive(Clone, Debug, PartialEq)]
@@ -180,11 +179,106 @@ pub fn check_writable(path: &Path, arg: &str) -> Result<()> {
     }
 }
 
+/// The Arrow form of tables (feature `arrow`, part of `parquet`): the columns' Arrow types
+/// and record batches with the provenance in the schema metadata, for callers that hand
+/// tables over in memory (the Python module) rather than as files.
+#[cfg(feature = "arrow")]
+mod arrow {
+    use super::*;
+    use arrow_array::{ArrayRef, BooleanArray, Float64Array, Int64Array, RecordBatch, StringArray};
+    use arrow_schema::{ArrowError, DataType, Field as AField, Schema, SchemaRef};
+    use std::collections::HashMap;
+    use std::sync::Arc;
+
+    impl Column {
+        /// The Arrow type and nullability the column is written with (categories as
+        /// plain strings, as in the Parquet files).
+        pub fn arrow_type(&self) -> (DataType, bool) {
+            match self {
+                Column::F64(_) => (DataType::Float64, false),
+                Column::OptF64(_) => (DataType::Float64, true),
+                Column::I64(_) => (DataType::Int64, false),
+                Column::OptI64(_) => (DataType::Int64, true),
+                Column::Str(_) => (DataType::Utf8, false),
+                Column::OptStr(_) => (DataType::Utf8, true),
+                Column::Bool(_) => (DataType::Boolean, false),
+                Column::Cat { nullable, .. } => (DataType::Utf8, *nullable),
+            }
+        }
+
+        /// The column as an Arrow array (copies the data).
+        pub fn to_arrow(&self) -> ArrayRef {
+            match self {
+                Column::F64(v) => Arc::new(Float64Array::from(v.clone())),
+                Column::OptF64(v) => Arc::new(Float64Array::from_iter(v.iter().copied())),
+                Column::I64(v) => Arc::new(Int64Array::from(v.clone())),
+                Column::OptI64(v) => Arc::new(Int64Array::from_iter(v.iter().copied())),
+                Column::Str(v) => Arc::new(StringArray::from_iter_values(v.iter())),
+                Column::OptStr(v) => {
+                    Arc::new(v.iter().map(Option::as_deref).collect::<StringArray>())
+                }
+                Column::Bool(v) => Arc::new(BooleanArray::from(v.clone())),
+                Column::Cat { names, codes, .. } => Arc::new(
+                    codes
+                        .iter()
+                        .map(|&c| names.get(c as usize).map(String::as_str))
+                        .collect::<StringArray>(),
+                ),
+            }
+        }
+
+        /// The column as an Arrow array, moving the non-null number columns into Arrow
+        /// buffers without a copy (the layouts of the others differ: validity bitmaps,
+        /// string offsets; they are converted).
+        pub fn into_arrow(self) -> ArrayRef {
+            match self {
+                Column::F64(v) => Arc::new(Float64Array::from(v)),
+                Column::I64(v) => Arc::new(Int64Array::from(v)),
+                other => other.to_arrow(),
+            }
+        }
+    }
+
+    impl Table {
+        /// The Arrow fields of the columns, in order.
+        pub fn arrow_fields(&self) -> Vec<AField> {
+            self.fields
+                .iter()
+                .map(|f| {
+                    let (t, nullable) = f.data.arrow_type();
+                    AField::new(&f.name, t, nullable)
+                })
+                .collect()
+        }
+
+        /// The Arrow schema of the table with `metadata` and the key `units` (the
+        /// columns' units as JSON) as its metadata: the key-value metadata a Parquet
+        /// file of the table carries ([`write_parquet`]).
+        pub fn arrow_schema(&self, metadata: &[(String, String)]) -> SchemaRef {
+            let mut kv: HashMap<String, String> = metadata.iter().cloned().collect();
+            kv.insert("units".into(), self.units_json());
+            Arc::new(Schema::new_with_metadata(self.arrow_fields(), kv))
+        }
+
+        /// The table as one record batch of `schema` (from [`Table::arrow_schema`] of this
+        /// table or of another batch of the same table), moving the number columns
+        /// without a copy. Fails if the columns do not match the schema.
+        pub fn into_record_batch(self, schema: &SchemaRef) -> Result<RecordBatch, ArrowError> {
+            let cols: Vec<ArrayRef> = self
+                .fields
+                .into_iter()
+                .map(|f| f.data.into_arrow())
+                .collect();
+            RecordBatch::try_new(schema.clone(), cols)
+        }
+    }
+}
+
 #[cfg(feature = "parquet")]
 mod sink {
     use super::*;
-    use arrow_array::{ArrayRef, BooleanArray, Float64Array, Int64Array, RecordBatch, StringArray};
-    use arrow_schema::{DataType, Field as AField, Schema};
+    use arrow_array::{ArrayRef, RecordBatch};
+    use arrow_schema::Schema;
     use parquet::arrow::ArrowWriter;
     use parquet::arrow::arrow_writer::{
         ArrowColumnChunk, ArrowColumnWriter, ArrowRowGroupWriterFactory, compute_leaves,
@@ -193,37 +287,7 @@ mod sink {
     use parquet::file::metadata::KeyValue;
     use parquet::file::properties::WriterProperties;
     use parquet::file::writer::SerializedFileWriter;
-
-    fn arrow_type(c: &Column) -> (DataType, bool) {
-        match c {
-            Column::F64(_) => (DataType::Float64, false),
-            Column::OptF64(_) => (DataType::Float64, true),
-            Column::I64(_) => (DataType::Int64, false),
-            Column::OptI64(_) => (DataType::Int64, true),
-            Column::Str(_) => (DataType::Utf8, false),
-            Column::OptStr(_) => (DataType::Utf8, true),
-            Column::Bool(_) => (DataType::Boolean, false),
-            Column::Cat { nullable, .. } => (DataType::Utf8, *nullable),
-        }
-    }
-
-    fn array(c: &Column) -> ArrayRef {
-        match c {
-            Column::F64(v) => Arc::new(Float64Array::from(v.clone())),
-            Column::OptF64(v) => Arc::new(Float64Array::from(v.clone())),
-            Column::I64(v) => Arc::new(Int64Array::from(v.clone())),
-            Column::OptI64(v) => Arc::new(Int64Array::from(v.clone())),
-            Column::Str(v) => Arc::new(StringArray::from_iter_values(v.iter())),
-            Column::OptStr(v) => Arc::new(StringArray::from(v.clone())),
-            Column::Bool(v) => Arc::new(BooleanArray::from(v.clone())),
-            Column::Cat { names, codes, .. } => Arc::new(
-                codes
-                    .iter()
-                    .map(|&c| names.get(c as usize).map(String::as_str))
-                    .collect::<StringArray>(),
-            ),
-        }
-    }
+    use std::sync::Arc;
 
     /// Rows per row group.
     const ROW_GROUP_ROWS: usize = 131_072;
@@ -262,15 +326,8 @@ mod sink {
             metadata: &[(String, String)],
             parallel: bool,
         ) -> Result<Self> {
-            let fields: Vec<AField> = first
-                .fields
-                .iter()
-                .map(|f| {
-                    let (t, nullable) = arrow_type(&f.data);
-                    AField::new(&f.name, t, nullable)
-                })
-                .collect();
-            let schema = Arc::new(Schema::new(fields));
+            // (the metadata goes into the file's key-value metadata, not the schema)
+            let schema = Arc::new(Schema::new(first.arrow_fields()));
             let mut kv: Vec<KeyValue> = metadata
                 .iter()
                 .map(|(k, v)| KeyValue::new(k.clone(), v.clone()))
@@ -327,7 +384,7 @@ mod sink {
         /// row group (a column per task), which is closed once it has
         /// `ROW_GROUP_ROWS` rows.
         pub fn write(&mut self, t: &Table) -> Result<()> {
-            let cols: Vec<ArrayRef> = t.fields.iter().map(|f| array(&f.data)).collect();
+            let cols: Vec<ArrayRef> = t.fields.iter().map(|f| f.data.to_arrow()).collect();
             let batch = RecordBatch::try_new(self.schema.clone(), cols)?;
             let n = batch.num_rows();
             if self.open.is_none() {
@@ -450,5 +507,48 @@ mod tests {
         );
         assert!(kv.iter().any(|k| k.key == "units"));
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn record_batch_moves_numbers_and_carries_metadata() {
+        use arrow_array::{Array, Float64Array, StringArray};
+        let mut t = Table::default();
+        t.push("x", "1", Column::F64(vec![1.0, 2.0]))
+            .push("n", "", Column::OptI64(vec![None, Some(3)]))
+            .push(
+                "mode",
+                "",
+                Column::categories([Some("T_a"), None].into_iter(), true),
+            );
+        let Column::F64(x) = &t.fields[0].data else {
+            unreachable!()
+        };
+        let x_ptr = x.as_ptr();
+        let schema = t.arrow_schema(&[("k".into(), "v".into())]);
+        assert_eq!(schema.metadata()["k"], "v");
+        assert_eq!(schema.metadata()["units"], t.units_json());
+        assert!(!schema.field(0).is_nullable() && schema.field(1).is_nullable());
+        let copies: Vec<_> = t.fields.iter().map(|f| f.data.to_arrow()).collect();
+        let batch = t.into_record_batch(&schema).unwrap();
+        for (moved, copied) in batch.columns().iter().zip(&copies) {
+            assert_eq!(moved.to_data(), copied.to_data());
+        }
+        let x = batch
+            .column(0)
+            .as_any()
+            .downcast_ref::<Float64Array>()
+            .unwrap();
+        assert_eq!(x.values().as_ptr(), x_ptr, "the floats were copied");
+        let mode = batch
+            .column(2)
+            .as_any()
+            .downcast_ref::<StringArray>()
+            .unwrap();
+        assert_eq!((mode.value(0), mode.is_null(1)), ("T_a", true));
+        assert_eq!(batch.column(1).null_count(), 1);
+        // a table whose columns differ from the schema is refused
+        let mut other = Table::default();
+        other.push("x", "1", Column::Str(vec!["a".into(), "b".into()]));
+        assert!(other.into_record_batch(&schema).is_err());
     }
 }

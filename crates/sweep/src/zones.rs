@@ -12,8 +12,9 @@
 //! zones with the characters of §3.3 and §5 (tested).
 
 use crate::evaluate::{Row, RowStatus, evaluate_all};
-use crate::plan::Plan;
+use crate::plan::{Plan, RatioGrid};
 use crate::progress::{Progress, Silent};
+use crate::spec::SpecFile;
 use kirchhoff_dynamics::Body;
 use kirchhoff_dynamics::planar::Mode;
 use kirchhoff_floquet::boundary::{find_crossing, trace_minus};
@@ -257,6 +258,52 @@ fn brackets(body: &Body, mode: Mode, rows: &[&Row], opts: &FloquetOptions) -> Ve
     out.sort_by(|p, q| p.0.total_cmp(&q.0));
     out.dedup();
     out
+}
+
+/// Checks that a plan can be made into a zone map, as `kirchhoff zones` requires, with
+/// errors located in `spec`: one body, the ratios sampled over every mode's existence
+/// range (`existence = n`), at least one mode with a non-empty range, and a valid
+/// `[zones] min_width`. Returns that `min_width` (default 0.01).
+pub fn check_zone_plan(spec: &SpecFile, plan: &Plan) -> crate::Result<f64> {
+    if plan.bodies.len() != 1 {
+        return Err(spec.error_at(
+            Some("body"),
+            crate::spec::first_grid_key(&spec.spec),
+            format!("zones needs one body, the spec has {}", plan.bodies.len()),
+        ));
+    }
+    if !matches!(plan.ratio, RatioGrid::Existence { .. }) {
+        return Err(spec.error_at(
+            Some("ratio"),
+            "existence",
+            "zones samples every mode over its existence range: use existence = n",
+        ));
+    }
+    let min_width = spec
+        .spec
+        .zones
+        .as_ref()
+        .and_then(|z| z.min_width)
+        .unwrap_or(0.01);
+    if !(min_width.is_finite() && min_width >= 0.0) {
+        return Err(spec.error_at(
+            Some("zones"),
+            "min_width",
+            format!("{min_width}: must be a finite number >= 0"),
+        ));
+    }
+    let bp = &plan.bodies[0];
+    if bp.modes.iter().all(|m| {
+        let (lo, hi) = m.existence(&bp.body);
+        hi <= lo
+    }) {
+        return Err(spec.error_at(
+            None,
+            "modes",
+            "none of the modes exists for this body (empty existence ranges)",
+        ));
+    }
+    Ok(min_width)
 }
 
 /// Computes the zone map of the plan's single body, silently.
