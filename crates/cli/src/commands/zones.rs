@@ -6,11 +6,11 @@ use anyhow::Result;
 use kirchhoff_sweep::evaluate::{check_threads, with_threads};
 use kirchhoff_sweep::output::OutputPlan;
 use kirchhoff_sweep::paper;
-use kirchhoff_sweep::plan::{Plan, RatioGrid};
+use kirchhoff_sweep::plan::Plan;
 use kirchhoff_sweep::provenance::plan_metadata;
 use kirchhoff_sweep::schema::{boundaries_table, rows_table, zones_table};
 use kirchhoff_sweep::spec::SpecFile;
-use kirchhoff_sweep::zones::{ZoneMap, zone_map_with};
+use kirchhoff_sweep::zones::{ZoneMap, check_zone_plan, zone_map_with};
 use std::path::PathBuf;
 
 /// Arguments of `kirchhoff zones`.
@@ -62,52 +62,7 @@ pub fn run(args: Args) -> Result<()> {
         None => paper::zones_spec(),
     };
     let plan = Plan::from_spec(&spec, args.out.clone())?;
-    if plan.bodies.len() != 1 {
-        return Err(spec
-            .error_at(
-                Some("body"),
-                kirchhoff_sweep::spec::first_grid_key(&spec.spec),
-                format!("zones needs one body, the spec has {}", plan.bodies.len()),
-            )
-            .into());
-    }
-    if !matches!(plan.ratio, RatioGrid::Existence { .. }) {
-        return Err(spec
-            .error_at(
-                Some("ratio"),
-                "existence",
-                "zones samples every mode over its existence range: use existence = n",
-            )
-            .into());
-    }
-    let min_width = spec
-        .spec
-        .zones
-        .as_ref()
-        .and_then(|z| z.min_width)
-        .unwrap_or(0.01);
-    if !(min_width.is_finite() && min_width >= 0.0) {
-        return Err(spec
-            .error_at(
-                Some("zones"),
-                "min_width",
-                format!("{min_width}: must be a finite number >= 0"),
-            )
-            .into());
-    }
-    let bp = &plan.bodies[0];
-    if bp.modes.iter().all(|m| {
-        let (lo, hi) = m.existence(&bp.body);
-        hi <= lo
-    }) {
-        return Err(spec
-            .error_at(
-                None,
-                "modes",
-                "none of the modes exists for this body (empty existence ranges)",
-            )
-            .into());
-    }
+    let min_width = check_zone_plan(&spec, &plan)?;
     let dir = &plan.out_dir;
     let mut outputs = OutputPlan::new("zones");
     let h_sweep = outputs.file_in(dir, "stability.parquet", "--out")?;
