@@ -3,15 +3,17 @@ CARGO   ?= cargo
 PYTHON  ?= python3
 VENV    := .venv
 VPY     := $(VENV)/bin/python
-BIN     := target/release/kirchhoff
+TARGET  := $(or $(CARGO_TARGET_DIR),target)
+BIN     := $(TARGET)/release/kirchhoff
 SPEC    ?= sweeps/zones.toml
 OUT     ?= results
-# Python packages used to check that the tables open untouched in dataframe tools.
-PYDEPS  := pyarrow==26.0.1 polars==2.2.0 duckdb==2.0.1
+# Python packages used to check that the tables open untouched in dataframe tools, and
+# to build (maturin) and test (pytest, numpy) the Python module.
+PYDEPS  := pyarrow==26.0.1 polars==2.2.0 duckdb==2.0.1 numpy==2.4.6 maturin==1.16.0 pytest==9.2.0
 # Pinned peers of `make compare` (bench/peers/), installed into the venv when missing.
 PEERDEPS := numpy==2.4.6 scipy==1.17.1 jax==0.10.2 jaxlib==0.10.2 diffrax==0.7.2
 
-.PHONY: all build zones test lint fmt doc bench compare pycheck clean
+.PHONY: all build zones test lint fmt doc bench compare pycheck python pytest clean
 
 all: build
 
@@ -28,6 +30,7 @@ test:
 	$(CARGO) clippy --workspace --all-targets --release -- -D warnings
 	$(CARGO) test --release --workspace
 	$(MAKE) pycheck
+	$(MAKE) pytest
 
 ## rustfmt check, clippy with -D warnings, rustdoc with -D warnings.
 lint:
@@ -41,7 +44,8 @@ fmt:
 doc:
 	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --workspace --no-deps
 
-$(VENV)/.stamp:
+# (re-run when the Makefile changes: the pins live here)
+$(VENV)/.stamp: Makefile
 	$(PYTHON) -m venv $(VENV)
 	$(VPY) -m pip install --quiet --disable-pip-version-check $(PYDEPS)
 	touch $@
@@ -50,6 +54,19 @@ $(VENV)/.stamp:
 ## types and row counts (tests/dataframes.py).
 pycheck: build $(VENV)/.stamp
 	$(VPY) tests/dataframes.py --bin $(BIN)
+
+## Builds the Python module (crates/python, with maturin) and installs it into .venv.
+python: $(VENV)/.stamp
+	rm -f $(TARGET)/wheels/kirchhoff-*.whl
+	$(VENV)/bin/maturin build --release --quiet --manifest-path crates/python/Cargo.toml \
+		--interpreter $(VPY) --out $(TARGET)/wheels
+	$(VPY) -m pip install --quiet --disable-pip-version-check --force-reinstall --no-deps \
+		$(TARGET)/wheels/kirchhoff-*-abi3-*.whl
+
+## The Python module's tests (crates/python/tests) against the freshly built module and
+## the command line.
+pytest: build python
+	KIRCHHOFF_BIN=$(BIN) $(VPY) -m pytest -q crates/python/tests
 
 $(VENV)/.peers:
 	test -x $(VPY) || $(PYTHON) -m venv $(VENV)

@@ -1,0 +1,285 @@
+//! The long-running entry points — `zones`, `sweep` and the evaluation of
+//! `floquet_many` — run on a thread of their own with the rayon pool the caller asked
+//! for, while the calling thread waits without the interpreter's lock and checks for
+//! signals every few milliseconds: Ctrl-C (a notebook's interrupt) sets a flag that the
+//! engine polls between batches ([`Progress::cancelled`]), the call returns as soon as
+//! the work has stopped, and Python raises `KeyboardInterrupt`.
+
+use crate::errors::{sweep_error, value_error};
+use crate::table::PyTable;
+use kirchhoff_sweep::evaluate::{Row, check_threads, evaluate_in_phase, with_threads};
+use kirchhoff_sweep::plan::{Plan, Point};
+use kirchhoff_sweep::provenance::plan_metadata;
+use kirchhoff_sweep::schema::{boundaries_table, rows_table, zones_table};
+use kirchhoff_sweep::spec::SpecFile;
+use kirchhoff_sweep::zones::{check_zone_plan, zone_map_with};
+use kirchhoff_sweep::{Progress, SweepError, paper};
+use pyo3::prelude::*;
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc::{self, RecvTimeoutError};
+use std::time::Duration;
+
+/// How often the waiting thread checks for signals.
+const SIGNAL_POLL: Duration = Duration::from_millis(20);
+
+/// Rows per record batch of a returned table (the points are evaluated batch by batch,
+/// so that memory beyond the table itself stays flat).
+pub const BATCH_ROWS: usize = 65_536;
+
+/// The engine's [`Progress`]: asked to stop once a signal was seen.
+#[derive(Default)]
+pub struct Interrupt(AtomicBool);
+
+impl Progress for Interrupt {
+    fn cancelled(&self) -> bool {
+        self.0.load(Ordering::Relaxed)
+    }
+}
+
+/// Runs `job` on a pool of `threads` threads (0 = all cores) off the interpreter's lock;
+/// a signal that raises in Python (Ctrl-C) stops the job between batches and is
+/// returned once the job has stopped. [`SweepError::Interrupted`] otherwise becomes a
+/// `KeyboardInterrupt`, other errors as in [`sweep_error`].
+pub fn run<T: Send>(
+    py: Python<'_>,
+    threads: usize,
+    job: impl FnOnce(&Interrupt) -> Result<T, SweepError> + Send,
+) -> PyResult<T> {
+    check_threads(threads).map_err(sweep_error)?;
+    let stop = Interrupt::default();
+    std::thread::scope(|scope| {
+        let (tx, mut rx) = mpsc::channel();
+        let stop = &stop;
+        scope.spawn(move || {
+            let _ = tx.send(with_threads(threads, || job(stop)).and_then(|r| r));
+        });
+        loop {
+            // (the receiver goes into the detached closure and comes back: it is not Sync)
+            let (back, got) = py.detach(move || {
+                let got = rx.recv_timeout(SIGNAL_POLL);
+                (rx, got)
+            });
+            rx = back;
+            match got {
+                Ok(result) => return result.map_err(sweep_error),
+                Err(RecvTimeoutError::Timeout) => {
+                    if let Err(signal) = py.check_signals() {
+                        stop.0.store(true, Ordering::Relaxed);
+                        // wait for the engine to stop at its next check; its result
+                        // (Interrupted, or complete if it was about to finish) is dropped
+                        py.detach(move || drop(rx.recv()));
+                        return Err(signal);
+                    }
+                }
+                Err(RecvTimeoutError::Disconnected) => {
+                    return Err(pyo3::exceptions::PyRuntimeError::new_err(
+                        "internal error: the engine thread ended without a result",
+                    ));
+                }
+            }
+        }
+    })
+}
+
+/// Evaluates `points` in batches of [`BATCH_ROWS`] (SIMD lanes and the rayon pool inside
+/// each batch), each batch becoming one record batch of the `stability.parquet` schema
+/// with `metadata`. Stops with [`SweepError::Interrupted`] when asked between chunks.
+pub fn stability_table(
+    plan: &Plan,
+    points: impl Iterator<Item = Vec<Point>>,
+    metadata: &[(String, String)],
+    stop: &Interrupt,
+) -> Result<PyTable, SweepError> {
+    let mut schema = rows_table(&[]).arrow_schema(metadata);
+    let mut batches = vec![];
+    for chunk in points {
+        let rows: Vec<Row> = evaluate_in_phase(plan, &chunk, plan.rtol, stop);
+        kirchhoff_sweep::progress::check(stop)?;
+        let table = rows_table(&rows);
+        if batches.is_empty() {
+            // (the units, and so the metadata, are those of the first batch)
+            schema = table.arrow_schema(metadata);
+        }
+        batches.push(table.into_record_batch(&schema).map_err(arrow_error)?);
+    }
+    Ok(PyTable::new(schema, batches))
+}
+
+fn arrow_error(e: arrow_schema::ArrowError) -> SweepError {
+    SweepError::Internal(format!("building an Arrow batch: {e}"))
+}
+
+/// A spec: TOML text with the name it is reported under (in error locations and in the
+/// tables' ``spec_path`` metadata). The keys are those of the command line's spec files
+/// (README, "Writing a sweep spec").
+#[pyclass(name = "Spec", module = "kirchhoff", frozen)]
+pub struct PySpec {
+    spec: SpecFile,
+}
+
+#[pymethods]
+impl PySpec {
+    /// Parses TOML ``text``; errors are ``ValueError`` with ``name:line:column: key `k`:``.
+    #[new]
+    #[pyo3(signature = (text, name = "<string>"))]
+    fn new(text: String, name: &str) -> PyResult<Self> {
+        let spec = SpecFile::parse(&PathBuf::from(name), text).map_err(sweep_error)?;
+        Ok(Self { spec })
+    }
+
+    /// Reads and parses the spec file at ``path``.
+    #[staticmethod]
+    fn read(path: PathBuf) -> PyResult<Self> {
+        let spec = SpecFile::read(&path).map_err(sweep_error)?;
+        Ok(Self { spec })
+    }
+
+    /// The paper's eleven-zone diagram, the default of ``zones()``
+    /// (``sweeps/zones.toml``).
+    #[staticmethod]
+    fn paper() -> Self {
+        Self {
+            spec: paper::zones_spec(),
+        }
+    }
+
+    /// The TOML text.
+    #[getter]
+    fn text(&self) -> &str {
+        &self.spec.text
+    }
+
+    /// The name or path it was read from.
+    #[getter]
+    fn path(&self) -> String {
+        self.spec.path.display().to_string()
+    }
+
+    fn __repr__(&self) -> String {
+        format!("kirchhoff.Spec(path={:?})", self.path())
+    }
+}
+
+/// A spec argument: a `Spec`, a path (str or os.PathLike) or None for `default`.
+fn spec_arg(
+    spec: Option<&Bound<'_, PyAny>>,
+    default: impl FnOnce() -> PyResult<SpecFile>,
+) -> PyResult<SpecFile> {
+    let Some(spec) = spec else {
+        return default();
+    };
+    if let Ok(s) = spec.cast::<PySpec>() {
+        return Ok(s.get().spec.clone());
+    }
+    let path: PathBuf = spec.extract().map_err(|_| {
+        value_error("spec: expected a kirchhoff.Spec, a path (str or os.PathLike) or None")
+    })?;
+    SpecFile::read(&path).map_err(sweep_error)
+}
+
+/// The zone diagram of one body: the sweep, the boundaries, the zones.
+#[pyclass(name = "ZoneMap", module = "kirchhoff", frozen)]
+pub struct PyZoneMap {
+    /// The zones and fine windows (``zones.parquet``).
+    #[pyo3(get)]
+    zones: Py<PyTable>,
+    /// Every existence limit, transition and stability boundary
+    /// (``zone-boundaries.parquet``).
+    #[pyo3(get)]
+    boundaries: Py<PyTable>,
+    /// The sweep, one row per (mode, ``r``) point (``stability.parquet``).
+    #[pyo3(get)]
+    stability: Py<PyTable>,
+    /// What the zone finder noticed and did not act on (the command line's
+    /// ``warning:`` lines).
+    #[pyo3(get)]
+    warnings: Vec<String>,
+}
+
+#[pymethods]
+impl PyZoneMap {
+    fn __repr__(&self) -> String {
+        format!(
+            "kirchhoff.ZoneMap({} zones and windows, {} boundaries, {} points, {} warnings)",
+            self.zones.get().rows(),
+            self.boundaries.get().rows(),
+            self.stability.get().rows(),
+            self.warnings.len()
+        )
+    }
+}
+
+/// The stability diagram of ``kirchhoff zones``: every mode of the spec's body sampled
+/// over its existence range, every change of stability (``Tr C = 3`` or ``−1``) located
+/// by root finding, the zones numbered in order of ``r = P·P/E``.
+///
+/// ``spec``: a ``Spec``, a path to a spec file, or ``None`` for the paper's diagram.
+/// ``threads``: the size of the thread pool (0 = all cores). ``min_width``: intervals
+/// narrower than this in ``r`` are fine windows (default: the spec's ``[zones]
+/// min_width``, else 0.01). The tables are those ``kirchhoff zones`` writes, bitwise.
+/// Ctrl-C stops the work between batches (``KeyboardInterrupt``).
+#[pyfunction]
+#[pyo3(signature = (spec = None, threads = 0, min_width = None))]
+pub fn zones(
+    py: Python<'_>,
+    spec: Option<&Bound<'_, PyAny>>,
+    threads: usize,
+    min_width: Option<f64>,
+) -> PyResult<PyZoneMap> {
+    let spec = spec_arg(spec, || Ok(paper::zones_spec()))?;
+    let plan = Plan::from_spec(&spec, None).map_err(sweep_error)?;
+    let spec_min_width = check_zone_plan(&spec, &plan).map_err(sweep_error)?;
+    let min_width = match min_width {
+        None => spec_min_width,
+        Some(w) if w.is_finite() && w >= 0.0 => w,
+        Some(w) => {
+            return Err(value_error(format!(
+                "min_width: must be a finite number >= 0, got {w}"
+            )));
+        }
+    };
+    let (stability, boundaries, zones, warnings) = run(py, threads, |stop| {
+        let map = zone_map_with(&plan, min_width, stop)?;
+        let ms = plan.bodies[0].body.solid_mass();
+        let mut meta = plan_metadata(&spec, &plan);
+        meta.push(("min_width".into(), min_width.to_string()));
+        let table = |t| PyTable::from_table(t, &meta).map_err(arrow_error);
+        let warnings = map.warnings.iter().map(ToString::to_string).collect();
+        Ok((
+            table(rows_table(&map.rows))?,
+            table(boundaries_table(&map, ms))?,
+            table(zones_table(&map, ms))?,
+            warnings,
+        ))
+    })?;
+    Ok(PyZoneMap {
+        zones: Py::new(py, zones)?,
+        boundaries: Py::new(py, boundaries)?,
+        stability: Py::new(py, stability)?,
+        warnings,
+    })
+}
+
+/// The Floquet sweep of ``kirchhoff sweep``: every body, mode and ratio of the spec's
+/// grid, one row per point, in the spec's order (the ``stability.parquet`` schema, the
+/// numbers bitwise those of the command line). ``spec``: a ``Spec`` or a path;
+/// ``threads``: the size of the thread pool (0 = all cores). Ctrl-C stops the work
+/// between batches (``KeyboardInterrupt``).
+#[pyfunction]
+#[pyo3(signature = (spec, threads = 0))]
+pub fn sweep(py: Python<'_>, spec: &Bound<'_, PyAny>, threads: usize) -> PyResult<PyTable> {
+    let spec = spec_arg(Some(spec), || unreachable!("spec is given"))?;
+    let plan = Plan::from_spec(&spec, None).map_err(sweep_error)?;
+    if plan.point_count() == 0 {
+        return Err(sweep_error(spec.error_at(
+            None,
+            "modes",
+            "no points: none of the modes exists for the body (an empty existence range)",
+        )));
+    }
+    let meta = plan_metadata(&spec, &plan);
+    run(py, threads, |stop| {
+        stability_table(&plan, plan.point_chunks(BATCH_ROWS), &meta, stop)
+    })
+}

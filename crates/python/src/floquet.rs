@@ -1,0 +1,356 @@
+//! `floquet` (one point) and `floquet_many` (many points in SIMD lanes on the rayon
+//! pool, a table of the `stability.parquet` schema).
+
+use crate::body::PyBody;
+use crate::engine::{BATCH_ROWS, run, stability_table};
+use crate::errors::{positive, rtol as check_rtol, runtime_error, value_error};
+use crate::table::PyTable;
+use kirchhoff_dynamics::planar::Mode;
+use kirchhoff_floquet::{FloquetOptions, FloquetResult, evaluate};
+use kirchhoff_sweep::plan::{BodyPoint, Plan, Point, RatioGrid};
+use kirchhoff_sweep::provenance::{base_metadata, body_json, jnum};
+use pyo3::buffer::PyBuffer;
+use pyo3::prelude::*;
+use pyo3::types::{PyComplex, PyString};
+use std::path::PathBuf;
+
+/// The Floquet stability of one planar mode at one ``r = P·P/E`` (the fields of
+/// ``kirchhoff floquet --json``; ``to_dict()`` gives that object exactly).
+///
+/// ``trace`` is ``Tr C`` of the out-of-plane monodromy (``±inf`` beyond the float
+/// range; ``mu`` stays finite); stable iff ``−1 ≤ Tr C ≤ 3`` within ``trace_tolerance``.
+/// ``multipliers`` are ``1, ℓ, 1/ℓ`` with ``|ℓ| ≥ 1``, ``mu = ln|ℓ|`` the growth per
+/// period (independent of ``E``), ``lambda_ = mu/period`` the exponent (scales with
+/// ``√E``). ``k`` is the elliptic modulus, ``m = k²`` the Jacobi parameter.
+#[pyclass(name = "FloquetResult", module = "kirchhoff", frozen)]
+pub struct PyFloquetResult {
+    /// The mode's name (``T_a`` … ``F_ac``).
+    #[pyo3(get)]
+    mode: &'static str,
+    /// ``r = P·P/E``.
+    #[pyo3(get)]
+    ratio: f64,
+    /// ``r / M_s`` (``None`` for a body from tensors).
+    #[pyo3(get)]
+    ratio_over_ms: Option<f64>,
+    /// The energy ``E``.
+    #[pyo3(get)]
+    energy: f64,
+    /// The open interval of ``r`` where the mode exists.
+    #[pyo3(get)]
+    exists_for: (f64, f64),
+    /// ``tumble`` or ``flutter``.
+    #[pyo3(get)]
+    family: &'static str,
+    /// The elliptic modulus ``k``.
+    #[pyo3(get)]
+    k: f64,
+    /// The Jacobi parameter ``m = k²``.
+    #[pyo3(get)]
+    m: f64,
+    /// The period ``τ``.
+    #[pyo3(get)]
+    period: f64,
+    /// ``Tr C``.
+    #[pyo3(get)]
+    trace: f64,
+    multipliers: [[f64; 2]; 3],
+    cubic_roots: [[f64; 2]; 3],
+    /// ``μ = ln|ℓ|`` per period.
+    #[pyo3(get)]
+    mu: f64,
+    /// ``λ = μ/τ`` (``lambda`` in ``to_dict()``).
+    #[pyo3(get, name = "lambda_")]
+    lambda: f64,
+    /// ``stable``, ``unstable`` (``ℓ > 1``) or ``unstable_flip`` (``ℓ < −1``).
+    #[pyo3(get)]
+    stability: &'static str,
+    /// ``|det C − 1|``.
+    #[pyo3(get)]
+    det_residual: f64,
+    /// Drift of the linear first integral ``δ(L·P)``.
+    #[pyo3(get)]
+    first_integral_drift: f64,
+    /// Base-orbit error against the closed form.
+    #[pyo3(get)]
+    closure_error: f64,
+    /// Number of integration segments.
+    #[pyo3(get)]
+    segments: u32,
+    /// The integration covered ``period / symmetry_fold`` (1, 2 or 4).
+    #[pyo3(get)]
+    symmetry_fold: u32,
+    /// The uncertainty of ``Tr C`` used to classify.
+    #[pyo3(get)]
+    trace_tolerance: f64,
+    /// Accepted steps.
+    #[pyo3(get)]
+    steps: u64,
+    /// Rejected steps.
+    #[pyo3(get)]
+    rejected_steps: u64,
+    /// Right-hand-side evaluations.
+    #[pyo3(get)]
+    rhs_evals: u64,
+    /// The integration tolerance.
+    #[pyo3(get)]
+    rtol: f64,
+}
+
+fn complex3<'py>(py: Python<'py>, z: &[[f64; 2]; 3]) -> Vec<Bound<'py, PyComplex>> {
+    z.iter()
+        .map(|z| PyComplex::from_doubles(py, z[0], z[1]))
+        .collect()
+}
+
+fn json3(z: &[[f64; 2]; 3]) -> Vec<[serde_json::Value; 2]> {
+    z.iter().map(|z| [jnum(z[0]), jnum(z[1])]).collect()
+}
+
+#[pymethods]
+impl PyFloquetResult {
+    /// Always ``True`` (``floquet()`` refuses a ratio outside the mode's range).
+    #[getter]
+    fn exists(&self) -> bool {
+        true
+    }
+
+    /// The multipliers ``1, ℓ, 1/ℓ`` from the reduced form.
+    #[getter]
+    fn multipliers<'py>(&self, py: Python<'py>) -> Vec<Bound<'py, PyComplex>> {
+        complex3(py, &self.multipliers)
+    }
+
+    /// The roots of the paper's cubic (eq. cubic) from ``C``: NaN when ``C`` is kept
+    /// scaled (near separatrices, where its coefficients overflow).
+    #[getter]
+    fn cubic_roots<'py>(&self, py: Python<'py>) -> Vec<Bound<'py, PyComplex>> {
+        complex3(py, &self.cubic_roots)
+    }
+
+    /// The object ``kirchhoff floquet --json`` prints, key for key (non-finite numbers
+    /// as ``None``, complex numbers as ``[re, im]``, ``lambda`` under its own name).
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let o = serde_json::json!({
+            "mode": self.mode, "ratio": self.ratio, "ratio_over_ms": self.ratio_over_ms,
+            "energy": self.energy, "exists": true,
+            "exists_for": [self.exists_for.0, self.exists_for.1],
+            "family": self.family, "k": self.k, "m": self.m, "period": self.period,
+            "trace": jnum(self.trace), "multipliers": json3(&self.multipliers),
+            "cubic_roots": json3(&self.cubic_roots),
+            "mu": self.mu, "lambda": self.lambda, "stability": self.stability,
+            "det_residual": self.det_residual,
+            "first_integral_drift": self.first_integral_drift,
+            "closure_error": self.closure_error,
+            "segments": self.segments, "symmetry_fold": self.symmetry_fold,
+            "trace_tolerance": jnum(self.trace_tolerance), "steps": self.steps,
+            "rejected_steps": self.rejected_steps, "rhs_evals": self.rhs_evals,
+            "rtol": self.rtol,
+        });
+        py.import("json")?
+            .call_method1("loads", (PyString::new(py, &o.to_string()),))
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "kirchhoff.FloquetResult(mode={:?}, ratio={:?}, stability={:?}, trace={:?}, mu={:?}, lambda_={:?})",
+            self.mode, self.ratio, self.stability, self.trace, self.mu, self.lambda
+        )
+    }
+}
+
+impl PyFloquetResult {
+    fn new(body: &PyBody, mode: Mode, res: &FloquetResult, rtol: f64) -> Self {
+        let o = &res.orbit;
+        Self {
+            mode: mode.label(&body.body),
+            ratio: o.ratio,
+            ratio_over_ms: body.body.solid_mass().map(|m| o.ratio / m),
+            energy: o.energy,
+            exists_for: mode.existence(&body.body),
+            family: mode.family.as_str(),
+            k: o.k(),
+            m: o.m,
+            period: o.period,
+            trace: res.trace,
+            multipliers: res.multipliers,
+            cubic_roots: res.cubic_roots(),
+            mu: res.mu,
+            lambda: res.lambda,
+            stability: res.stability.as_str(),
+            det_residual: res.det_residual,
+            first_integral_drift: res.first_integral_drift,
+            closure_error: res.closure_error,
+            segments: res.segments,
+            symmetry_fold: res.symmetry_fold,
+            trace_tolerance: res.trace_tolerance,
+            steps: res.stats.accepted,
+            rejected_steps: res.stats.rejected,
+            rhs_evals: res.stats.rhs_evals,
+            rtol,
+        }
+    }
+}
+
+/// A mode's existence check: `ValueError` naming `arg` outside `(lo, hi)`.
+fn check_exists(arg: &str, body: &PyBody, mode: Mode, ratio: f64) -> PyResult<()> {
+    let (lo, hi) = mode.existence(&body.body);
+    if ratio > lo && ratio < hi {
+        Ok(())
+    } else {
+        Err(value_error(format!(
+            "{arg}: {} does not exist at r = {ratio}: it exists for {lo} < r < {hi}",
+            mode.label(&body.body)
+        )))
+    }
+}
+
+/// The Floquet stability of the planar ``mode`` (``T_a`` … ``F_ac``) of ``body`` at
+/// ``ratio = r = P·P/E`` and energy ``E``, integrated to the relative tolerance ``rtol``
+/// (``1e-14 ≤ rtol ≤ 1e-3``): what ``kirchhoff floquet --json`` prints, bitwise.
+/// A ratio outside the mode's existence range, an unknown mode or a bad number is a
+/// ``ValueError`` naming the argument.
+#[pyfunction]
+#[pyo3(signature = (body, mode, ratio, energy = 1.0, rtol = 1e-10))]
+pub fn floquet(
+    py: Python<'_>,
+    body: &Bound<'_, PyBody>,
+    mode: &str,
+    ratio: f64,
+    energy: f64,
+    rtol: f64,
+) -> PyResult<PyFloquetResult> {
+    let body = body.get();
+    let m = body.mode("mode", mode)?;
+    let ratio = positive("ratio", ratio)?;
+    let energy = positive("energy", energy)?;
+    let rtol = check_rtol("rtol", rtol)?;
+    check_exists("ratio", body, m, ratio)?;
+    let b = &body.body;
+    let res = py
+        .detach(|| evaluate(b, m, ratio, energy, &FloquetOptions::with_rtol(rtol)))
+        .map_err(|e| runtime_error(&e))?;
+    Ok(PyFloquetResult::new(body, m, &res, rtol))
+}
+
+/// Floats from a 1-D buffer of doubles (a numpy float64 array: one copy) or any iterable
+/// of numbers.
+fn floats(py: Python<'_>, arg: &str, v: &Bound<'_, PyAny>) -> PyResult<Vec<f64>> {
+    if let Ok(buf) = PyBuffer::<f64>::get(v)
+        && buf.dimensions() == 1
+    {
+        return buf.to_vec(py);
+    }
+    let bad = || {
+        value_error(format!(
+            "{arg}: expected a 1-D array or a sequence of numbers"
+        ))
+    };
+    if v.is_instance_of::<PyString>() {
+        return Err(bad());
+    }
+    v.try_iter()
+        .map_err(|_| bad())?
+        .map(|x| x.and_then(|x| x.extract::<f64>()).map_err(|_| bad()))
+        .collect()
+}
+
+/// The Floquet stability of many points of one body: ``modes[n]`` (or one mode name for
+/// all) at ``ratios[n]``, all at energy ``E`` and tolerance ``rtol``. The points run in
+/// SIMD lanes on a pool of ``threads`` threads (0 = all cores); each row's numbers are
+/// bitwise those of ``floquet()`` for the same point, whatever the thread count.
+///
+/// Returns a ``Table`` with the columns of ``stability.parquet`` (``index`` = position
+/// in the input, ``body_index`` = 0); a ratio outside its mode's range is a row with
+/// ``status = "absent"``, a failed evaluation one with ``status = "failed"`` and its
+/// ``error``. ``ratios`` may be a numpy array or any sequence of numbers, each finite and
+/// ``> 0``. Ctrl-C stops the work between batches (``KeyboardInterrupt``).
+#[pyfunction]
+#[pyo3(signature = (body, modes, ratios, energy = 1.0, rtol = 1e-10, threads = 0))]
+pub fn floquet_many(
+    py: Python<'_>,
+    body: &Bound<'_, PyBody>,
+    modes: &Bound<'_, PyAny>,
+    ratios: &Bound<'_, PyAny>,
+    energy: f64,
+    rtol: f64,
+    threads: usize,
+) -> PyResult<PyTable> {
+    let body = body.get();
+    let ratios = floats(py, "ratios", ratios)?;
+    if let Some((n, r)) = ratios
+        .iter()
+        .enumerate()
+        .find(|(_, r)| !(r.is_finite() && **r > 0.0))
+    {
+        return Err(value_error(format!(
+            "ratios[{n}]: r = P·P/E must be a finite number > 0, got {r}"
+        )));
+    }
+    let energy = positive("energy", energy)?;
+    let rtol = check_rtol("rtol", rtol)?;
+    let modes: Vec<Mode> = if let Ok(name) = modes.cast::<PyString>() {
+        vec![body.mode("modes", name.to_str()?)?; ratios.len()]
+    } else {
+        let bad = || value_error("modes: expected a mode name or a sequence of mode names");
+        let names: Vec<String> = modes
+            .try_iter()
+            .map_err(|_| bad())?
+            .map(|x| x.and_then(|x| x.extract::<String>()).map_err(|_| bad()))
+            .collect::<PyResult<_>>()?;
+        if names.len() != ratios.len() {
+            return Err(value_error(format!(
+                "modes: {} names for {} ratios (give one name, or one per ratio)",
+                names.len(),
+                ratios.len()
+            )));
+        }
+        names
+            .iter()
+            .enumerate()
+            .map(|(n, name)| body.mode(&format!("modes[{n}]"), name))
+            .collect::<PyResult<_>>()?
+    };
+    let mut distinct = modes.clone();
+    distinct.sort();
+    distinct.dedup();
+    let plan = Plan {
+        name: "floquet_many".into(),
+        bodies: vec![BodyPoint {
+            index: 0,
+            ellipsoid: body.body.ellipsoid_params(),
+            body: body.body.clone(),
+            modes: distinct,
+        }],
+        energy,
+        ratio: RatioGrid::Global(vec![]),
+        rtol,
+        // (not used: no root finding here)
+        boundary_rtol: rtol,
+        boundary_r_tol: 1e-11,
+        out_dir: PathBuf::new(),
+    };
+    let mut meta = base_metadata();
+    meta.push(("name".into(), plan.name.clone()));
+    meta.push((
+        "bodies".into(),
+        serde_json::Value::Array(vec![body_json(&body.body)]).to_string(),
+    ));
+    meta.push(("energy".into(), energy.to_string()));
+    meta.push(("rtol".into(), rtol.to_string()));
+    let points: Vec<Point> = modes
+        .iter()
+        .zip(&ratios)
+        .enumerate()
+        .map(|(index, (&mode, &ratio))| Point {
+            index,
+            body: 0,
+            mode,
+            ratio,
+        })
+        .collect();
+    run(py, threads, |stop| {
+        let chunks = points.chunks(BATCH_ROWS).map(<[Point]>::to_vec);
+        stability_table(&plan, chunks, &meta, stop)
+    })
+}

@@ -1,0 +1,43 @@
+//! `kirchhoff._kirchhoff`: the engine library as a Python extension module (PyO3, the
+//! stable ABI of Python ≥ 3.11). The package `kirchhoff` re-exports it; the docstrings
+//! here are what `help()` shows, and `python/kirchhoff/_kirchhoff.pyi` types them.
+//!
+//! - [`body`]: `Body`, an ellipsoid or explicit tensors.
+//! - [`floquet`]: `floquet` (one point, the fields of `kirchhoff floquet --json`) and
+//!   `floquet_many` (points in SIMD lanes on the rayon pool, the `stability.parquet`
+//!   schema).
+//! - [`engine`]: `Spec`, `zones`, `sweep`; every long call runs off the interpreter's
+//!   lock and stops between batches on Ctrl-C.
+//! - [`table`]: `Table`, record batches handed over through the Arrow PyCapsule
+//!   interface (`__arrow_c_stream__`) without a copy.
+//! - [`errors`]: the library's one-line messages as `ValueError`, `RuntimeError` and
+//!   `KeyboardInterrupt`.
+//!
+//! Conventions as everywhere in kirchhoff: `r = P·P/E`, modes `T_a … F_ac`, Jacobi
+//! parameter `m = k²`, `μ = ln|ℓ|` per period and `λ = μ/τ`.
+
+use pyo3::prelude::*;
+
+pub mod body;
+pub mod engine;
+pub mod errors;
+pub mod floquet;
+pub mod table;
+
+/// The engine of kirchhoff: Floquet stability of the planar modes of a rigid body in an
+/// ideal fluid, zone maps and sweeps as Arrow tables.
+#[pymodule]
+fn _kirchhoff(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", kirchhoff_sweep::provenance::VERSION)?;
+    m.add("GIT_COMMIT", kirchhoff_sweep::provenance::GIT_COMMIT)?;
+    m.add_class::<body::PyBody>()?;
+    m.add_class::<floquet::PyFloquetResult>()?;
+    m.add_class::<table::PyTable>()?;
+    m.add_class::<engine::PySpec>()?;
+    m.add_class::<engine::PyZoneMap>()?;
+    m.add_function(wrap_pyfunction!(floquet::floquet, m)?)?;
+    m.add_function(wrap_pyfunction!(floquet::floquet_many, m)?)?;
+    m.add_function(wrap_pyfunction!(engine::zones, m)?)?;
+    m.add_function(wrap_pyfunction!(engine::sweep, m)?)?;
+    Ok(())
+}

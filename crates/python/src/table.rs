@@ -1,0 +1,114 @@
+//! `Table`: record batches handed to pyarrow, polars, DuckDB and anything else that reads
+//! the Arrow PyCapsule interface (`__arrow_c_stream__`): the consumer takes the buffers
+//! as they are, no copy is made.
+
+use arrow_array::ffi_stream::FFI_ArrowArrayStream;
+use arrow_array::{RecordBatch, RecordBatchIterator};
+use arrow_schema::SchemaRef;
+use kirchhoff_sweep::table::Table;
+use pyo3::prelude::*;
+use pyo3::types::PyCapsule;
+use std::collections::BTreeMap;
+
+/// An Arrow table computed by the engine: the columns of the command line's Parquet
+/// table of the same name, the provenance (``tool_version``, ``git_commit``,
+/// ``created``, the spec, the bodies, the tolerances, ``units``) in the schema metadata.
+///
+/// Read it with ``pyarrow.table(t)``, ``polars.from_arrow(t)`` or
+/// ``duckdb.sql("SELECT … FROM t")``: they take its buffers through the Arrow PyCapsule
+/// interface without copying them.
+#[pyclass(name = "Table", module = "kirchhoff", frozen)]
+pub struct PyTable {
+    schema: SchemaRef,
+    batches: Vec<RecordBatch>,
+}
+
+impl PyTable {
+    /// A table of `batches` (each of `schema`).
+    pub fn new(schema: SchemaRef, batches: Vec<RecordBatch>) -> Self {
+        Self { schema, batches }
+    }
+
+    /// One engine table with `metadata`, its number columns moved into Arrow buffers.
+    pub fn from_table(
+        table: Table,
+        metadata: &[(String, String)],
+    ) -> Result<Self, arrow_schema::ArrowError> {
+        let schema = table.arrow_schema(metadata);
+        let batch = table.into_record_batch(&schema)?;
+        Ok(Self::new(schema, vec![batch]))
+    }
+
+    /// The number of rows.
+    pub fn rows(&self) -> usize {
+        self.batches.iter().map(RecordBatch::num_rows).sum()
+    }
+}
+
+#[pymethods]
+impl PyTable {
+    /// The Arrow PyCapsule stream of the record batches (a capsule named
+    /// ``arrow_array_stream``). ``requested_schema`` is accepted and ignored: the table
+    /// comes in its own schema, which consumers may cast.
+    #[pyo3(signature = (requested_schema = None))]
+    fn __arrow_c_stream__<'py>(
+        &self,
+        py: Python<'py>,
+        requested_schema: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyCapsule>> {
+        let _ = requested_schema;
+        // cloning a batch clones the references to its buffers, not the data
+        let reader = RecordBatchIterator::new(
+            self.batches.clone().into_iter().map(Ok),
+            self.schema.clone(),
+        );
+        let stream = FFI_ArrowArrayStream::new(Box::new(reader));
+        PyCapsule::new_with_value(py, stream, c"arrow_array_stream")
+    }
+
+    /// The number of rows.
+    #[getter]
+    fn num_rows(&self) -> usize {
+        self.rows()
+    }
+
+    /// The number of columns.
+    #[getter]
+    fn num_columns(&self) -> usize {
+        self.schema.fields().len()
+    }
+
+    /// The column names, in order.
+    #[getter]
+    fn column_names(&self) -> Vec<String> {
+        self.schema
+            .fields()
+            .iter()
+            .map(|f| f.name().clone())
+            .collect()
+    }
+
+    /// The schema metadata: the provenance the command line writes into its Parquet
+    /// files, ``units`` (JSON ``{column: unit}``) among it.
+    #[getter]
+    fn metadata(&self) -> BTreeMap<String, String> {
+        self.schema
+            .metadata()
+            .iter()
+            .map(|(k, v)| (k.clone(), v.clone()))
+            .collect()
+    }
+
+    fn __len__(&self) -> usize {
+        self.rows()
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "kirchhoff.Table({} rows × {} columns: {})",
+            self.rows(),
+            self.num_columns(),
+            self.column_names().join(", ")
+        )
+    }
+}
