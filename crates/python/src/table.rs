@@ -2,8 +2,11 @@
 //! the Arrow PyCapsule interface (`__arrow_c_stream__`): the consumer takes the buffers
 //! as they are, no copy is made.
 
+use arrow_array::cast::AsArray;
 use arrow_array::ffi_stream::FFI_ArrowArrayStream;
-use arrow_array::{RecordBatch, RecordBatchIterator};
+use arrow_array::types::{Float64Type, Int64Type};
+use arrow_array::{Array, RecordBatch, RecordBatchIterator};
+use arrow_schema::DataType;
 use arrow_schema::SchemaRef;
 use kirchhoff_sweep::table::Table;
 use pyo3::prelude::*;
@@ -42,6 +45,81 @@ impl PyTable {
     /// The number of rows.
     pub fn rows(&self) -> usize {
         self.batches.iter().map(RecordBatch::num_rows).sum()
+    }
+
+    /// Row `row` of column `col` as text (`null` for a null).
+    fn cell(&self, col: usize, mut row: usize) -> String {
+        let Some(batch) = self.batches.iter().find(|b| {
+            let inside = row < b.num_rows();
+            if !inside {
+                row -= b.num_rows();
+            }
+            inside
+        }) else {
+            return String::new();
+        };
+        let a = batch.column(col);
+        if a.is_null(row) {
+            return "null".into();
+        }
+        match a.data_type() {
+            DataType::Float64 => {
+                let v = a.as_primitive::<Float64Type>().value(row);
+                if v == 0.0 || (1e-4..1e7).contains(&v.abs()) || !v.is_finite() {
+                    format!("{v:.6}")
+                } else {
+                    format!("{v:.6e}")
+                }
+            }
+            DataType::Int64 => a.as_primitive::<Int64Type>().value(row).to_string(),
+            DataType::Utf8 => a.as_string::<i32>().value(row).to_string(),
+            DataType::Boolean => a.as_boolean().value(row).to_string(),
+            other => format!("<{other}>"),
+        }
+    }
+
+    /// The table as aligned text: every row up to 20, else the first and last 10.
+    fn text(&self) -> String {
+        let n = self.rows();
+        let shown: Vec<Option<usize>> = if n <= 20 {
+            (0..n).map(Some).collect()
+        } else {
+            (0..10)
+                .map(Some)
+                .chain([None])
+                .chain((n - 10..n).map(Some))
+                .collect()
+        };
+        let columns: Vec<Vec<String>> = self
+            .schema
+            .fields()
+            .iter()
+            .enumerate()
+            .map(|(c, f)| {
+                std::iter::once(f.name().clone())
+                    .chain(
+                        shown
+                            .iter()
+                            .map(|r| r.map_or("…".into(), |r| self.cell(c, r))),
+                    )
+                    .collect()
+            })
+            .collect();
+        let widths: Vec<usize> = columns
+            .iter()
+            .map(|c| c.iter().map(|s| s.chars().count()).max().unwrap_or(0))
+            .collect();
+        let mut out = format!("kirchhoff.Table: {n} rows × {} columns\n", columns.len());
+        for line in 0..=shown.len() {
+            let cells: Vec<String> = columns
+                .iter()
+                .zip(&widths)
+                .map(|(c, &w)| format!("{:<w$}", c[line]))
+                .collect();
+            out.push_str(cells.join("  ").trim_end());
+            out.push('\n');
+        }
+        out
     }
 }
 
@@ -97,6 +175,11 @@ impl PyTable {
             .iter()
             .map(|(k, v)| (k.clone(), v.clone()))
             .collect()
+    }
+
+    /// The rows as aligned text (all up to 20, else the first and last 10).
+    fn __str__(&self) -> String {
+        self.text()
     }
 
     fn __len__(&self) -> usize {

@@ -234,6 +234,13 @@ def test_zones_default_equals_cli(cli, tmp_path):
         assert table.num_rows == want.num_rows and table.column_names == want.schema.names
     zones = pl.DataFrame(zm.zones).filter(~pl.col("fine_window"))
     assert zones["zone"].to_list() == [str(n) for n in range(1, 12)]
+    # print(t) shows the rows: all of a small table, the ends of a large one
+    lines = str(zm.zones).splitlines()
+    assert lines[0] == "kirchhoff.Table: 19 rows × 9 columns"
+    assert lines[1].split() == zm.zones.column_names
+    assert [line.split()[0] for line in lines[2:]] == pa.table(zm.zones)["zone"].to_pylist()
+    lines = str(zm.stability).splitlines()
+    assert len(lines) == 2 + 21 and lines[12].split()[0] == "…" and lines[-1].split()[0] == "7199"
 
 
 def test_zones_of_a_spec_file_equals_cli(cli, tmp_path):
