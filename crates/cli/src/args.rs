@@ -3,6 +3,7 @@
 use crate::usage;
 use anyhow::Result;
 use kirchhoff_dynamics::{Body, Ellipsoid};
+use kirchhoff_sweep::error::Num;
 use kirchhoff_sweep::output::{OutputPlan, OutputSet};
 use std::path::Path;
 
@@ -17,7 +18,8 @@ pub fn positive(arg: &str, v: f64) -> Result<f64> {
         Ok(v)
     } else {
         Err(usage(format!(
-            "{arg}: must be a finite number > 0, got {v}"
+            "{arg}: must be a finite number > 0, got {}",
+            Num(v)
         )))
     }
 }

@@ -3,8 +3,8 @@
 //! Exit codes: see the crate docs (0, 1, 2 bad input, 3 output folder in use, 130/143
 //! interrupted).
 
-use crate::UsageError;
 use crate::commands;
+use crate::report;
 use clap::{Parser, Subcommand};
 use kirchhoff_sweep::SweepError;
 use std::process::ExitCode;
@@ -43,6 +43,10 @@ pub enum Command {
     Poincare(commands::poincare::Args),
     /// Largest Lyapunov exponent of a trajectory (Benettin's method).
     Lyapunov(commands::lyapunov::Args),
+    /// The state of a sharded run: shards done, missing, inconsistent; what to resubmit.
+    Status(commands::shards::StatusArgs),
+    /// Merge a complete sharded run into the single-machine table.
+    Merge(commands::shards::MergeArgs),
 }
 
 /// Runs the command line and maps errors to exit codes.
@@ -52,35 +56,15 @@ pub fn main() -> ExitCode {
         Ok(c) => c,
         Err(e) => {
             use clap::error::ErrorKind;
-            if matches!(
-                e.kind(),
-                ErrorKind::DisplayHelp
-                    | ErrorKind::DisplayVersion
-                    | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
-            ) {
+            if matches!(e.kind(), ErrorKind::DisplayHelp | ErrorKind::DisplayVersion) {
                 let _ = e.print();
-                return if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
-                    ExitCode::from(2)
-                } else {
-                    ExitCode::SUCCESS
-                };
+                return ExitCode::SUCCESS;
             }
-            // one line: clap's first line, plus the list it puts below a trailing ':'
-            // (e.g. the missing required arguments)
-            let text = e.to_string();
-            let mut lines = text.lines();
-            let mut first = lines
-                .next()
-                .unwrap_or("error: invalid arguments")
-                .to_string();
-            if first.ends_with(':') {
-                let items: Vec<&str> = lines
-                    .take_while(|l| !l.trim().is_empty())
-                    .map(str::trim)
-                    .collect();
-                first = format!("{} {}", first, items.join(", "));
-            }
-            eprintln!("{first}");
+            let subcommands: Vec<String> = <Cli as clap::CommandFactory>::command()
+                .get_subcommands()
+                .map(|s| s.get_name().to_string())
+                .collect();
+            eprintln!("{}", report::clap_line(&e, &subcommands));
             return ExitCode::from(2);
         }
     };
@@ -96,30 +80,27 @@ pub fn main() -> ExitCode {
         Command::Ensemble(a) => commands::ensemble::run(a),
         Command::Poincare(a) => commands::poincare::run(a),
         Command::Lyapunov(a) => commands::lyapunov::run(a),
+        Command::Status(a) => commands::shards::status_run(a),
+        Command::Merge(a) => commands::shards::merge_run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            if let Some(u) = e.downcast_ref::<UsageError>() {
-                eprintln!("error: {u}");
-                ExitCode::from(2)
-            } else if let Some(u) = e.downcast_ref::<SweepError>()
-                && u.is_usage()
-            {
-                eprintln!("error: {u}");
-                ExitCode::from(2)
-            } else if let Some(u @ SweepError::Busy { .. }) = e.downcast_ref::<SweepError>() {
-                eprintln!("error: {u}");
-                ExitCode::from(3)
-            } else if let Some(SweepError::Interrupted) = e.downcast_ref::<SweepError>() {
+            let engine = e.downcast_ref::<SweepError>();
+            if let Some(SweepError::Interrupted) = engine {
                 let sig = crate::signals::received().unwrap_or(signal_hook::consts::SIGINT);
                 eprintln!(
                     "error: stopped by {}: nothing was written (the previous outputs are untouched)",
                     crate::signals::name(sig)
                 );
-                ExitCode::from((128 + sig) as u8)
+                return ExitCode::from((128 + sig) as u8);
+            }
+            report::print(&e);
+            if report::is_usage(&e) {
+                ExitCode::from(2)
+            } else if let Some(SweepError::Busy { .. }) = engine {
+                ExitCode::from(3)
             } else {
-                eprintln!("error: {e:#}");
                 ExitCode::from(1)
             }
         }

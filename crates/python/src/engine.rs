@@ -6,7 +6,7 @@
 //! the work has stopped, and Python raises `KeyboardInterrupt`.
 
 use crate::errors::{sweep_error, value_error};
-use crate::table::PyTable;
+use crate::table::{PyTable, record_batch};
 use kirchhoff_sweep::evaluate::{Row, check_threads, evaluate_in_phase, with_threads};
 use kirchhoff_sweep::plan::{Plan, Point};
 use kirchhoff_sweep::provenance::plan_metadata;
@@ -101,13 +101,9 @@ pub fn stability_table(
             // (the units, and so the metadata, are those of the first batch)
             schema = table.arrow_schema(metadata);
         }
-        batches.push(table.into_record_batch(&schema).map_err(arrow_error)?);
+        batches.push(record_batch(table, &schema)?);
     }
     Ok(PyTable::new(schema, batches))
-}
-
-fn arrow_error(e: arrow_schema::ArrowError) -> SweepError {
-    SweepError::Internal(format!("building an Arrow batch: {e}"))
 }
 
 /// A spec: TOML text with the name it is reported under (in error locations and in the
@@ -244,7 +240,7 @@ pub fn zones(
         let ms = plan.bodies[0].body.solid_mass();
         let mut meta = plan_metadata(&spec, &plan);
         meta.push(("min_width".into(), min_width.to_string()));
-        let table = |t| PyTable::from_table(t, &meta).map_err(arrow_error);
+        let table = |t| PyTable::from_table(t, &meta);
         let warnings = map.warnings.iter().map(ToString::to_string).collect();
         Ok((
             table(rows_table(&map.rows))?,

@@ -8,6 +8,8 @@ use arrow_array::types::{Float64Type, Int64Type};
 use arrow_array::{Array, RecordBatch, RecordBatchIterator};
 use arrow_schema::DataType;
 use arrow_schema::SchemaRef;
+use kirchhoff_sweep::SweepError;
+use kirchhoff_sweep::schema::check_finite;
 use kirchhoff_sweep::table::Table;
 use pyo3::prelude::*;
 use pyo3::types::PyCapsule;
@@ -33,12 +35,9 @@ impl PyTable {
     }
 
     /// One engine table with `metadata`, its number columns moved into Arrow buffers.
-    pub fn from_table(
-        table: Table,
-        metadata: &[(String, String)],
-    ) -> Result<Self, arrow_schema::ArrowError> {
+    pub fn from_table(table: Table, metadata: &[(String, String)]) -> Result<Self, SweepError> {
         let schema = table.arrow_schema(metadata);
-        let batch = table.into_record_batch(&schema)?;
+        let batch = record_batch(table, &schema)?;
         Ok(Self::new(schema, vec![batch]))
     }
 
@@ -121,6 +120,15 @@ impl PyTable {
         }
         out
     }
+}
+
+/// An engine table as a record batch of `schema`, held to the rule the Parquet sink
+/// enforces: every float finite or null ([`check_finite`]).
+pub fn record_batch(table: Table, schema: &SchemaRef) -> Result<RecordBatch, SweepError> {
+    check_finite(&table)?;
+    table
+        .into_record_batch(schema)
+        .map_err(|e| SweepError::Internal(format!("building an Arrow batch: {e}")))
 }
 
 #[pymethods]

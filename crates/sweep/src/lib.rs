@@ -29,6 +29,7 @@ pub mod ensemble;
 pub mod error;
 pub mod evaluate;
 pub mod ic;
+pub mod limits;
 pub mod output;
 pub mod paper;
 #[cfg(feature = "parquet")]
@@ -37,6 +38,7 @@ pub mod plan;
 pub mod progress;
 pub mod provenance;
 pub mod schema;
+pub mod shard;
 pub mod spec;
 pub mod table;
 pub mod trajectory;

@@ -32,6 +32,7 @@ use std::ffi::OsString;
 use std::fs::{self, File, OpenOptions};
 use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
+use std::sync::Mutex;
 use std::sync::atomic::{AtomicU64, Ordering};
 
 /// The lock file of an output folder.
@@ -46,6 +47,51 @@ pub const TEMP_PREFIX: &str = ".kirchhoff-tmp-";
 const COMMIT_MARKER: &str = "COMMIT";
 
 static SEQ: AtomicU64 = AtomicU64::new(0);
+
+/// The staging folders and locks of this process's open sets, for [`abandon_all`]; a
+/// commit holds the mutex for its whole sequence, so an abandon never cuts one in half.
+static OPEN: Mutex<Vec<Registered>> = Mutex::new(Vec::new());
+
+/// An open folder of a set: its staging folder, its lock file, whether it is committed.
+struct Registered {
+    stage: PathBuf,
+    lock: PathBuf,
+    committed: bool,
+}
+
+fn open_sets() -> std::sync::MutexGuard<'static, Vec<Registered>> {
+    OPEN.lock().unwrap_or_else(|p| p.into_inner())
+}
+
+/// What [`abandon_all`] found.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Abandoned {
+    /// Output folders whose staged files were removed (nothing written there).
+    pub removed: usize,
+    /// Output folders whose set had already been committed.
+    pub committed: usize,
+}
+
+/// Removes the staging folders and lock files of every set this process has open (after
+/// any commit in progress has finished), for a process about to exit at once (a signal
+/// during work that cannot stop between batches). The sets themselves are not usable
+/// afterwards; the caller exits.
+pub fn abandon_all() -> Abandoned {
+    let mut open = open_sets();
+    let mut found = Abandoned::default();
+    for r in open.drain(..) {
+        if r.committed {
+            found.committed += 1;
+        } else {
+            let _ = fs::remove_dir_all(&r.stage);
+            found.removed += 1;
+        }
+        let _ = fs::remove_file(&r.lock);
+    }
+    // (kept locked: no set may start committing before the process exits)
+    std::mem::forget(open);
+    found
+}
 
 /// One declared output file.
 #[derive(Clone, Debug)]
@@ -86,6 +132,7 @@ struct FileKey {
 pub struct OutputPlan {
     command: String,
     targets: Vec<Target>,
+    manifest: bool,
 }
 
 fn folder_of(path: &Path) -> PathBuf {
@@ -177,7 +224,15 @@ impl OutputPlan {
         Self {
             command: command.to_string(),
             targets: vec![],
+            manifest: true,
         }
+    }
+
+    /// Commits without the folder manifest (a folder whose files describe themselves,
+    /// such as a shard's, whose `_shard.json` is its manifest: see [`crate::shard`]).
+    pub fn without_manifest(mut self) -> Self {
+        self.manifest = false;
+        self
     }
 
     /// Declares the output file `path`, named by the argument `arg` in messages; its
@@ -289,6 +344,7 @@ impl OutputPlan {
             SEQ.fetch_add(1, Ordering::Relaxed)
         );
         let mut set = OutputSet {
+            manifest: self.manifest,
             command: self.command.clone(),
             run_id,
             dirs: vec![],
@@ -356,13 +412,15 @@ impl FolderStage {
                 }
                 top = p.to_path_buf();
             }
-            fs::create_dir_all(dir).map_err(|e| {
-                usage(format!(
+            if let Err(e) = fs::create_dir_all(dir) {
+                // the levels made before the one that failed go again
+                remove_empty_up_to(dir, &top);
+                return Err(usage(format!(
                     "{arg}: cannot create folder '{}': {}",
                     dir.display(),
                     crate::error::os_message(&e)
-                ))
-            })?;
+                )));
+            }
             created = Some(top);
         }
         let mut me = FolderStage {
@@ -394,6 +452,11 @@ impl FolderStage {
                 crate::error::os_message(&e)
             ))
         })?;
+        open_sets().push(Registered {
+            stage: stage.clone(),
+            lock: dir.join(LOCK_FILE),
+            committed: false,
+        });
         me.stage = stage;
         Ok(me)
     }
@@ -401,23 +464,30 @@ impl FolderStage {
 
 impl Drop for FolderStage {
     fn drop(&mut self) {
+        open_sets().retain(|r| r.stage != self.stage);
         if !self.stage.as_os_str().is_empty() {
             let _ = fs::remove_dir_all(&self.stage);
         }
         // the lock goes before a folder this run created (it lives inside)
         self.lock.take();
         if let Some(top) = &self.created {
-            // only empty folders: nothing else may be lost
-            let mut cur = self.dir.clone();
-            loop {
-                if fs::remove_dir(&cur).is_err() || cur == *top {
-                    break;
-                }
-                match cur.parent() {
-                    Some(p) => cur = p.to_path_buf(),
-                    None => break,
-                }
-            }
+            remove_empty_up_to(&self.dir, top);
+        }
+    }
+}
+
+/// Removes `dir` and its parents up to `top` while they are empty (and exist): nothing
+/// else may be lost.
+fn remove_empty_up_to(dir: &Path, top: &Path) {
+    let mut cur = dir.to_path_buf();
+    loop {
+        let gone = fs::remove_dir(&cur).is_ok() || !cur.exists();
+        if !gone || cur == top {
+            break;
+        }
+        match cur.parent() {
+            Some(p) if !p.as_os_str().is_empty() => cur = p.to_path_buf(),
+            _ => break,
         }
     }
 }
@@ -613,6 +683,7 @@ impl Drop for DirLock {
 /// [`OutputSet::commit`], it removes everything staged and leaves the folders as they were.
 #[derive(Debug)]
 pub struct OutputSet {
+    manifest: bool,
     command: String,
     run_id: String,
     dirs: Vec<FolderStage>,
@@ -735,6 +806,7 @@ impl OutputSet {
     /// Commits every declared file: all of them must have been written. See the module
     /// docs for the sequence.
     pub fn commit(self) -> Result<()> {
+        let mut registry = open_sets();
         for t in &self.targets {
             let f = File::open(&t.staged).map_err(|e| {
                 SweepError::Internal(format!(
@@ -751,6 +823,9 @@ impl OutputSet {
         let committed = crate::provenance::now_rfc3339();
         let command_line = crate::provenance::command_line();
         for (di, d) in self.dirs.iter().enumerate() {
+            if !self.manifest {
+                break;
+            }
             let mut m = Manifest::read(&d.dir);
             m.version = 1;
             let mut files = vec![];
@@ -800,7 +875,11 @@ impl OutputSet {
         }
         for d in &self.dirs {
             move_into_place(&d.stage, &d.dir)?;
+            for r in registry.iter_mut().filter(|r| r.stage == d.stage) {
+                r.committed = true;
+            }
         }
+        drop(registry);
         Ok(())
     }
 }

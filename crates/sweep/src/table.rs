@@ -362,7 +362,7 @@ mod sink {
                 Ok(p) => p,
                 Err(e) => {
                     let _ = std::fs::remove_file(&tmp);
-                    return Err(e.into());
+                    return Err(SweepError::from(e).while_writing(path));
                 }
             };
             Ok(Self {
@@ -384,8 +384,25 @@ mod sink {
         /// row group (a column per task), which is closed once it has
         /// `ROW_GROUP_ROWS` rows.
         pub fn write(&mut self, t: &Table) -> Result<()> {
+            crate::schema::check_finite(t)?;
+            self.write_batch(t).map_err(|e| e.while_writing(&self.path))
+        }
+
+        fn write_batch(&mut self, t: &Table) -> Result<()> {
             let cols: Vec<ArrayRef> = t.fields.iter().map(|f| f.data.to_arrow()).collect();
             let batch = RecordBatch::try_new(self.schema.clone(), cols)?;
+            self.write_arrow_batch(batch)
+        }
+
+        /// Appends Arrow columns with the same names and types as the first table's (e.g.
+        /// read back from a table this sink's schema wrote: a shard being merged).
+        pub fn write_arrow(&mut self, batch: &RecordBatch) -> Result<()> {
+            let batch = RecordBatch::try_new(self.schema.clone(), batch.columns().to_vec())?;
+            self.write_arrow_batch(batch)
+                .map_err(|e| e.while_writing(&self.path))
+        }
+
+        fn write_arrow_batch(&mut self, batch: RecordBatch) -> Result<()> {
             let n = batch.num_rows();
             if self.open.is_none() {
                 self.open = Some(self.factory.create_column_writers(self.row_groups)?);
@@ -438,9 +455,11 @@ mod sink {
 
         /// Closes the file and renames it into place; returns the number of rows.
         pub fn finish(mut self) -> Result<usize> {
-            self.close_row_group()?;
+            let path = self.path.clone();
+            self.close_row_group().map_err(|e| e.while_writing(&path))?;
             let w = self.writer.take().expect("finish once");
-            w.close()?;
+            w.close()
+                .map_err(|e| SweepError::from(e).while_writing(&path))?;
             std::fs::rename(&self.tmp, &self.path).map_err(|e| {
                 SweepError::io(format!("cannot rename into '{}'", self.path.display()), e)
             })?;

@@ -11,6 +11,7 @@
 //! zones tile `(0, r_max)` and the windows are listed inside them. For the paper's body this gives its eleven
 //! zones with the characters of §3.3 and §5 (tested).
 
+use crate::error::Num;
 use crate::evaluate::{Row, RowStatus, evaluate_all};
 use crate::plan::{Plan, RatioGrid};
 use crate::progress::{Progress, Silent};
@@ -260,10 +261,33 @@ fn brackets(body: &Body, mode: Mode, rows: &[&Row], opts: &FloquetOptions) -> Ve
     out
 }
 
+/// Checks that the zone map of `plan` fits the memory budget (every point's row is kept,
+/// [`crate::limits::ZONE_POINT_BYTES`] each), counting its points without expanding the
+/// grid; the error is located at the ratio grid's key.
+pub fn check_size(plan: &Plan) -> Result<(), crate::spec::KeyError> {
+    let per_mode = match &plan.ratio {
+        crate::plan::RatioGrid::Existence { n, end_points, .. } => {
+            (*n as u64).saturating_add((*end_points as u64).saturating_mul(2))
+        }
+        crate::plan::RatioGrid::Global(v) => v.len() as u64,
+    };
+    let points = plan.bodies.iter().fold(0u64, |t, b| {
+        t.saturating_add((b.modes.len() as u64).saturating_mul(per_mode))
+    });
+    crate::limits::check_rows(points, crate::limits::ZONE_POINT_BYTES, "points").map_err(|e| {
+        let key = match &plan.ratio {
+            crate::plan::RatioGrid::Existence { .. } => "existence",
+            crate::plan::RatioGrid::Global(_) => "values",
+        };
+        crate::spec::KeyError::new(Some("ratio"), key, e)
+    })
+}
+
 /// Checks that a plan can be made into a zone map, as `kirchhoff zones` requires, with
 /// errors located in `spec`: one body, the ratios sampled over every mode's existence
-/// range (`existence = n`), at least one mode with a non-empty range, and a valid
-/// `[zones] min_width`. Returns that `min_width` (default 0.01).
+/// range (`existence = n`), at least one mode with a non-empty range, a valid
+/// `[zones] min_width`, and a size within the memory budget ([`check_size`]). Returns
+/// that `min_width` (default 0.01).
 pub fn check_zone_plan(spec: &SpecFile, plan: &Plan) -> crate::Result<f64> {
     if plan.bodies.len() != 1 {
         return Err(spec.error_at(
@@ -289,7 +313,7 @@ pub fn check_zone_plan(spec: &SpecFile, plan: &Plan) -> crate::Result<f64> {
         return Err(spec.error_at(
             Some("zones"),
             "min_width",
-            format!("{min_width}: must be a finite number >= 0"),
+            format!("{}: must be a finite number >= 0", Num(min_width)),
         ));
     }
     let bp = &plan.bodies[0];
@@ -303,6 +327,7 @@ pub fn check_zone_plan(spec: &SpecFile, plan: &Plan) -> crate::Result<f64> {
             "none of the modes exists for this body (empty existence ranges)",
         ));
     }
+    check_size(plan).map_err(|e| spec.locate(e))?;
     Ok(min_width)
 }
 
@@ -318,6 +343,7 @@ pub fn zone_map_with(
     min_width: f64,
     progress: &dyn Progress,
 ) -> crate::Result<ZoneMap> {
+    check_size(plan)?;
     let bp = &plan.bodies[0];
     let body = &bp.body;
     let points = plan.points();

@@ -5,6 +5,7 @@ use crate::args::{BodyArgs, parse_vec3, positive};
 use crate::usage;
 use anyhow::Result;
 use kirchhoff_dynamics::State;
+use kirchhoff_sweep::error::Num;
 use kirchhoff_sweep::provenance::base_metadata;
 use kirchhoff_sweep::provenance::body_json;
 use kirchhoff_sweep::schema::trajectory_table;
@@ -43,7 +44,8 @@ pub fn check_rtol(arg: &str, rtol: f64) -> Result<f64> {
         Ok(rtol)
     } else {
         Err(usage(format!(
-            "{arg}: must be between 1e-14 and 1e-3, got {rtol}"
+            "{arg}: must be between 1e-14 and 1e-3, got {}",
+            Num(rtol)
         )))
     }
 }
@@ -60,18 +62,24 @@ pub fn initial_condition(p: &str, l: &str) -> Result<State> {
     Ok([p[0], p[1], p[2], l[0], l[1], l[2]])
 }
 
+/// Refuses an initial state whose invariants overflow `f64` (bad input: the tables and
+/// drifts report them), naming the arguments.
+pub fn check_state(body: &kirchhoff_dynamics::Body, x0: &State) -> Result<()> {
+    kirchhoff_sweep::trajectory::check_initial_state(body, x0)
+        .map_err(|reason| usage(format!("--p, --l: {reason}")))
+}
+
 /// Runs `kirchhoff integrate`.
 pub fn run(args: Args) -> Result<()> {
     let body = args.body.body()?;
     let x0 = initial_condition(&args.p, &args.l)?;
+    check_state(&body, &x0)?;
     let t_end = positive("--t-end", args.t_end)?;
     let rtol = check_rtol("--rtol", args.rtol)?;
-    if args.samples < 2 || args.samples > 100_000_000 {
-        return Err(usage(format!(
-            "--samples: must be between 2 and 100000000, got {}",
-            args.samples
-        )));
-    }
+    crate::commands::trajectory::check_samples(
+        args.samples,
+        kirchhoff_sweep::limits::SAMPLE_BYTES,
+    )?;
     let outputs = crate::args::check_outputs("integrate", &args.out, None)?;
     let set = crate::args::open_outputs(outputs.plan)?;
     let s = sample_trajectory(&body, x0, t_end, rtol, args.samples)?;

@@ -56,6 +56,7 @@ pub fn print_zones(map: &ZoneMap, ms: Option<f64>) {
 
 /// Runs `kirchhoff zones`.
 pub fn run(args: Args) -> Result<()> {
+    crate::signals::graceful();
     check_threads(args.threads.threads)?;
     let spec = match &args.spec {
         Some(p) => SpecFile::read(p)?,
@@ -64,16 +65,22 @@ pub fn run(args: Args) -> Result<()> {
     let plan = Plan::from_spec(&spec, args.out.clone())?;
     let min_width = check_zone_plan(&spec, &plan)?;
     let dir = &plan.out_dir;
+    // errors name where the folder came from: the flag, or the spec's key
+    let out_arg = if args.out.is_some() {
+        "--out"
+    } else {
+        "the spec's output.dir"
+    };
     let mut outputs = OutputPlan::new("zones");
-    let h_sweep = outputs.file_in(dir, "stability.parquet", "--out")?;
-    let h_bounds = outputs.file_in(dir, "zone-boundaries.parquet", "--out")?;
-    let h_zones = outputs.file_in(dir, "zones.parquet", "--out")?;
+    let h_sweep = outputs.file_in(dir, "stability.parquet", out_arg)?;
+    let h_bounds = outputs.file_in(dir, "zone-boundaries.parquet", out_arg)?;
+    let h_zones = outputs.file_in(dir, "zones.parquet", out_arg)?;
     let h_figs = if args.no_plot {
         None
     } else {
         Some((
-            outputs.file_in(dir, "zones.svg", "--out")?,
-            outputs.file_in(dir, "zones.png", "--out")?,
+            outputs.file_in(dir, "zones.svg", out_arg)?,
+            outputs.file_in(dir, "zones.png", out_arg)?,
         ))
     };
     let set = crate::args::open_outputs(outputs)?;
