@@ -12,6 +12,11 @@ use std::path::PathBuf;
 pub struct StatusArgs {
     /// The run folder (the `--out` of `kirchhoff sweep --shards K --shard I`).
     pub run: PathBuf,
+    /// Print only the shards to resubmit, in Slurm's `--array=` syntax (`3,17-19`), and
+    /// exit 0; when every shard is done print nothing and exit 1 (for
+    /// `todo=$(kirchhoff status RUN --array-only) && sbatch --array=$todo …`).
+    #[arg(long = "array-only")]
+    pub array_only: bool,
 }
 
 /// Arguments of `kirchhoff merge`.
@@ -26,10 +31,22 @@ pub struct MergeArgs {
 
 /// Runs `kirchhoff status`: one line per shard that is not done, a summary, and the
 /// indices to resubmit in Slurm's `--array=` syntax. Exit code 0 when every shard is
-/// done, 1 otherwise (so that a job script can test it).
+/// done, 1 otherwise (so that a job script can test it). With `--array-only`, just the
+/// list to resubmit (exit 0), or nothing and exit 1 when the run is complete.
 pub fn status_run(args: StatusArgs) -> Result<()> {
     let st = status(&args.run, "RUN")?;
     let k = st.info.shards;
+    if args.array_only {
+        let todo = st.not_done();
+        if todo.is_empty() {
+            return Err(anyhow::anyhow!(
+                "{}: all {k} shards are done: nothing to resubmit",
+                args.run.display()
+            ));
+        }
+        println!("{}", array_syntax(&todo));
+        return Ok(());
+    }
     for (i, s) in st.shards.iter().enumerate() {
         if let ShardState::Inconsistent(why) = s {
             println!("shard {i}: inconsistent: {why} (it will be recomputed)");
