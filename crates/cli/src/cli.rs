@@ -47,6 +47,8 @@ pub enum Command {
     Status(commands::shards::StatusArgs),
     /// Merge a complete sharded run into the single-machine table.
     Merge(commands::shards::MergeArgs),
+    /// Write a Slurm job array (one shard a task) and its dependent merge job for a sweep.
+    Slurm(commands::slurm::Args),
 }
 
 /// Runs the command line and maps errors to exit codes.
@@ -82,6 +84,7 @@ pub fn main() -> ExitCode {
         Command::Lyapunov(a) => commands::lyapunov::run(a),
         Command::Status(a) => commands::shards::status_run(a),
         Command::Merge(a) => commands::shards::merge_run(a),
+        Command::Slurm(a) => commands::slurm::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

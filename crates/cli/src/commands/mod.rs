@@ -9,6 +9,7 @@ pub mod lyapunov;
 pub mod poincare;
 pub mod pure;
 pub mod shards;
+pub mod slurm;
 pub mod sweep;
 pub mod trajectory;
 pub mod zones;
