@@ -68,3 +68,9 @@ bench:
 clean:
 	$(CARGO) clean
 	rm -rf $(VENV)
+
+## A sharded sweep on a real one-node Slurm on localhost (slurm/check.sh: installs Slurm and
+## munge from Debian's packages when missing, as root; exit 77 when it cannot).
+.PHONY: slurm-check
+slurm-check: build $(VENV)/.stamp
+	KIRCHHOFF=$(BIN) PYTHON=$(VPY) bash slurm/check.sh

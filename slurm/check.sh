@@ -1,0 +1,275 @@
+#!/usr/bin/env bash
+# `make slurm-check`: the generated job array on a real Slurm. Installs Slurm and munge
+# from Debian's packages when missing (as root), starts a one-node cluster on localhost
+# without systemd (munged, slurmctld, slurmd; keys, sockets, state and logs in a temporary
+# folder), submits `kirchhoff slurm`'s scripts for a sweep of 8 shards, 2 at a time,
+# cancels one running shard on purpose, resubmits what `kirchhoff status` lists, lets the
+# dependent merge job run, and checks that the merged table equals an unsharded run.
+# Stops every daemon it started by its PID and removes the folder on exit.
+#
+# Environment: KIRCHHOFF (the binary, default target/release/kirchhoff), PYTHON (with
+# pyarrow, default .venv/bin/python), SPEC (default sweeps/throughput.toml), SHARDS (8).
+# Exit codes: 0 passed; 1 failed (with the daemons' log tails); 77 Slurm or munge is
+# missing and this is not root, so it cannot install them.
+set -euo pipefail
+
+ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+KIRCHHOFF=$(realpath "${KIRCHHOFF:-$ROOT/target/release/kirchhoff}")
+PYTHON=${PYTHON:-$ROOT/.venv/bin/python}
+[[ $PYTHON == */* && $PYTHON != /* ]] && PYTHON=$PWD/$PYTHON   # absolute, links kept (a venv)
+SPEC=$(realpath "${SPEC:-$ROOT/sweeps/throughput.toml}")
+SHARDS=${SHARDS:-8}
+PARALLEL=2
+WAIT_JOBS=${WAIT_JOBS:-120}   # seconds allowed for each job array to finish
+START=$(date +%s.%N)
+
+say() { echo "slurm-check: $*"; }
+elapsed() { awk -v a="$1" -v b="$(date +%s.%N)" 'BEGIN { printf "%.1f", b - a }'; }
+
+# --- 1. Slurm and munge -------------------------------------------------------------------
+PACKAGES=(slurmctld slurmd slurm-client munge)
+export PATH=$PATH:/usr/sbin
+missing=()
+for c in slurmctld slurmd sbatch squeue scancel sinfo scontrol munged munge unmunge; do
+    command -v "$c" >/dev/null 2>&1 || missing+=("$c")
+done
+if ((${#missing[@]})); then
+    if [[ $(id -u) -ne 0 ]]; then
+        echo "slurm-check: Slurm/munge commands missing (${missing[*]}) and not root:" \
+            "run as root, or install them first: apt-get install -y --no-install-recommends" \
+            "${PACKAGES[*]}" >&2
+        exit 77
+    fi
+    say "installing ${PACKAGES[*]} (missing: ${missing[*]})"
+    t0=$(date +%s.%N)
+    export DEBIAN_FRONTEND=noninteractive
+    if ! apt-get install -y --no-install-recommends "${PACKAGES[@]}" >/tmp/slurm-check-apt.log 2>&1; then
+        apt-get update >>/tmp/slurm-check-apt.log 2>&1
+        apt-get install -y --no-install-recommends "${PACKAGES[@]}" >>/tmp/slurm-check-apt.log 2>&1 || {
+            tail -n 20 /tmp/slurm-check-apt.log >&2
+            echo "slurm-check: FAILED: apt-get install ${PACKAGES[*]} (log: /tmp/slurm-check-apt.log)" >&2
+            exit 1
+        }
+    fi
+    say "installed in $(elapsed "$t0") s"
+    START=$(date +%s.%N)   # the wall time reported is the check's, without the install
+fi
+[[ -x $KIRCHHOFF ]] || { echo "slurm-check: FAILED: no binary $KIRCHHOFF (make build)" >&2; exit 1; }
+"$PYTHON" -c 'import pyarrow' 2>/dev/null \
+    || { echo "slurm-check: FAILED: $PYTHON has no pyarrow (make .venv/.stamp)" >&2; exit 1; }
+
+# --- 2. a one-node cluster in a temporary folder -----------------------------------------
+T=$(mktemp -d /tmp/kirchhoff-slurm-check.XXXXXX)
+chmod 711 "$T"   # munged: its socket's folder must be searchable by all
+DAEMONS=()   # "name:pid", stopped in reverse order on exit
+
+tails() {
+    local f
+    for f in "$T"/munged.log "$T"/slurmctld.log "$T"/slurmd.log "$T"/run/slurm/*.log; do
+        [[ -f $f ]] || continue
+        echo "----- tail of $f" >&2
+        tail -n 15 "$f" >&2
+    done
+}
+fail() {
+    echo "slurm-check: FAILED: $*" >&2
+    tails
+    exit 1
+}
+cleanup() {
+    local rc=$? i name pid n
+    set +e
+    for ((i = ${#DAEMONS[@]} - 1; i >= 0; i--)); do
+        name=${DAEMONS[i]%%:*}
+        pid=${DAEMONS[i]##*:}
+        kill -TERM "$pid" 2>/dev/null || continue
+        for ((n = 0; n < 50; n++)); do
+            kill -0 "$pid" 2>/dev/null || break
+            sleep 0.1
+        done
+        if kill -0 "$pid" 2>/dev/null; then
+            echo "slurm-check: $name ($pid) did not stop on SIGTERM: SIGKILL" >&2
+            kill -KILL "$pid" 2>/dev/null
+        fi
+        wait "$pid" 2>/dev/null
+    done
+    rm -rf "$T"
+    exit "$rc"
+}
+trap cleanup EXIT
+trap 'exit 130' INT
+trap 'exit 143' TERM
+
+# wait_for SECONDS WHAT COMMAND...: polls COMMAND every 0.2 s until it succeeds.
+wait_for() {
+    local limit=$1 what=$2 t0
+    shift 2
+    t0=$(date +%s)
+    until "$@" >/dev/null 2>&1; do
+        (($(date +%s) - t0 < limit)) || fail "timed out after ${limit} s waiting for $what"
+        sleep 0.2
+    done
+}
+alive() { kill -0 "$1" 2>/dev/null || fail "$2 (pid $1) exited"; }
+
+free_port() {
+    local p=$1
+    while ss -Htln "sport = :$p" 2>/dev/null | grep -q .; do p=$((p + 1)); done
+    echo "$p"
+}
+
+# munge: a fresh key; socket, pid, seed and log in $T
+dd if=/dev/urandom of="$T/munge.key" bs=1024 count=1 status=none
+chmod 400 "$T/munge.key"
+munged --foreground --key-file="$T/munge.key" --socket="$T/munge.socket" \
+    --pid-file="$T/munged.pid" --log-file="$T/munged.log" --seed-file="$T/munged.seed" \
+    >"$T/munged.out" 2>&1 &
+DAEMONS+=("munged:$!")
+munged_pid=$!
+wait_for 10 "munged's socket" test -S "$T/munge.socket"
+munge -n -S "$T/munge.socket" | unmunge -S "$T/munge.socket" >/dev/null \
+    || fail "munge cannot encode and decode a credential with its own daemon"
+
+CPUS=$(nproc)
+CTLD_PORT=$(free_port 16817)
+SLURMD_PORT=$(free_port $((CTLD_PORT + 1)))
+mkdir -p "$T/state" "$T/spool"
+export SLURM_CONF=$T/slurm.conf
+cat >"$SLURM_CONF" <<EOF
+ClusterName=kcheck
+SlurmctldHost=localhost
+SlurmctldPort=$CTLD_PORT
+SlurmdPort=$SLURMD_PORT
+SlurmUser=root
+SlurmdUser=root
+AuthType=auth/munge
+AuthInfo=socket=$T/munge.socket
+CredType=cred/munge
+StateSaveLocation=$T/state
+SlurmdSpoolDir=$T/spool
+SlurmctldPidFile=$T/slurmctld.pid
+SlurmdPidFile=$T/slurmd.pid
+SlurmctldLogFile=$T/slurmctld.log
+SlurmdLogFile=$T/slurmd.log
+SlurmctldDebug=info
+SlurmdDebug=info
+ProctrackType=proctrack/linuxproc
+TaskPlugin=task/none
+SelectType=select/cons_tres
+SelectTypeParameters=CR_CPU
+SchedulerType=sched/backfill
+ReturnToService=2
+MpiDefault=none
+JobAcctGatherType=jobacct_gather/none
+AccountingStorageType=accounting_storage/none
+JobCompType=jobcomp/none
+SwitchType=switch/none
+MailProg=/bin/true
+KillWait=5
+MinJobAge=600
+InactiveLimit=0
+NodeName=localhost NodeAddr=127.0.0.1 CPUs=$CPUS State=UNKNOWN
+PartitionName=debug Nodes=localhost Default=YES MaxTime=INFINITE State=UP
+EOF
+slurmctld -D -i -f "$SLURM_CONF" >"$T/slurmctld.out" 2>&1 &
+DAEMONS+=("slurmctld:$!")
+ctld_pid=$!
+wait_for 20 "slurmctld to answer" scontrol ping
+alive "$ctld_pid" slurmctld
+slurmd -D -N localhost -f "$SLURM_CONF" >"$T/slurmd.out" 2>&1 &
+DAEMONS+=("slurmd:$!")
+slurmd_pid=$!
+node_idle() { [[ $(sinfo -h -n localhost -o %T 2>/dev/null) == idle ]]; }
+wait_for 30 "the node to be idle in sinfo" node_idle
+say "cluster up: munged $munged_pid, slurmctld $ctld_pid, slurmd $slurmd_pid ($CPUS CPUs, ports $CTLD_PORT/$SLURMD_PORT) in $(elapsed "$START") s"
+
+# --- 3. the job array --------------------------------------------------------------------
+RUN=$T/run
+"$KIRCHHOFF" slurm "$SPEC" --shards "$SHARDS" --array-parallelism "$PARALLEL" \
+    --time 00:10:00 --partition debug --cpus-per-task 1 --out "$RUN" >"$T/slurm.out" \
+    || fail "kirchhoff slurm: $(cat "$T/slurm.out")"
+cat "$T/slurm.out"
+printed() { sed -n "s/^$1: *//p" "$T/slurm.out"; }
+SUBMIT=$(printed submit)
+RESUBMIT=$(printed resubmit)
+[[ -n $SUBMIT && -n $RESUBMIT ]] || fail "kirchhoff slurm printed no submit/resubmit command"
+
+cd "$T"
+jid=
+eval "$SUBMIT" >"$T/submit.out" || fail "the submit command failed: $SUBMIT"
+merge1=$(sed -n 's/^Submitted batch job \([0-9]*\).*/\1/p' "$T/submit.out")
+[[ -n $jid && -n $merge1 ]] || fail "no job ids from: $SUBMIT"
+say "submitted array job $jid ($SHARDS shards, $PARALLEL at a time) and merge job $merge1"
+
+# cancel one shard while it runs: catch a running shard, freeze it (so it cannot finish
+# in between), cancel its array task; Slurm sends SIGCONT and SIGTERM, the shard stops
+# cleanly, exit 143
+killed=
+t0=$(date +%s)
+while [[ -z $killed ]]; do
+    (($(date +%s) - t0 < WAIT_JOBS)) || fail "no running shard of job $jid seen"
+    [[ -n $(squeue -h -j "$jid" 2>/dev/null) ]] || fail "job $jid ended before a shard could be cancelled"
+    for pid in $(pgrep -f -- "--out $RUN --shards $SHARDS --shard" || true); do
+        kill -STOP "$pid" 2>/dev/null || continue
+        state=$(awk '{ print $3 }' "/proc/$pid/stat" 2>/dev/null || true)
+        task=$(tr '\0' '\n' <"/proc/$pid/environ" 2>/dev/null | sed -n 's/^SLURM_ARRAY_TASK_ID=//p')
+        if [[ $state != T || -z $task ]] \
+            || [[ -e $RUN/stability/shard=$(printf %04d "$task")/_shard.json ]]; then
+            kill -CONT "$pid" 2>/dev/null || true   # finished or just committed: another one
+            continue
+        fi
+        scancel "${jid}_${task}" || fail "scancel ${jid}_${task}"
+        killed=$task
+        say "cancelled shard $task (array task ${jid}_${task}, pid $pid) while it ran"
+        break
+    done
+    [[ -n $killed ]] || sleep 0.02
+done
+
+job_gone() { [[ -z $(squeue -h -j "$1" 2>/dev/null) ]]; }
+wait_for "$WAIT_JOBS" "array job $jid to finish" job_gone "$jid"
+wait_for 30 "merge job $merge1 to be cancelled (its dependency failed)" job_gone "$merge1"
+scontrol -o show job "$jid" | sed -n 's/.*ArrayTaskId=\([^ ]*\) .*JobState=\([A-Z]*\).*/  task \1: \2/p' | sort -n -k2
+[[ ! -e $RUN/merged ]] || fail "the merge job ran although a shard was cancelled"
+
+set +e
+"$KIRCHHOFF" status "$RUN" >"$T/status.out" 2>&1
+st=$?
+set -e
+cat "$T/status.out"
+((st == 1)) || fail "kirchhoff status exited $st for an incomplete run (expected 1)"
+todo=$("$KIRCHHOFF" status "$RUN" --array-only) || fail "status --array-only failed"
+[[ ,$todo, == *",$killed,"* ]] || fail "status lists '$todo' to resubmit, not the cancelled shard $killed"
+grep -q 'stopped by SIGTERM' "$RUN/slurm/shard-${jid}_${killed}.log" \
+    || fail "the cancelled shard did not stop cleanly on SIGTERM (its log: $(tail -n 3 "$RUN/slurm/shard-${jid}_${killed}.log"))"
+debris=$(find "$RUN" -name '.kirchhoff-stage-*' | head -n 3)
+[[ -z $debris ]] || fail "the cancelled shard left staged files: $debris"
+
+# resubmit with the printed command: the missing shards, then the merge
+jid=
+eval "$RESUBMIT" >"$T/resubmit.out" || fail "the resubmit command failed: $RESUBMIT"
+merge2=$(sed -n 's/^Submitted batch job \([0-9]*\).*/\1/p' "$T/resubmit.out")
+[[ -n $jid && -n $merge2 ]] || fail "no job ids from: $RESUBMIT"
+say "resubmitted shards $todo as job $jid, merge job $merge2"
+wait_for "$WAIT_JOBS" "array job $jid to finish" job_gone "$jid"
+wait_for "$WAIT_JOBS" "merge job $merge2 to finish" job_gone "$merge2"
+"$KIRCHHOFF" status "$RUN" >"$T/status.out" 2>&1 || fail "status after the resubmission: $(cat "$T/status.out")"
+[[ -f $RUN/merged/stability.parquet ]] || fail "the merge job wrote no $RUN/merged/stability.parquet"
+tail -n 1 "$RUN"/slurm/merge-"$merge2".log
+
+# --- 4. the merged table equals an unsharded run ------------------------------------------
+"$KIRCHHOFF" sweep "$SPEC" --out "$T/single" >/dev/null || fail "the unsharded sweep failed"
+"$PYTHON" - "$RUN/merged/stability.parquet" "$T/single/stability.parquet" <<'EOF' || fail "the merged table differs from the unsharded one"
+import sys
+import pyarrow.parquet as pq
+merged, single = (pq.read_table(p) for p in sys.argv[1:3])
+merged, single = (t.replace_schema_metadata(None) for t in (merged, single))
+if not merged.equals(single):
+    for name in single.column_names:
+        if not merged.column(name).equals(single.column(name)):
+            print(f"column {name} differs", file=sys.stderr)
+    sys.exit(1)
+print(f"slurm-check: merged table equals the unsharded one: {single.num_rows} rows, "
+      f"{single.num_columns} columns")
+EOF
+say "passed in $(elapsed "$START") s (wall, after installation)"
