@@ -3,12 +3,13 @@
 # from Debian's packages when missing (as root), starts a one-node cluster on localhost
 # without systemd (munged, slurmctld, slurmd; keys, sockets, state and logs in a temporary
 # folder), submits `kirchhoff slurm`'s scripts for a sweep of 8 shards, 2 at a time,
-# cancels one running shard on purpose, resubmits what `kirchhoff status` lists, lets the
+# stops two running shards on purpose (kill -9; Slurm's USR1 before a time limit),
+# resubmits what `kirchhoff status` lists, lets the
 # dependent merge job run, and checks that the merged table equals an unsharded run.
 # Stops every daemon it started by its PID and removes the folder on exit.
 #
 # Environment: KIRCHHOFF (the binary, default target/release/kirchhoff), PYTHON (with
-# pyarrow, default .venv/bin/python), SPEC (default sweeps/throughput.toml), SHARDS (8).
+# pyarrow, default .venv/bin/python), SPEC (default slurm/example.toml), SHARDS (8).
 # Exit codes: 0 passed; 1 failed (with the daemons' log tails); 77 Slurm or munge is
 # missing and this is not root, so it cannot install them.
 set -euo pipefail
@@ -17,7 +18,7 @@ ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 KIRCHHOFF=$(realpath "${KIRCHHOFF:-$ROOT/target/release/kirchhoff}")
 PYTHON=${PYTHON:-$ROOT/.venv/bin/python}
 [[ $PYTHON == */* && $PYTHON != /* ]] && PYTHON=$PWD/$PYTHON   # absolute, links kept (a venv)
-SPEC=$(realpath "${SPEC:-$ROOT/sweeps/throughput.toml}")
+SPEC=$(realpath "${SPEC:-$ROOT/slurm/example.toml}")
 SHARDS=${SHARDS:-8}
 PARALLEL=2
 WAIT_JOBS=${WAIT_JOBS:-120}   # seconds allowed for each job array to finish
@@ -201,36 +202,64 @@ merge1=$(sed -n 's/^Submitted batch job \([0-9]*\).*/\1/p' "$T/submit.out")
 [[ -n $jid && -n $merge1 ]] || fail "no job ids from: $SUBMIT"
 say "submitted array job $jid ($SHARDS shards, $PARALLEL at a time) and merge job $merge1"
 
-# cancel one shard while it runs: catch a running shard, freeze it (so it cannot finish
-# in between), cancel its array task; Slurm sends SIGCONT and SIGTERM, the shard stops
-# cleanly, exit 143
-killed=
-t0=$(date +%s)
-while [[ -z $killed ]]; do
-    (($(date +%s) - t0 < WAIT_JOBS)) || fail "no running shard of job $jid seen"
-    [[ -n $(squeue -h -j "$jid" 2>/dev/null) ]] || fail "job $jid ended before a shard could be cancelled"
-    for pid in $(pgrep -f -- "--out $RUN --shards $SHARDS --shard" || true); do
-        kill -STOP "$pid" 2>/dev/null || continue
-        state=$(awk '{ print $3 }' "/proc/$pid/stat" 2>/dev/null || true)
-        task=$(tr '\0' '\n' <"/proc/$pid/environ" 2>/dev/null | sed -n 's/^SLURM_ARRAY_TASK_ID=//p')
-        if [[ $state != T || -z $task ]] \
-            || [[ -e $RUN/stability/shard=$(printf %04d "$task")/_shard.json ]]; then
-            kill -CONT "$pid" 2>/dev/null || true   # finished or just committed: another one
-            continue
-        fi
-        scancel "${jid}_${task}" || fail "scancel ${jid}_${task}"
-        killed=$task
-        say "cancelled shard $task (array task ${jid}_${task}, pid $pid) while it ran"
-        break
+# Two shards are stopped while they run: one killed with SIGKILL (a crash, a lost node:
+# the task fails, its staged files stay until the shard runs again), one warned of its
+# time limit as Slurm does it (the USR1 of --signal=B:USR1@120, sent here with
+# scancel --batch --signal=USR1; the shard stops cleanly, exit 138). A running shard is
+# caught within YOUNG_MS of its start (a shard of the example computes for 150 ms or more,
+# so it is still computing, far from its commit) and frozen with SIGSTOP, so that it
+# cannot finish in between. (A plain scancel is no such test: Slurm sends SIGCONT before
+# SIGTERM, and a shard near its end may finish and be rightly counted done.)
+YOUNG_MS=${YOUNG_MS:-60}
+HZ=$(getconf CLK_TCK)
+# age_ms PID: milliseconds since the process started
+age_ms() {
+    awk -v hz="$HZ" -v up="$(cut -d' ' -f1 /proc/uptime)" \
+        '{ printf "%d", (up - $22 / hz) * 1000 }' "/proc/$1/stat" 2>/dev/null
+}
+caught=,   # the tasks stopped so far
+# catch_shard: sets pid and task to a frozen, running shard not caught before.
+catch_shard() {
+    local t0 state p t age
+    t0=$(date +%s)
+    while :; do
+        (($(date +%s) - t0 < WAIT_JOBS)) || fail "no running shard of job $jid seen"
+        [[ -n $(squeue -h -j "$jid" 2>/dev/null) ]] \
+            || fail "job $jid ended before two shards could be stopped"
+        for p in $(pgrep -f -- "--out $RUN --shards $SHARDS --shard" || true); do
+            t=$(tr '\0' '\n' <"/proc/$p/environ" 2>/dev/null | sed -n 's/^SLURM_ARRAY_TASK_ID=//p')
+            [[ -n $t && $caught != *",$t,"* ]] || continue
+            kill -STOP "$p" 2>/dev/null || continue
+            state=$(awk '{ print $3 }' "/proc/$p/stat" 2>/dev/null || true)
+            age=$(age_ms "$p")
+            if [[ $state != T || -z $age ]] || ((age > YOUNG_MS)); then
+                kill -CONT "$p" 2>/dev/null || true   # not young enough, or gone: another one
+                continue
+            fi
+            pid=$p task=$t old=$age caught+="$t,"
+            return 0
+        done
+        sleep 0.02
     done
-    [[ -n $killed ]] || sleep 0.02
-done
+}
+catch_shard
+kill -KILL "$pid"
+killed=$task
+say "killed shard $task (array task ${jid}_${task}, pid $pid, $old ms old) with SIGKILL while it ran"
+catch_shard
+scancel --batch --signal=USR1 "${jid}_${task}" || fail "scancel --signal=USR1 ${jid}_${task}"
+# resume it only once the signal is pending, so that it cannot finish first
+usr1_pending() { (($(awk '/^ShdPnd:/ { print "0x" $2 }' "/proc/$pid/status") & 0x200)); }
+wait_for 30 "SIGUSR1 to reach shard $task (pid $pid)" usr1_pending
+kill -CONT "$pid"
+warned=$task
+say "sent shard $task (array task ${jid}_${task}, pid $pid, caught $old ms old) Slurm's USR1 while it ran"
 
 job_gone() { [[ -z $(squeue -h -j "$1" 2>/dev/null) ]]; }
 wait_for "$WAIT_JOBS" "array job $jid to finish" job_gone "$jid"
 wait_for 30 "merge job $merge1 to be cancelled (its dependency failed)" job_gone "$merge1"
 scontrol -o show job "$jid" | sed -n 's/.*ArrayTaskId=\([^ ]*\) .*JobState=\([A-Z]*\).*/  task \1: \2/p' | sort -n -k2
-[[ ! -e $RUN/merged ]] || fail "the merge job ran although a shard was cancelled"
+[[ ! -e $RUN/merged ]] || fail "the merge job ran although two shards were stopped"
 
 set +e
 "$KIRCHHOFF" status "$RUN" >"$T/status.out" 2>&1
@@ -239,11 +268,14 @@ set -e
 cat "$T/status.out"
 ((st == 1)) || fail "kirchhoff status exited $st for an incomplete run (expected 1)"
 todo=$("$KIRCHHOFF" status "$RUN" --array-only) || fail "status --array-only failed"
-[[ ,$todo, == *",$killed,"* ]] || fail "status lists '$todo' to resubmit, not the cancelled shard $killed"
-grep -q 'stopped by SIGTERM' "$RUN/slurm/shard-${jid}_${killed}.log" \
-    || fail "the cancelled shard did not stop cleanly on SIGTERM (its log: $(tail -n 3 "$RUN/slurm/shard-${jid}_${killed}.log"))"
-debris=$(find "$RUN" -name '.kirchhoff-stage-*' | head -n 3)
-[[ -z $debris ]] || fail "the cancelled shard left staged files: $debris"
+expected=$(printf '%s\n' "$killed" "$warned" | sort -n | paste -sd,)
+[[ $todo == "$expected" || $todo == "${expected/,/-}" ]] \
+    || fail "status lists '$todo' to resubmit, not the stopped shards $expected"
+log=$RUN/slurm/shard-${jid}_${warned}.log
+grep -q "stopped by SIGUSR1" "$log" \
+    || fail "shard $warned did not stop cleanly on SIGUSR1 (its log: $(tail -n 3 "$log"))"
+debris=$(find "$RUN" -name '.kirchhoff-stage-*' | { grep -v "/shard=$(printf %04d "$killed")/" || true; } | head -n 3)
+[[ -z $debris ]] || fail "staged files left by a shard that stopped cleanly: $debris"
 
 # resubmit with the printed command: the missing shards, then the merge
 jid=
@@ -255,6 +287,8 @@ wait_for "$WAIT_JOBS" "array job $jid to finish" job_gone "$jid"
 wait_for "$WAIT_JOBS" "merge job $merge2 to finish" job_gone "$merge2"
 "$KIRCHHOFF" status "$RUN" >"$T/status.out" 2>&1 || fail "status after the resubmission: $(cat "$T/status.out")"
 [[ -f $RUN/merged/stability.parquet ]] || fail "the merge job wrote no $RUN/merged/stability.parquet"
+debris=$(find "$RUN" -name '.kirchhoff-stage-*' | head -n 3)
+[[ -z $debris ]] || fail "staged files left after the resubmission: $debris"
 tail -n 1 "$RUN"/slurm/merge-"$merge2".log
 
 # --- 4. the merged table equals an unsharded run ------------------------------------------
