@@ -66,7 +66,7 @@ python: $(VENV)/.stamp
 ## The Python module's tests (crates/python/tests) against the freshly built module and
 ## the command line.
 pytest: build python
-	KIRCHHOFF_BIN=$(BIN) $(VPY) -m pytest -q crates/python/tests
+	KIRCHHOFF_BIN=$(abspath $(BIN)) $(VPY) -m pytest -q crates/python/tests
 
 $(VENV)/.peers:
 	test -x $(VPY) || $(PYTHON) -m venv $(VENV)

@@ -12,7 +12,10 @@ ROOT = pathlib.Path(__file__).resolve().parents[3]
 @pytest.fixture(scope="session")
 def cli():
     """Runs the `kirchhoff` binary (KIRCHHOFF_BIN, default target/release/kirchhoff)."""
-    binary = pathlib.Path(os.environ.get("KIRCHHOFF_BIN", ROOT / "target/release/kirchhoff"))
+    # absolute: the tests run it from other working directories
+    binary = pathlib.Path(
+        os.environ.get("KIRCHHOFF_BIN", ROOT / "target/release/kirchhoff")
+    ).resolve()
     if not binary.is_file():
         pytest.fail(f"{binary} not found: build it first (make build) or set KIRCHHOFF_BIN")
 
