@@ -9,7 +9,7 @@
 # Stops every daemon it started by its PID and removes the folder on exit.
 #
 # Environment: KIRCHHOFF (the binary, default target/release/kirchhoff), PYTHON (with
-# pyarrow, default .venv/bin/python), SPEC (default slurm/example.toml), SHARDS (8).
+# pyarrow, default .venv/bin/python), SPEC (default slurm/check.toml), SHARDS (8).
 # Exit codes: 0 passed; 1 failed (with the daemons' log tails); 77 Slurm or munge is
 # missing and this is not root, so it cannot install them.
 set -euo pipefail
@@ -18,7 +18,7 @@ ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 KIRCHHOFF=$(realpath "${KIRCHHOFF:-$ROOT/target/release/kirchhoff}")
 PYTHON=${PYTHON:-$ROOT/.venv/bin/python}
 [[ $PYTHON == */* && $PYTHON != /* ]] && PYTHON=$PWD/$PYTHON   # absolute, links kept (a venv)
-SPEC=$(realpath "${SPEC:-$ROOT/slurm/example.toml}")
+SPEC=$(realpath "${SPEC:-$ROOT/slurm/check.toml}")
 SHARDS=${SHARDS:-8}
 PARALLEL=2
 WAIT_JOBS=${WAIT_JOBS:-120}   # seconds allowed for each job array to finish
@@ -206,16 +206,25 @@ say "submitted array job $jid ($SHARDS shards, $PARALLEL at a time) and merge jo
 # the task fails, its staged files stay until the shard runs again), one warned of its
 # time limit as Slurm does it (the USR1 of --signal=B:USR1@120, sent here with
 # scancel --batch --signal=USR1; the shard stops cleanly, exit 138). A running shard is
-# caught within YOUNG_MS of its start (a shard of the example computes for 150 ms or more,
-# so it is still computing, far from its commit) and frozen with SIGSTOP, so that it
-# cannot finish in between. (A plain scancel is no such test: Slurm sends SIGCONT before
+# caught while it computes (its staging folder exists, without a commit marker: its
+# signal handlers are installed and its commit has not begun; a shard of slurm/check.toml
+# computes for about a second) and frozen with SIGSTOP, so that it cannot finish in
+# between. (A plain scancel is no such test: Slurm sends SIGCONT before
 # SIGTERM, and a shard near its end may finish and be rightly counted done.)
-YOUNG_MS=${YOUNG_MS:-60}
 HZ=$(getconf CLK_TCK)
 # age_ms PID: milliseconds since the process started
 age_ms() {
     awk -v hz="$HZ" -v up="$(cut -d' ' -f1 /proc/uptime)" \
         '{ printf "%d", (up - $22 / hz) * 1000 }' "/proc/$1/stat" 2>/dev/null
+}
+# staging TASK: the shard has a staging folder without a commit marker
+staging() {
+    local d st
+    d=$(printf '%s/stability/shard=%04d' "$RUN" "$1")
+    for st in "$d"/.kirchhoff-stage-*; do
+        [[ -d $st && ! -e $st/.kirchhoff-commit ]] && return 0
+    done
+    return 1
 }
 caught=,   # the tasks stopped so far
 # catch_shard: sets pid and task to a frozen, running shard not caught before.
@@ -229,11 +238,14 @@ catch_shard() {
         for p in $(pgrep -f -- "--out $RUN --shards $SHARDS --shard" || true); do
             t=$(tr '\0' '\n' <"/proc/$p/environ" 2>/dev/null | sed -n 's/^SLURM_ARRAY_TASK_ID=//p')
             [[ -n $t && $caught != *",$t,"* ]] || continue
+            # computing: its staging folder exists (so its signal handlers are installed)
+            # and is not yet marked for commit
+            staging "$t" || continue
             kill -STOP "$p" 2>/dev/null || continue
             state=$(awk '{ print $3 }' "/proc/$p/stat" 2>/dev/null || true)
             age=$(age_ms "$p")
-            if [[ $state != T || -z $age ]] || ((age > YOUNG_MS)); then
-                kill -CONT "$p" 2>/dev/null || true   # not young enough, or gone: another one
+            if [[ $state != T || -z $age ]] || ! staging "$t"; then
+                kill -CONT "$p" 2>/dev/null || true   # committing, or gone: another one
                 continue
             fi
             pid=$p task=$t old=$age caught+="$t,"
