@@ -46,6 +46,16 @@ pub const TEMP_PREFIX: &str = ".kirchhoff-tmp-";
 /// The marker that makes a staging folder complete (to be renamed into place).
 const COMMIT_MARKER: &str = ".kirchhoff-commit";
 
+mod lock;
+mod manifest;
+mod paths;
+mod recover;
+
+use lock::DirLock;
+pub use manifest::{Manifest, ManifestFile, ManifestRun};
+use paths::*;
+use recover::*;
+
 static SEQ: AtomicU64 = AtomicU64::new(0);
 
 /// The staging folders and locks of this process's open sets, for [`abandon_all`]; a
@@ -112,110 +122,12 @@ struct Target {
     inode: Option<(u64, u64)>,
 }
 
-/// Identifies a folder by its (device, inode); one that does not exist yet by its nearest
-/// existing ancestor's and the path below it.
-#[derive(Clone, Debug, PartialEq, Eq)]
-struct FolderKey {
-    ancestor: (u64, u64),
-    rest: PathBuf,
-}
-
-/// Identifies a file by its folder and its name.
-#[derive(Clone, Debug, PartialEq, Eq)]
-struct FileKey {
-    folder: FolderKey,
-    name: OsString,
-}
-
 /// The outputs a run will write, checked before any work. See the module docs.
 #[derive(Debug)]
 pub struct OutputPlan {
     command: String,
     targets: Vec<Target>,
     manifest: bool,
-}
-
-fn folder_of(path: &Path) -> PathBuf {
-    match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => PathBuf::from("."),
-    }
-}
-
-#[cfg(unix)]
-fn dev_ino(m: &fs::Metadata) -> (u64, u64) {
-    use std::os::unix::fs::MetadataExt;
-    (m.dev(), m.ino())
-}
-
-#[cfg(not(unix))]
-fn dev_ino(_m: &fs::Metadata) -> (u64, u64) {
-    (0, 0)
-}
-
-/// What kind of non-regular file `m` is, for messages.
-fn kind_of(m: &fs::Metadata) -> &'static str {
-    let t = m.file_type();
-    if t.is_symlink() {
-        return "symbolic link";
-    }
-    if t.is_dir() {
-        return "folder";
-    }
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::FileTypeExt;
-        if t.is_fifo() {
-            return "fifo";
-        }
-        if t.is_char_device() {
-            return "character device";
-        }
-        if t.is_block_device() {
-            return "block device";
-        }
-        if t.is_socket() {
-            return "socket";
-        }
-    }
-    "special file"
-}
-
-#[cfg(unix)]
-fn read_only(m: &fs::Metadata) -> bool {
-    use std::os::unix::fs::PermissionsExt;
-    // the mode bits, not access(2): root may write anything, but a file nobody may
-    // write is one the user protected
-    m.permissions().mode() & 0o222 == 0
-}
-
-#[cfg(not(unix))]
-fn read_only(m: &fs::Metadata) -> bool {
-    m.permissions().readonly()
-}
-
-/// The identity of the folder `dir`, which may not exist yet.
-fn folder_key(dir: &Path) -> std::io::Result<FolderKey> {
-    let mut rest = PathBuf::new();
-    let mut cur = dir.to_path_buf();
-    loop {
-        match fs::metadata(&cur) {
-            Ok(m) => {
-                return Ok(FolderKey {
-                    ancestor: dev_ino(&m),
-                    rest,
-                });
-            }
-            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-                let Some(last) = cur.file_name().map(PathBuf::from) else {
-                    return Err(e);
-                };
-                rest = last.join(rest);
-                cur = folder_of(&cur);
-            }
-            Err(e) => return Err(e),
-        }
-    }
 }
 
 impl OutputPlan {
@@ -506,210 +418,6 @@ fn remove_empty_up_to(dir: &Path, top: &Path) {
     }
 }
 
-/// Replays a complete staging folder of a dead run (rename its files into place) or
-/// removes an incomplete one, and removes temporary files; the caller holds the lock.
-fn recover(dir: &Path) -> Result<Vec<String>> {
-    let mut notes = vec![];
-    let entries = fs::read_dir(dir)
-        .map_err(|e| SweepError::io(format!("cannot list '{}'", dir.display()), e))?;
-    let mut removed = 0usize;
-    for entry in entries.flatten() {
-        let name = entry.file_name();
-        let s = name.to_string_lossy();
-        let path = entry.path();
-        let is_dir = entry.file_type().is_ok_and(|t| t.is_dir());
-        if s.starts_with(STAGE_PREFIX) && is_dir {
-            if path.join(COMMIT_MARKER).exists() {
-                let n = move_into_place(&path, dir)?;
-                notes.push(format!(
-                    "completed the commit of {n} file(s) in '{}' that a killed run had begun",
-                    dir.display()
-                ));
-            }
-            if fs::remove_dir_all(&path).is_ok() {
-                removed += 1;
-            }
-        } else if (s.starts_with(TEMP_PREFIX) || s.starts_with(".kirchhoff-probe-"))
-            && fs::remove_file(&path).is_ok()
-        {
-            removed += 1;
-        } else if let Some(pid) = legacy_temp_pid(&s)
-            && !Path::new(&format!("/proc/{pid}")).exists()
-            && fs::remove_file(&path).is_ok()
-        {
-            removed += 1;
-        }
-    }
-    if removed > 0 {
-        notes.push(format!(
-            "removed {removed} temporary file(s) or folder(s) that interrupted runs left in '{}'",
-            dir.display()
-        ));
-    }
-    Ok(notes)
-}
-
-/// The pid in a temporary name of kirchhoff before output sets (`.NAME.tmp-PID`, figures
-/// `.NAME.tmp-PID.tmp-PID.EXT`).
-fn legacy_temp_pid(name: &str) -> Option<u32> {
-    let rest = name.strip_prefix('.')?;
-    let digits = |s: &str| -> Option<u32> {
-        (!s.is_empty() && s.bytes().all(|b| b.is_ascii_digit()))
-            .then(|| s.parse().ok())
-            .flatten()
-    };
-    // tables: `.NAME.parquet.tmp-PID`
-    if let Some((base, pid)) = rest.rsplit_once(".tmp-")
-        && base.ends_with(".parquet")
-        && let Some(p) = digits(pid)
-    {
-        return Some(p);
-    }
-    // figures: `.NAME.EXT.tmp-PID.tmp-PID.EXT` (EXT svg or png)
-    for ext in ["svg", "png"] {
-        if let Some(inner) = rest.strip_suffix(&format!(".{ext}"))
-            && let Some((first, pid2)) = inner.rsplit_once(".tmp-")
-            && let Some((base, pid1)) = first.rsplit_once(".tmp-")
-            && base.ends_with(&format!(".{ext}"))
-            && let (Some(a), Some(_)) = (digits(pid1), digits(pid2))
-        {
-            return Some(a);
-        }
-    }
-    None
-}
-
-/// Renames every file of the staging folder `stage` into `dir`, the manifest last;
-/// returns the number of files moved.
-fn move_into_place(stage: &Path, dir: &Path) -> Result<usize> {
-    let mut names: Vec<OsString> = fs::read_dir(stage)
-        .map_err(|e| SweepError::io(format!("cannot list '{}'", stage.display()), e))?
-        .flatten()
-        .map(|e| e.file_name())
-        .filter(|n| {
-            let s = n.to_string_lossy();
-            !s.starts_with(".kirchhoff")
-        })
-        .collect();
-    // the manifest last: it describes files that are then all in place
-    names.sort_by_key(|n| n == MANIFEST_FILE);
-    for n in &names {
-        let to = dir.join(n);
-        fs::rename(stage.join(n), &to).map_err(|e| SweepError::Output {
-            path: to.clone(),
-            reason: crate::error::os_message(&e),
-        })?;
-    }
-    sync_dir(dir)?;
-    Ok(names.len())
-}
-
-fn sync_dir(dir: &Path) -> Result<()> {
-    // (fsync on a folder makes its entries durable; not supported everywhere)
-    if let Ok(f) = File::open(dir) {
-        let _ = f.sync_all();
-    }
-    Ok(())
-}
-
-/// An output folder's run lock: `flock` on `.kirchhoff.lock`, whose content names the
-/// holder. Released (and the file removed) on drop.
-#[derive(Debug)]
-struct DirLock {
-    file: File,
-    path: PathBuf,
-    /// The holder recorded by a run that ended without releasing the lock.
-    stale: Option<String>,
-}
-
-/// `pid=… host=… started=… command=…` for this process.
-fn holder_line(command: &str) -> String {
-    format!(
-        "pid {} on host {}, started {}, `kirchhoff {command}`",
-        std::process::id(),
-        crate::provenance::hostname(),
-        crate::provenance::now_rfc3339()
-    )
-}
-
-impl DirLock {
-    fn acquire(dir: &Path, arg: &str, command: &str) -> Result<Self> {
-        let path = dir.join(LOCK_FILE);
-        for _ in 0..8 {
-            let mut file = OpenOptions::new()
-                .read(true)
-                .write(true)
-                .create(true)
-                .truncate(false)
-                .open(&path)
-                .map_err(|e| {
-                    usage(format!(
-                        "{arg}: folder '{}' is not writable ({})",
-                        dir.display(),
-                        crate::error::os_message(&e)
-                    ))
-                })?;
-            match file.try_lock() {
-                Ok(()) => {}
-                Err(fs::TryLockError::WouldBlock) => {
-                    let mut holder = String::new();
-                    let _ = file.read_to_string(&mut holder);
-                    let holder = holder.trim();
-                    return Err(SweepError::Busy {
-                        dir: dir.to_path_buf(),
-                        holder: if holder.is_empty() {
-                            "a run that is just starting".into()
-                        } else {
-                            holder.to_string()
-                        },
-                    });
-                }
-                Err(fs::TryLockError::Error(e)) => {
-                    return Err(SweepError::io(
-                        format!("cannot lock '{}'", path.display()),
-                        e,
-                    ));
-                }
-            }
-            // the holder before us may have removed the file after we opened it: then
-            // our lock is on a deleted file and we try again
-            let same = match (file.metadata(), fs::metadata(&path)) {
-                (Ok(a), Ok(b)) => dev_ino(&a) == dev_ino(&b),
-                _ => false,
-            };
-            if !same {
-                continue;
-            }
-            let mut old = String::new();
-            let _ = file.read_to_string(&mut old);
-            let stale = (!old.trim().is_empty()).then(|| old.trim().to_string());
-            let line = holder_line(command);
-            file.set_len(0)
-                .and_then(|()| {
-                    use std::io::Seek;
-                    file.seek(std::io::SeekFrom::Start(0))?;
-                    file.write_all(line.as_bytes())?;
-                    file.write_all(b"\n")
-                })
-                .map_err(|e| SweepError::io(format!("cannot write '{}'", path.display()), e))?;
-            return Ok(Self { file, path, stale });
-        }
-        Err(SweepError::Busy {
-            dir: dir.to_path_buf(),
-            holder: "runs that keep starting and ending".into(),
-        })
-    }
-}
-
-impl Drop for DirLock {
-    fn drop(&mut self) {
-        // removed while held: a run that opened it meanwhile sees a deleted file and
-        // retries (see acquire)
-        let _ = fs::remove_file(&self.path);
-        let _ = self.file.unlock();
-    }
-}
-
 /// The open outputs of a run: staging folders under lock. Dropped without
 /// [`OutputSet::commit`], it removes everything staged and leaves the folders as they were.
 #[derive(Debug)]
@@ -720,52 +428,6 @@ pub struct OutputSet {
     dirs: Vec<FolderStage>,
     targets: Vec<Staged>,
     notes: Vec<String>,
-}
-
-/// One file entry of the manifest.
-#[derive(Clone, Debug, serde::Serialize, serde::Deserialize, PartialEq)]
-pub struct ManifestFile {
-    /// The run that wrote it.
-    pub run: String,
-    /// Its size in bytes.
-    pub bytes: u64,
-}
-
-/// One run entry of the manifest.
-#[derive(Clone, Debug, serde::Serialize, serde::Deserialize, PartialEq)]
-pub struct ManifestRun {
-    /// The subcommand.
-    pub command: String,
-    /// The command line (lossy UTF-8).
-    pub command_line: String,
-    /// When it committed (UTC, RFC 3339).
-    pub committed: String,
-    /// The tool version and git commit.
-    pub tool_version: String,
-    /// The files it wrote into this folder, in declaration order.
-    pub files: Vec<String>,
-}
-
-/// The manifest of an output folder: which run wrote each file, so that a reader can
-/// tell what belongs together (tables also carry their `run_id` in their metadata).
-#[derive(Clone, Debug, Default, serde::Serialize, serde::Deserialize, PartialEq)]
-pub struct Manifest {
-    /// Format version (1).
-    pub version: u32,
-    /// File name → entry.
-    pub files: BTreeMap<String, ManifestFile>,
-    /// Run id → entry (only runs that still own a file).
-    pub runs: BTreeMap<String, ManifestRun>,
-}
-
-impl Manifest {
-    /// Reads the manifest of `dir` (empty if there is none or it cannot be parsed).
-    pub fn read(dir: &Path) -> Manifest {
-        fs::read_to_string(dir.join(MANIFEST_FILE))
-            .ok()
-            .and_then(|s| serde_json::from_str(&s).ok())
-            .unwrap_or_default()
-    }
 }
 
 impl OutputSet {
