@@ -30,7 +30,9 @@
 //! dir = "results"
 //!
 //! [zones]
-//! min_width = 0.01                   # narrower intervals are fine windows (sub-zones)
+//! min_width_rel = 0.01               # intervals narrower than 1 % of the narrowest
+//!                                    # existence range present are fine windows; or
+//!                                    # min_width = 0.01, an absolute width in r
 //! ```
 //!
 //! A grid dimension is a number or a table with exactly one of `linspace = [a, b, n]`,
@@ -192,8 +194,13 @@ pub struct Spec {
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ZonesSpec {
-    /// Intervals narrower than this in `r` are fine windows (sub-zones). Default 0.01.
+    /// Intervals narrower than this in `r` are fine windows (sub-zones): an absolute
+    /// width, for one body.
     pub min_width: Option<f64>,
+    /// Intervals narrower than this fraction of the narrowest existence range among the
+    /// modes present in them are fine windows: scale-free, for atlases over shape and
+    /// density. The default (0.01) when neither key is given.
+    pub min_width_rel: Option<f64>,
 }
 
 /// A spec with its source text and path, for error locations and provenance.

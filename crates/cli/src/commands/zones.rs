@@ -94,7 +94,7 @@ pub fn run(args: Args) -> Result<()> {
     let map_secs = started.elapsed().as_secs_f64();
     let ms = plan.bodies[0].body.solid_mass();
     let mut meta = plan_metadata(&spec, &plan);
-    meta.push(("min_width".into(), min_width.to_string()));
+    meta.push(min_width.metadata());
     meta.push(set.metadata());
     // the large sweep table is written alongside the small tables and the figures
     let (sweep, rest) = with_threads(args.threads.threads, || {

@@ -5,7 +5,7 @@
 //!
 //! Zones: the cuts (existence limits, tumble/flutter transitions, stability boundaries)
 //! split `(0, r_max)` into intervals with a constant character (which modes exist, which
-//! are unstable). Intervals narrower than `min_width` in `r` are fine windows (sub-zones
+//! are unstable). Intervals narrower than the [`WindowRule`] allows are fine windows (sub-zones
 //! such as `9a`), attached to the zone they lie in; what remains, with neighbours of equal
 //! character merged, are the numbered zones. A zone's range covers its windows, so the
 //! zones tile `(0, r_max)` and the windows are listed inside them. For the paper's body this gives its eleven
@@ -126,6 +126,53 @@ impl std::fmt::Display for Warning {
     }
 }
 
+/// Which intervals are fine windows (sub-zones such as `9a`) rather than zones.
+///
+/// `r = P·P/E` has units of mass, so an absolute width in `r` means different things for
+/// a light flat body (whose `F_cb` range may be 0.04 wide) and a heavy one (ranges of 10
+/// and more). The relative rule is scale-free: an interval is a window when it is
+/// narrower than a fraction of the narrowest existence range among the modes present in
+/// it, so it is unchanged when the body is scaled or made denser uniformly.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum WindowRule {
+    /// Narrower than this width in `r` (`[zones] min_width`).
+    Absolute(f64),
+    /// Narrower than this fraction of the narrowest existence range of the modes present
+    /// (`[zones] min_width_rel`).
+    Relative(f64),
+}
+
+impl WindowRule {
+    /// The default: 1 % of the narrowest existence range present (for the paper's body
+    /// the same eleven zones and eight windows as its absolute 0.01, tested).
+    pub const DEFAULT: WindowRule = WindowRule::Relative(0.01);
+
+    /// The width below which an interval whose narrowest present existence range is
+    /// `narrowest` wide is a window.
+    pub fn threshold(&self, narrowest: f64) -> f64 {
+        match *self {
+            WindowRule::Absolute(w) => w,
+            WindowRule::Relative(f) if narrowest.is_finite() => f * narrowest,
+            WindowRule::Relative(_) => 0.0,
+        }
+    }
+
+    /// The spec key and value, as the tables' metadata records them.
+    pub fn metadata(&self) -> (String, String) {
+        match *self {
+            WindowRule::Absolute(w) => ("min_width".into(), w.to_string()),
+            WindowRule::Relative(f) => ("min_width_rel".into(), f.to_string()),
+        }
+    }
+}
+
+impl From<f64> for WindowRule {
+    /// An absolute width in `r`.
+    fn from(w: f64) -> Self {
+        WindowRule::Absolute(w)
+    }
+}
+
 /// Everything `kirchhoff zones` computes.
 #[derive(Clone, Debug)]
 pub struct ZoneMap {
@@ -165,9 +212,9 @@ pub fn check_size(plan: &Plan) -> Result<(), crate::spec::KeyError> {
 /// Checks that a plan can be made into a zone map, as `kirchhoff zones` requires, with
 /// errors located in `spec`: one body, the ratios sampled over every mode's existence
 /// range (`existence = n`), at least one mode with a non-empty range, a valid
-/// `[zones] min_width`, and a size within the memory budget ([`check_size`]). Returns
-/// that `min_width` (default 0.01).
-pub fn check_zone_plan(spec: &SpecFile, plan: &Plan) -> crate::Result<f64> {
+/// `[zones] min_width` or `min_width_rel`, and a size within the memory budget
+/// ([`check_size`]). Returns the window rule (default [`WindowRule::DEFAULT`]).
+pub fn check_zone_plan(spec: &SpecFile, plan: &Plan) -> crate::Result<WindowRule> {
     if plan.bodies.len() != 1 {
         return Err(spec.error_at(
             Some("body"),
@@ -182,19 +229,7 @@ pub fn check_zone_plan(spec: &SpecFile, plan: &Plan) -> crate::Result<f64> {
             "zones samples every mode over its existence range: use existence = n",
         ));
     }
-    let min_width = spec
-        .spec
-        .zones
-        .as_ref()
-        .and_then(|z| z.min_width)
-        .unwrap_or(0.01);
-    if !(min_width.is_finite() && min_width >= 0.0) {
-        return Err(spec.error_at(
-            Some("zones"),
-            "min_width",
-            format!("{}: must be a finite number >= 0", Num(min_width)),
-        ));
-    }
+    let rule = window_rule(spec)?;
     let bp = &plan.bodies[0];
     if bp.modes.iter().all(|m| {
         let (lo, hi) = m.existence(&bp.body);
@@ -207,19 +242,47 @@ pub fn check_zone_plan(spec: &SpecFile, plan: &Plan) -> crate::Result<f64> {
         ));
     }
     check_size(plan).map_err(|e| spec.locate(e))?;
-    Ok(min_width)
+    Ok(rule)
+}
+
+/// The spec's `[zones]` window rule, checked: at most one of `min_width` (a finite
+/// number >= 0) and `min_width_rel` (a finite number in [0, 1)).
+pub fn window_rule(spec: &SpecFile) -> crate::Result<WindowRule> {
+    let z = spec.spec.zones.as_ref();
+    let abs = z.and_then(|z| z.min_width);
+    let rel = z.and_then(|z| z.min_width_rel);
+    match (abs, rel) {
+        (Some(_), Some(_)) => Err(spec.error_at(
+            Some("zones"),
+            "min_width_rel",
+            "give either min_width (absolute, in r) or min_width_rel (relative), not both",
+        )),
+        (Some(w), None) if !(w.is_finite() && w >= 0.0) => Err(spec.error_at(
+            Some("zones"),
+            "min_width",
+            format!("{}: must be a finite number >= 0", Num(w)),
+        )),
+        (Some(w), None) => Ok(WindowRule::Absolute(w)),
+        (None, Some(f)) if !(f.is_finite() && (0.0..1.0).contains(&f)) => Err(spec.error_at(
+            Some("zones"),
+            "min_width_rel",
+            format!("{}: must be a finite number in [0, 1)", Num(f)),
+        )),
+        (None, Some(f)) => Ok(WindowRule::Relative(f)),
+        (None, None) => Ok(WindowRule::DEFAULT),
+    }
 }
 
 /// Computes the zone map of the plan's single body, silently.
-pub fn zone_map(plan: &Plan, min_width: f64) -> crate::Result<ZoneMap> {
-    zone_map_with(plan, min_width, &Silent)
+pub fn zone_map(plan: &Plan, rule: impl Into<WindowRule>) -> crate::Result<ZoneMap> {
+    zone_map_with(plan, rule, &Silent)
 }
 
 /// Computes the zone map of the plan's single body, reporting the sweep and the root
 /// finding as two phases (`sweep`, `boundaries`) to `progress`.
 pub fn zone_map_with(
     plan: &Plan,
-    min_width: f64,
+    rule: impl Into<WindowRule>,
     progress: &dyn Progress,
 ) -> crate::Result<ZoneMap> {
     check_size(plan)?;
@@ -293,7 +356,9 @@ pub fn zone_map_with(
         }
     }
     // independent check on both sides: h = 1e-8, or a quarter of the distance to the
-    // nearest other boundary of the same mode where windows are narrower
+    // nearest other boundary of the same mode where windows are narrower, or half the
+    // distance to the nearer end of the mode's existence range (boundaries within 1e-8
+    // of a separatrix keep a check inside the range)
     let snapshot = boundaries.clone();
     boundaries.par_iter_mut().for_each(|b| {
         let nearest = snapshot
@@ -301,7 +366,9 @@ pub fn zone_map_with(
             .filter(|o| o.mode == b.mode && o.r != b.r)
             .map(|o| (o.r - b.r).abs())
             .fold(f64::INFINITY, f64::min);
-        let h = 1e-8f64.min(0.25 * nearest);
+        let (lo, hi) = b.mode.existence(body);
+        let to_end = (b.r - lo).min(hi - b.r);
+        let h = 1e-8f64.min(0.25 * nearest).min(0.5 * to_end);
         let level = b.level.unwrap_or(3.0);
         b.check_offset = Some(h);
         b.check_below = trace_minus(body, b.mode, b.r - h, level, &bopts).ok();
@@ -334,7 +401,7 @@ pub fn zone_map_with(
         }
     }
     boundaries.sort_by(|a, b| a.r.total_cmp(&b.r).then(a.mode_name.cmp(b.mode_name)));
-    let zones = number_zones(plan, body, &bp.modes, &boundaries, min_width);
+    let zones = number_zones(plan, body, &bp.modes, &boundaries, rule.into());
     Ok(ZoneMap {
         rows,
         boundaries,

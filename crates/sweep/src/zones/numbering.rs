@@ -1,26 +1,24 @@
 //! Zones from boundaries: the cuts split `(0, r_max)` into intervals of constant
 //! character; narrow ones are fine windows attached to the zone they lie in.
 
-use super::{Boundary, Zone};
+use super::{Boundary, WindowRule, Zone};
 use crate::plan::Plan;
 use kirchhoff_dynamics::Body;
 use kirchhoff_dynamics::planar::Mode;
 use kirchhoff_floquet::{FloquetOptions, Stability, evaluate};
 use rayon::prelude::*;
 
-/// Character of an interval: (present, unstable) mode names, evaluated at `r`.
-fn character(
-    plan: &Plan,
-    body: &Body,
-    modes: &[Mode],
-    r: f64,
-) -> (Vec<&'static str>, Vec<&'static str>) {
+/// Character of an interval: (present, unstable) mode names, evaluated at `r`, and the
+/// width of the narrowest existence range among the modes present (infinite if none).
+fn character(plan: &Plan, body: &Body, modes: &[Mode], r: f64) -> Character {
     let mut present = vec![];
     let mut unstable = vec![];
+    let mut narrowest = f64::INFINITY;
     for &m in modes {
         let (lo, hi) = m.existence(body);
         if r > lo && r < hi {
             present.push(m.label(body));
+            narrowest = narrowest.min(hi - lo);
             let opts = FloquetOptions::with_rtol(plan.boundary_rtol);
             if let Ok(res) = evaluate(body, m, r, 1.0, &opts)
                 && res.stability != Stability::Stable
@@ -29,15 +27,17 @@ fn character(
             }
         }
     }
-    (present, unstable)
+    (present, unstable, narrowest)
 }
+
+type Character = (Vec<&'static str>, Vec<&'static str>, f64);
 
 pub(super) fn number_zones(
     plan: &Plan,
     body: &Body,
     modes: &[Mode],
     boundaries: &[Boundary],
-    min_width: f64,
+    rule: WindowRule,
 ) -> Vec<Zone> {
     let r_max = modes
         .iter()
@@ -53,7 +53,6 @@ pub(super) fn number_zones(
     cuts.sort_by(f64::total_cmp);
     cuts.dedup();
     let intervals: Vec<(f64, f64)> = cuts.windows(2).map(|w| (w[0], w[1])).collect();
-    type Character = (Vec<&'static str>, Vec<&'static str>);
     let chars: Vec<Character> = intervals
         .par_iter()
         .map(|&(lo, hi)| character(plan, body, modes, 0.5 * (lo + hi)))
@@ -63,11 +62,11 @@ pub(super) fn number_zones(
     let mut pending_windows: Vec<Zone> = vec![];
     let mut number = 0u32;
     for (k, &(lo, hi)) in intervals.iter().enumerate() {
-        let (present, unstable) = chars[k].clone();
+        let (present, unstable, narrowest) = chars[k].clone();
         let z = Zone {
             zone: String::new(),
             number: 0,
-            window: hi - lo < min_width,
+            window: hi - lo < rule.threshold(narrowest),
             r_lo: lo,
             r_hi: hi,
             present,
