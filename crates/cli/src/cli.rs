@@ -33,6 +33,8 @@ pub enum Command {
     Sweep(commands::sweep::Args),
     /// The stability diagram: sweep, boundaries, zones, tables and figures.
     Zones(commands::zones::Args),
+    /// The stability atlas: zone diagrams over shape and density, tables and figures.
+    Atlas(commands::atlas::Args),
     /// One trajectory (from --p/--l or a figure caption of the paper) to Parquet and a figure.
     Trajectory(commands::trajectory::Args),
     /// Initial conditions on the manifold of given P·P, E, L·P (solve for marked components).
@@ -77,6 +79,7 @@ pub fn main() -> ExitCode {
         Command::Pure(a) => commands::pure::run(a),
         Command::Sweep(a) => commands::sweep::run(a),
         Command::Zones(a) => commands::zones::run(a),
+        Command::Atlas(a) => commands::atlas::run(a),
         Command::Trajectory(a) => commands::trajectory::run(a),
         Command::Ic(a) => commands::ic::run(a),
         Command::Ensemble(a) => commands::ensemble::run(a),

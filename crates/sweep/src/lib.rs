@@ -8,6 +8,7 @@
 //!   rows in input order whatever the thread count.
 //! - [`pipeline`]: the batched sweep that writes its table while it computes.
 //! - [`zones`]: the stability diagram — boundaries by root finding, zones and windows.
+//! - [`atlas`]: the zone diagrams of grids and families of bodies over shape and density.
 //! - [`ensemble`]: families of trajectories on the constraint manifold, with Lyapunov
 //!   exponents; [`ic`] and [`trajectory`] the pieces they share with the command line.
 //! - [`schema`]: every output table's columns; [`table`] the Parquet sink (feature
@@ -25,6 +26,7 @@
 //! assert_eq!(map.zones.iter().filter(|z| !z.window).count(), 11);
 //! ```
 
+pub mod atlas;
 pub mod ensemble;
 pub mod error;
 pub mod evaluate;

@@ -186,8 +186,10 @@ pub struct Spec {
     pub tolerances: Option<TolSpec>,
     /// Output.
     pub output: Option<OutputSpec>,
-    /// Zone numbering (`kirchhoff zones`).
+    /// Zone numbering (`kirchhoff zones`, `kirchhoff atlas`).
     pub zones: Option<ZonesSpec>,
+    /// The bodies of a stability atlas (`kirchhoff atlas`; ignored by other commands).
+    pub atlas: Option<crate::atlas::AtlasSpec>,
 }
 
 /// The `[zones]` table.

@@ -91,7 +91,11 @@ fn every_stability_boundary_keeps_a_check_inside_its_range() {
         .body
         .clone();
     let mut n = 0;
-    for b in m.boundaries.iter().filter(|b| b.kind == BoundaryKind::Stability) {
+    for b in m
+        .boundaries
+        .iter()
+        .filter(|b| b.kind == BoundaryKind::Stability)
+    {
         let (lo, hi) = b.mode.existence(&body);
         let h = b.check_offset.unwrap();
         assert!(h > 0.0 && h <= 0.5 * (b.r - lo).min(hi - b.r), "{b:?}");

@@ -1,5 +1,6 @@
 //! One module per subcommand: `Args` (clap) and `run`.
 
+pub mod atlas;
 pub mod body;
 pub mod ensemble;
 pub mod floquet;

@@ -56,7 +56,12 @@ fn extreme(
 /// Brackets `(lo, hi, level)` of stability changes of one mode from its sorted samples,
 /// including windows that open and close between two samples (found at local extrema of
 /// `Tr C` close to a level).
-pub(super) fn brackets(body: &Body, mode: Mode, rows: &[&Row], opts: &FloquetOptions) -> Vec<(f64, f64, f64)> {
+pub(super) fn brackets(
+    body: &Body,
+    mode: Mode,
+    rows: &[&Row],
+    opts: &FloquetOptions,
+) -> Vec<(f64, f64, f64)> {
     let mut out = vec![];
     // samples within their trace uncertainty of a level carry no sign: bracket between
     // the nearest samples on either side that do

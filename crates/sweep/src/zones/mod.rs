@@ -16,14 +16,14 @@ use crate::evaluate::{Row, RowStatus, evaluate_all};
 
 mod brackets;
 mod numbering;
-use brackets::brackets;
-use numbering::number_zones;
 use crate::plan::{Plan, RatioGrid};
 use crate::progress::{Progress, Silent};
 use crate::spec::SpecFile;
+use brackets::brackets;
 use kirchhoff_dynamics::planar::Mode;
-use kirchhoff_floquet::boundary::{find_crossing, trace_minus};
 use kirchhoff_floquet::FloquetOptions;
+use kirchhoff_floquet::boundary::{find_crossing, trace_minus};
+use numbering::number_zones;
 use rayon::prelude::*;
 
 /// What a boundary is.
@@ -185,7 +185,6 @@ pub struct ZoneMap {
     /// What was noticed and not acted on, in a fixed order.
     pub warnings: Vec<Warning>,
 }
-
 
 /// Checks that the zone map of `plan` fits the memory budget (every point's row is kept,
 /// [`crate::limits::ZONE_POINT_BYTES`] each), counting its points without expanding the
@@ -409,4 +408,3 @@ pub fn zone_map_with(
         warnings,
     })
 }
-

@@ -1,0 +1,395 @@
+//! The bodies of an atlas, in a fixed order: the grid (row-major over `b/a`, `c/b`,
+//! `ρs/ρf`, or over `M_a … I_c` for tensors), then each family's stations in name
+//! order. Bodies are made on demand from their index, so an atlas of millions of bodies
+//! (or one shard of it) holds none of them in memory.
+
+use super::spec::{FamilyDef, FamilyParam, families, positive_values};
+use crate::plan::{BodyPoint, Plan, RatioGrid};
+use crate::spec::{BodySpec, Dim, KeyError, Modes, SpecFile};
+use crate::zones::{WindowRule, window_rule};
+use kirchhoff_dynamics::Body;
+use kirchhoff_dynamics::body::Ellipsoid;
+use kirchhoff_dynamics::planar::Mode;
+use std::path::PathBuf;
+
+/// At most this many bodies in one atlas.
+pub const MAX_BODIES: u64 = 10_000_000;
+
+/// The grid part of an atlas.
+#[derive(Clone, Debug, PartialEq)]
+pub enum AtlasGrid {
+    /// No grid: families only.
+    None,
+    /// Shapes and densities around the base body's `a` and `ρf`.
+    Shape {
+        /// `b/a`.
+        b_over_a: Vec<f64>,
+        /// `c/b`.
+        c_over_b: Vec<f64>,
+        /// `ρs/ρf`.
+        density_ratio: Vec<f64>,
+    },
+    /// Diagonal tensors `M_a, M_b, M_c, I_a, I_b, I_c`.
+    Tensors([Vec<f64>; 6]),
+}
+
+impl AtlasGrid {
+    /// The number of bodies.
+    pub fn len(&self) -> usize {
+        match self {
+            AtlasGrid::None => 0,
+            AtlasGrid::Shape {
+                b_over_a,
+                c_over_b,
+                density_ratio,
+            } => b_over_a.len() * c_over_b.len() * density_ratio.len(),
+            AtlasGrid::Tensors(d) => d.iter().map(Vec::len).product(),
+        }
+    }
+
+    /// Whether the grid has no bodies.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+}
+
+/// One body of the atlas.
+#[derive(Clone, Debug)]
+pub struct AtlasBody {
+    /// Its index in the atlas (the order of the tables).
+    pub index: usize,
+    /// `grid` or the family's name.
+    pub set: String,
+    /// The family parameter's value (families only).
+    pub p: Option<f64>,
+    /// `b/a` (ellipsoids).
+    pub b_over_a: Option<f64>,
+    /// `c/b` (ellipsoids).
+    pub c_over_b: Option<f64>,
+    /// `ρs/ρf` (ellipsoids).
+    pub density_ratio: Option<f64>,
+    /// The body and its modes.
+    pub point: BodyPoint,
+}
+
+/// A checked atlas: the per-body settings (a one-body plan), the grid and the families.
+#[derive(Clone, Debug)]
+pub struct AtlasPlan {
+    /// The per-body settings: ratio sampling, tolerances, energy, output folder; its one
+    /// body is the base body.
+    pub template: Plan,
+    /// The base body.
+    pub base: Ellipsoid,
+    /// The grid.
+    pub grid: AtlasGrid,
+    /// The families, in name order.
+    pub families: Vec<FamilyDef>,
+    /// Which intervals are fine windows.
+    pub rule: WindowRule,
+}
+
+fn grid_key_count(d: &Option<Dim>) -> u64 {
+    match d {
+        Some(Dim::Grid(g)) => crate::plan::grid_len(g),
+        _ => 1,
+    }
+}
+
+impl AtlasPlan {
+    /// Checks the spec's `[atlas]` (and the per-body keys) into a plan; errors are
+    /// located in the file. `out` overrides `[output] dir`.
+    pub fn from_spec(spec: &SpecFile, out: Option<PathBuf>) -> crate::Result<Self> {
+        let s = &spec.spec;
+        let Some(atlas) = &s.atlas else {
+            return Err(spec.error_at(
+                None,
+                "atlas",
+                "an atlas spec needs an [atlas] table (a grid and/or [atlas.families.NAME])",
+            ));
+        };
+        let bs = s.body.clone().unwrap_or_default();
+        if let Some(k) = [
+            ("a", &bs.a),
+            ("b", &bs.b),
+            ("c", &bs.c),
+            ("rho_s", &bs.rho_s),
+            ("rho_f", &bs.rho_f),
+        ]
+        .iter()
+        .find(|(_, d)| matches!(d, Some(Dim::Grid(_))))
+        {
+            return Err(spec.error_at(
+                Some("body"),
+                k.0,
+                "[body] is the atlas's base body (one value per key); grids go in [atlas]",
+            ));
+        }
+        if bs.m.is_some() || bs.i.is_some() {
+            return Err(spec.error_at(
+                Some("body"),
+                if bs.m.is_some() { "m" } else { "i" },
+                "the atlas's base body is an ellipsoid; tensor grids go in [atlas.tensors]",
+            ));
+        }
+        if !matches!(&s.modes, Modes::All(m) if m == "all") {
+            return Err(spec.error_at(
+                None,
+                "modes",
+                "an atlas maps every mode (their names follow each body's axis ordering): \
+                 use modes = \"all\"",
+            ));
+        }
+        let template = Plan::from_spec(spec, out)?;
+        if !matches!(template.ratio, RatioGrid::Existence { .. }) {
+            return Err(spec.error_at(
+                Some("ratio"),
+                "existence",
+                "an atlas samples every mode over its existence range: use existence = n",
+            ));
+        }
+        crate::zones::check_size(&template).map_err(|e| spec.locate(e))?;
+        let rule = window_rule(spec)?;
+        let base = base_ellipsoid(&bs);
+        let shape_keys = [
+            ("b_over_a", &atlas.b_over_a),
+            ("c_over_b", &atlas.c_over_b),
+            ("density_ratio", &atlas.density_ratio),
+        ];
+        let grid = if let Some(t) = &atlas.tensors {
+            if let Some((k, _)) = shape_keys.iter().find(|(_, d)| d.is_some()) {
+                return Err(spec.error_at(
+                    Some("atlas"),
+                    k,
+                    "give either the shape grid (b_over_a, c_over_b, density_ratio) or \
+                     [atlas.tensors], not both",
+                ));
+            }
+            tensor_grid(t).map_err(|e| spec.locate(e))?
+        } else if shape_keys.iter().any(|(_, d)| d.is_some()) {
+            let n = shape_keys
+                .iter()
+                .try_fold(1u64, |t, (_, d)| t.checked_mul(grid_key_count(d)));
+            if n.is_none_or(|n| n > MAX_BODIES) {
+                return Err(spec.error_at(
+                    Some("atlas"),
+                    "b_over_a",
+                    format!("more than {MAX_BODIES} bodies"),
+                ));
+            }
+            let v = |k: &str, d: &Option<Dim>, def: f64| {
+                positive_values("atlas", k, d, def).map_err(|e| spec.locate(e))
+            };
+            AtlasGrid::Shape {
+                b_over_a: v("b_over_a", &atlas.b_over_a, base.b / base.a)?,
+                c_over_b: v("c_over_b", &atlas.c_over_b, base.c / base.b)?,
+                density_ratio: v(
+                    "density_ratio",
+                    &atlas.density_ratio,
+                    base.rho_s / base.rho_f,
+                )?,
+            }
+        } else {
+            AtlasGrid::None
+        };
+        let families = families(atlas).map_err(|e| spec.locate(e))?;
+        let total = grid.len() as u64
+            + families
+                .iter()
+                .map(|f| f.stations.len() as u64)
+                .sum::<u64>();
+        if total == 0 {
+            return Err(spec.error_at(
+                None,
+                "atlas",
+                "the atlas has no bodies: give a grid (b_over_a, c_over_b, density_ratio or \
+                 [atlas.tensors]) or [atlas.families.NAME]",
+            ));
+        }
+        if total > MAX_BODIES {
+            return Err(spec.error_at(
+                Some("atlas"),
+                "b_over_a",
+                format!("{total} bodies: at most {MAX_BODIES}"),
+            ));
+        }
+        let plan = AtlasPlan {
+            template,
+            base,
+            grid,
+            families,
+            rule,
+        };
+        // every family station and the grid's corners must make a body
+        for f in &plan.families {
+            for &p in &f.stations {
+                plan.family_ellipsoid(f.param, p).map_err(|e| {
+                    spec.error_at(Some(&format!("atlas.families.{}", f.name)), "param", e)
+                })?;
+            }
+        }
+        Ok(plan)
+    }
+
+    /// The number of bodies.
+    pub fn len(&self) -> usize {
+        self.grid.len()
+            + self
+                .families
+                .iter()
+                .map(|f| f.stations.len())
+                .sum::<usize>()
+    }
+
+    /// Whether the atlas has no bodies (a checked plan always has some).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// The body of a family with parameter value `p`.
+    pub fn family_ellipsoid(&self, param: FamilyParam, p: f64) -> Result<Ellipsoid, String> {
+        let mut e = self.base;
+        match param {
+            FamilyParam::B => e.b = p,
+            FamilyParam::C => e.c = p,
+            FamilyParam::DensityRatio => e.rho_s = p * e.rho_f,
+        }
+        Body::ellipsoid(e).map(|_| e).map_err(|err| err.to_string())
+    }
+
+    /// Body `index` (`0 .. len()`); an error if its parameters make no body.
+    pub fn body(&self, index: usize) -> Result<AtlasBody, String> {
+        let n_grid = self.grid.len();
+        let mut b = AtlasBody {
+            index,
+            set: "grid".into(),
+            p: None,
+            b_over_a: None,
+            c_over_b: None,
+            density_ratio: None,
+            point: BodyPoint {
+                index: 0,
+                ellipsoid: None,
+                body: Body::paper(),
+                modes: Mode::ALL.to_vec(),
+            },
+        };
+        let (ellipsoid, body) = if index < n_grid {
+            match &self.grid {
+                AtlasGrid::Shape {
+                    b_over_a,
+                    c_over_b,
+                    density_ratio,
+                } => {
+                    let (nc, nd) = (c_over_b.len(), density_ratio.len());
+                    let (i, j, k) = (index / (nc * nd), (index / nd) % nc, index % nd);
+                    let (ba, cb, dr) = (b_over_a[i], c_over_b[j], density_ratio[k]);
+                    b.b_over_a = Some(ba);
+                    b.c_over_b = Some(cb);
+                    b.density_ratio = Some(dr);
+                    let bb = self.base.a * ba;
+                    let e = Ellipsoid {
+                        a: self.base.a,
+                        b: bb,
+                        c: bb * cb,
+                        rho_s: dr * self.base.rho_f,
+                        rho_f: self.base.rho_f,
+                    };
+                    (Some(e), Body::ellipsoid(e).map_err(|e| e.to_string())?)
+                }
+                AtlasGrid::Tensors(d) => {
+                    let mut v = [0.0; 6];
+                    let mut rem = index;
+                    for k in (0..6).rev() {
+                        v[k] = d[k][rem % d[k].len()];
+                        rem /= d[k].len();
+                    }
+                    let body = Body::diagonal([v[0], v[1], v[2]], [v[3], v[4], v[5]])
+                        .map_err(|e| e.to_string())?;
+                    (None, body)
+                }
+                AtlasGrid::None => unreachable!("an empty grid has no index"),
+            }
+        } else {
+            let mut k = index - n_grid;
+            let f = self
+                .families
+                .iter()
+                .find(|f| {
+                    if k < f.stations.len() {
+                        true
+                    } else {
+                        k -= f.stations.len();
+                        false
+                    }
+                })
+                .ok_or_else(|| format!("body {index}: the atlas has {} bodies", self.len()))?;
+            let p = f.stations[k];
+            b.set = f.name.clone();
+            b.p = Some(p);
+            let e = self.family_ellipsoid(f.param, p)?;
+            b.b_over_a = Some(e.b / e.a);
+            b.c_over_b = Some(e.c / e.b);
+            b.density_ratio = Some(e.rho_s / e.rho_f);
+            (Some(e), Body::ellipsoid(e).map_err(|e| e.to_string())?)
+        };
+        b.point.ellipsoid = ellipsoid;
+        b.point.body = body;
+        Ok(b)
+    }
+
+    /// A one-body plan for body `b` (what `kirchhoff zones` would run on it alone).
+    pub fn body_plan(&self, b: &AtlasBody) -> Plan {
+        Plan {
+            bodies: vec![b.point.clone()],
+            ..self.template.clone()
+        }
+    }
+}
+
+fn base_ellipsoid(bs: &BodySpec) -> Ellipsoid {
+    let e0 = Ellipsoid::default();
+    let v = |d: &Option<Dim>, def: f64| match d {
+        Some(Dim::Value(x)) => *x,
+        _ => def,
+    };
+    Ellipsoid {
+        a: v(&bs.a, e0.a),
+        b: v(&bs.b, e0.b),
+        c: v(&bs.c, e0.c),
+        rho_s: v(&bs.rho_s, e0.rho_s),
+        rho_f: v(&bs.rho_f, e0.rho_f),
+    }
+}
+
+fn tensor_grid(t: &super::spec::TensorSpec) -> Result<AtlasGrid, KeyError> {
+    let keys = [
+        ("m_a", &t.m_a),
+        ("m_b", &t.m_b),
+        ("m_c", &t.m_c),
+        ("i_a", &t.i_a),
+        ("i_b", &t.i_b),
+        ("i_c", &t.i_c),
+    ];
+    if let Some((k, _)) = keys.iter().find(|(_, d)| d.is_none()) {
+        return Err(KeyError::new(
+            Some("atlas.tensors"),
+            k,
+            "missing: give all of m_a, m_b, m_c, i_a, i_b, i_c (numbers or grids)",
+        ));
+    }
+    let n = keys
+        .iter()
+        .try_fold(1u64, |t, (_, d)| t.checked_mul(grid_key_count(d)));
+    if n.is_none_or(|n| n > MAX_BODIES) {
+        return Err(KeyError::new(
+            Some("atlas.tensors"),
+            "m_a",
+            format!("more than {MAX_BODIES} bodies"),
+        ));
+    }
+    let mut dims: [Vec<f64>; 6] = Default::default();
+    for (k, (key, d)) in keys.iter().enumerate() {
+        dims[k] = positive_values("atlas.tensors", key, d, 0.0)?;
+    }
+    Ok(AtlasGrid::Tensors(dims))
+}
