@@ -13,7 +13,9 @@ PYDEPS  := pyarrow==26.0.1 polars==2.2.0 duckdb==2.0.1 numpy==2.4.6 maturin==1.1
 # Pinned peers of `make compare` (bench/peers/), installed into the venv when missing.
 PEERDEPS := numpy==2.4.6 scipy==1.17.1 jax==0.10.2 jaxlib==0.10.2 diffrax==0.7.2
 
-.PHONY: all build zones test lint fmt doc bench compare pycheck python pytest clean
+ATLAS   ?= sweeps/atlas.toml
+
+.PHONY: all build zones atlas test lint fmt doc bench compare pycheck python pytest clean
 
 all: build
 
@@ -23,6 +25,10 @@ build:
 ## The main job: the paper's eleven-zone stability diagram from the default spec.
 zones: build
 	$(BIN) zones $(SPEC) --out $(OUT)
+
+## The stability atlas over shape and density (sweeps/atlas.toml) into results/atlas.
+atlas: build
+	$(BIN) atlas $(ATLAS)
 
 ## Gates and every test (what CI runs).
 test:

@@ -11,6 +11,7 @@
 //! written, the previous outputs untouched).
 
 pub mod args;
+pub mod atlas_plot;
 pub mod cli;
 pub mod commands;
 pub mod plot;

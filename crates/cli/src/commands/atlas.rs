@@ -2,9 +2,12 @@
 //! density and of 1-parameter families through a base body, as tables and figures
 //! (what `make atlas` runs).
 
+use crate::atlas_plot::{FamilyFigure, GridMaps};
 use crate::progress::Bar;
 use anyhow::Result;
-use kirchhoff_sweep::atlas::{AtlasPaths, AtlasPlan, run_atlas_range};
+use kirchhoff_sweep::atlas::{
+    AtlasGrid, AtlasPaths, AtlasPlan, AtlasSummary, FamilyDef, FamilyParam, run_atlas_range,
+};
 use kirchhoff_sweep::evaluate::{check_threads, with_threads};
 use kirchhoff_sweep::output::OutputPlan;
 use kirchhoff_sweep::provenance::plan_metadata;
@@ -51,6 +54,20 @@ pub fn run(args: Args) -> Result<()> {
         .iter()
         .map(|t| outputs.file_in(&dir, t, out_arg))
         .collect::<Result<_, _>>()?;
+    let figures = if args.no_plot {
+        vec![]
+    } else {
+        figure_files(&plan)
+            .into_iter()
+            .map(|(stem, fig)| -> Result<_> {
+                Ok((
+                    outputs.file_in(&dir, &format!("{stem}.svg"), out_arg)?,
+                    outputs.file_in(&dir, &format!("{stem}.png"), out_arg)?,
+                    fig,
+                ))
+            })
+            .collect::<Result<Vec<_>>>()?
+    };
     let set = crate::args::open_outputs(outputs)?;
     let mut meta = plan_metadata(&spec, &plan.template);
     meta.push(plan.rule.metadata());
@@ -69,6 +86,9 @@ pub fn run(args: Args) -> Result<()> {
     for w in &summary.warnings {
         eprintln!("warning: {w}");
     }
+    for (svg, png, fig) in &figures {
+        draw(&set, &plan, &summary, *svg, *png, fig)?;
+    }
     crate::args::commit_outputs(set)?;
     let secs = started.elapsed().as_secs_f64();
     println!(
@@ -83,6 +103,108 @@ pub fn run(args: Args) -> Result<()> {
         summary.boundary_rows,
         dir.display()
     );
-    let _ = args.no_plot;
+    Ok(())
+}
+
+/// Which figure a file pair holds.
+#[derive(Clone, Debug)]
+enum Fig {
+    /// The family with this index.
+    Family(usize),
+    /// The shape maps at the density ratio with this index.
+    Map(usize),
+}
+
+/// The figures of an atlas: `atlas-NAME` per family, `atlas-map` (or `atlas-map-K` per
+/// density ratio) for a shape grid.
+fn figure_files(plan: &AtlasPlan) -> Vec<(String, Fig)> {
+    let mut v: Vec<(String, Fig)> = plan
+        .families
+        .iter()
+        .enumerate()
+        .map(|(k, f)| (format!("atlas-{}", f.name), Fig::Family(k)))
+        .collect();
+    if let AtlasGrid::Shape { density_ratio, .. } = &plan.grid {
+        if density_ratio.len() == 1 {
+            v.push(("atlas-map".into(), Fig::Map(0)));
+        } else {
+            v.extend((0..density_ratio.len()).map(|k| (format!("atlas-map-{k}"), Fig::Map(k))));
+        }
+    }
+    v
+}
+
+/// `(p, [2M_a, 2M_b, 2M_c])` at 241 points over the family's stations.
+fn limits(plan: &AtlasPlan, f: &FamilyDef) -> Vec<(f64, [f64; 3])> {
+    let (lo, hi) = (f.stations[0], f.stations[f.stations.len() - 1]);
+    (0..=240)
+        .filter_map(|k| {
+            let t = k as f64 / 240.0;
+            let p = if f.log {
+                (lo.ln() + t * (hi.ln() - lo.ln())).exp()
+            } else {
+                lo + t * (hi - lo)
+            };
+            let e = plan.family_ellipsoid(f.param, p).ok()?;
+            let m = kirchhoff_dynamics::Body::ellipsoid(e).ok()?.m_diag();
+            Some((p, [2.0 * m[0], 2.0 * m[1], 2.0 * m[2]]))
+        })
+        .collect()
+}
+
+fn draw(
+    set: &kirchhoff_sweep::output::OutputSet,
+    plan: &AtlasPlan,
+    summary: &AtlasSummary,
+    svg: usize,
+    png: usize,
+    fig: &Fig,
+) -> Result<()> {
+    match *fig {
+        Fig::Family(k) => {
+            let f = &plan.families[k];
+            let b = plan.base;
+            let p0 = match f.param {
+                FamilyParam::B => b.b,
+                FamilyParam::C => b.c,
+                FamilyParam::DensityRatio => b.rho_s / b.rho_f,
+            };
+            let fig = FamilyFigure {
+                family: f,
+                stations: summary.bodies.iter().filter(|s| s.set == f.name).collect(),
+                limits: limits(plan, f),
+                curves: vec![],
+                events: vec![],
+                p0,
+            };
+            crate::plot::render(set, svg, (1400, 900), &fig)?;
+            crate::plot::render(set, png, (1400, 900), &fig)?;
+        }
+        Fig::Map(k) => {
+            let AtlasGrid::Shape {
+                b_over_a,
+                c_over_b,
+                density_ratio,
+            } = &plan.grid
+            else {
+                return Ok(());
+            };
+            let d = density_ratio[k];
+            let fig = GridMaps {
+                bodies: summary
+                    .bodies
+                    .iter()
+                    .filter(|s| s.set == "grid" && s.density_ratio == Some(d))
+                    .collect(),
+                summary,
+                b_over_a,
+                c_over_b,
+                density_ratio: d,
+                paper: (plan.base.b / plan.base.a, plan.base.c / plan.base.b),
+            };
+            crate::plot::render(set, svg, (1600, 1150), &fig)?;
+            crate::plot::render(set, png, (1600, 1150), &fig)?;
+        }
+    }
     Ok(())
 }
