@@ -16,6 +16,24 @@ import polars as pl
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+ATLAS_BODY = {
+    "body": pa.int64(), "set": pa.string(), "p": pa.float64(), "b_over_a": pa.float64(),
+    "c_over_b": pa.float64(), "density_ratio": pa.float64(),
+}
+
+# a small atlas: a 2 x 2 shape grid and a 3-station family through the paper's body
+ATLAS_SPEC = """modes = "all"
+[ratio]
+existence = 100
+end_points = 100
+[atlas]
+b_over_a = { values = [0.6, 0.9] }
+c_over_b = { values = [0.5, 0.8] }
+[atlas.families.b]
+param = "b"
+values = [0.7, 0.8, 0.9]
+"""
+
 EXPECTED = {
     "stability.parquet": {
         "index": pa.int64(), "body_index": pa.int64(), "mode": pa.string(),
@@ -38,6 +56,16 @@ EXPECTED = {
         "r_lo": pa.float64(), "r_hi": pa.float64(), "r_lo_over_ms": pa.float64(),
         "r_hi_over_ms": pa.float64(), "modes_present": pa.string(),
         "modes_unstable": pa.string(),
+    },
+    "atlas-bodies.parquet": {
+        "body": pa.int64(), "set": pa.string(), "p": pa.float64(), "b_over_a": pa.float64(),
+        "c_over_b": pa.float64(), "density_ratio": pa.float64(), "a": pa.float64(),
+        "b": pa.float64(), "c": pa.float64(), "rho_s": pa.float64(), "rho_f": pa.float64(),
+        "m_a": pa.float64(), "m_b": pa.float64(), "m_c": pa.float64(), "i_a": pa.float64(),
+        "i_b": pa.float64(), "i_c": pa.float64(), "m_s": pa.float64(), "status": pa.string(),
+        "error": pa.string(), "n_zones": pa.int64(), "n_windows": pa.int64(),
+        "n_boundaries": pa.int64(), "n_warnings": pa.int64(), "sequence": pa.string(),
+        "canonical_sequence": pa.string(), "class": pa.string(),
     },
     "trajectory.parquet": {
         "t": pa.float64(), "p_a": pa.float64(), "p_b": pa.float64(), "p_c": pa.float64(),
@@ -70,6 +98,11 @@ def main():
         subprocess.run([args.bin, "integrate", "--p", "2,0,0.0001", "--l", "0.0001,0.0001,1",
                         "--t-end", "50", "--samples", "501", "--out", str(d / "trajectory.parquet")],
                        check=True, stdout=subprocess.DEVNULL)
+        (d / "atlas.toml").write_text(ATLAS_SPEC)
+        subprocess.run([args.bin, "atlas", str(d / "atlas.toml"), "--out", str(d), "--no-plot"],
+                       check=True, stdout=subprocess.DEVNULL)
+        EXPECTED["atlas-zones.parquet"] = {**ATLAS_BODY, **EXPECTED["zones.parquet"]}
+        EXPECTED["atlas-boundaries.parquet"] = {**ATLAS_BODY, **EXPECTED["zone-boundaries.parquet"]}
         rows = {}
         for name, cols in EXPECTED.items():
             path = d / name
@@ -99,6 +132,14 @@ def main():
         check(len(z) == 11, f"eleven zones, got {len(z)}")
         check(z[0] == ("1", "T_b"), f"zone 1 {z[0]}")
         check(rows["trajectory.parquet"] == 501, "trajectory rows")
+        # the atlas: one row per body; the family's paper body has the eleven zones
+        check(rows["atlas-bodies.parquet"] == 7, f"atlas bodies {rows['atlas-bodies.parquet']}")
+        a = duckdb.sql(f"SELECT count(*) FROM read_parquet('{d / 'atlas-zones.parquet'}') z JOIN "
+                       f"read_parquet('{d / 'atlas-bodies.parquet'}') b USING (body) "
+                       "WHERE b.set = 'b' AND b.p = 0.8 AND NOT z.fine_window").fetchall()[0][0]
+        check(a == 11, f"atlas: the paper's body has eleven zones, got {a}")
+        cl = pl.read_parquet(d / "atlas-bodies.parquet").group_by("class").len()
+        check(cl.height >= 2, f"atlas: structure classes {cl.height}")
         st = pl.read_parquet(d / "stability.parquet")
         check(st.filter(pl.col("status") == "ok").height == st.height, "every sweep row ok")
         # a sharded run of the same spec, read as a Hive-style dataset by each library
