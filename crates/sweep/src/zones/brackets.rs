@@ -12,45 +12,91 @@ fn excess(row: &Row, level: f64) -> f64 {
     row.trace.map_or(f64::NAN, |t| t - level)
 }
 
-/// Golden-section search for the extreme of `Tr C` in `[a, b]` (max if `maximize`).
+/// The extreme of `Tr C` in `[a, b]` (the maximum if `maximize`) by Brent's method
+/// (parabolic interpolation safeguarded by golden sections; Brent, *Algorithms for
+/// Minimization without Derivatives*, 1973, ch. 5, `localmin`), located to `1e-7` of the
+/// bracket's width: near a separatrix the samples, and so the brackets, are log-spaced in
+/// the distance to the end, and the width is the scale on which `Tr C` varies there. The
+/// search stops as soon as `Tr C` passes `target` (above it if `maximize`, below
+/// otherwise): that point already splits the bracket into two sign changes.
 fn extreme(
     body: &Body,
     mode: Mode,
-    a: f64,
-    b: f64,
+    (a, b): (f64, f64),
     maximize: bool,
+    target: f64,
     opts: &FloquetOptions,
 ) -> Option<(f64, f64)> {
-    let f = |r: f64| {
-        trace_minus(body, mode, r, 0.0, opts)
-            .ok()
-            .map(|t| if maximize { -t } else { t })
-    };
-    let g = 0.5 * (5f64.sqrt() - 1.0);
-    let (mut a, mut b) = (a, b);
-    let mut c = b - g * (b - a);
-    let mut d = a + g * (b - a);
-    let (mut fc, mut fd) = (f(c)?, f(d)?);
-    for _ in 0..60 {
-        if (b - a).abs() <= 1e-12 * b.abs().max(1.0) {
+    // minimise g = ∓Tr C
+    let sign = if maximize { -1.0 } else { 1.0 };
+    let g = |r: f64| trace_minus(body, mode, r, 0.0, opts).ok().map(|t| sign * t);
+    let passed = |gx: f64| gx < sign * target;
+    let golden = 0.5 * (3.0 - 5f64.sqrt());
+    let tol = 1e-7 * (b - a).abs() + f64::EPSILON * b.abs();
+    let (mut a, mut b) = (a.min(b), a.max(b));
+    let mut x = a + golden * (b - a);
+    let (mut w, mut v) = (x, x);
+    let mut fx = g(x)?;
+    let (mut fw, mut fv) = (fx, fx);
+    let (mut d, mut e) = (0.0f64, 0.0f64);
+    for _ in 0..200 {
+        if passed(fx) {
             break;
         }
-        if fc < fd {
-            b = d;
-            d = c;
-            fd = fc;
-            c = b - g * (b - a);
-            fc = f(c)?;
+        let m = 0.5 * (a + b);
+        let t2 = 2.0 * tol;
+        if (x - m).abs() <= t2 - 0.5 * (b - a) {
+            break;
+        }
+        let mut parabolic = false;
+        if e.abs() > tol {
+            let r = (x - w) * (fx - fv);
+            let q = (x - v) * (fx - fw);
+            let mut p = (x - v) * q - (x - w) * r;
+            let mut q = 2.0 * (q - r);
+            if q > 0.0 {
+                p = -p;
+            } else {
+                q = -q;
+            }
+            let r = e;
+            e = d;
+            if p.abs() < (0.5 * q * r).abs() && p > q * (a - x) && p < q * (b - x) {
+                d = p / q;
+                let u = x + d;
+                if u - a < t2 || b - u < t2 {
+                    d = if x < m { tol } else { -tol };
+                }
+                parabolic = true;
+            }
+        }
+        if !parabolic {
+            e = if x < m { b - x } else { a - x };
+            d = golden * e;
+        }
+        let u = x + if d.abs() >= tol { d } else { tol.copysign(d) };
+        let fu = g(u)?;
+        if fu <= fx {
+            if u < x {
+                b = x;
+            } else {
+                a = x;
+            }
+            (v, fv, w, fw, x, fx) = (w, fw, x, fx, u, fu);
         } else {
-            a = c;
-            c = d;
-            fc = fd;
-            d = a + g * (b - a);
-            fd = f(d)?;
+            if u < x {
+                a = u;
+            } else {
+                b = u;
+            }
+            if fu <= fw || w == x {
+                (v, fv, w, fw) = (w, fw, u, fu);
+            } else if fu <= fv || v == x || v == w {
+                (v, fv) = (u, fu);
+            }
         }
     }
-    let (x, fx) = if fc < fd { (c, fc) } else { (d, fd) };
-    Some((x, if maximize { -fx } else { fx }))
+    Some((x, sign * fx))
 }
 
 /// Brackets `(lo, hi, level)` of stability changes of one mode from its sorted samples,
@@ -94,7 +140,7 @@ pub(super) fn brackets(
             && t[1] >= t[2]
             && t[1] < 3.0 - noise
             && t[1] > 3.0 - 0.5
-            && let Some((x, fx)) = extreme(body, mode, a, b, true, opts)
+            && let Some((x, fx)) = extreme(body, mode, (a, b), true, 3.0 + noise, opts)
             // a touch within the integration noise is a tangency, not a window
             && fx > 3.0 + noise
         {
@@ -105,7 +151,7 @@ pub(super) fn brackets(
             && t[1] <= t[2]
             && t[1] > -1.0 + noise
             && t[1] < -1.0 + 0.5
-            && let Some((x, fx)) = extreme(body, mode, a, b, false, opts)
+            && let Some((x, fx)) = extreme(body, mode, (a, b), false, -1.0 - noise, opts)
             && fx < -1.0 - noise
         {
             out.push((a, x, -1.0));
@@ -116,7 +162,7 @@ pub(super) fn brackets(
             && t[1] <= t[2]
             && t[1] > 3.0 + noise
             && t[1] < 3.0 + 0.5
-            && let Some((x, fx)) = extreme(body, mode, a, b, false, opts)
+            && let Some((x, fx)) = extreme(body, mode, (a, b), false, 3.0 - noise, opts)
             && fx < 3.0 - noise
         {
             out.push((a, x, 3.0));
@@ -126,7 +172,7 @@ pub(super) fn brackets(
             && t[1] >= t[2]
             && t[1] < -1.0 - noise
             && t[1] > -1.0 - 0.5
-            && let Some((x, fx)) = extreme(body, mode, a, b, true, opts)
+            && let Some((x, fx)) = extreme(body, mode, (a, b), true, -1.0 + noise, opts)
             && fx > -1.0 + noise
         {
             out.push((a, x, -1.0));
