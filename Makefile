@@ -31,6 +31,7 @@ test:
 	$(CARGO) test --release --workspace
 	$(MAKE) pycheck
 	$(MAKE) pytest
+	$(MAKE) browser-check
 
 ## rustfmt check, clippy with -D warnings, rustdoc with -D warnings.
 lint:
@@ -91,3 +92,21 @@ clean:
 .PHONY: slurm-check
 slurm-check: build $(VENV)/.stamp
 	KIRCHHOFF=$(BIN) PYTHON=$(VPY) bash slurm/check.sh
+
+## A fresh `kirchhoff zones` report.html opened from file:// in headless Chromium (Debian's
+## package, installed when missing, as root: tests/browser/chromium.sh): no console errors or
+## exceptions, no network request, figures drawn, tables with the Parquet tables' rows,
+## sorting by every numeric column (tests/browser/check_report.py); then the checker must
+## find every kind of failure in a deliberately broken report.
+.PHONY: browser-check
+BROWSER_OUT := $(TARGET)/browser-check
+browser-check: build $(VENV)/.stamp
+	@CHROMIUM=$$(bash tests/browser/chromium.sh) || exit $$?; export CHROMIUM; \
+	set -e; rm -rf $(BROWSER_OUT); \
+	$(BIN) zones --out $(BROWSER_OUT) > /dev/null; \
+	$(VPY) tests/browser/check_report.py $(BROWSER_OUT)/report.html --figures 1 --tables 2 \
+		--rows t-zones=$(BROWSER_OUT)/zones.parquet \
+		--rows t-boundaries=$(BROWSER_OUT)/zone-boundaries.parquet; \
+	$(VPY) tests/browser/check_report.py tests/browser/broken-report.html \
+		--figures 3 --tables 1 --rows t-x=3 \
+		--expect-failures exception,console-error,network,figure,glyph,table,sort

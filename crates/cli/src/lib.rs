@@ -1,7 +1,7 @@
 //! The `kirchhoff` command line over the engine library `kirchhoff_sweep`: argument
 //! definitions ([`cli`], [`args`]), one module per subcommand ([`commands`]), terminal
 //! output, progress bars ([`progress`]), the figures ([`plot`], [`zones_plot`],
-//! [`plot_trajectory`]) and the one error formatter ([`report`]). The only crate of the
+//! [`plot_trajectory`]), the HTML report ([`html`]) and the one error formatter ([`report`]). The only crate of the
 //! workspace that uses clap, indicatif, plotters or anyhow.
 //!
 //! Exit codes: 0 success; 1 a failure of the machine or the computation (I/O, a full
@@ -13,12 +13,14 @@
 pub mod args;
 pub mod cli;
 pub mod commands;
+pub mod html;
 pub mod plot;
 pub mod plot_trajectory;
 pub mod progress;
 pub mod report;
 pub mod signals;
 pub mod zones_plot;
+pub mod zones_report;
 
 /// A usage error: bad input from the user. Printed as one line, exit code 2.
 #[derive(Debug, thiserror::Error)]

@@ -555,6 +555,7 @@ fn fault_the_manifest_says_which_files_belong_together() {
     assert_eq!(
         names,
         [
+            "report.html",
             "stability.parquet",
             "zone-boundaries.parquet",
             "zones.parquet",

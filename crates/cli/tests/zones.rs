@@ -198,6 +198,54 @@ fn read_batches(path: &Path) -> Vec<arrow_array::RecordBatch> {
         .collect()
 }
 
+/// The JSON of the report's table `id` (the `<script type="application/json">` after it).
+fn report_json(html: &str, id: &str) -> serde_json::Value {
+    let open = format!("<script type=\"application/json\" class=\"table-data\" data-table=\"{id}\">");
+    let start = html.find(&open).unwrap_or_else(|| panic!("{id} has no JSON")) + open.len();
+    let end = start + html[start..].find("</script>").unwrap();
+    serde_json::from_str(&html[start..end]).unwrap()
+}
+
+/// The report's provenance block as JSON.
+fn report_kv(html: &str) -> serde_json::Value {
+    let open = "<script type=\"application/json\" class=\"kv-data\">";
+    let start = html.find(open).unwrap() + open.len();
+    let end = start + html[start..].find("</script>").unwrap();
+    serde_json::from_str(&html[start..end]).unwrap()
+}
+
+/// A Parquet table's rows as the report's JSON writes them (row-major; floats as JSON
+/// numbers, nulls as null), read independently through arrow.
+fn table_json_rows(path: &Path) -> serde_json::Value {
+    use arrow_array::Array;
+    use arrow_array::cast::AsArray;
+    use arrow_array::types::{Float64Type, Int64Type};
+    use arrow_schema::DataType;
+    let mut rows = Vec::new();
+    for b in read_batches(path) {
+        for i in 0..b.num_rows() {
+            let row: Vec<serde_json::Value> = b
+                .columns()
+                .iter()
+                .map(|c| {
+                    if c.is_null(i) {
+                        return serde_json::Value::Null;
+                    }
+                    match c.data_type() {
+                        DataType::Float64 => c.as_primitive::<Float64Type>().value(i).into(),
+                        DataType::Int64 => c.as_primitive::<Int64Type>().value(i).into(),
+                        DataType::Boolean => c.as_boolean().value(i).into(),
+                        DataType::Utf8 => c.as_string::<i32>().value(i).into(),
+                        t => panic!("column type {t}"),
+                    }
+                })
+                .collect();
+            rows.push(serde_json::Value::Array(row));
+        }
+    }
+    serde_json::Value::Array(rows)
+}
+
 #[test]
 fn regress_tables_identical_for_one_and_two_threads() {
     let d = tmp("threads");
@@ -224,6 +272,11 @@ fn regress_tables_identical_for_one_and_two_threads() {
         assert_eq!(a, b, "{name}");
         assert!(a.iter().map(|x| x.num_rows()).sum::<usize>() > 0);
     }
+    // --no-plot still writes the report, saying the figure was skipped
+    let html = std::fs::read_to_string(d1.join("report.html")).unwrap();
+    assert!(html.contains("<p>Figure skipped (--no-plot).</p>"));
+    assert!(!html.contains("<figure") && !html.contains("<svg"));
+    assert_eq!(report_json(&html, "t-zones")["rows"], table_json_rows(&d1.join("zones.parquet")));
     let _ = std::fs::remove_dir_all(&d);
 }
 
@@ -240,8 +293,33 @@ fn zones_writes_tables_figures_and_prints_the_table() {
         "zones.parquet",
         "zones.svg",
         "zones.png",
+        "report.html",
     ] {
         assert!(d.join(f).metadata().unwrap().len() > 1000, "{f}");
+    }
+    // the report: the figure inline, the two tables with the Parquet tables' rows, the
+    // spec (escaped) and the provenance with the tables' run id
+    let html = std::fs::read_to_string(d.join("report.html")).unwrap();
+    assert_eq!(html.matches("<figure").count(), 1);
+    assert!(html.contains("<use href=\"#kg0-"));
+    for (id, file) in [("t-zones", "zones.parquet"), ("t-boundaries", "zone-boundaries.parquet")] {
+        let rows = table_json_rows(&d.join(file));
+        assert_eq!(report_json(&html, id)["rows"], rows, "{id}");
+        let body = &html[html.find(&format!("id=\"{id}\"")).unwrap()..];
+        let body = &body[..body.find("</table>").unwrap()];
+        assert_eq!(body.matches("<tr>").count(), rows.as_array().unwrap().len() + 1, "{id}");
+    }
+    let spec = std::fs::read_to_string(spec_path()).unwrap();
+    assert!(html.contains(&spec.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")));
+    use parquet::file::reader::{FileReader, SerializedFileReader};
+    let f = std::fs::File::open(d.join("zones.parquet")).unwrap();
+    let r = SerializedFileReader::new(f).unwrap();
+    let meta = report_kv(&html);
+    let kv = r.metadata().file_metadata().key_value_metadata().unwrap();
+    for key in ["run_id", "git_commit", "created", "rtol", "boundary_r_tol", "bodies"] {
+        let v = kv.iter().find(|k| k.key == key).and_then(|k| k.value.clone());
+        assert_eq!(meta[key].as_str(), v.as_deref(), "{key}");
+        assert!(v.is_some(), "{key}");
     }
     // no temporary files left behind
     for e in std::fs::read_dir(&d).unwrap() {

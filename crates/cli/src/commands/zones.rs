@@ -1,7 +1,9 @@
 //! `kirchhoff zones [SPEC]`: the stability diagram, its boundaries and zones, as tables
-//! and figures (what `make zones` runs).
+//! and figures, and `report.html` (what `make zones` runs).
 
+use crate::html::Svg;
 use crate::progress::Bar;
+use crate::zones_report::{FIGURE_SIZE, zones_report};
 use anyhow::Result;
 use kirchhoff_sweep::evaluate::{check_threads, with_threads};
 use kirchhoff_sweep::output::OutputPlan;
@@ -24,7 +26,7 @@ pub struct Args {
     /// Worker threads.
     #[command(flatten)]
     pub threads: crate::args::ThreadsArg,
-    /// Skip the figures.
+    /// Skip the figures (report.html is still written, without the diagram).
     #[arg(long)]
     pub no_plot: bool,
 }
@@ -75,6 +77,7 @@ pub fn run(args: Args) -> Result<()> {
     let h_sweep = outputs.file_in(dir, "stability.parquet", out_arg)?;
     let h_bounds = outputs.file_in(dir, "zone-boundaries.parquet", out_arg)?;
     let h_zones = outputs.file_in(dir, "zones.parquet", out_arg)?;
+    let h_report = outputs.file_in(dir, "report.html", out_arg)?;
     let h_figs = if args.no_plot {
         None
     } else {
@@ -103,11 +106,18 @@ pub fn run(args: Args) -> Result<()> {
             || -> Result<()> {
                 set.write_table(h_bounds, &boundaries_table(&map, ms), &meta)?;
                 set.write_table(h_zones, &zones_table(&map, ms), &meta)?;
-                if let Some((svg, png)) = h_figs {
-                    let fig = crate::zones_plot::ZoneFigure::new(&map, &plan.bodies[0].body);
-                    crate::plot::render(&set, svg, (1400, 800), &fig)?;
-                    crate::plot::render(&set, png, (1400, 800), &fig)?;
-                }
+                let body = &plan.bodies[0].body;
+                let fig = crate::zones_plot::ZoneFigure::new(&map, body);
+                let inline = match h_figs {
+                    Some((svg, png)) => {
+                        crate::plot::render(&set, svg, FIGURE_SIZE, &fig)?;
+                        crate::plot::render(&set, png, FIGURE_SIZE, &fig)?;
+                        Some(Svg::render(FIGURE_SIZE, &fig)?)
+                    }
+                    None => None,
+                };
+                let report = zones_report(&map, body, &spec, &meta, inline);
+                set.write_file(h_report, report.to_html().as_bytes())?;
                 Ok(())
             },
         )
