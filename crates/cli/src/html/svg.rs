@@ -179,7 +179,7 @@ fn marker(i: usize) -> String {
 }
 
 /// One text drawn by the figure, as plotters described it.
-struct Text {
+struct TextRun {
     text: String,
     pos: BackendCoord,
     size: f64,
@@ -190,7 +190,7 @@ struct Text {
     rotate: i32,
 }
 
-impl Text {
+impl TextRun {
     /// Writes the text as `<g …><use href="#kg…" x="…"/>…</g>`: glyphs at their advances
     /// (with kerning) in font units, scaled like `ab_glyph`'s `PxScale(size)` and anchored
     /// as plotters' SVG backend anchors `<text>` (`text-anchor`, `dy` = 0.76 em for the top,
@@ -250,7 +250,7 @@ impl Text {
 /// and replaces by a placeholder (see the module docs).
 struct Outlined<'t, DB> {
     inner: DB,
-    texts: &'t RefCell<Vec<Text>>,
+    texts: &'t RefCell<Vec<TextRun>>,
 }
 
 impl<DB: DrawingBackend> DrawingBackend for Outlined<'_, DB> {
@@ -325,7 +325,7 @@ impl<DB: DrawingBackend> DrawingBackend for Outlined<'_, DB> {
         let anchor = style.anchor();
         let mut texts = self.texts.borrow_mut();
         let i = texts.len();
-        texts.push(Text {
+        texts.push(TextRun {
             text: text.to_string(),
             pos,
             size: style.size(),
