@@ -283,8 +283,9 @@ def main():
               "chromium, as root; or set CHROMIUM)", file=sys.stderr)
         return 77
     failures, facts = check(args.report, args)
+    prefix = "  expected: " if args.expect_failures is not None else ""
     for kind, detail in failures:
-        print(f"FAIL {kind}: {detail}")
+        print(f"{prefix}FAIL {kind}: {detail}")
     name = pathlib.Path(args.report).name
     summary = (f"{len(facts['figures'])} figures, "
                + ", ".join(f"{t['id']} {t['rows']} rows ({len(t['sorts'])} columns sorted)"

@@ -200,8 +200,12 @@ fn read_batches(path: &Path) -> Vec<arrow_array::RecordBatch> {
 
 /// The JSON of the report's table `id` (the `<script type="application/json">` after it).
 fn report_json(html: &str, id: &str) -> serde_json::Value {
-    let open = format!("<script type=\"application/json\" class=\"table-data\" data-table=\"{id}\">");
-    let start = html.find(&open).unwrap_or_else(|| panic!("{id} has no JSON")) + open.len();
+    let open =
+        format!("<script type=\"application/json\" class=\"table-data\" data-table=\"{id}\">");
+    let start = html
+        .find(&open)
+        .unwrap_or_else(|| panic!("{id} has no JSON"))
+        + open.len();
     let end = start + html[start..].find("</script>").unwrap();
     serde_json::from_str(&html[start..end]).unwrap()
 }
@@ -276,7 +280,10 @@ fn regress_tables_identical_for_one_and_two_threads() {
     let html = std::fs::read_to_string(d1.join("report.html")).unwrap();
     assert!(html.contains("<p>Figure skipped (--no-plot).</p>"));
     assert!(!html.contains("<figure") && !html.contains("<svg"));
-    assert_eq!(report_json(&html, "t-zones")["rows"], table_json_rows(&d1.join("zones.parquet")));
+    assert_eq!(
+        report_json(&html, "t-zones")["rows"],
+        table_json_rows(&d1.join("zones.parquet"))
+    );
     let _ = std::fs::remove_dir_all(&d);
 }
 
@@ -302,22 +309,46 @@ fn zones_writes_tables_figures_and_prints_the_table() {
     let html = std::fs::read_to_string(d.join("report.html")).unwrap();
     assert_eq!(html.matches("<figure").count(), 1);
     assert!(html.contains("<use href=\"#kg0-"));
-    for (id, file) in [("t-zones", "zones.parquet"), ("t-boundaries", "zone-boundaries.parquet")] {
+    for (id, file) in [
+        ("t-zones", "zones.parquet"),
+        ("t-boundaries", "zone-boundaries.parquet"),
+    ] {
         let rows = table_json_rows(&d.join(file));
         assert_eq!(report_json(&html, id)["rows"], rows, "{id}");
         let body = &html[html.find(&format!("id=\"{id}\"")).unwrap()..];
         let body = &body[..body.find("</table>").unwrap()];
-        assert_eq!(body.matches("<tr>").count(), rows.as_array().unwrap().len() + 1, "{id}");
+        assert_eq!(
+            body.matches("<tr>").count(),
+            rows.as_array().unwrap().len() + 1,
+            "{id}"
+        );
     }
     let spec = std::fs::read_to_string(spec_path()).unwrap();
-    assert!(html.contains(&spec.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")));
+    assert!(
+        html.contains(
+            &spec
+                .replace('&', "&amp;")
+                .replace('<', "&lt;")
+                .replace('>', "&gt;")
+        )
+    );
     use parquet::file::reader::{FileReader, SerializedFileReader};
     let f = std::fs::File::open(d.join("zones.parquet")).unwrap();
     let r = SerializedFileReader::new(f).unwrap();
     let meta = report_kv(&html);
     let kv = r.metadata().file_metadata().key_value_metadata().unwrap();
-    for key in ["run_id", "git_commit", "created", "rtol", "boundary_r_tol", "bodies"] {
-        let v = kv.iter().find(|k| k.key == key).and_then(|k| k.value.clone());
+    for key in [
+        "run_id",
+        "git_commit",
+        "created",
+        "rtol",
+        "boundary_r_tol",
+        "bodies",
+    ] {
+        let v = kv
+            .iter()
+            .find(|k| k.key == key)
+            .and_then(|k| k.value.clone());
         assert_eq!(meta[key].as_str(), v.as_deref(), "{key}");
         assert!(v.is_some(), "{key}");
     }

@@ -225,7 +225,7 @@ fn write_block(out: &mut String, b: &Block, figures: &mut usize) {
         }
         Block::Figure { svg, caption } => {
             *figures += 1;
-            let _ = write!(out, "<figure id=\"fig{figures}\">\n");
+            let _ = writeln!(out, "<figure id=\"fig{figures}\">");
             out.push_str(svg.markup());
             let _ = write!(out, "<figcaption>Figure {figures}. ");
             push_text(out, caption);

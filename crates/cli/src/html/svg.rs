@@ -3,11 +3,11 @@
 //!
 //! plotters' SVG backend writes text as `<text font-family="sans-serif">`, which a browser
 //! draws with whatever font it finds (or none). [`Svg::render`] draws a [`Figure`] on that
-//! backend through [`Outlined`], a wrapper that records each text (its string, size, colour,
+//! backend through `Outlined`, a wrapper that records each text (its string, size, colour,
 //! anchor, rotation) and hands the SVG backend a placeholder instead; the placeholders are
 //! then replaced, in place (so the stacking order is kept), by a group of `<use>` references
 //! to glyph outlines in font units. The outlines themselves are written once per report
-//! ([`glyph_defs`]), each glyph a `<path id="kg{style}-{glyph id}">`. Layout (legend boxes,
+//! (`glyph_defs`), each glyph a `<path id="kg{style}-{glyph id}">`. Layout (legend boxes,
 //! label areas) is measured by plotters with the same fonts at the same scale
 //! (`ab_glyph`'s `PxScale(size)`), so text fits where plotters put it.
 
@@ -73,11 +73,13 @@ impl Svg {
             rest = &rest[close..];
         }
         markup.push_str(rest);
-        let markup = markup.trim_start_matches("<?xml version=\"1.0\"?>\n").to_string();
+        let markup = markup
+            .trim_start_matches("<?xml version=\"1.0\"?>\n")
+            .to_string();
         Ok(Svg { markup, glyphs })
     }
 
-    /// The `<svg>` element; its text refers to glyphs defined by [`glyph_defs`].
+    /// The `<svg>` element; its text refers to glyphs defined once per report (or by [`Svg::standalone`]).
     pub fn markup(&self) -> &str {
         &self.markup
     }
@@ -208,7 +210,11 @@ impl TextRun {
             }
             if font.outline(g).is_some() {
                 used.insert((self.style, g.0));
-                let _ = write!(uses, "<use href=\"#kg{}-{}\" x=\"{}\"/>", self.style, g.0, pen);
+                let _ = write!(
+                    uses,
+                    "<use href=\"#kg{}-{}\" x=\"{}\"/>",
+                    self.style, g.0, pen
+                );
             }
             pen += font.h_advance_unscaled(g);
             prev = Some(g);
@@ -387,7 +393,8 @@ mod tests {
                 (crate::plot::FONT, 20).into_font(),
             ))
             .map_err(e)?;
-            root.draw(&Circle::new((30, 30), 5, RED.filled())).map_err(e)?;
+            root.draw(&Circle::new((30, 30), 5, RED.filled()))
+                .map_err(e)?;
             Ok(())
         }
     }

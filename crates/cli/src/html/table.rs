@@ -357,7 +357,8 @@ mod tests {
         let mut html = String::new();
         t.write_html(&mut html);
         // the embedded JSON, taken back out of the markup, is the table
-        let open = "<script type=\"application/json\" class=\"table-data\" data-table=\"t-zones-list\">";
+        let open =
+            "<script type=\"application/json\" class=\"table-data\" data-table=\"t-zones-list\">";
         let start = html.find(open).unwrap() + open.len();
         let end = start + html[start..].find("</script>").unwrap();
         let v: serde_json::Value = serde_json::from_str(&html[start..end]).unwrap();
@@ -379,7 +380,9 @@ mod tests {
         let mut html = String::new();
         sample().write_html(&mut html);
         assert!(html.contains("<table class=\"sortable\" id=\"t-zones-list\">"));
-        assert!(html.contains("<caption>Zones &lt;&amp;&gt; \"all\" <span class=\"n\">(3 rows)</span></caption>"));
+        assert!(html.contains(
+            "<caption>Zones &lt;&amp;&gt; \"all\" <span class=\"n\">(3 rows)</span></caption>"
+        ));
         assert!(html.contains(
             "<th scope=\"col\" tabindex=\"0\" data-type=\"number\" title=\"P.P/E\">r<span class=\"unit\">P.P/E</span></th>"
         ));

@@ -14,8 +14,12 @@ impl crate::plot::Figure for Square {
     {
         let e = |x: DrawingAreaErrorKind<DB::ErrorType>| anyhow::anyhow!("plot: {x}");
         root.fill(&WHITE).map_err(e)?;
-        root.draw(&Text::new(self.0, (5, 5), (crate::plot::FONT, 18).into_font()))
-            .map_err(e)?;
+        root.draw(&Text::new(
+            self.0,
+            (5, 5),
+            (crate::plot::FONT, 18).into_font(),
+        ))
+        .map_err(e)?;
         Ok(())
     }
 }
@@ -29,9 +33,11 @@ fn report() -> Report {
         .paragraph(NASTY)
         .figure(Svg::render((120, 40), &Square("T_a")).unwrap(), NASTY)
         .figure(Svg::render((120, 40), &Square("Ta")).unwrap(), "second")
-        .table(
-            Table::new("t", NASTY).column("c", NASTY, Column::Str(vec![NASTY.into(), "b".into()])),
-        );
+        .table(Table::new("t", NASTY).column(
+            "c",
+            NASTY,
+            Column::Str(vec![NASTY.into(), "b".into()]),
+        ));
     r.section("Spec").pre(NASTY, NASTY);
     r.section("Provenance")
         .key_values(&[(NASTY.to_string(), NASTY.to_string())])
@@ -61,16 +67,23 @@ fn every_text_is_escaped() {
 fn structure_and_nothing_outside_the_file() {
     let html = report().to_html();
     assert!(html.starts_with("<!DOCTYPE html>\n<html lang=\"en\">"));
-    assert!(html.contains("<meta http-equiv=\"Content-Security-Policy\" content=\"default-src 'none';"));
+    assert!(
+        html.contains("<meta http-equiv=\"Content-Security-Policy\" content=\"default-src 'none';")
+    );
     // no link, external script, style sheet, image or font: the only URLs are the SVG
     // namespace (an identifier, never fetched) and in-page fragments
-    for bad in ["<link", "src=", "url(", "@import", "<img", "<iframe", "https:"] {
+    for bad in [
+        "<link", "src=", "url(", "@import", "<img", "<iframe", "https:",
+    ] {
         assert!(!html.contains(bad), "{bad}");
     }
     let hrefs: Vec<&str> = html.split("href=\"").skip(1).collect();
     assert!(!hrefs.is_empty());
     assert!(hrefs.iter().all(|h| h.starts_with('#')), "{hrefs:?}");
-    assert!(html.matches("http://").count() == html.matches("xmlns=\"http://www.w3.org/2000/svg\"").count());
+    assert!(
+        html.matches("http://").count()
+            == html.matches("xmlns=\"http://www.w3.org/2000/svg\"").count()
+    );
     // figures numbered, glyphs defined once for both (T, _, a shared)
     assert!(html.contains("<figure id=\"fig1\">") && html.contains("<figure id=\"fig2\">"));
     assert!(html.contains("<figcaption>Figure 2. second</figcaption>"));
@@ -85,7 +98,10 @@ fn structure_and_nothing_outside_the_file() {
 fn no_warnings_is_said() {
     let mut r = Report::new("x");
     r.section("Warnings").warnings(&[]);
-    assert!(r.to_html().contains("<p class=\"no-warnings\">No warnings.</p>"));
+    assert!(
+        r.to_html()
+            .contains("<p class=\"no-warnings\">No warnings.</p>")
+    );
 }
 
 #[test]
