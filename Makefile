@@ -99,7 +99,7 @@ clean:
 slurm-check: build $(VENV)/.stamp
 	KIRCHHOFF=$(BIN) PYTHON=$(VPY) bash slurm/check.sh
 
-## A fresh `kirchhoff zones` report.html opened from file:// in headless Chromium (Debian's
+## A fresh `kirchhoff zones` and `kirchhoff atlas` report.html opened from file:// in headless Chromium (Debian's
 ## package, installed when missing, as root: tests/browser/chromium.sh): no console errors or
 ## exceptions, no network request, figures drawn, tables with the Parquet tables' rows,
 ## sorting by every numeric column (tests/browser/check_report.py); then the checker must
@@ -113,6 +113,9 @@ browser-check: build $(VENV)/.stamp
 	$(VPY) tests/browser/check_report.py $(BROWSER_OUT)/report.html --figures 1 --tables 2 \
 		--rows t-zones=$(BROWSER_OUT)/zones.parquet \
 		--rows t-boundaries=$(BROWSER_OUT)/zone-boundaries.parquet; \
+	$(BIN) atlas tests/browser/atlas.toml --out $(BROWSER_OUT)/atlas > /dev/null; \
+	$(VPY) tests/browser/check_report.py $(BROWSER_OUT)/atlas/report.html --figures 2 --tables 2 \
+		--rows t-bodies=$(BROWSER_OUT)/atlas/atlas-bodies.parquet; \
 	$(VPY) tests/browser/check_report.py tests/browser/broken-report.html \
 		--figures 3 --tables 1 --rows t-x=3 \
 		--expect-failures exception,console-error,network,figure,glyph,table,sort

@@ -12,6 +12,7 @@
 
 pub mod args;
 pub mod atlas_plot;
+pub mod atlas_report;
 pub mod cli;
 pub mod commands;
 pub mod html;

@@ -212,8 +212,8 @@ impl PyZoneMap {
 ///
 /// ``spec``: a ``Spec``, a path to a spec file, or ``None`` for the paper's diagram.
 /// ``threads``: the size of the thread pool (0 = all cores). ``min_width``: intervals
-/// narrower than this in ``r`` are fine windows (default: the spec's ``[zones]
-/// min_width``, else 0.01). The tables are those ``kirchhoff zones`` writes, bitwise.
+/// narrower than this in ``r`` are fine windows (default: the spec's ``[zones]`` rule,
+/// ``min_width`` or ``min_width_rel``, else 1 % of the narrowest existence range present). The tables are those ``kirchhoff zones`` writes, bitwise.
 /// Ctrl-C stops the work between batches (``KeyboardInterrupt``).
 #[pyfunction]
 #[pyo3(signature = (spec = None, threads = 0, min_width = None))]
@@ -228,7 +228,7 @@ pub fn zones(
     let spec_min_width = check_zone_plan(&spec, &plan).map_err(sweep_error)?;
     let min_width = match min_width {
         None => spec_min_width,
-        Some(w) if w.is_finite() && w >= 0.0 => w,
+        Some(w) if w.is_finite() && w >= 0.0 => kirchhoff_sweep::zones::WindowRule::Absolute(w),
         Some(w) => {
             return Err(value_error(format!(
                 "min_width: must be a finite number >= 0, got {w}"
@@ -239,7 +239,7 @@ pub fn zones(
         let map = zone_map_with(&plan, min_width, stop)?;
         let ms = plan.bodies[0].body.solid_mass();
         let mut meta = plan_metadata(&spec, &plan);
-        meta.push(("min_width".into(), min_width.to_string()));
+        meta.push(min_width.metadata());
         let table = |t| PyTable::from_table(t, &meta);
         let warnings = map.warnings.iter().map(ToString::to_string).collect();
         Ok((

@@ -3,6 +3,7 @@
 //! (what `make atlas` runs).
 
 use crate::atlas_plot::{FamilyFigure, GridMaps};
+use crate::html::Svg;
 use crate::progress::Bar;
 use anyhow::Result;
 use kirchhoff_sweep::atlas::{
@@ -68,6 +69,7 @@ pub fn run(args: Args) -> Result<()> {
             })
             .collect::<Result<Vec<_>>>()?
     };
+    let h_report = outputs.file_in(&dir, "report.html", out_arg)?;
     let set = crate::args::open_outputs(outputs)?;
     let mut meta = plan_metadata(&spec, &plan.template);
     meta.push(plan.rule.metadata());
@@ -86,9 +88,12 @@ pub fn run(args: Args) -> Result<()> {
     for w in &summary.warnings {
         eprintln!("warning: {w}");
     }
+    let mut inline = vec![];
     for (svg, png, fig) in &figures {
-        draw(&set, &plan, &summary, *svg, *png, fig)?;
+        inline.push(draw(&set, &plan, &summary, *svg, *png, fig)?);
     }
+    let report = crate::atlas_report::atlas_report(&plan, &summary, &spec, &meta, inline, vec![]);
+    set.write_file(h_report, report.to_html().as_bytes())?;
     crate::args::commit_outputs(set)?;
     let secs = started.elapsed().as_secs_f64();
     println!(
@@ -159,7 +164,18 @@ fn draw(
     svg: usize,
     png: usize,
     fig: &Fig,
-) -> Result<()> {
+) -> Result<(String, Svg)> {
+    /// Writes the figure's two files and returns it for the report.
+    fn put(
+        set: &kirchhoff_sweep::output::OutputSet,
+        (svg, png): (usize, usize),
+        size: (u32, u32),
+        fig: &impl crate::plot::Figure,
+    ) -> Result<Svg> {
+        crate::plot::render(set, svg, size, fig)?;
+        crate::plot::render(set, png, size, fig)?;
+        Svg::render(size, fig)
+    }
     match *fig {
         Fig::Family(k) => {
             let f = &plan.families[k];
@@ -177,8 +193,16 @@ fn draw(
                 events: vec![],
                 p0,
             };
-            crate::plot::render(set, svg, (1400, 900), &fig)?;
-            crate::plot::render(set, png, (1400, 900), &fig)?;
+            let caption = format!(
+                "Family '{}' ({} varies, {} stations): r = P·P/E against the parameter; \
+                 the stations' stability boundaries as dots coloured by mode, the existence \
+                 limits and transitions 2M_a, 2M_b, 2M_c dashed, regions shaded by the number \
+                 of unstable modes (white: none), the paper's body dotted with its zone numbers.",
+                f.name,
+                f.param.as_str(),
+                f.stations.len()
+            );
+            Ok((caption, put(set, (svg, png), (1400, 900), &fig)?))
         }
         Fig::Map(k) => {
             let AtlasGrid::Shape {
@@ -187,7 +211,7 @@ fn draw(
                 density_ratio,
             } = &plan.grid
             else {
-                return Ok(());
+                unreachable!("map figures exist only for a shape grid");
             };
             let d = density_ratio[k];
             let fig = GridMaps {
@@ -202,9 +226,12 @@ fn draw(
                 density_ratio: d,
                 paper: (plan.base.b / plan.base.a, plan.base.c / plan.base.b),
             };
-            crate::plot::render(set, svg, (1600, 1150), &fig)?;
-            crate::plot::render(set, png, (1600, 1150), &fig)?;
+            let caption = format!(
+                "The shape grid at ρs/ρf = {d}: the number of zones (left) and the structure \
+                 class (right; the legend lists the most frequent classes' zone sequences), the \
+                 paper's body marked."
+            );
+            Ok((caption, put(set, (svg, png), (1600, 1150), &fig)?))
         }
     }
-    Ok(())
 }
