@@ -68,6 +68,12 @@ python: $(VENV)/.stamp
 pytest: build python
 	KIRCHHOFF_BIN=$(abspath $(BIN)) $(VPY) -m pytest -q crates/python/tests
 
+## The Python module's benchmarks (bench/python/bench.py: per-call overhead, floquet_many
+## against the CLI sweep, a million-row table into polars); figures go to BENCHMARKS.md.
+.PHONY: bench-python
+bench-python: build python
+	$(VPY) bench/python/bench.py --bin $(abspath $(BIN))
+
 $(VENV)/.peers:
 	test -x $(VPY) || $(PYTHON) -m venv $(VENV)
 	$(VPY) -m pip install --quiet --disable-pip-version-check $(PEERDEPS)

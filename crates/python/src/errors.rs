@@ -3,6 +3,7 @@
 //! anything else a `RuntimeError`.
 
 use kirchhoff_sweep::SweepError;
+use kirchhoff_sweep::error::Num;
 use pyo3::PyErr;
 use pyo3::exceptions::{PyKeyboardInterrupt, PyRuntimeError, PyValueError};
 
@@ -48,7 +49,8 @@ pub fn positive(arg: &str, v: f64) -> pyo3::PyResult<f64> {
         Ok(v)
     } else {
         Err(value_error(format!(
-            "{arg}: must be a finite number > 0, got {v}"
+            "{arg}: must be a finite number > 0, got {}",
+            Num(v)
         )))
     }
 }
@@ -59,7 +61,8 @@ pub fn rtol(arg: &str, v: f64) -> pyo3::PyResult<f64> {
         Ok(v)
     } else {
         Err(value_error(format!(
-            "{arg}: must be between 1e-14 and 1e-3, got {v}"
+            "{arg}: must be between 1e-14 and 1e-3, got {}",
+            Num(v)
         )))
     }
 }

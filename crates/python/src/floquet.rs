@@ -354,3 +354,39 @@ pub fn floquet_many(
         stability_table(&plan, chunks, &meta, stop)
     })
 }
+
+/// For the benchmarks (``bench/python``): the Rust call that ``floquet()`` wraps,
+/// ``evaluate`` of the same point, timed inside Rust like ``timeit.repeat``: ``repeat``
+/// timings, each the mean seconds per call over ``number`` calls. The difference to
+/// ``timeit`` of ``floquet()`` on the same point is the per-call overhead of Python.
+#[pyfunction]
+#[pyo3(signature = (body, mode, ratio, energy = 1.0, rtol = 1e-10, repeat = 7, number = 1000))]
+#[allow(clippy::too_many_arguments)] // (the Python signature)
+pub fn _time_floquet(
+    py: Python<'_>,
+    body: &Bound<'_, PyBody>,
+    mode: &str,
+    ratio: f64,
+    energy: f64,
+    rtol: f64,
+    repeat: usize,
+    number: usize,
+) -> PyResult<Vec<f64>> {
+    let body = body.get();
+    let m = body.mode("mode", mode)?;
+    check_exists("ratio", body, m, ratio)?;
+    let opts = FloquetOptions::with_rtol(check_rtol("rtol", rtol)?);
+    let b = &body.body;
+    py.detach(|| {
+        (0..repeat)
+            .map(|_| {
+                let start = std::time::Instant::now();
+                for _ in 0..number.max(1) {
+                    let r = evaluate(b, m, std::hint::black_box(ratio), energy, &opts);
+                    std::hint::black_box(r).map_err(|e| runtime_error(&e))?;
+                }
+                Ok(start.elapsed().as_secs_f64() / number.max(1) as f64)
+            })
+            .collect()
+    })
+}

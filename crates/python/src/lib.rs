@@ -8,6 +8,11 @@
 //!   schema).
 //! - [`engine`]: `Spec`, `zones`, `sweep`; every long call runs off the interpreter's
 //!   lock and stops between batches on Ctrl-C.
+//! - [`trajectory`]: `trajectory` (the table of `kirchhoff trajectory`) and `lyapunov`
+//!   (`kirchhoff lyapunov --json`, with the running estimate as a table).
+//! - [`ic`]: `solve_ic`, initial conditions on the constraint manifold (`kirchhoff ic`).
+//! - [`ensemble`]: `EnsembleSpec` and `ensemble`, families of trajectories on the rayon
+//!   pool (`kirchhoff ensemble`).
 //! - [`table`]: `Table`, record batches handed over through the Arrow PyCapsule
 //!   interface (`__arrow_c_stream__`) without a copy.
 //! - [`errors`]: the library's one-line messages as `ValueError`, `RuntimeError` and
@@ -20,9 +25,12 @@ use pyo3::prelude::*;
 
 pub mod body;
 pub mod engine;
+pub mod ensemble;
 pub mod errors;
 pub mod floquet;
+pub mod ic;
 pub mod table;
+pub mod trajectory;
 
 /// The engine of kirchhoff: Floquet stability of the planar modes of a rigid body in an
 /// ideal fluid, zone maps and sweeps as Arrow tables.
@@ -37,7 +45,14 @@ fn _kirchhoff(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<engine::PyZoneMap>()?;
     m.add_function(wrap_pyfunction!(floquet::floquet, m)?)?;
     m.add_function(wrap_pyfunction!(floquet::floquet_many, m)?)?;
+    m.add_function(wrap_pyfunction!(floquet::_time_floquet, m)?)?;
     m.add_function(wrap_pyfunction!(engine::zones, m)?)?;
     m.add_function(wrap_pyfunction!(engine::sweep, m)?)?;
+    m.add_class::<trajectory::PyLyapunovResult>()?;
+    m.add_class::<ensemble::PyEnsembleSpec>()?;
+    m.add_function(wrap_pyfunction!(trajectory::trajectory, m)?)?;
+    m.add_function(wrap_pyfunction!(trajectory::lyapunov, m)?)?;
+    m.add_function(wrap_pyfunction!(ic::solve_ic, m)?)?;
+    m.add_function(wrap_pyfunction!(ensemble::ensemble, m)?)?;
     Ok(())
 }

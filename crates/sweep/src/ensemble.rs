@@ -49,6 +49,7 @@ use crate::ic::{Slot, build_problem, parse_slots, parse_vec3};
 use crate::limits::{ENSEMBLE_SAMPLE_BYTES, check_rows};
 use crate::plan::{body_grid, expand, grid_len};
 use crate::progress::Progress;
+use crate::provenance::{body_json, jnum};
 use crate::spec::{BodySpec, GridSpec, line_col, locate};
 use crate::trajectory::{max_drift, sample_trajectory};
 use kirchhoff_dynamics::ode::OdeOptions;
@@ -560,6 +561,42 @@ pub fn run_members(
         .collect();
     progress.end();
     r
+}
+
+/// The provenance of an ensemble table (what follows the tool's and the run's entries):
+/// the spec's path and text, the body, the tolerances, `t_end` and every member's
+/// label, initial state, exponent and error. The command line's `ensemble` and the
+/// Python module's `ensemble()` both write these.
+pub fn ensemble_metadata(
+    path: &Path,
+    text: &str,
+    spec: &EnsembleSpec,
+    body: &Body,
+    results: &[MemberResult],
+) -> Vec<(String, String)> {
+    let members = results
+        .iter()
+        .map(|r| {
+            serde_json::json!({
+                "label": r.label,
+                "initial_state": r.x0.map(|x| serde_json::json!({"p": &x[..3], "l": &x[3..]})),
+                "lambda_max": r.lyapunov.map(|l| jnum(l.0)),
+                "error": r.error,
+            })
+        })
+        .collect();
+    vec![
+        ("spec_path".into(), path.display().to_string()),
+        ("spec".into(), text.to_string()),
+        ("body".into(), body_json(body).to_string()),
+        ("rtol".into(), format!("{:e}", spec.rtol)),
+        ("atol".into(), format!("{:e}", spec.rtol)),
+        ("t_end".into(), spec.t_end.to_string()),
+        (
+            "members".into(),
+            serde_json::Value::Array(members).to_string(),
+        ),
+    ]
 }
 
 #[cfg(test)]

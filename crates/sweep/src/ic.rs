@@ -24,7 +24,9 @@ pub fn parse_vec3(arg: &str, s: &str) -> Result<[f64; 3]> {
     }
     Ok(v)
 }
-use kirchhoff_dynamics::trajectory::{IcProblem, Sign, Targets, Unknown};
+use crate::provenance::{body_json, jnum};
+use kirchhoff_dynamics::trajectory::{IcProblem, IcSolution, Sign, Target, Targets, Unknown};
+use kirchhoff_dynamics::{Body, State};
 
 /// One slot of `--p` / `--l`: a fixed number or an unknown.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -99,4 +101,53 @@ pub fn build_problem(
         unknowns,
         targets,
     }
+}
+
+/// A state as `--p … --l …` arguments (round-trip precision).
+pub fn as_args(x: &State) -> String {
+    format!(
+        "--p {:?},{:?},{:?} --l {:?},{:?},{:?}",
+        x[0], x[1], x[2], x[3], x[4], x[5]
+    )
+}
+
+/// The JSON report of a solved problem (what `kirchhoff ic` prints and the Python
+/// module's `solve_ic()` returns): the targets, the unknowns, every solution with its
+/// invariants, residuals and command-line arguments, and the body.
+pub fn report(body: &Body, problem: &IcProblem, sols: &[IcSolution]) -> serde_json::Value {
+    let ms = body.solid_mass();
+    let t = &problem.targets;
+    serde_json::json!({
+        "targets": {"p_dot_p": t.p_dot_p, "energy": t.energy, "l_dot_p": t.l_dot_p},
+        "unknowns": problem.unknowns.iter().map(|u| serde_json::json!({
+            "name": u.name,
+            "sign": match u.sign { Sign::Any => "any", Sign::Positive => "+", Sign::Negative => "-" },
+        })).collect::<Vec<_>>(),
+        "solutions": sols.iter().map(|s| {
+            let i = s.invariants;
+            let ratio = i.p_dot_p / i.energy;
+            serde_json::json!({
+                "p": &s.state[..3],
+                "l": &s.state[3..],
+                "values": problem.unknowns.iter().zip(&s.values)
+                    .map(|(u, v)| (u.name.clone(), jnum(*v)))
+                    .collect::<serde_json::Map<_, _>>(),
+                "invariants": {
+                    "energy": i.energy, "p_dot_p": i.p_dot_p, "l_dot_p": i.l_dot_p,
+                    "ratio": jnum(ratio), "ratio_over_ms": ms.map(|m| jnum(ratio / m)),
+                },
+                "residuals": s.residuals.iter()
+                    .map(|(t, r)| (match t {
+                        Target::PDotP => "p_dot_p", Target::Energy => "energy", Target::LDotP => "l_dot_p",
+                    }.to_string(), jnum(*r)))
+                    .collect::<serde_json::Map<_, _>>(),
+                "args": as_args(&s.state),
+            })
+        }).collect::<Vec<_>>(),
+        "body": if body.is_diagonal() {
+            serde_json::json!({"M_diag": body.m_diag(), "I_diag": body.i_diag(), "M_s": ms})
+        } else {
+            body_json(body)
+        },
+    })
 }

@@ -6,7 +6,10 @@
 //! cannot be computed is NaN, never a silent 0 ([`max_drift`]).
 
 use crate::error::{Result, SweepError, usage};
+use crate::paper::Preset;
+use crate::provenance::{body_json, jnum};
 use kirchhoff_dynamics::ode::{Dop853, OdeOptions, integrate_sampled};
+use kirchhoff_dynamics::trajectory::{BodyFrameSamples, Lyapunov, LyapunovOptions};
 use kirchhoff_dynamics::{Body, State};
 
 /// Why the state `x` cannot start a trajectory whose invariants are reported: `E`, `P·P`,
@@ -129,6 +132,95 @@ pub fn max_drift(body: &Body, xs: &[State]) -> [f64; 3] {
         }
     }
     d
+}
+
+/// Provenance entries describing an initial condition: `initial_state` (JSON `{p, l}`)
+/// and, for a caption preset of the paper, `figure`, `figure_label` and `caption` (its
+/// printed zone and invariants).
+pub fn ic_metadata(x0: &State, preset: Option<&Preset>) -> Vec<(String, String)> {
+    let mut m = vec![(
+        "initial_state".to_string(),
+        serde_json::json!({"p": &x0[..3], "l": &x0[3..]}).to_string(),
+    )];
+    if let Some(p) = preset {
+        m.push(("figure".into(), p.figure.clone()));
+        m.push(("figure_label".into(), p.label.clone()));
+        m.push((
+            "caption".into(),
+            serde_json::json!({
+                "zone": p.zone, "p_dot_p": p.p_dot_p, "l_dot_p": p.l_dot_p,
+                "energy": p.energy, "ratio": p.ratio, "note": p.note,
+            })
+            .to_string(),
+        ));
+    }
+    m
+}
+
+/// The provenance of a trajectory table (what follows the tool's and the run's entries):
+/// the initial condition ([`ic_metadata`]), the body, the tolerances, `t_end`, the
+/// number of samples and steps, the invariants' largest relative drift and, with the
+/// body's motion in space, the quaternion's defect and the frame's conventions. The
+/// command line's `trajectory` and the Python module's `trajectory()` both write these.
+pub fn trajectory_metadata(
+    body: &Body,
+    x0: &State,
+    preset: Option<&Preset>,
+    rtol: f64,
+    t_end: f64,
+    sampled: &Sampled,
+    frame: Option<&BodyFrameSamples>,
+) -> Vec<(String, String)> {
+    let drift = max_drift(body, &sampled.x);
+    let mut meta = ic_metadata(x0, preset);
+    meta.push(("body".into(), body_json(body).to_string()));
+    meta.push(("rtol".into(), format!("{rtol:e}")));
+    meta.push(("atol".into(), format!("{rtol:e}")));
+    meta.push(("t_end".into(), t_end.to_string()));
+    meta.push(("samples".into(), sampled.t.len().to_string()));
+    meta.push(("steps".into(), sampled.steps.to_string()));
+    meta.push((
+        "max_relative_drift".into(),
+        serde_json::json!({"energy": jnum(drift[0]), "p_dot_p": jnum(drift[1]), "l_dot_p": jnum(drift[2])})
+            .to_string(),
+    ));
+    if let Some(f) = frame {
+        meta.push((
+            "max_quaternion_defect".into(),
+            f.max_quat_defect.to_string(),
+        ));
+        meta.push((
+            "body_frame".into(),
+            "orientation q: body to lab, q(0) = 1; centre of mass x(0) = 0; q' = q (0, Omega)/2, x' = R U".into(),
+        ));
+    }
+    meta
+}
+
+/// The report of a largest-Lyapunov-exponent run (what `kirchhoff lyapunov --json`
+/// prints and the Python module's `lyapunov()` holds): the final estimate, the spread of
+/// the running estimate over the last half, the estimate at `t_end / 2`, the options,
+/// the steps, the wall time `seconds`, the preset and the initial state.
+pub fn lyapunov_report(
+    res: &Lyapunov,
+    opts: &LyapunovOptions,
+    seconds: f64,
+    x0: &State,
+    preset: Option<&Preset>,
+) -> serde_json::Value {
+    serde_json::json!({
+        "lambda_max": jnum(res.lambda_max),
+        "spread_last_half": jnum(res.spread_last_half()),
+        "lambda_at_half": res.estimate_at(0.5 * opts.t_end).map(jnum),
+        "t_end": opts.t_end,
+        "interval": opts.interval,
+        "rtol": opts.ode.rtol,
+        "steps": res.stats.accepted,
+        "seconds": seconds,
+        "figure": preset.map(|p| p.figure.clone()),
+        "figure_label": preset.map(|p| p.label.clone()),
+        "initial_state": {"p": &x0[..3], "l": &x0[3..]},
+    })
 }
 
 #[cfg(test)]

@@ -9,10 +9,10 @@ use crate::plot_trajectory::EnsembleFigure;
 use crate::progress::Bar;
 use crate::usage;
 use anyhow::Result;
-use kirchhoff_sweep::ensemble::{MemberResult, parse_spec, plan, run_members};
+use kirchhoff_sweep::ensemble::{MemberResult, ensemble_metadata, parse_spec, plan, run_members};
 use kirchhoff_sweep::evaluate::{check_threads, with_threads};
 use kirchhoff_sweep::output::OutputPlan;
-use kirchhoff_sweep::provenance::{base_metadata, body_json, jnum};
+use kirchhoff_sweep::provenance::base_metadata;
 use kirchhoff_sweep::schema::ensemble_table;
 use std::path::PathBuf;
 
@@ -76,29 +76,7 @@ pub fn run(args: Args) -> Result<()> {
     let table = ensemble_table(&body, &results);
     let mut meta = base_metadata();
     meta.push(set.metadata());
-    meta.push(("spec_path".into(), args.spec.display().to_string()));
-    meta.push(("spec".into(), text.clone()));
-    meta.push(("body".into(), body_json(&body).to_string()));
-    meta.push(("rtol".into(), format!("{:e}", spec.rtol)));
-    meta.push(("atol".into(), format!("{:e}", spec.rtol)));
-    meta.push(("t_end".into(), spec.t_end.to_string()));
-    meta.push((
-        "members".into(),
-        serde_json::Value::Array(
-            results
-                .iter()
-                .map(|r| {
-                    serde_json::json!({
-                        "label": r.label,
-                        "initial_state": r.x0.map(|x| serde_json::json!({"p": &x[..3], "l": &x[3..]})),
-                        "lambda_max": r.lyapunov.map(|l| jnum(l.0)),
-                        "error": r.error,
-                    })
-                })
-                .collect(),
-        )
-        .to_string(),
-    ));
+    meta.extend(ensemble_metadata(&args.spec, &text, &spec, &body, &results));
     set.write_table(h_table, &table, &meta)?;
     if let Some(h) = h_plot {
         let failed = results.iter().filter(|r| r.error.is_some()).count();

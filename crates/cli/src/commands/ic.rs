@@ -14,13 +14,11 @@
 use crate::args::BodyArgs;
 use crate::usage;
 use anyhow::Result;
-use kirchhoff_dynamics::trajectory::{
-    IcError, IcProblem, IcSolution, Sign, Target, Targets, solve_ic,
-};
-use kirchhoff_dynamics::{Body, State};
+use kirchhoff_dynamics::Body;
+use kirchhoff_dynamics::trajectory::{IcError, IcProblem, IcSolution, Target, Targets, solve_ic};
 use kirchhoff_sweep::error::Num;
 use kirchhoff_sweep::ic::{Slot, build_problem, parse_slots};
-use kirchhoff_sweep::provenance::{body_json, jnum};
+pub use kirchhoff_sweep::ic::{as_args, report};
 
 /// The flag that sets a target.
 pub fn target_flag(t: Target) -> &'static str {
@@ -43,14 +41,6 @@ pub fn solve(body: &Body, problem: &IcProblem) -> Result<Vec<IcSolution>> {
         };
         usage(format!("{flag}: {e}"))
     })
-}
-
-/// A state as `--p … --l …` arguments (round-trip precision).
-pub fn as_args(x: &State) -> String {
-    format!(
-        "--p {:?},{:?},{:?} --l {:?},{:?},{:?}",
-        x[0], x[1], x[2], x[3], x[4], x[5]
-    )
 }
 
 /// Arguments of `kirchhoff ic`.
@@ -98,45 +88,6 @@ fn check_target(flag: &str, v: Option<f64>) -> Result<Option<f64>> {
     }
 }
 
-/// The JSON report of a solved problem.
-pub fn report(body: &Body, problem: &IcProblem, sols: &[IcSolution]) -> serde_json::Value {
-    let ms = body.solid_mass();
-    let t = &problem.targets;
-    serde_json::json!({
-        "targets": {"p_dot_p": t.p_dot_p, "energy": t.energy, "l_dot_p": t.l_dot_p},
-        "unknowns": problem.unknowns.iter().map(|u| serde_json::json!({
-            "name": u.name,
-            "sign": match u.sign { Sign::Any => "any", Sign::Positive => "+", Sign::Negative => "-" },
-        })).collect::<Vec<_>>(),
-        "solutions": sols.iter().map(|s| {
-            let i = s.invariants;
-            let ratio = i.p_dot_p / i.energy;
-            serde_json::json!({
-                "p": &s.state[..3],
-                "l": &s.state[3..],
-                "values": problem.unknowns.iter().zip(&s.values)
-                    .map(|(u, v)| (u.name.clone(), jnum(*v)))
-                    .collect::<serde_json::Map<_, _>>(),
-                "invariants": {
-                    "energy": i.energy, "p_dot_p": i.p_dot_p, "l_dot_p": i.l_dot_p,
-                    "ratio": jnum(ratio), "ratio_over_ms": ms.map(|m| jnum(ratio / m)),
-                },
-                "residuals": s.residuals.iter()
-                    .map(|(t, r)| (match t {
-                        Target::PDotP => "p_dot_p", Target::Energy => "energy", Target::LDotP => "l_dot_p",
-                    }.to_string(), jnum(*r)))
-                    .collect::<serde_json::Map<_, _>>(),
-                "args": as_args(&s.state),
-            })
-        }).collect::<Vec<_>>(),
-        "body": if body.is_diagonal() {
-            serde_json::json!({"M_diag": body.m_diag(), "I_diag": body.i_diag(), "M_s": ms})
-        } else {
-            body_json(body)
-        },
-    })
-}
-
 /// Runs `kirchhoff ic`.
 pub fn run(args: Args) -> Result<()> {
     let body = args.body.body()?;
@@ -177,7 +128,7 @@ pub fn run(args: Args) -> Result<()> {
 mod tests {
     use super::*;
     use kirchhoff_dynamics::trajectory::COMPONENT_NAMES;
-    use kirchhoff_dynamics::trajectory::Unknown;
+    use kirchhoff_dynamics::trajectory::{Sign, Unknown};
     use kirchhoff_sweep::paper::presets;
 
     #[test]

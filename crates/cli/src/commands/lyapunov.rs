@@ -10,7 +10,7 @@ use anyhow::Result;
 use kirchhoff_dynamics::ode::OdeOptions;
 use kirchhoff_dynamics::trajectory::{LyapunovOptions, largest_lyapunov};
 use kirchhoff_sweep::error::Num;
-use kirchhoff_sweep::provenance::jnum;
+use kirchhoff_sweep::trajectory::lyapunov_report;
 
 /// Arguments of `kirchhoff lyapunov`.
 #[derive(clap::Args, Debug)]
@@ -71,22 +71,7 @@ pub fn run(args: Args) -> Result<()> {
     let spread = res.spread_last_half();
     let half = res.estimate_at(0.5 * t_end);
     if args.json {
-        println!(
-            "{}",
-            serde_json::json!({
-                "lambda_max": jnum(res.lambda_max),
-                "spread_last_half": jnum(spread),
-                "lambda_at_half": half.map(jnum),
-                "t_end": t_end,
-                "interval": interval,
-                "rtol": rtol,
-                "steps": res.stats.accepted,
-                "seconds": secs,
-                "figure": preset.map(|p| p.figure.clone()),
-                "figure_label": preset.map(|p| p.label.clone()),
-                "initial_state": {"p": &x0[..3], "l": &x0[3..]},
-            })
-        );
+        println!("{}", lyapunov_report(&res, &opts, secs, &x0, preset));
     } else {
         println!("{}", describe(&body, &x0, preset));
         println!("lambda_max = {:.6e}", res.lambda_max);

@@ -18,9 +18,9 @@ use kirchhoff_dynamics::trajectory::{IDENTITY, sample_body_frame};
 use kirchhoff_dynamics::{Body, State};
 use kirchhoff_sweep::paper::{Preset, find_preset, presets};
 use kirchhoff_sweep::provenance::base_metadata;
-use kirchhoff_sweep::provenance::{body_json, jnum};
 use kirchhoff_sweep::schema::{push_body_frame_columns, trajectory_table};
-use kirchhoff_sweep::trajectory::{Sampled, max_drift, sample_trajectory};
+pub use kirchhoff_sweep::trajectory::ic_metadata;
+use kirchhoff_sweep::trajectory::{Sampled, max_drift, sample_trajectory, trajectory_metadata};
 use std::path::PathBuf;
 
 /// The initial condition arguments shared by `trajectory`, `poincare` and `lyapunov`.
@@ -54,27 +54,6 @@ impl IcArgs {
             )),
         }
     }
-}
-
-/// Provenance entries describing an initial condition.
-pub fn ic_metadata(x0: &State, preset: Option<&Preset>) -> Vec<(String, String)> {
-    let mut m = vec![(
-        "initial_state".to_string(),
-        serde_json::json!({"p": &x0[..3], "l": &x0[3..]}).to_string(),
-    )];
-    if let Some(p) = preset {
-        m.push(("figure".into(), p.figure.clone()));
-        m.push(("figure_label".into(), p.label.clone()));
-        m.push((
-            "caption".into(),
-            serde_json::json!({
-                "zone": p.zone, "p_dot_p": p.p_dot_p, "l_dot_p": p.l_dot_p,
-                "energy": p.energy, "ratio": p.ratio, "note": p.note,
-            })
-            .to_string(),
-        ));
-    }
-    m
 }
 
 /// One line describing the preset and its printed invariants.
@@ -221,28 +200,15 @@ pub fn run(args: Args) -> Result<()> {
     let drift = max_drift(&body, &sampled.x);
     let mut meta = base_metadata();
     meta.push(set.metadata());
-    meta.extend(ic_metadata(&x0, preset));
-    meta.push(("body".into(), body_json(&body).to_string()));
-    meta.push(("rtol".into(), format!("{rtol:e}")));
-    meta.push(("atol".into(), format!("{rtol:e}")));
-    meta.push(("t_end".into(), t_end.to_string()));
-    meta.push(("samples".into(), samples.to_string()));
-    meta.push(("steps".into(), sampled.steps.to_string()));
-    meta.push((
-        "max_relative_drift".into(),
-        serde_json::json!({"energy": jnum(drift[0]), "p_dot_p": jnum(drift[1]), "l_dot_p": jnum(drift[2])})
-            .to_string(),
+    meta.extend(trajectory_metadata(
+        &body,
+        &x0,
+        preset,
+        rtol,
+        t_end,
+        &sampled,
+        frame.as_ref(),
     ));
-    if let Some(f) = &frame {
-        meta.push((
-            "max_quaternion_defect".into(),
-            f.max_quat_defect.to_string(),
-        ));
-        meta.push((
-            "body_frame".into(),
-            "orientation q: body to lab, q(0) = 1; centre of mass x(0) = 0; q' = q (0, Omega)/2, x' = R U".into(),
-        ));
-    }
     println!("{}", describe(&body, &x0, preset));
     set.write_table(outputs.table, &table, &meta)?;
     if let Some(h) = outputs.plot {

@@ -5,41 +5,59 @@ once): the state is ``x = (P, L)`` in the body frame, axes ``a, b, c``; the rati
 ``r = P·P/E``; planar modes are ``T_a, T_b, T_c`` (tumbling) and ``F_bc, F_cb, F_ac``
 (fluttering); Jacobi functions use the parameter ``m = k²``; ``Tr C`` is the trace of the
 out-of-plane monodromy, stable iff ``−1 ≤ Tr C ≤ 3``, ``mu = ln|ℓ|`` the growth per period
-and ``lambda = mu/τ`` the exponent.
+and ``lambda = mu/τ`` the exponent. (The paper's figure axis is labelled ``P·P/(E·M_s)``,
+but the numbers it prints and its zone limits are ``P·P/E``: that is ``r`` here; tables
+also carry ``r / M_s`` as ``r_over_ms``.) The equations are ``Ṗ = P × Ω``,
+``L̇ = L × Ω + P × U`` with ``P = M·U + S·Ω``, ``L = I·Ω + Sᵀ·U``; their invariants are
+``E = ½(U·P + Ω·L)``, ``P·P`` and ``L·P``.
 
 >>> import kirchhoff, polars as pl
 >>> zm = kirchhoff.zones()                        # the paper's eleven-zone diagram
->>> pl.from_arrow(zm.zones).filter(~pl.col("fine_window"))
+>>> pl.DataFrame(zm.zones).filter(~pl.col("fine_window"))
 >>> kirchhoff.floquet(kirchhoff.Body(), "T_c", 3.9231).stability
+>>> t = kirchhoff.trajectory(kirchhoff.Body(), figure="tcflipreg", t_end=500.0)
+>>> kirchhoff.lyapunov(kirchhoff.Body(), figure="tcflipchao", t_end=1000.0).lambda_max
 
 Tables (``Table``) leave through the Arrow PyCapsule interface: ``pyarrow.table(t)``,
-``polars.from_arrow(t)`` and ``duckdb.sql("SELECT … FROM t")`` read them without a copy.
+``polars.DataFrame(t)`` and ``duckdb.sql("SELECT … FROM t")`` read them without a copy.
 """
 
 from kirchhoff._kirchhoff import (
     GIT_COMMIT,
     Body,
+    EnsembleSpec,
     FloquetResult,
+    LyapunovResult,
     Spec,
     Table,
     ZoneMap,
     __version__,
+    ensemble,
     floquet,
     floquet_many,
+    lyapunov,
+    solve_ic,
     sweep,
+    trajectory,
     zones,
 )
 
 __all__ = [
     "GIT_COMMIT",
     "Body",
+    "EnsembleSpec",
     "FloquetResult",
+    "LyapunovResult",
     "Spec",
     "Table",
     "ZoneMap",
     "__version__",
+    "ensemble",
     "floquet",
     "floquet_many",
+    "lyapunov",
+    "solve_ic",
     "sweep",
+    "trajectory",
     "zones",
 ]

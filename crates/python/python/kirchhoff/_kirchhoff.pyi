@@ -2,7 +2,7 @@
 
 import os
 from collections.abc import Iterable, Sequence
-from typing import Any, final
+from typing import Any, Literal, TypedDict, final
 
 __version__: str
 GIT_COMMIT: str
@@ -143,7 +143,10 @@ class ZoneMap:
 
 def floquet(
     body: Body, mode: str, ratio: float, energy: float = 1.0, rtol: float = 1e-10
-) -> FloquetResult: ...
+) -> FloquetResult:
+    """The Floquet stability of planar ``mode`` at ``ratio = r = P·P/E`` (not the paper's
+    axis label ``P·P/(E·M_s)``) and energy ``E``: ``kirchhoff floquet --json``, bitwise.
+    Stable iff ``−1 ≤ Tr C ≤ 3``; ``mu = ln|ℓ|`` per period, ``lambda_ = mu/τ``."""
 def floquet_many(
     body: Body,
     modes: str | Iterable[str],
@@ -151,10 +154,152 @@ def floquet_many(
     energy: float = 1.0,
     rtol: float = 1e-10,
     threads: int = 0,
-) -> Table: ...
+) -> Table:
+    """``floquet()`` at every ``(modes[n], ratios[n])`` in SIMD lanes on a pool of ``threads``
+    threads (0 = all cores): a table of the ``stability.parquet`` schema, one row per point
+    (``status = "absent"`` outside the mode's existence range)."""
+
 def zones(
     spec: Spec | str | os.PathLike[str] | None = None,
     threads: int = 0,
     min_width: float | None = None,
-) -> ZoneMap: ...
-def sweep(spec: Spec | str | os.PathLike[str], threads: int = 0) -> Table: ...
+) -> ZoneMap:
+    """The stability diagram of ``kirchhoff zones`` (default: the paper's eleven zones, in
+    order of ``r = P·P/E``); the tables bitwise those of the command line."""
+
+def sweep(spec: Spec | str | os.PathLike[str], threads: int = 0) -> Table:
+    """The Floquet sweep of ``kirchhoff sweep``: every body, mode and ratio of the spec."""
+
+@final
+class LyapunovResult:
+    """The largest Lyapunov exponent of one trajectory (``kirchhoff lyapunov --json``).
+
+    ``lambda_max = λ(t_end)`` in 1/time (scales with the momenta: ``(P, L) → s(P, L)``
+    multiplies it by ``s``); ``spread_last_half`` is ``max − min`` of the running estimate
+    over ``t ≥ t_end/2``; ``running`` the running estimate (columns ``t``, ``lambda``).
+    """
+
+    @property
+    def lambda_max(self) -> float | None: ...
+    @property
+    def spread_last_half(self) -> float | None: ...
+    @property
+    def lambda_at_half(self) -> float | None: ...
+    @property
+    def t_end(self) -> float: ...
+    @property
+    def interval(self) -> float: ...
+    @property
+    def rtol(self) -> float: ...
+    @property
+    def steps(self) -> int: ...
+    @property
+    def seconds(self) -> float: ...
+    @property
+    def figure(self) -> str | None: ...
+    @property
+    def figure_label(self) -> str | None: ...
+    @property
+    def initial_state(self) -> list[float]: ...
+    @property
+    def final_state(self) -> list[float]: ...
+    @property
+    def running(self) -> Table: ...
+    def to_dict(self) -> dict[str, Any]: ...
+
+@final
+class EnsembleSpec:
+    """An ensemble spec (TOML: ``t_end``, ``[targets]``, ``[[member]]`` …), parsed and checked."""
+
+    def __init__(self, text: str, name: str = "<string>") -> None: ...
+    @staticmethod
+    def read(path: str | os.PathLike[str]) -> EnsembleSpec: ...
+    @property
+    def text(self) -> str: ...
+    @property
+    def path(self) -> str: ...
+    @property
+    def name(self) -> str: ...
+
+_Vec3 = Sequence[float]
+_Slots = str | Sequence[float | str]
+
+class IcTargets(TypedDict):
+    p_dot_p: float | None
+    energy: float | None
+    l_dot_p: float | None
+
+class IcUnknown(TypedDict):
+    name: str
+    sign: Literal["any", "+", "-"]
+
+class IcInvariants(TypedDict):
+    energy: float
+    p_dot_p: float
+    l_dot_p: float
+    ratio: float | None
+    """``r = P·P/E`` (not the paper's axis label ``P·P/(E·M_s)``)."""
+    ratio_over_ms: float | None
+
+class IcSolution(TypedDict):
+    p: list[float]
+    l: list[float]
+    values: dict[str, float | None]
+    invariants: IcInvariants
+    residuals: dict[str, float | None]
+    args: str
+    """The solution as the command line's ``--p … --l …`` arguments."""
+
+class IcReport(TypedDict):
+    """What ``kirchhoff ic`` prints: the targets, the unknowns, every solution, the body."""
+
+    targets: IcTargets
+    unknowns: list[IcUnknown]
+    solutions: list[IcSolution]
+    body: dict[str, Any]
+
+def trajectory(
+    body: Body,
+    p: _Vec3 | None = None,
+    l: _Vec3 | None = None,
+    t_end: float | None = None,
+    *,
+    figure: str | None = None,
+    rtol: float = 1e-12,
+    samples: int = 10001,
+    body_frame: bool = False,
+) -> Table:
+    """A sampled trajectory of ``Ṗ = P × Ω``, ``L̇ = L × Ω + P × U`` from ``(p, l)`` or a
+    caption preset ``figure``: the table of ``kirchhoff trajectory`` (``t``, ``p_a`` … ``l_c``,
+    ``energy``, ``p_dot_p``, ``l_dot_p``; ``q_w`` … ``z`` with ``body_frame``)."""
+
+def lyapunov(
+    body: Body,
+    p: _Vec3 | None = None,
+    l: _Vec3 | None = None,
+    t_end: float | None = None,
+    *,
+    figure: str | None = None,
+    interval: float = 1.0,
+    rtol: float = 1e-10,
+) -> LyapunovResult:
+    """The largest Lyapunov exponent (Benettin, renormalised every ``interval``) of one
+    trajectory: ``kirchhoff lyapunov --json``."""
+
+def solve_ic(
+    body: Body,
+    *,
+    p: _Slots | None = None,
+    l: _Slots | None = None,
+    p_dir: _Vec3 | None = None,
+    l_dir: _Vec3 | None = None,
+    p_dot_p: float | None = None,
+    energy: float | None = None,
+    l_dot_p: float | None = None,
+) -> IcReport:
+    """Initial conditions on the manifold of fixed ``P·P``, ``E``, ``L·P``: the unknown
+    components of ``p``/``l`` are marked ``"?"``, ``"+?"``, ``"-?"`` (``kirchhoff ic``)."""
+
+def ensemble(spec: EnsembleSpec | str | os.PathLike[str], threads: int = 0) -> Table:
+    """Every member of an ensemble spec integrated (and its Lyapunov exponent) on a pool of
+    ``threads`` threads: the long table of ``kirchhoff ensemble``, one row per sample."""
