@@ -99,9 +99,9 @@ fn target_arg(t: Target) -> &'static str {
 /// ``P·P``, ``E = ½(U·P + Ω·L)`` and ``L·P``, and get every real solution. This is how the
 /// paper's §5 captions were made; for Figure zone7fol, dark grey:
 ///
-/// >>> kirchhoff.solve_ic(kirchhoff.Body(), p=[0, "-?", 0], l=["+?", 0, 0.02],
-/// ...                    p_dot_p=446.3902, energy=85.6795, l_dot_p=0.0)["solutions"][0]["p"]
-/// [0.0, -21.127..., 0.0]
+///     >>> kirchhoff.solve_ic(kirchhoff.Body(), p=[0, "-?", 0], l=["+?", 0, 0.02],
+///     ...                    p_dot_p=446.3902, energy=85.6795, l_dot_p=0.0)["solutions"][0]["p"]
+///     [0.0, -21.12795..., 0.0]
 ///
 /// ``p``, ``l``: three entries, each a number or ``"?"`` (an unknown of either sign),
 /// ``"+?"`` / ``"-?"`` (keep the root of that sign), or the command line's text
