@@ -55,6 +55,8 @@ impl PyBody {
 impl PyBody {
     #[new]
     #[pyo3(signature = (a = Ellipsoid::PAPER.a, b = Ellipsoid::PAPER.b, c = Ellipsoid::PAPER.c, rho_s = Ellipsoid::PAPER.rho_s, rho_f = Ellipsoid::PAPER.rho_f))]
+    // (the defaults as Python shows them; a test checks that they are the paper's body)
+    #[pyo3(text_signature = "(a=1.0, b=0.8, c=0.6, rho_s=1.0, rho_f=1.0)")]
     fn new(a: f64, b: f64, c: f64, rho_s: f64, rho_f: f64) -> PyResult<Self> {
         let body = Body::ellipsoid(Ellipsoid {
             a,

@@ -3,6 +3,7 @@ the same one-line errors; the tables read by pyarrow, polars and DuckDB without 
 thread counts and interruption."""
 
 import _thread
+import inspect
 import json
 import math
 import threading
@@ -87,6 +88,9 @@ def test_paper_body():
     assert body.modes == ["T_a", "T_b", "T_c", "F_bc", "F_cb", "F_ac"]
     assert body.existence("F_ac") == (2 * body.m[1][1], 2 * body.m[2][2])
     assert body == kirchhoff.Body(1.0, 0.8, 0.6, 1.0, 1.0) != kirchhoff.Body(b=0.7)
+    # the signature Python shows (help(), the stubs) has the paper's body as its defaults
+    defaults = {k: p.default for k, p in inspect.signature(kirchhoff.Body).parameters.items()}
+    assert defaults == body.ellipsoid
 
 
 def test_body_from_tensors():

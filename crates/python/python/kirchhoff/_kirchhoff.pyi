@@ -6,6 +6,26 @@ from typing import Any, Literal, TypedDict, final
 
 __version__: str
 GIT_COMMIT: str
+__all__ = [
+    "__version__",
+    "GIT_COMMIT",
+    "Body",
+    "FloquetResult",
+    "Table",
+    "Spec",
+    "ZoneMap",
+    "floquet",
+    "floquet_many",
+    "_time_floquet",
+    "zones",
+    "sweep",
+    "LyapunovResult",
+    "EnsembleSpec",
+    "trajectory",
+    "lyapunov",
+    "solve_ic",
+    "ensemble",
+]
 
 _Tensor = Sequence[float] | Sequence[Sequence[float]]
 _Rows = tuple[tuple[float, float, float], tuple[float, float, float], tuple[float, float, float]]
@@ -14,14 +34,14 @@ _Rows = tuple[tuple[float, float, float], tuple[float, float, float], tuple[floa
 class Body:
     """A rigid body in an ideal fluid: ``M``, ``I``, ``S`` of ``P = M·U + S·Ω``, ``L = I·Ω + Sᵀ·U``."""
 
-    def __init__(
-        self,
+    def __new__(
+        cls,
         a: float = 1.0,
         b: float = 0.8,
         c: float = 0.6,
         rho_s: float = 1.0,
         rho_f: float = 1.0,
-    ) -> None: ...
+    ) -> Body: ...
     @staticmethod
     def from_tensors(m: _Tensor, i: _Tensor, s: Sequence[Sequence[float]] | None = None) -> Body: ...
     @property
@@ -39,7 +59,7 @@ class Body:
     @property
     def modes(self) -> list[str]: ...
     def existence(self, mode: str) -> tuple[float, float]: ...
-    def __eq__(self, other: object) -> bool: ...
+    def __eq__(self, other: object, /) -> bool: ...
 
 @final
 class FloquetResult:
@@ -118,7 +138,7 @@ class Table:
 class Spec:
     """A sweep or zone spec (TOML), with the name it is reported under."""
 
-    def __init__(self, text: str, name: str = "<string>") -> None: ...
+    def __new__(cls, text: str, name: str = "<string>") -> Spec: ...
     @staticmethod
     def read(path: str | os.PathLike[str]) -> Spec: ...
     @staticmethod
@@ -211,7 +231,7 @@ class LyapunovResult:
 class EnsembleSpec:
     """An ensemble spec (TOML: ``t_end``, ``[targets]``, ``[[member]]`` …), parsed and checked."""
 
-    def __init__(self, text: str, name: str = "<string>") -> None: ...
+    def __new__(cls, text: str, name: str = "<string>") -> EnsembleSpec: ...
     @staticmethod
     def read(path: str | os.PathLike[str]) -> EnsembleSpec: ...
     @property
@@ -224,16 +244,16 @@ class EnsembleSpec:
 _Vec3 = Sequence[float]
 _Slots = str | Sequence[float | str]
 
-class IcTargets(TypedDict):
+class _IcTargets(TypedDict):
     p_dot_p: float | None
     energy: float | None
     l_dot_p: float | None
 
-class IcUnknown(TypedDict):
+class _IcUnknown(TypedDict):
     name: str
     sign: Literal["any", "+", "-"]
 
-class IcInvariants(TypedDict):
+class _IcInvariants(TypedDict):
     energy: float
     p_dot_p: float
     l_dot_p: float
@@ -241,21 +261,21 @@ class IcInvariants(TypedDict):
     """``r = P·P/E`` (not the paper's axis label ``P·P/(E·M_s)``)."""
     ratio_over_ms: float | None
 
-class IcSolution(TypedDict):
+class _IcSolution(TypedDict):
     p: list[float]
     l: list[float]
     values: dict[str, float | None]
-    invariants: IcInvariants
+    invariants: _IcInvariants
     residuals: dict[str, float | None]
     args: str
     """The solution as the command line's ``--p … --l …`` arguments."""
 
-class IcReport(TypedDict):
+class _IcReport(TypedDict):
     """What ``kirchhoff ic`` prints: the targets, the unknowns, every solution, the body."""
 
-    targets: IcTargets
-    unknowns: list[IcUnknown]
-    solutions: list[IcSolution]
+    targets: _IcTargets
+    unknowns: list[_IcUnknown]
+    solutions: list[_IcSolution]
     body: dict[str, Any]
 
 def trajectory(
@@ -296,10 +316,22 @@ def solve_ic(
     p_dot_p: float | None = None,
     energy: float | None = None,
     l_dot_p: float | None = None,
-) -> IcReport:
+) -> _IcReport:
     """Initial conditions on the manifold of fixed ``P·P``, ``E``, ``L·P``: the unknown
     components of ``p``/``l`` are marked ``"?"``, ``"+?"``, ``"-?"`` (``kirchhoff ic``)."""
 
 def ensemble(spec: EnsembleSpec | str | os.PathLike[str], threads: int = 0) -> Table:
     """Every member of an ensemble spec integrated (and its Lyapunov exponent) on a pool of
     ``threads`` threads: the long table of ``kirchhoff ensemble``, one row per sample."""
+
+def _time_floquet(
+    body: Body,
+    mode: str,
+    ratio: float,
+    energy: float = 1.0,
+    rtol: float = 1e-10,
+    repeat: int = 7,
+    number: int = 1000,
+) -> list[float]:
+    """For the benchmarks: ``repeat`` timings of the Rust call ``floquet()`` wraps, each the
+    mean seconds per call over ``number`` calls."""
