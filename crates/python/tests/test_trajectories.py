@@ -225,3 +225,25 @@ def test_ensemble_errors(tmp_path):
         kirchhoff.ensemble(3)
     with pytest.raises(ValueError, match=r"cannot read '.*missing\.toml'"):
         kirchhoff.ensemble(tmp_path / "missing.toml")
+
+
+def test_ctrl_c_stops_an_ensemble():
+    # 20 000 members of ≈ 0.5 ms each on one thread: several seconds; Ctrl-C after 0.3 s
+    # must end the call within a fraction of that (checked between members)
+    import _thread
+    import threading
+    import time
+
+    spec = kirchhoff.EnsembleSpec(
+        't_end = 20.0\nsamples = 2\nlyapunov = false\n[targets]\np_dot_p = 4.0\nenergy = 1.5\n'
+        '[[member]]\np = "+?,0,0"\nl = "0,0,+?"\nvary = "l_b"\ngrid = { linspace = [0.0, 0.5, 20000] }\n',
+        name="long.toml",
+    )
+    timer = threading.Timer(0.3, _thread.interrupt_main)
+    started = time.perf_counter()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        kirchhoff.ensemble(spec, threads=1)
+    elapsed = time.perf_counter() - started
+    timer.join()
+    assert elapsed < 1.5, f"the ensemble ran on for {elapsed:.2f} s after Ctrl-C"
