@@ -25,6 +25,7 @@
 //! assert_eq!(map.zones.iter().filter(|z| !z.window).count(), 11);
 //! ```
 
+pub mod continuation;
 pub mod ensemble;
 pub mod error;
 pub mod evaluate;

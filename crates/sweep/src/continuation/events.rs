@@ -1,0 +1,400 @@
+//! Codimension-2 events of a family's boundary curves: ends at existence limits and
+//! transitions, windows closing (turning points in `p`), pinches (`∇g = 0`), crossings
+//! of boundaries of different modes (2D Newton on `g₁ = g₂ = 0`), and the limit bodies
+//! at the ends of a shape family.
+//!
+//! Located points carry their accuracy: a turning point or a pinch is located twice,
+//! with finite-difference steps `h` and `2h`, and the difference is reported (and warned
+//! about above 1e-8); a crossing's Newton iteration stops when its update is below
+//! `1e-12` relative.
+
+use super::discovery::{ModeField, ParamMap};
+use super::trace::{Mark, MarkKind, Z, locate_fold, locate_pinch};
+use super::unit::segments_cross;
+use super::{BodyFamily, Curve, CurveEnd, CurveOptions, Event, EventKind};
+use crate::progress::{Progress, check};
+use kirchhoff_dynamics::Body;
+use kirchhoff_dynamics::planar::Mode;
+use kirchhoff_floquet::FloquetOptions;
+use kirchhoff_floquet::boundary::trace_minus;
+use rayon::prelude::*;
+
+/// Events, warnings and notes.
+pub type Found = (Vec<Event>, Vec<String>, Vec<String>);
+
+enum Job<'a> {
+    Mark(&'a Curve, Mark),
+    Pair(&'a Curve, &'a Curve),
+}
+
+/// All events of the curves (see the module docs), sorted by kind, `p`, `r`.
+pub fn find_events(
+    family: &dyn BodyFamily,
+    modes: &[Mode],
+    curves: &[Curve],
+    marks: &[Vec<Mark>],
+    opts: &CurveOptions,
+    progress: &dyn Progress,
+) -> crate::Result<Found> {
+    let mut events = vec![];
+    let mut warnings = vec![];
+    let mut notes = vec![];
+    // ends of curves at existence limits and transitions
+    for c in curves {
+        for (end, q) in [(&c.start, c.points[0]), (&c.end, c.points[c.points.len() - 1])] {
+            let kind = match end {
+                CurveEnd::ExistenceLimit => EventKind::ExistenceLimit,
+                CurveEnd::Transition => EventKind::Transition,
+                _ => continue,
+            };
+            let what = if kind == EventKind::Transition {
+                "reaches the transition 2M_i (windows accumulate there: traced down to \
+                 end_min and truncated)"
+            } else if q.r < 1e-3 * q.r.max(1.0) {
+                "reaches r -> 0 (the steady rotation)"
+            } else {
+                "ends at the existence limit 2M_k"
+            };
+            events.push(Event {
+                kind,
+                p: q.p,
+                r: Some(q.r),
+                curves: vec![c.id],
+                modes: vec![c.mode_name],
+                detail: format!(
+                    "Tr C = {} of {} {what}; located at relative distance end_min = {:e} \
+                     from the limit",
+                    c.level, c.mode_name, opts.end_min
+                ),
+            });
+        }
+    }
+    // turning points, pinches and crossings, in parallel
+    let mut jobs: Vec<Job<'_>> = vec![];
+    for (c, ms) in curves.iter().zip(marks) {
+        for m in ms {
+            if matches!(m.kind, MarkKind::FoldP | MarkKind::Pinch) {
+                jobs.push(Job::Mark(c, *m));
+            }
+        }
+    }
+    for (i, a) in curves.iter().enumerate() {
+        for b in &curves[i + 1..] {
+            if a.mode != b.mode && overlap(a, b) {
+                jobs.push(Job::Pair(a, b));
+            }
+        }
+    }
+    let folds_r: usize = marks
+        .iter()
+        .flatten()
+        .filter(|m| m.kind == MarkKind::FoldX)
+        .count();
+    if folds_r > 0 {
+        notes.push(format!(
+            "{folds_r} turning points in r were stepped round (not events)"
+        ));
+    }
+    progress.begin(jobs.len() as u64, "events");
+    let found: Vec<(Vec<Event>, Vec<String>)> = jobs
+        .par_iter()
+        .map(|job| {
+            if progress.cancelled() {
+                return (vec![], vec![]);
+            }
+            let out = match job {
+                Job::Mark(c, m) => mark_event(family, c, *m, opts),
+                Job::Pair(a, b) => crossings(family, a, b, opts),
+            };
+            progress.advance(1);
+            out
+        })
+        .collect();
+    progress.end();
+    check(progress)?;
+    for (e, w) in found {
+        events.extend(e);
+        warnings.extend(w);
+    }
+    events.extend(limits(family, modes, curves));
+    events.sort_by(|a, b| {
+        a.kind
+            .cmp(&b.kind)
+            .then(a.p.total_cmp(&b.p))
+            .then(a.r.unwrap_or(0.0).total_cmp(&b.r.unwrap_or(0.0)))
+            .then(a.curves.cmp(&b.curves))
+    });
+    Ok((events, warnings, notes))
+}
+
+fn bbox(c: &Curve) -> [f64; 4] {
+    c.points.iter().fold(
+        [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY],
+        |b, q| [b[0].min(q.p), b[1].max(q.p), b[2].min(q.r), b[3].max(q.r)],
+    )
+}
+
+fn overlap(a: &Curve, b: &Curve) -> bool {
+    let (x, y) = (bbox(a), bbox(b));
+    x[0] <= y[1] && y[0] <= x[1] && x[2] <= y[3] && y[2] <= x[3]
+}
+
+/// A turning point in `p` or a pinch near the mark, in the mode's unit square.
+fn mark_event(
+    family: &dyn BodyFamily,
+    c: &Curve,
+    m: Mark,
+    opts: &CurveOptions,
+) -> (Vec<Event>, Vec<String>) {
+    let field = ModeField::new(family, c.mode, c.level, opts, opts.boundary_rtol);
+    let f = |z: Z| field.g(z);
+    let q = c.points[m.index];
+    let Some(body) = field.body(field.param.u(q.p)) else {
+        return (vec![], vec![]);
+    };
+    let z0 = [
+        field.param.u(q.p),
+        field.range.x(c.mode.existence(&body), q.r),
+    ];
+    let h = 1e-4;
+    let locate = |h: f64| match m.kind {
+        MarkKind::Pinch => locate_pinch(&f, z0, h, 1e-13),
+        _ => locate_fold(&f, z0, 0, h, 1e-13),
+    };
+    let (kind, what) = match m.kind {
+        MarkKind::Pinch => (
+            EventKind::Pinch,
+            "two branches cross (grad g = 0: the non-trivial multipliers coincide)",
+        ),
+        _ => (
+            EventKind::WindowClosing,
+            "turning point in p: two boundaries in r merge and the window closes",
+        ),
+    };
+    let (Some(a), Some(b)) = (locate(h), locate(2.0 * h)) else {
+        return (
+            vec![],
+            vec![format!(
+                "{} Tr C = {}: {} near p = {}, r = {} not located",
+                c.mode_name,
+                c.level,
+                kind.as_str(),
+                q.p,
+                q.r
+            )],
+        );
+    };
+    let (Some((p, r, _)), Some((pb, rb, _))) = (field.physical(a), field.physical(b)) else {
+        return (vec![], vec![]);
+    };
+    let (dp, dr) = ((p - pb).abs(), (r - rb).abs());
+    let mut warnings = vec![];
+    if dp.max(dr) > 1e-8 {
+        warnings.push(format!(
+            "{} Tr C = {}: {} at p = {p}, r = {r} located only to {:.1e} in p, {:.1e} in r",
+            c.mode_name,
+            c.level,
+            kind.as_str(),
+            dp,
+            dr
+        ));
+    }
+    let event = Event {
+        kind,
+        p,
+        r: Some(r),
+        curves: vec![c.id],
+        modes: vec![c.mode_name],
+        detail: format!(
+            "{} Tr C = {}: {what}; steps h and 2h agree to {dp:.1e} in p, {dr:.1e} in r",
+            c.mode_name, c.level
+        ),
+    };
+    (vec![event], warnings)
+}
+
+/// `g` of a curve's mode and level at `(p, r)`.
+fn g_of(family: &dyn BodyFamily, c: &Curve, p: f64, r: f64, opts: &FloquetOptions) -> Option<f64> {
+    let body: Body = family.body(p).ok()?;
+    let (lo, hi) = c.mode.existence(&body);
+    if !(r > lo && r < hi) {
+        return None;
+    }
+    trace_minus(&body, c.mode, r, c.level, opts)
+        .ok()
+        .filter(|g| g.is_finite() && g.abs() < f64::MAX)
+}
+
+/// 2D Newton on `g_a(p, r) = g_b(p, r) = 0` from `(p, r)`, central-difference Jacobian
+/// with steps `ε^(1/3)` relative; the point and the last update.
+pub fn newton_crossing(
+    family: &dyn BodyFamily,
+    a: &Curve,
+    b: &Curve,
+    p: f64,
+    r: f64,
+    opts: &CurveOptions,
+) -> Option<(f64, f64, f64, f64)> {
+    let fo = FloquetOptions::with_rtol(opts.boundary_rtol);
+    let (plo, phi) = family.range();
+    let sp = if family.log_scale() {
+        p.abs()
+    } else {
+        phi - plo
+    };
+    let (mut p, mut r) = (p, r);
+    for _ in 0..30 {
+        let (hp, hr) = (6e-6 * sp, 6e-6 * r);
+        let ga = g_of(family, a, p, r, &fo)?;
+        let gb = g_of(family, b, p, r, &fo)?;
+        let d = |c: &Curve, dp: f64, dr: f64| -> Option<f64> {
+            Some(
+                (g_of(family, c, p + dp, r + dr, &fo)? - g_of(family, c, p - dp, r - dr, &fo)?)
+                    / 2.0,
+            )
+        };
+        let (ap, ar) = (d(a, hp, 0.0)? / hp, d(a, 0.0, hr)? / hr);
+        let (bp, br) = (d(b, hp, 0.0)? / hp, d(b, 0.0, hr)? / hr);
+        let det = ap * br - ar * bp;
+        if det == 0.0 || !det.is_finite() {
+            return None;
+        }
+        let dp = -(br * ga - ar * gb) / det;
+        let dr = -(ap * gb - bp * ga) / det;
+        p += dp;
+        r += dr;
+        if dp.abs() <= 1e-12 * sp && dr.abs() <= 1e-12 * r {
+            return Some((p, r, dp.abs(), dr.abs()));
+        }
+    }
+    None
+}
+
+/// Crossings of two curves of different modes.
+fn crossings(
+    family: &dyn BodyFamily,
+    a: &Curve,
+    b: &Curve,
+    opts: &CurveOptions,
+) -> (Vec<Event>, Vec<String>) {
+    let param = ParamMap::of(family);
+    let za: Vec<Z> = a.points.iter().map(|q| [param.u(q.p), q.r]).collect();
+    let zb: Vec<Z> = b.points.iter().map(|q| [param.u(q.p), q.r]).collect();
+    let mut events: Vec<Event> = vec![];
+    let mut warnings = vec![];
+    for wa in za.windows(2) {
+        for wb in zb.windows(2) {
+            let Some(t) = segments_cross(wa[0], wa[1], wb[0], wb[1]) else {
+                continue;
+            };
+            let u = wa[0][0] + t * (wa[1][0] - wa[0][0]);
+            let r = wa[0][1] + t * (wa[1][1] - wa[0][1]);
+            match newton_crossing(family, a, b, param.p(u), r, opts) {
+                Some((p, r, dp, dr)) => {
+                    let seen = events
+                        .iter()
+                        .any(|e| (e.p - p).abs() <= 1e-9 * p.abs().max(1.0) && e.r.is_some_and(|x| (x - r).abs() <= 1e-9 * r));
+                    if !seen {
+                        events.push(Event {
+                            kind: EventKind::ModeCrossing,
+                            p,
+                            r: Some(r),
+                            curves: vec![a.id, b.id],
+                            modes: vec![a.mode_name, b.mode_name],
+                            detail: format!(
+                                "{} Tr C = {} crosses {} Tr C = {}: the zone sequence \
+                                 changes; Newton's last update {dp:.1e} in p, {dr:.1e} in r",
+                                a.mode_name, a.level, b.mode_name, b.level
+                            ),
+                        });
+                    }
+                }
+                None => warnings.push(format!(
+                    "crossing of {} and {} near p = {}, r = {r} not located",
+                    a.mode_name,
+                    b.mode_name,
+                    param.p(u)
+                )),
+            }
+        }
+    }
+    (events, warnings)
+}
+
+/// The limit bodies beyond the family's ends: what degenerates there.
+fn limits(family: &dyn BodyFamily, modes: &[Mode], curves: &[Curve]) -> Vec<Event> {
+    let (lo, hi) = family.range();
+    let mut out = vec![];
+    for (side, limit) in family.end_limits().into_iter().enumerate() {
+        let Some(limit) = limit else { continue };
+        let end = if side == 0 { lo } else { hi };
+        let at_end: Vec<usize> = curves
+            .iter()
+            .filter(|c| {
+                [c.points[0], c.points[c.points.len() - 1]]
+                    .iter()
+                    .any(|q| q.p == end)
+            })
+            .map(|c| c.id)
+            .collect();
+        let (body, which) = match family.body(limit.p) {
+            Ok(b) => (Some(b), format!("at the limit p = {}", limit.p)),
+            Err(e) => (
+                family.body(end).ok(),
+                format!(
+                    "the limit body p = {} is not a body ({e}); at the traced end p = {end}",
+                    limit.p
+                ),
+            ),
+        };
+        let mut detail = format!("{}: {which}", limit.what);
+        let mut names = vec![];
+        if let Some(b) = body {
+            let m = b.m_diag();
+            let inertia = b.i_diag();
+            let close = |x: f64, y: f64| (x - y).abs() <= 1e-6 * x.abs().max(y.abs());
+            let axes = ["a", "b", "c"];
+            for i in 0..3 {
+                for j in i + 1..3 {
+                    if close(m[i], m[j]) {
+                        detail += &format!("; M_{} = M_{}", axes[i], axes[j]);
+                    }
+                }
+            }
+            let empty: Vec<&str> = modes
+                .iter()
+                .filter(|md| {
+                    let (l, h) = md.existence(&b);
+                    h - l <= 1e-6 * h.abs().max(1e-300)
+                })
+                .map(|md| md.label(&b))
+                .collect();
+            if !empty.is_empty() {
+                detail += &format!("; empty existence range: {}", empty.join(", "));
+            }
+            for (i, x) in modes.iter().enumerate() {
+                for y in &modes[i + 1..] {
+                    let (ax, ay) = (x.axes(&b), y.axes(&b));
+                    if x.family == y.family
+                        && close(m[ax.i], m[ay.i])
+                        && close(m[ax.k], m[ay.k])
+                        && close(inertia[ax.j], inertia[ay.j])
+                    {
+                        detail += &format!("; {} and {} coincide", x.label(&b), y.label(&b));
+                    }
+                }
+            }
+            names = modes.iter().map(|md| md.label(&b)).collect();
+        }
+        detail += &format!("; {} curves reach this end of the range", at_end.len());
+        out.push(Event {
+            kind: EventKind::SpheroidLimit,
+            p: limit.p,
+            r: None,
+            curves: at_end,
+            modes: names,
+            detail,
+        });
+    }
+    out
+}

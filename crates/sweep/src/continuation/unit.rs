@@ -1,0 +1,477 @@
+//! The curves of one mode at one level: seeds from the discovery grid, traced in a fixed
+//! order, each seed skipped once a traced curve passes through it, and the stations
+//! added.
+
+use super::discovery::{Column, ModeField, Seed, brackets};
+use super::trace::{Mark, Node, Side, Stop, Traced, Z, correct, cross_line, marks, trace};
+use super::{BodyFamily, Curve, CurveEnd, CurveOptions, CurvePoint, is_transition_end};
+use crate::progress::Progress;
+use kirchhoff_dynamics::planar::Mode;
+use kirchhoff_floquet::FloquetOptions;
+use kirchhoff_floquet::boundary::find_crossing;
+
+/// The curves of one unit and what went wrong.
+pub struct UnitCurves {
+    /// The curves (ids not yet assigned).
+    pub curves: Vec<Curve>,
+    /// Per curve: its folds and pinches, `index` into the curve's points.
+    pub marks: Vec<Vec<Mark>>,
+    /// Seeds that could not be traced or confirmed.
+    pub warnings: Vec<String>,
+}
+
+/// Same root of one grid line (in the unit square's coordinates): roots are converged to
+/// about 1e-12, distinct boundaries lie far further apart.
+const SAME: f64 = 1e-7;
+
+/// Golden-section search for the extreme of `h` on `[a, b]` (the maximum if `max`).
+fn golden(h: impl Fn(f64) -> Option<f64>, a: f64, b: f64, max: bool) -> Option<(f64, f64)> {
+    let sgn = if max { -1.0 } else { 1.0 };
+    let f = |x: f64| h(x).map(|v| sgn * v);
+    let q = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut a, mut b) = (a, b);
+    let (mut c, mut d) = (b - q * (b - a), a + q * (b - a));
+    let (mut fc, mut fd) = (f(c)?, f(d)?);
+    for _ in 0..80 {
+        if (b - a).abs() <= 1e-13 {
+            break;
+        }
+        if fc < fd {
+            b = d;
+            d = c;
+            fd = fc;
+            c = b - q * (b - a);
+            fc = f(c)?;
+        } else {
+            a = c;
+            c = d;
+            fc = fd;
+            d = a + q * (b - a);
+            fd = f(d)?;
+        }
+    }
+    let (x, v) = if fc < fd { (c, fc) } else { (d, fd) };
+    Some((x, sgn * v))
+}
+
+/// The root of `g` at fixed `P = u` between `X = xa` and `xb`, by Brent in `r` at the
+/// boundary tolerance (as the zone finder locates its boundaries).
+fn column_root(
+    field: &ModeField<'_>,
+    u: f64,
+    xa: f64,
+    xb: f64,
+    opts: &CurveOptions,
+) -> Result<f64, String> {
+    let body = field.body(u).ok_or("no body")?;
+    let range = field.mode.existence(&body);
+    let (ra, rb) = (field.range.r(range, xa).0, field.range.r(range, xb).0);
+    let c = find_crossing(
+        &body,
+        field.mode,
+        field.level,
+        ra.min(rb),
+        ra.max(rb),
+        opts.boundary_r_tol,
+        &field.opts,
+    )
+    .map_err(|e| e.to_string())?;
+    Ok(field.range.x(range, c.ratio))
+}
+
+/// The seeds on the columns: sign changes and windows between samples.
+fn column_seeds(
+    field: &ModeField<'_>,
+    cols: &[f64],
+    samples: &[Column],
+    opts: &CurveOptions,
+    warnings: &mut Vec<String>,
+) -> Vec<Seed> {
+    let step = field.range.step();
+    let mut seeds = vec![];
+    for (j, col) in samples.iter().enumerate() {
+        let u = cols[j];
+        for (a, b, extreme) in brackets(col, field.level) {
+            let (xa, xb) = (a as f64 * step, b as f64 * step);
+            let mut roots = vec![];
+            if extreme {
+                let g_mid = col[a + 1].0 - field.level;
+                let Some((xe, ge)) = golden(|x| field.g([u, x]), xa, xb, g_mid < 0.0) else {
+                    continue;
+                };
+                let noise = col[a + 1].1.max(1e3 * opts.boundary_rtol);
+                if ge.signum() == g_mid.signum() || ge.abs() <= noise {
+                    continue;
+                }
+                roots.push(column_root(field, u, xa, xe, opts));
+                roots.push(column_root(field, u, xe, xb, opts));
+            } else {
+                roots.push(column_root(field, u, xa, xb, opts));
+            }
+            for r in roots {
+                match r {
+                    Ok(x) => seeds.push(Seed {
+                        z: [u, x],
+                        line: (0, j),
+                    }),
+                    Err(e) => warnings.push(format!(
+                        "level {}: seed at p = {} between X = {xa} and {xb} not confirmed at \
+                         the boundary tolerance: {e}",
+                        field.level,
+                        field.param.p(u)
+                    )),
+                }
+            }
+        }
+    }
+    seeds.sort_by(|a, b| a.z[0].total_cmp(&b.z[0]).then(a.z[1].total_cmp(&b.z[1])));
+    seeds
+}
+
+/// Whether the segments `a → b` and `c → d` intersect.
+pub fn segments_cross(a: Z, b: Z, c: Z, d: Z) -> Option<f64> {
+    let r = [b[0] - a[0], b[1] - a[1]];
+    let s = [d[0] - c[0], d[1] - c[1]];
+    let den = r[0] * s[1] - r[1] * s[0];
+    if den == 0.0 {
+        return None;
+    }
+    let q = [c[0] - a[0], c[1] - a[1]];
+    let t = (q[0] * s[1] - q[1] * s[0]) / den;
+    let v = (q[0] * r[1] - q[1] * r[0]) / den;
+    ((0.0..=1.0).contains(&t) && (0.0..=1.0).contains(&v)).then_some(t)
+}
+
+/// The row edges with a sign change that no traced chord crosses: seeds of curves that
+/// cross no column edge with a sign change (an island between two columns).
+fn row_seeds(
+    field: &ModeField<'_>,
+    cols: &[f64],
+    samples: &[Column],
+    traced: &[Traced],
+) -> Vec<Seed> {
+    let step = field.range.step();
+    let mut seeds = vec![];
+    let signed = |s: (f64, f64)| {
+        let g = s.0 - field.level;
+        (g.is_finite() && g.abs() > s.1).then_some(g)
+    };
+    for j in 0..cols.len().saturating_sub(1) {
+        for k in 0..field.range.nodes() {
+            let (Some(ga), Some(gb)) = (signed(samples[j][k]), signed(samples[j + 1][k])) else {
+                continue;
+            };
+            if ga.signum() == gb.signum() {
+                continue;
+            }
+            let x = k as f64 * step;
+            let (a, b) = ([cols[j], x], [cols[j + 1], x]);
+            let crossed = traced.iter().any(|t| {
+                t.nodes
+                    .windows(2)
+                    .any(|w| segments_cross(a, b, w[0].z, w[1].z).is_some())
+            });
+            if crossed {
+                continue;
+            }
+            let f = |u: f64| field.g([u, x]).ok_or(());
+            if let Ok(root) =
+                kirchhoff_dynamics::roots::brent(f, cols[j], ga, cols[j + 1], gb, 1e-13)
+            {
+                seeds.push(Seed {
+                    z: [root.x, x],
+                    line: (1, k),
+                });
+            }
+        }
+    }
+    seeds
+}
+
+/// Exact crossings of the columns by a traced curve: `(column, node pair index, z, g)`,
+/// the pair index `i` meaning between nodes `i − 1` and `i` (`0`: at node 0).
+fn column_crossings(
+    field: &ModeField<'_>,
+    t: &Traced,
+    cols: &[f64],
+    opts: &CurveOptions,
+) -> Vec<(usize, usize, Z, f64)> {
+    let f = |z: Z| field.g(z);
+    let n = if t.closed {
+        t.nodes.len() - 1
+    } else {
+        t.nodes.len()
+    };
+    let mut out = vec![];
+    for (i, nd) in t.nodes[..n].iter().enumerate() {
+        if let Some(j) = cols.iter().position(|&c| c == nd.z[0]) {
+            out.push((j, i, nd.z, nd.g));
+        }
+        if i + 1 < t.nodes.len() {
+            let nb = &t.nodes[i + 1];
+            let (lo, hi) = (nd.z[0].min(nb.z[0]), nd.z[0].max(nb.z[0]));
+            for (j, &c) in cols.iter().enumerate() {
+                if c > lo && c < hi {
+                    if let Some((z, g)) = cross_line(&f, nd, nb, 0, c, &opts.step) {
+                        out.push((j, i + 1, z, g));
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+fn curve_end(mode: Mode, stop: &Stop) -> CurveEnd {
+    match stop {
+        Stop::Edge(Side::PLo | Side::PHi) => CurveEnd::DomainEdge,
+        Stop::Edge(Side::XLo) if is_transition_end(mode, true) => CurveEnd::Transition,
+        Stop::Edge(Side::XHi) if is_transition_end(mode, false) => CurveEnd::Transition,
+        Stop::Edge(_) => CurveEnd::ExistenceLimit,
+        Stop::Closed => CurveEnd::Closed,
+        Stop::Lost(why) => CurveEnd::Lost(why.clone()),
+        Stop::MaxSteps => CurveEnd::MaxSteps,
+    }
+}
+
+/// Canonical orientation: an open curve runs from its end with the smaller `(P, X)`.
+fn orient(t: &mut Traced) {
+    if t.closed {
+        return;
+    }
+    let (a, b) = (t.nodes[0].z, t.nodes[t.nodes.len() - 1].z);
+    if b[0] < a[0] || (b[0] == a[0] && b[1] < a[1]) {
+        t.nodes.reverse();
+        for n in &mut t.nodes {
+            n.t = [-n.t[0], -n.t[1]];
+        }
+        std::mem::swap(&mut t.start, &mut t.end);
+        t.marks = marks(&t.nodes);
+    }
+}
+
+/// A point from a node: at fixed `P`, corrected in `X` when its residual in `r` is above
+/// half the tolerance.
+fn point(field: &ModeField<'_>, n: &Node, opts: &CurveOptions) -> Option<(Z, CurvePoint)> {
+    let f = |z: Z| field.g(z);
+    let (_, _, dr) = field.physical(n.z)?;
+    let mut z = n.z;
+    let mut g = n.g;
+    let gr = n.grad[1] / dr;
+    if (g / gr).abs() > 0.5 * opts.r_tol
+        && let Some((zc, gc, _)) = correct(&f, z, n.grad, [1.0, 0.0], z[0], &opts.step)
+        && (gc / gr).abs() < (g / gr).abs()
+    {
+        z = zc;
+        g = gc;
+    }
+    let (p, r, _) = field.physical(z)?;
+    let ms = field.body(z[0])?.solid_mass();
+    Some((
+        z,
+        CurvePoint {
+            s: 0.0,
+            p,
+            r,
+            r_over_ms: ms.map(|m| r / m),
+            residual_r: (g / gr).abs(),
+            station: false,
+        },
+    ))
+}
+
+/// A station point: the crossing of `P = u` root-found in `r` by Brent at fixed `p`.
+fn station_point(field: &ModeField<'_>, z: Z, g: f64, opts: &CurveOptions) -> Option<CurvePoint> {
+    let body = field.body(z[0])?;
+    let range = field.mode.existence(&body);
+    let (r0, dr) = field.range.r(range, z[1]);
+    let bopts: &FloquetOptions = &field.opts;
+    // a bracket a few hundred times the Newton residual wide, inside the range
+    let h = (1e-9 * r0.max(range.1 - range.0)).min(0.25 * (r0 - range.0).min(range.1 - r0));
+    let c = find_crossing(
+        &body,
+        field.mode,
+        field.level,
+        r0 - h,
+        r0 + h,
+        opts.boundary_r_tol,
+        bopts,
+    )
+    .ok();
+    let r = c.map_or(r0, |c| c.ratio);
+    let x = field.range.x(range, r);
+    let g = if c.is_some() { field.g([z[0], x])? } else { g };
+    // ∂g/∂r by central differences at h ≈ ε^(1/3) relative to the local scale of X
+    let hx = 1e-5 * field.range.step();
+    let gr = (field.g([z[0], x + hx])? - field.g([z[0], x - hx])?) / (2.0 * hx * dr);
+    Some(CurvePoint {
+        s: 0.0,
+        p: field.param.p(z[0]),
+        r,
+        r_over_ms: body.solid_mass().map(|m| r / m),
+        residual_r: (g / gr).abs(),
+        station: true,
+    })
+}
+
+/// The curve from a traced set of nodes and its column crossings.
+fn build(
+    field: &ModeField<'_>,
+    t: &Traced,
+    crossings: &[(usize, usize, Z, f64)],
+    station_cols: &[Option<usize>],
+    opts: &CurveOptions,
+    family: &dyn BodyFamily,
+) -> Option<(Curve, Vec<Mark>)> {
+    let is_station = |j: usize| station_cols.contains(&Some(j));
+    let mut zs: Vec<Z> = vec![];
+    let mut points: Vec<CurvePoint> = vec![];
+    let mut node_point = vec![0usize; t.nodes.len()];
+    for (i, n) in t.nodes.iter().enumerate() {
+        // crossings strictly between nodes i − 1 and i, in order along the chord
+        let mut between: Vec<&(usize, usize, Z, f64)> = crossings
+            .iter()
+            .filter(|c| c.1 == i && c.2 != n.z && is_station(c.0))
+            .collect();
+        if i > 0 {
+            let a = t.nodes[i - 1].z;
+            let d = |z: Z| (z[0] - a[0]).abs() + (z[1] - a[1]).abs();
+            between.sort_by(|x, y| d(x.2).total_cmp(&d(y.2)));
+        }
+        for c in between {
+            if let Some(q) = station_point(field, c.2, c.3, opts) {
+                zs.push(c.2);
+                points.push(q);
+            }
+        }
+        let at_station = crossings
+            .iter()
+            .any(|c| c.2 == n.z && is_station(c.0) && c.1 == i);
+        let q = if at_station {
+            station_point(field, n.z, n.g, opts).map(|q| (n.z, q))
+        } else {
+            point(field, n, opts)
+        };
+        let (z, q) = q?;
+        node_point[i] = points.len();
+        zs.push(z);
+        points.push(q);
+    }
+    let s = super::trace::arc_lengths(&zs);
+    for (q, s) in points.iter_mut().zip(s) {
+        q.s = s;
+    }
+    let marks = t
+        .marks
+        .iter()
+        .map(|m| Mark {
+            index: node_point[m.index],
+            kind: m.kind,
+        })
+        .collect();
+    let body = family.body(points[0].p).ok()?;
+    Some((
+        Curve {
+            id: 0,
+            mode: field.mode,
+            mode_name: field.mode.label(&body),
+            level: field.level,
+            start: curve_end(field.mode, &t.start),
+            end: curve_end(field.mode, &t.end),
+            closed: t.closed,
+            points,
+        },
+        marks,
+    ))
+}
+
+/// Seeds, traces and builds the curves of `mode` at `level`.
+#[allow(clippy::too_many_arguments)]
+pub fn trace_unit(
+    family: &dyn BodyFamily,
+    mode: Mode,
+    level: f64,
+    cols: &[f64],
+    samples: &[Column],
+    station_cols: &[Option<usize>],
+    opts: &CurveOptions,
+    progress: &dyn Progress,
+) -> UnitCurves {
+    let field = ModeField::new(family, mode, level, opts, opts.boundary_rtol);
+    let f = |z: Z| field.g(z);
+    let mut warnings = vec![];
+    let seeds = column_seeds(&field, cols, samples, opts, &mut warnings);
+    let mut traced: Vec<(Traced, Vec<(usize, usize, Z, f64)>)> = vec![];
+    let consumed = |traced: &[(Traced, Vec<(usize, usize, Z, f64)>)], s: &Seed| {
+        traced.iter().any(|(t, cr)| match s.line {
+            (0, j) => cr
+                .iter()
+                .any(|c| c.0 == j && (c.2[1] - s.z[1]).abs() <= SAME),
+            _ => t
+                .nodes
+                .iter()
+                .any(|n| (n.z[0] - s.z[0]).abs() + (n.z[1] - s.z[1]).abs() <= SAME),
+        })
+    };
+    let run = |seed: &Seed,
+                   traced: &mut Vec<(Traced, Vec<(usize, usize, Z, f64)>)>,
+                   warnings: &mut Vec<String>| {
+        match trace(&f, seed.z, &opts.step) {
+            Ok(mut t) => {
+                orient(&mut t);
+                let cr = column_crossings(&field, &t, cols, opts);
+                // a curve through the crossings of one already traced is that curve
+                let dup = traced.iter().any(|(_, other)| {
+                    cr.iter().any(|c| {
+                        other
+                            .iter()
+                            .any(|o| o.0 == c.0 && (o.2[1] - c.2[1]).abs() <= SAME)
+                    })
+                });
+                if !dup {
+                    traced.push((t, cr));
+                }
+            }
+            Err(e) => warnings.push(format!(
+                "level {level}: seed at p = {}, X = {} not traced: {e}",
+                field.param.p(seed.z[0]),
+                seed.z[1]
+            )),
+        }
+    };
+    for s in &seeds {
+        if progress.cancelled() {
+            break;
+        }
+        if !consumed(&traced, s) {
+            run(s, &mut traced, &mut warnings);
+        }
+    }
+    let ts: Vec<Traced> = traced.iter().map(|(t, _)| t.clone()).collect();
+    for s in row_seeds(&field, cols, samples, &ts) {
+        if progress.cancelled() {
+            break;
+        }
+        if !consumed(&traced, &s) {
+            run(&s, &mut traced, &mut warnings);
+        }
+    }
+    let mut curves = vec![];
+    let mut all_marks = vec![];
+    for (t, cr) in &traced {
+        match build(&field, t, cr, station_cols, opts, family) {
+            Some((c, m)) => {
+                curves.push(c);
+                all_marks.push(m);
+            }
+            None => warnings.push(format!(
+                "level {level}: a traced curve could not be written (evaluation failed)"
+            )),
+        }
+    }
+    UnitCurves {
+        curves,
+        marks: all_marks,
+        warnings,
+    }
+}
