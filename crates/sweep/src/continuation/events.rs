@@ -41,7 +41,10 @@ pub fn find_events(
     let mut notes = vec![];
     // ends of curves at existence limits and transitions
     for c in curves {
-        for (end, q) in [(&c.start, c.points[0]), (&c.end, c.points[c.points.len() - 1])] {
+        for (end, q) in [
+            (&c.start, c.points[0]),
+            (&c.end, c.points[c.points.len() - 1]),
+        ] {
             let kind = match end {
                 CurveEnd::ExistenceLimit => EventKind::ExistenceLimit,
                 CurveEnd::Transition => EventKind::Transition,
@@ -129,7 +132,12 @@ pub fn find_events(
 
 fn bbox(c: &Curve) -> [f64; 4] {
     c.points.iter().fold(
-        [f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY],
+        [
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ],
         |b, q| [b[0].min(q.p), b[1].max(q.p), b[2].min(q.r), b[3].max(q.r)],
     )
 }
@@ -158,8 +166,8 @@ fn mark_event(
     ];
     let h = 1e-4;
     let locate = |h: f64| match m.kind {
-        MarkKind::Pinch => locate_pinch(&f, z0, h, 1e-13),
-        _ => locate_fold(&f, z0, 0, h, 1e-13),
+        MarkKind::Pinch => locate_pinch(&f, z0, h, 1e-11),
+        _ => locate_fold(&f, z0, 0, h, 1e-11),
     };
     let (kind, what) = match m.kind {
         MarkKind::Pinch => (
@@ -244,7 +252,12 @@ pub fn newton_crossing(
     };
     let (mut p, mut r) = (p, r);
     for _ in 0..30 {
-        let (hp, hr) = (6e-6 * sp, 6e-6 * r);
+        let body = family.body(p).ok()?;
+        let room = [a.mode.existence(&body), b.mode.existence(&body)]
+            .iter()
+            .map(|&(lo, hi)| (r - lo).min(hi - r))
+            .fold(f64::INFINITY, f64::min);
+        let (hp, hr) = (6e-6 * sp, (6e-6 * r).min(0.25 * room));
         let ga = g_of(family, a, p, r, &fo)?;
         let gb = g_of(family, b, p, r, &fo)?;
         let d = |c: &Curve, dp: f64, dr: f64| -> Option<f64> {
@@ -289,11 +302,20 @@ fn crossings(
             };
             let u = wa[0][0] + t * (wa[1][0] - wa[0][0]);
             let r = wa[0][1] + t * (wa[1][1] - wa[0][1]);
+            // modes whose ranges only touch (T_a below 2M_b, F_ac above it) cannot cross:
+            // their curves only come close at the shared end
+            if let Ok(body) = family.body(param.p(u)) {
+                let ((la, ha), (lb, hb)) = (a.mode.existence(&body), b.mode.existence(&body));
+                if ha <= lb || hb <= la {
+                    continue;
+                }
+            }
             match newton_crossing(family, a, b, param.p(u), r, opts) {
                 Some((p, r, dp, dr)) => {
-                    let seen = events
-                        .iter()
-                        .any(|e| (e.p - p).abs() <= 1e-9 * p.abs().max(1.0) && e.r.is_some_and(|x| (x - r).abs() <= 1e-9 * r));
+                    let seen = events.iter().any(|e| {
+                        (e.p - p).abs() <= 1e-9 * p.abs().max(1.0)
+                            && e.r.is_some_and(|x| (x - r).abs() <= 1e-9 * r)
+                    });
                     if !seen {
                         events.push(Event {
                             kind: EventKind::ModeCrossing,

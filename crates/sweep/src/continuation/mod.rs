@@ -256,7 +256,10 @@ fn validate(family: &dyn BodyFamily, modes: &[Mode], opts: &CurveOptions) -> cra
             return Err(bad(name, v, "must be in [1e-14, 1e-3]"));
         }
     }
-    for (name, v) in [("r_tol", opts.r_tol), ("boundary_r_tol", opts.boundary_r_tol)] {
+    for (name, v) in [
+        ("r_tol", opts.r_tol),
+        ("boundary_r_tol", opts.boundary_r_tol),
+    ] {
         if !(v > 0.0 && v.is_finite()) {
             return Err(bad(name, v, "must be a finite number > 0"));
         }
@@ -335,6 +338,7 @@ pub fn trace_family(
                 &cols,
                 samples,
                 &station_cols,
+                stations,
                 opts,
                 progress,
             );
@@ -419,7 +423,6 @@ fn notes(
     opts: &CurveOptions,
 ) -> Vec<String> {
     let mut notes = vec![];
-    let param = ParamMap::of(family);
     for &m in modes {
         let mine: Vec<&Curve> = curves.iter().filter(|c| c.mode == m).collect();
         let name = mine.first().map(|c| c.mode_name).unwrap_or("?");
@@ -462,7 +465,6 @@ fn notes(
             }
         }
     }
-    let _ = param;
     let beyond = curves
         .iter()
         .flat_map(|c| c.points.iter())

@@ -34,6 +34,10 @@ pub struct TraceOptions {
     pub max_turn: f64,
     /// Newton iterations per corrector.
     pub max_iter: usize,
+    /// Updates that stop shrinking (by 10 % or more) below this are the noise floor of
+    /// `g` (e.g. the resolution of `r` in floating point, next to an end): converged.
+    /// The points written out are corrected again at fixed `P`.
+    pub noise: f64,
 }
 
 impl Default for TraceOptions {
@@ -47,6 +51,7 @@ impl Default for TraceOptions {
             tol: 1e-12,
             max_turn: 0.2,
             max_iter: 8,
+            noise: 1e-6,
         }
     }
 }
@@ -166,6 +171,7 @@ pub fn correct<F: Fn(Z) -> Option<f64>>(
     opts: &TraceOptions,
 ) -> Option<(Z, f64, usize)> {
     let (mut z, mut row) = (z, row);
+    let mut last = f64::INFINITY;
     for it in 1..=opts.max_iter {
         let g = f(z)?;
         if !g.is_finite() {
@@ -180,14 +186,18 @@ pub fn correct<F: Fn(Z) -> Option<f64>>(
             return None;
         }
         let (r1, r2) = (-g, c - dot(v, z));
-        let d = [(r1 * v[1] - row[1] * r2) / det, (row[0] * r2 - v[0] * r1) / det];
+        let d = [
+            (r1 * v[1] - row[1] * r2) / det,
+            (row[0] * r2 - v[0] * r1) / det,
+        ];
         z = [z[0] + d[0], z[1] + d[1]];
-        let gn = norm(row);
-        if norm(d) <= opts.tol || (g.abs() <= opts.tol * gn && (c - dot(v, z)).abs() <= opts.tol)
-        {
+        let step = norm(d);
+        // converged, or stalled at the noise floor of g (the updates stop shrinking)
+        if step <= opts.tol || (step <= opts.noise && step >= 0.9 * last) {
             let g = f(z)?;
             return Some((z, g, it));
         }
+        last = step;
     }
     None
 }
@@ -224,7 +234,10 @@ pub fn cross_line<F: Fn(Z) -> Option<f64>>(
     opts: &TraceOptions,
 ) -> Option<(Z, f64)> {
     let s = ((value - a.z[axis]) / (b.z[axis] - a.z[axis])).clamp(0.0, 1.0);
-    let mut z0 = [a.z[0] + s * (b.z[0] - a.z[0]), a.z[1] + s * (b.z[1] - a.z[1])];
+    let mut z0 = [
+        a.z[0] + s * (b.z[0] - a.z[0]),
+        a.z[1] + s * (b.z[1] - a.z[1]),
+    ];
     z0[axis] = value;
     let row = [
         a.grad[0] + s * (b.grad[0] - a.grad[0]),
@@ -273,7 +286,15 @@ fn branch<F: Fn(Z) -> Option<f64>>(
         }
         let cur = *nodes.last().expect("not empty");
         let pred = [cur.z[0] + h * cur.t[0], cur.z[1] + h * cur.t[1]];
-        let Some((z, g, iters)) = correct(f, pred, cur.grad, cur.t, dot(cur.t, pred), opts) else {
+        // the corrector's hyperplane: ⟂ t (pseudo-arclength), or P = const where the curve
+        // is far from a turning point in P (the same curve point to first order, and
+        // every iteration at one P: one body)
+        let v = if cur.t[0].abs() >= 0.5 {
+            [1.0, 0.0]
+        } else {
+            cur.t
+        };
+        let Some((z, g, iters)) = correct(f, pred, cur.grad, v, dot(v, pred), opts) else {
             why = format!("corrector failed at step {h:.3e}");
             h *= 0.5;
             continue;
@@ -328,14 +349,18 @@ fn branch<F: Fn(Z) -> Option<f64>>(
         }
         arc += seg;
         nodes.push(n);
-        if iters <= 2 {
-            h = (1.5 * h).min(opts.h_max);
+        if iters <= 4 {
+            h = (2.0 * h).min(opts.h_max);
         }
     }
 }
 
 /// Traces the curve through `seed` (a root of `g`) in both directions.
-pub fn trace<F: Fn(Z) -> Option<f64>>(f: &F, seed: Z, opts: &TraceOptions) -> Result<Traced, String> {
+pub fn trace<F: Fn(Z) -> Option<f64>>(
+    f: &F,
+    seed: Z,
+    opts: &TraceOptions,
+) -> Result<Traced, String> {
     let g0 = f(seed).ok_or("g failed at the seed")?;
     let n0 = node(f, seed, g0, [1.0, 0.0], opts.fd_h).ok_or("no gradient at the seed")?;
     let (fwd, end) = branch(f, n0, opts, true);
@@ -528,7 +553,10 @@ mod tests {
             .find(|m| m.kind == MarkKind::FoldP && t.nodes[m.index].z[0] < 0.5)
             .unwrap();
         let z = locate_fold(&f, t.nodes[m.index].z, 0, 1e-4, 1e-13).unwrap();
-        assert!((z[0] - 0.2).abs() <= 1e-12 && (z[1] - 0.4).abs() <= 1e-12, "{z:?}");
+        assert!(
+            (z[0] - 0.2).abs() <= 1e-12 && (z[1] - 0.4).abs() <= 1e-12,
+            "{z:?}"
+        );
     }
 
     #[test]
@@ -544,7 +572,10 @@ mod tests {
         // the edge points are the exact intersections (0, 0.5 ± 0.3)
         let mut ys = [a[1], b[1]];
         ys.sort_by(f64::total_cmp);
-        assert!((ys[0] - 0.2).abs() <= 1e-12 && (ys[1] - 0.8).abs() <= 1e-12, "{ys:?}");
+        assert!(
+            (ys[0] - 0.2).abs() <= 1e-12 && (ys[1] - 0.8).abs() <= 1e-12,
+            "{ys:?}"
+        );
     }
 
     #[test]
@@ -559,12 +590,19 @@ mod tests {
         let seed = [0.5 + a * 2f64.sqrt(), 0.5];
         let t = trace(&f, seed, &TraceOptions::default()).unwrap();
         assert!(t.closed, "{:?}", t.end);
-        let pinches: Vec<&Mark> = t.marks.iter().filter(|m| m.kind == MarkKind::Pinch).collect();
+        let pinches: Vec<&Mark> = t
+            .marks
+            .iter()
+            .filter(|m| m.kind == MarkKind::Pinch)
+            .collect();
         // passed twice, once per lobe
         assert_eq!(pinches.len(), 2, "{:?}", t.marks);
         for m in pinches {
             let z = locate_pinch(&f, t.nodes[m.index].z, 1e-4, 1e-13).unwrap();
-            assert!((z[0] - 0.5).abs() <= 1e-10 && (z[1] - 0.5).abs() <= 1e-10, "{z:?}");
+            assert!(
+                (z[0] - 0.5).abs() <= 1e-10 && (z[1] - 0.5).abs() <= 1e-10,
+                "{z:?}"
+            );
         }
         // both lobes were traced
         assert!(t.nodes.iter().any(|n| n.z[0] < 0.2) && t.nodes.iter().any(|n| n.z[0] > 0.8));
@@ -575,7 +613,10 @@ mod tests {
         // X = 0.5 + 0.3 sin(2πP) crosses the square from P = 0 to 1 with two folds in X
         let f = |z: Z| Some(z[1] - 0.5 - 0.3 * (2.0 * std::f64::consts::PI * z[0]).sin());
         let t = trace(&f, [0.5, 0.5], &TraceOptions::default()).unwrap();
-        assert_eq!((t.start.clone(), t.end.clone()), (Stop::Edge(Side::PLo), Stop::Edge(Side::PHi)));
+        assert_eq!(
+            (t.start.clone(), t.end.clone()),
+            (Stop::Edge(Side::PLo), Stop::Edge(Side::PHi))
+        );
         let folds_x = t.marks.iter().filter(|m| m.kind == MarkKind::FoldX).count();
         assert_eq!(folds_x, 2);
         assert!(t.nodes.windows(2).all(|w| w[1].z[0] > w[0].z[0]));

@@ -7,8 +7,7 @@ use super::trace::{Mark, Node, Side, Stop, Traced, Z, correct, cross_line, marks
 use super::{BodyFamily, Curve, CurveEnd, CurveOptions, CurvePoint, is_transition_end};
 use crate::progress::Progress;
 use kirchhoff_dynamics::planar::Mode;
-use kirchhoff_floquet::FloquetOptions;
-use kirchhoff_floquet::boundary::find_crossing;
+use kirchhoff_floquet::boundary::{find_crossing, trace_minus};
 
 /// The curves of one unit and what went wrong.
 pub struct UnitCurves {
@@ -212,7 +211,15 @@ fn column_crossings(
             let (lo, hi) = (nd.z[0].min(nb.z[0]), nd.z[0].max(nb.z[0]));
             for (j, &c) in cols.iter().enumerate() {
                 if c > lo && c < hi {
-                    if let Some((z, g)) = cross_line(&f, nd, nb, 0, c, &opts.step) {
+                    // Newton from the chord, else Brent in r over the chord's span in X
+                    let found = cross_line(&f, nd, nb, 0, c, &opts.step).or_else(|| {
+                        let s = (c - nd.z[0]) / (nb.z[0] - nd.z[0]);
+                        let x0 = nd.z[1] + s * (nb.z[1] - nd.z[1]);
+                        let w = (nb.z[1] - nd.z[1]).abs() + 1e-6;
+                        let x = column_root(field, c, x0 - w, x0 + w, opts).ok()?;
+                        Some(([c, x], field.g([c, x])?))
+                    });
+                    if let Some((z, g)) = found {
                         out.push((j, i + 1, z, g));
                     }
                 }
@@ -266,7 +273,7 @@ fn point(field: &ModeField<'_>, n: &Node, opts: &CurveOptions) -> Option<(Z, Cur
         g = gc;
     }
     let (p, r, _) = field.physical(z)?;
-    let ms = field.body(z[0])?.solid_mass();
+    let ms = field.family.solid_mass(p);
     Some((
         z,
         CurvePoint {
@@ -280,14 +287,17 @@ fn point(field: &ModeField<'_>, n: &Node, opts: &CurveOptions) -> Option<(Z, Cur
     ))
 }
 
-/// A station point: the crossing of `P = u` root-found in `r` by Brent at fixed `p`.
-fn station_point(field: &ModeField<'_>, z: Z, g: f64, opts: &CurveOptions) -> Option<CurvePoint> {
-    let body = field.body(z[0])?;
+/// A station point: the crossing of the column of station `p` (exactly that body, not
+/// the one at the column's `P`, which may differ from `p` in the last bit), root-found in
+/// `r` by Brent at fixed `p` from the traced crossing.
+fn station_point(field: &ModeField<'_>, z: Z, p: f64, opts: &CurveOptions) -> Option<CurvePoint> {
+    let body = field.family.body(p).ok()?;
     let range = field.mode.existence(&body);
-    let (r0, dr) = field.range.r(range, z[1]);
-    let bopts: &FloquetOptions = &field.opts;
+    let r0 = field.range.r(range, z[1]).0;
+    let g = |r: f64| trace_minus(&body, field.mode, r, field.level, &field.opts).ok();
     // a bracket a few hundred times the Newton residual wide, inside the range
-    let h = (1e-9 * r0.max(range.1 - range.0)).min(0.25 * (r0 - range.0).min(range.1 - r0));
+    let room = 0.25 * (r0 - range.0).min(range.1 - r0);
+    let h = (1e-9 * r0.max(range.1 - range.0)).min(room);
     let c = find_crossing(
         &body,
         field.mode,
@@ -295,21 +305,19 @@ fn station_point(field: &ModeField<'_>, z: Z, g: f64, opts: &CurveOptions) -> Op
         r0 - h,
         r0 + h,
         opts.boundary_r_tol,
-        bopts,
+        &field.opts,
     )
     .ok();
     let r = c.map_or(r0, |c| c.ratio);
-    let x = field.range.x(range, r);
-    let g = if c.is_some() { field.g([z[0], x])? } else { g };
-    // ∂g/∂r by central differences at h ≈ ε^(1/3) relative to the local scale of X
-    let hx = 1e-5 * field.range.step();
-    let gr = (field.g([z[0], x + hx])? - field.g([z[0], x - hx])?) / (2.0 * hx * dr);
+    // ∂g/∂r by central differences at a step ε^(1/3) relative to the room to the ends
+    let hr = 6e-6 * r.min(room.max(1e-300));
+    let gr = (g(r + hr)? - g(r - hr)?) / (2.0 * hr);
     Some(CurvePoint {
         s: 0.0,
-        p: field.param.p(z[0]),
+        p,
         r,
-        r_over_ms: body.solid_mass().map(|m| r / m),
-        residual_r: (g / gr).abs(),
+        r_over_ms: field.family.solid_mass(p).map(|m| r / m),
+        residual_r: (g(r)? / gr).abs(),
         station: true,
     })
 }
@@ -320,10 +328,17 @@ fn build(
     t: &Traced,
     crossings: &[(usize, usize, Z, f64)],
     station_cols: &[Option<usize>],
+    stations: &[f64],
     opts: &CurveOptions,
     family: &dyn BodyFamily,
 ) -> Option<(Curve, Vec<Mark>)> {
     let is_station = |j: usize| station_cols.contains(&Some(j));
+    let station_p = |j: usize| {
+        station_cols
+            .iter()
+            .position(|c| *c == Some(j))
+            .map(|k| stations[k])
+    };
     let mut zs: Vec<Z> = vec![];
     let mut points: Vec<CurvePoint> = vec![];
     let mut node_point = vec![0usize; t.nodes.len()];
@@ -339,16 +354,17 @@ fn build(
             between.sort_by(|x, y| d(x.2).total_cmp(&d(y.2)));
         }
         for c in between {
-            if let Some(q) = station_point(field, c.2, c.3, opts) {
+            if let Some(q) = station_p(c.0).and_then(|p| station_point(field, c.2, p, opts)) {
                 zs.push(c.2);
                 points.push(q);
             }
         }
         let at_station = crossings
             .iter()
-            .any(|c| c.2 == n.z && is_station(c.0) && c.1 == i);
-        let q = if at_station {
-            station_point(field, n.z, n.g, opts).map(|q| (n.z, q))
+            .find(|c| c.2 == n.z && is_station(c.0) && c.1 == i)
+            .and_then(|c| station_p(c.0));
+        let q = if let Some(p) = at_station {
+            station_point(field, n.z, p, opts).map(|q| (n.z, q))
         } else {
             point(field, n, opts)
         };
@@ -394,6 +410,7 @@ pub fn trace_unit(
     cols: &[f64],
     samples: &[Column],
     station_cols: &[Option<usize>],
+    stations: &[f64],
     opts: &CurveOptions,
     progress: &dyn Progress,
 ) -> UnitCurves {
@@ -414,9 +431,10 @@ pub fn trace_unit(
         })
     };
     let run = |seed: &Seed,
-                   traced: &mut Vec<(Traced, Vec<(usize, usize, Z, f64)>)>,
-                   warnings: &mut Vec<String>| {
-        match trace(&f, seed.z, &opts.step) {
+               traced: &mut Vec<(Traced, Vec<(usize, usize, Z, f64)>)>,
+               warnings: &mut Vec<String>| {
+        let res = trace(&f, seed.z, &opts.step);
+        match res {
             Ok(mut t) => {
                 orient(&mut t);
                 let cr = column_crossings(&field, &t, cols, opts);
@@ -459,7 +477,7 @@ pub fn trace_unit(
     let mut curves = vec![];
     let mut all_marks = vec![];
     for (t, cr) in &traced {
-        match build(&field, t, cr, station_cols, opts, family) {
+        match build(&field, t, cr, station_cols, stations, opts, family) {
             Some((c, m)) => {
                 curves.push(c);
                 all_marks.push(m);
