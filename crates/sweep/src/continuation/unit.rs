@@ -401,6 +401,9 @@ fn build(
     ))
 }
 
+/// A traced curve and its exact column crossings.
+type TracedCurve = (Traced, Vec<(usize, usize, Z, f64)>);
+
 /// Seeds, traces and builds the curves of `mode` at `level`.
 #[allow(clippy::too_many_arguments)]
 pub fn trace_unit(
@@ -418,8 +421,8 @@ pub fn trace_unit(
     let f = |z: Z| field.g(z);
     let mut warnings = vec![];
     let seeds = column_seeds(&field, cols, samples, opts, &mut warnings);
-    let mut traced: Vec<(Traced, Vec<(usize, usize, Z, f64)>)> = vec![];
-    let consumed = |traced: &[(Traced, Vec<(usize, usize, Z, f64)>)], s: &Seed| {
+    let mut traced: Vec<TracedCurve> = vec![];
+    let consumed = |traced: &[TracedCurve], s: &Seed| {
         traced.iter().any(|(t, cr)| match s.line {
             (0, j) => cr
                 .iter()
@@ -430,9 +433,7 @@ pub fn trace_unit(
                 .any(|n| (n.z[0] - s.z[0]).abs() + (n.z[1] - s.z[1]).abs() <= SAME),
         })
     };
-    let run = |seed: &Seed,
-               traced: &mut Vec<(Traced, Vec<(usize, usize, Z, f64)>)>,
-               warnings: &mut Vec<String>| {
+    let run = |seed: &Seed, traced: &mut Vec<TracedCurve>, warnings: &mut Vec<String>| {
         let res = trace(&f, seed.z, &opts.step);
         match res {
             Ok(mut t) => {
