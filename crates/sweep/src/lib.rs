@@ -27,6 +27,7 @@
 //! ```
 
 pub mod atlas;
+pub mod continuation;
 pub mod ensemble;
 pub mod error;
 pub mod evaluate;
