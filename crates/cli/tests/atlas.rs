@@ -9,7 +9,8 @@ use std::path::Path;
 const SMALL: &str = "name = \"small\"\nmodes = \"all\"\n[body]\na = 1.0\nb = 0.8\nc = 0.6\n\
 rho_s = 1.0\nrho_f = 1.0\n[ratio]\nexistence = 120\nend_points = 120\nend_min = 1e-10\n\
 [atlas]\nb_over_a = { values = [0.5, 0.7, 0.9] }\nc_over_b = { values = [0.4, 0.8] }\n\
-[atlas.families.density]\nparam = \"density_ratio\"\nlogspace = [0.5, 2.0, 3]\n";
+[atlas.families.density]\nparam = \"density_ratio\"\nlogspace = [0.5, 2.0, 3]\n\
+curves = true\ndiscovery_p = 6\n";
 
 fn batches(path: &Path) -> Vec<arrow_array::RecordBatch> {
     let f = std::fs::File::open(path).unwrap();
@@ -71,15 +72,24 @@ fn atlas_writes_its_tables_and_figures_identically_for_one_and_two_threads() {
         [
             "atlas-bodies.parquet",
             "atlas-boundaries.parquet",
+            "atlas-curves.parquet",
             "atlas-density.png",
             "atlas-density.svg",
+            "atlas-events.parquet",
             "atlas-map.png",
             "atlas-map.svg",
             "atlas-zones.parquet",
-            "kirchhoff-manifest.json"
+            "kirchhoff-manifest.json",
+            "report.html"
         ]
     );
-    for t in ["atlas-bodies", "atlas-zones", "atlas-boundaries"] {
+    for t in [
+        "atlas-bodies",
+        "atlas-zones",
+        "atlas-boundaries",
+        "atlas-curves",
+        "atlas-events",
+    ] {
         let (a, b) = (
             d.path().join("one").join(format!("{t}.parquet")),
             d.path().join("two").join(format!("{t}.parquet")),

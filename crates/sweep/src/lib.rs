@@ -8,7 +8,8 @@
 //!   rows in input order whatever the thread count.
 //! - [`pipeline`]: the batched sweep that writes its table while it computes.
 //! - [`zones`]: the stability diagram — boundaries by root finding, zones and windows.
-//! - [`atlas`]: the zone diagrams of grids and families of bodies over shape and density.
+//! - [`atlas`]: the zone diagrams of grids and families of bodies over shape and density;
+//!   [`continuation`] the boundary curves of 1-parameter families and their codimension-2 points.
 //! - [`ensemble`]: families of trajectories on the constraint manifold, with Lyapunov
 //!   exponents; [`ic`] and [`trajectory`] the pieces they share with the command line.
 //! - [`schema`]: every output table's columns; [`table`] the Parquet sink (feature

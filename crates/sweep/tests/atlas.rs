@@ -138,3 +138,64 @@ fn grid_bodies_follow_the_documented_order() {
     assert_eq!((e.b, e.c, e.rho_s, e.rho_f), (0.8, 0.6, 2.0, 1.0));
     assert!(plan.body(7).is_err());
 }
+
+#[test]
+fn family_curves_pass_through_every_station_boundary() {
+    // a coarse density family: every stability boundary of every station's zone map is a
+    // station point of a traced curve of the same mode and level, to 1e-9 in r, and every
+    // station point is one of those boundaries (issue 12's acceptance, end to end)
+    let text = "modes = \"all\"\n[ratio]\nexistence = 120\nend_points = 120\n\
+                [atlas.families.d]\nparam = \"density_ratio\"\nvalues = [0.7, 1.0, 1.5]\n\
+                curves = true\ndiscovery_p = 8\n";
+    let spec = SpecFile::parse(Path::new("d.toml"), text.into()).unwrap();
+    let plan = AtlasPlan::from_spec(&spec, None).unwrap();
+    let f = &plan.families[0];
+    let fc = kirchhoff_sweep::atlas::curves::family_curves(&plan, f, &Silent).unwrap();
+    let mut matched = 0;
+    for k in 0..plan.len() {
+        let body = plan.body(k).unwrap();
+        let p = body.p.unwrap();
+        let m = body_map(&plan, k);
+        let stations: Vec<(&str, f64, f64)> = fc
+            .curves
+            .iter()
+            .flat_map(|c| {
+                c.points
+                    .iter()
+                    .filter(|q| q.station && q.p == p)
+                    .map(move |q| (c.mode_name, c.level, q.r))
+            })
+            .collect();
+        let stab: Vec<_> = m
+            .boundaries
+            .iter()
+            .filter(|b| b.kind == kirchhoff_sweep::zones::BoundaryKind::Stability)
+            .collect();
+        for b in &stab {
+            assert!(
+                stations.iter().any(|s| s.0 == b.mode_name
+                    && Some(s.1) == b.level
+                    && (s.2 - b.r).abs() <= 1e-9),
+                "p = {p}: boundary {} {:?} at r = {} is on no curve",
+                b.mode_name,
+                b.level,
+                b.r
+            );
+            matched += 1;
+        }
+        for s in &stations {
+            assert!(
+                stab.iter().any(|b| b.mode_name == s.0
+                    && b.level == Some(s.1)
+                    && (s.2 - b.r).abs() <= 1e-9),
+                "p = {p}: station point {s:?} is no boundary of the zone map"
+            );
+        }
+    }
+    assert!(matched >= 20, "{matched} boundaries matched");
+    let t = kirchhoff_sweep::atlas::curves::curves_table(&[("d".into(), fc.clone())]);
+    assert_eq!(
+        t.rows(),
+        fc.curves.iter().map(|c| c.points.len()).sum::<usize>()
+    );
+}

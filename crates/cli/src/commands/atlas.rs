@@ -32,10 +32,12 @@ pub struct Args {
 }
 
 /// The atlas's tables, in the order they are declared.
-pub const TABLES: [&str; 3] = [
+pub const TABLES: [&str; 5] = [
     "atlas-bodies.parquet",
     "atlas-zones.parquet",
     "atlas-boundaries.parquet",
+    "atlas-curves.parquet",
+    "atlas-events.parquet",
 ];
 
 /// Runs `kirchhoff atlas`.
@@ -88,11 +90,40 @@ pub fn run(args: Args) -> Result<()> {
     for w in &summary.warnings {
         eprintln!("warning: {w}");
     }
+    // boundary curves of the families that ask for them, one family at a time (the
+    // continuation fans its own work across the pool)
+    let mut curves = vec![];
+    for f in plan.families.iter().filter(|f| f.curves) {
+        let started = std::time::Instant::now();
+        let fc = with_threads(args.threads.threads, || {
+            kirchhoff_sweep::atlas::curves::family_curves(&plan, f, &Bar::new())
+        })?
+        .map_err(|e| set.write_error(h[3], e))?;
+        for n in &fc.notes {
+            eprintln!("note: family {}: {n}", f.name);
+        }
+        for w in &fc.warnings {
+            eprintln!("warning: family {}: {w}", f.name);
+        }
+        println!(
+            "family {}: {} boundary curves, {} codimension-2 events in {:.1} s",
+            f.name,
+            fc.curves.len(),
+            fc.events.len(),
+            started.elapsed().as_secs_f64()
+        );
+        curves.push((f.name.clone(), fc));
+    }
+    let curves_t = kirchhoff_sweep::atlas::curves::curves_table(&curves);
+    let events_t = kirchhoff_sweep::atlas::curves::events_table(&curves);
+    set.write_table(h[3], &curves_t, &meta)?;
+    set.write_table(h[4], &events_t, &meta)?;
     let mut inline = vec![];
     for (svg, png, fig) in &figures {
-        inline.push(draw(&set, &plan, &summary, *svg, *png, fig)?);
+        inline.push(draw(&set, &plan, &summary, &curves, *svg, *png, fig)?);
     }
-    let report = crate::atlas_report::atlas_report(&plan, &summary, &spec, &meta, inline, vec![]);
+    let extra = vec![("Codimension-2 events".to_string(), events_t)];
+    let report = crate::atlas_report::atlas_report(&plan, &summary, &spec, &meta, inline, extra);
     set.write_file(h_report, report.to_html().as_bytes())?;
     crate::args::commit_outputs(set)?;
     let secs = started.elapsed().as_secs_f64();
@@ -161,6 +192,7 @@ fn draw(
     set: &kirchhoff_sweep::output::OutputSet,
     plan: &AtlasPlan,
     summary: &AtlasSummary,
+    curves: &[(String, kirchhoff_sweep::continuation::FamilyCurves)],
     svg: usize,
     png: usize,
     fig: &Fig,
@@ -185,17 +217,32 @@ fn draw(
                 FamilyParam::C => b.c,
                 FamilyParam::DensityRatio => b.rho_s / b.rho_f,
             };
+            let traced = curves.iter().find(|c| c.0 == f.name).map(|c| &c.1);
             let fig = FamilyFigure {
                 family: f,
                 stations: summary.bodies.iter().filter(|s| s.set == f.name).collect(),
                 limits: limits(plan, f),
-                curves: vec![],
-                events: vec![],
+                curves: traced.map_or(vec![], |fc| {
+                    fc.curves
+                        .iter()
+                        .map(|c| {
+                            let pts = c.points.iter().map(|q| (q.p, q.r)).collect();
+                            (c.mode_name.to_string(), c.level, pts)
+                        })
+                        .collect()
+                }),
+                events: traced.map_or(vec![], |fc| {
+                    fc.events
+                        .iter()
+                        .filter_map(|e| e.r.map(|r| (e.p, r, e.kind.as_str().to_string())))
+                        .collect()
+                }),
                 p0,
             };
             let caption = format!(
                 "Family '{}' ({} varies, {} stations): r = P·P/E against the parameter; \
-                 the stations' stability boundaries as dots coloured by mode, the existence \
+                 the stations' stability boundaries as dots and the continued boundary curves \
+                 (when traced) as lines coloured by mode, codimension-2 points as crosses, the existence \
                  limits and transitions 2M_a, 2M_b, 2M_c dashed, regions shaded by the number \
                  of unstable modes (white: none), the paper's body dotted with its zone numbers.",
                 f.name,

@@ -6,6 +6,8 @@
 //! - [`run`]: the zone maps, bodies fanned across the cores in fixed blocks, the tables
 //!   streamed to Parquet;
 //! - [`tables`]: `atlas-bodies`, `atlas-zones`, `atlas-boundaries`;
+//! - [`curves`]: boundary curves through a family's stations by continuation
+//!   ([`crate::continuation`]), `atlas-curves` and `atlas-events`;
 //! - [`classes`]: zone sequences, their canonical form under relabelling of the axes,
 //!   and structure classes.
 //!
@@ -21,6 +23,7 @@
 
 pub mod bodies;
 pub mod classes;
+pub mod curves;
 pub mod run;
 pub mod spec;
 pub mod tables;

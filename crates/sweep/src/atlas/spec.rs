@@ -74,6 +74,11 @@ pub struct FamilySpec {
     pub logspace: Option<(f64, f64, u64)>,
     /// Stations, explicit.
     pub values: Option<Vec<f64>>,
+    /// Whether to trace the stability boundaries through the stations as continued
+    /// curves in `(p, r)` (`atlas-curves`, `atlas-events`); default false.
+    pub curves: Option<bool>,
+    /// Columns in `p` of the curves' discovery grid (default 64; the stations are added).
+    pub discovery_p: Option<u64>,
 }
 
 /// The parameter a family varies.
@@ -118,6 +123,10 @@ pub struct FamilyDef {
     pub stations: Vec<f64>,
     /// Whether the stations are geometric (`logspace`): figures use a log axis.
     pub log: bool,
+    /// Whether boundary curves are traced through the stations.
+    pub curves: bool,
+    /// Columns in `p` of the discovery grid of the curves.
+    pub discovery_p: usize,
 }
 
 /// The values of an atlas key, each a finite number > 0; errors name `table.key`.
@@ -194,11 +203,28 @@ pub fn families(spec: &AtlasSpec) -> Result<Vec<FamilyDef>, KeyError> {
                 "stations must increase strictly",
             ));
         }
+        let discovery_p = f.discovery_p.unwrap_or(64);
+        if !(2..=100_000).contains(&discovery_p) {
+            return Err(KeyError::new(
+                Some(&table),
+                "discovery_p",
+                format!("{discovery_p}: allowed 2 ..= 100000"),
+            ));
+        }
+        if f.curves == Some(true) && stations.len() < 2 {
+            return Err(KeyError::new(
+                Some(&table),
+                "curves",
+                "curves need a family of at least two stations (the range they are traced over)",
+            ));
+        }
         out.push(FamilyDef {
             name: name.clone(),
             param,
             stations,
             log: f.logspace.is_some(),
+            curves: f.curves.unwrap_or(false),
+            discovery_p: discovery_p as usize,
         });
     }
     Ok(out)

@@ -1,0 +1,204 @@
+//! The atlas's boundary curves: for each family with `curves = true`, every stability
+//! boundary traced through its stations by [`crate::continuation`], and the tables
+//! `atlas-curves` (one row per traced point) and `atlas-events` (codimension-2 points).
+
+use super::bodies::AtlasPlan;
+use super::spec::{FamilyDef, FamilyParam};
+use crate::continuation::{self, CurveOptions, EllipsoidFamily, FamilyCurves, trace_family};
+use crate::plan::RatioGrid;
+use crate::progress::Progress;
+use crate::table::{Column, Table};
+use kirchhoff_dynamics::planar::Mode;
+
+/// The family as the continuation sees it: the base body with one parameter varied over
+/// the stations' range.
+pub fn ellipsoid_family(plan: &AtlasPlan, f: &FamilyDef) -> EllipsoidFamily {
+    EllipsoidFamily {
+        base: plan.base,
+        param: match f.param {
+            FamilyParam::B => continuation::FamilyParam::B,
+            FamilyParam::C => continuation::FamilyParam::C,
+            FamilyParam::DensityRatio => continuation::FamilyParam::DensityRatio,
+        },
+        lo: f.stations[0],
+        hi: f.stations[f.stations.len() - 1],
+        log: f.log,
+    }
+}
+
+/// The continuation's options from the atlas's per-body settings: the same sampling in
+/// `r` (`existence`, `end_points`, `end_min`) and tolerances as each body's zone map.
+pub fn curve_options(plan: &AtlasPlan, f: &FamilyDef) -> CurveOptions {
+    let t = &plan.template;
+    let mut o = CurveOptions {
+        discovery_p: f.discovery_p,
+        rtol: t.rtol,
+        boundary_rtol: t.boundary_rtol,
+        boundary_r_tol: t.boundary_r_tol,
+        ..CurveOptions::default()
+    };
+    if let RatioGrid::Existence {
+        n,
+        end_points,
+        end_min,
+    } = t.ratio
+    {
+        o.discovery_r = n.max(2);
+        o.end_points = end_points.max(2);
+        o.end_min = end_min;
+    }
+    o
+}
+
+/// Traces the boundary curves of family `f` through its stations.
+pub fn family_curves(
+    plan: &AtlasPlan,
+    f: &FamilyDef,
+    progress: &dyn Progress,
+) -> crate::Result<FamilyCurves> {
+    let fam = ellipsoid_family(plan, f);
+    trace_family(
+        &fam,
+        &Mode::ALL,
+        &f.stations,
+        &curve_options(plan, f),
+        progress,
+    )
+}
+
+/// One row per traced point of every family's curves (`atlas-curves.parquet`).
+pub fn curves_table(all: &[(String, FamilyCurves)]) -> Table {
+    let rows: Vec<(&str, &continuation::Curve, &continuation::CurvePoint)> = all
+        .iter()
+        .flat_map(|(name, fc)| {
+            fc.curves
+                .iter()
+                .flat_map(move |c| c.points.iter().map(move |p| (name.as_str(), c, p)))
+        })
+        .collect();
+    let mut t = Table::default();
+    t.push(
+        "family",
+        "",
+        Column::Str(rows.iter().map(|r| r.0.to_string()).collect()),
+    );
+    t.push(
+        "curve",
+        "id within the family",
+        Column::I64(rows.iter().map(|r| r.1.id as i64).collect()),
+    );
+    t.push(
+        "mode",
+        "",
+        Column::Str(rows.iter().map(|r| r.1.mode_name.to_string()).collect()),
+    );
+    t.push(
+        "level",
+        "Tr C on the curve (3 or -1)",
+        Column::F64(rows.iter().map(|r| r.1.level).collect()),
+    );
+    t.push(
+        "start",
+        "how the curve's first point ends it",
+        Column::Str(
+            rows.iter()
+                .map(|r| r.1.start.as_str().to_string())
+                .collect(),
+        ),
+    );
+    t.push(
+        "end",
+        "how its last point ends it",
+        Column::Str(rows.iter().map(|r| r.1.end.as_str().to_string()).collect()),
+    );
+    t.push(
+        "closed",
+        "an island",
+        Column::Bool(rows.iter().map(|r| r.1.closed).collect()),
+    );
+    t.push(
+        "s",
+        "arc length in the unit square of the (p, r) map",
+        Column::F64(rows.iter().map(|r| r.2.s).collect()),
+    );
+    t.push(
+        "p",
+        "family parameter",
+        Column::F64(rows.iter().map(|r| r.2.p).collect()),
+    );
+    t.push(
+        "r",
+        "P.P/E",
+        Column::F64(rows.iter().map(|r| r.2.r).collect()),
+    );
+    t.push(
+        "r_over_ms",
+        "P.P/(E M_s)",
+        Column::OptF64(rows.iter().map(|r| r.2.r_over_ms).collect()),
+    );
+    t.push(
+        "residual_r",
+        "|g| / |dg/dr|: distance in r to the root at this p",
+        Column::F64(rows.iter().map(|r| r.2.residual_r).collect()),
+    );
+    t.push(
+        "station",
+        "the crossing of a station, root-found at fixed p",
+        Column::Bool(rows.iter().map(|r| r.2.station).collect()),
+    );
+    t
+}
+
+/// The codimension-2 events of every family (`atlas-events.parquet`).
+pub fn events_table(all: &[(String, FamilyCurves)]) -> Table {
+    let rows: Vec<(&str, &continuation::Event)> = all
+        .iter()
+        .flat_map(|(name, fc)| fc.events.iter().map(move |e| (name.as_str(), e)))
+        .collect();
+    let join = |v: Vec<String>| v.join(",");
+    let mut t = Table::default();
+    t.push(
+        "family",
+        "",
+        Column::Str(rows.iter().map(|r| r.0.to_string()).collect()),
+    );
+    t.push(
+        "kind",
+        "existence | transition | window_closing | pinch | mode_crossing | spheroid_limit",
+        Column::Str(rows.iter().map(|r| r.1.kind.as_str().to_string()).collect()),
+    );
+    t.push(
+        "p",
+        "family parameter",
+        Column::F64(rows.iter().map(|r| r.1.p).collect()),
+    );
+    t.push(
+        "r",
+        "P.P/E",
+        Column::OptF64(rows.iter().map(|r| r.1.r).collect()),
+    );
+    t.push(
+        "curves",
+        "ids in atlas-curves, comma separated",
+        Column::Str(
+            rows.iter()
+                .map(|r| join(r.1.curves.iter().map(|c| c.to_string()).collect()))
+                .collect(),
+        ),
+    );
+    t.push(
+        "modes",
+        "comma separated",
+        Column::Str(
+            rows.iter()
+                .map(|r| join(r.1.modes.iter().map(|m| m.to_string()).collect()))
+                .collect(),
+        ),
+    );
+    t.push(
+        "detail",
+        "",
+        Column::Str(rows.iter().map(|r| r.1.detail.clone()).collect()),
+    );
+    t
+}
