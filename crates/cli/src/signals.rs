@@ -3,17 +3,27 @@
 //! (`sweep`, `zones`, `ensemble`: [`graceful`]), the first signal asks the work to stop
 //! (through [`crate::progress::Bar`] or [`check`]); the run removes what it staged,
 //! releases its lock and exits with 128 + the signal's number (130 for SIGINT, 143 for
-//! SIGTERM). In every other command (one integration that cannot stop half-way), a
-//! watcher thread removes what the run has staged and exits at once with the same code.
-//! Either way the previous outputs are untouched. A second signal ends the process at
-//! once; what it had staged is then removed by the next run into the folder.
+//! SIGTERM, 138 for SIGUSR1). In every other command (one integration that cannot stop
+//! half-way), a watcher thread removes what the run has staged and exits at once with the
+//! same code. Either way the previous outputs are untouched.
+//!
+//! **Repeats are ignored** until the stop has finished (it takes milliseconds: the work
+//! polls between points): the exit code and the message name the first signal.
+//! A second signal used to end the process at once, silently (signal-hook's conditional
+//! shutdown): under Slurm that lost the clean stop, because the step daemon may deliver
+//! one `scancel --signal` twice (observed with `make slurm-check`: two handler calls from
+//! the same `slurmstepd`), and a time limit sends USR1, then TERM. SIGKILL still ends a
+//! process that must not finish its stop; what it had staged is then removed by the next
+//! run into the folder.
 
 use kirchhoff_sweep::SweepError;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, OnceLock};
 
 struct Flags {
+    /// Set by every handled signal.
     any: Arc<AtomicBool>,
+    /// The number of the first signal (0: none yet; a repeat does not change it).
     which: Arc<AtomicUsize>,
 }
 
@@ -27,12 +37,14 @@ pub fn graceful() {
 
 /// The watcher: once a signal arrived in a command that does not poll, removes what is
 /// staged and exits.
-fn watch(any: Arc<AtomicBool>, which: Arc<AtomicUsize>) {
+fn watch() {
     loop {
         std::thread::sleep(std::time::Duration::from_millis(20));
-        if any.load(Ordering::SeqCst) && !GRACEFUL.load(Ordering::SeqCst) {
+        if GRACEFUL.load(Ordering::SeqCst) {
+            continue;
+        }
+        if let Some(sig) = received() {
             let found = kirchhoff_sweep::output::abandon_all();
-            let sig = which.load(Ordering::SeqCst) as i32;
             if found.committed > 0 {
                 eprintln!(
                     "error: stopped by {} after the outputs were committed",
@@ -53,6 +65,7 @@ static FLAGS: OnceLock<Flags> = OnceLock::new();
 
 /// Installs the handlers (once; later calls do nothing). If they cannot be installed
 /// the signals keep their default action (the process ends; the next run cleans up).
+/// The handlers only set two atomics: none ends the process.
 pub fn install() {
     FLAGS.get_or_init(|| {
         let any = Arc::new(AtomicBool::new(false));
@@ -62,21 +75,26 @@ pub fn install() {
             signal_hook::consts::SIGTERM,
             signal_hook::consts::SIGUSR1,
         ] {
-            // in this order: a second signal finds `any` set and exits at once
-            let _ =
-                signal_hook::flag::register_conditional_shutdown(sig, 128 + sig, Arc::clone(&any));
-            let _ = signal_hook::flag::register_usize(sig, Arc::clone(&which), sig as usize);
-            let _ = signal_hook::flag::register(sig, Arc::clone(&any));
+            let (a, w) = (Arc::clone(&any), Arc::clone(&which));
+            // SAFETY: the action only does atomic operations, which are
+            // async-signal-safe (signal-hook's requirement for `register`).
+            #[allow(unsafe_code)]
+            let _ = unsafe {
+                signal_hook::low_level::register(sig, move || {
+                    // the first signal is kept: repeats neither change it nor end the run
+                    let _ = w.compare_exchange(0, sig as usize, Ordering::SeqCst, Ordering::SeqCst);
+                    a.store(true, Ordering::SeqCst);
+                })
+            };
         }
-        let (a, w) = (Arc::clone(&any), Arc::clone(&which));
         let _ = std::thread::Builder::new()
             .name("signal-watcher".into())
-            .spawn(move || watch(a, w));
+            .spawn(watch);
         Flags { any, which }
     });
 }
 
-/// The signal received, if any.
+/// The signal received, if any: the first one (later ones do not change it).
 pub fn received() -> Option<i32> {
     let f = FLAGS.get()?;
     if f.any.load(Ordering::SeqCst) {

@@ -232,6 +232,42 @@ fn fault_signals_during_a_sweep_keep_the_previous_table() {
     );
 }
 
+/// A repeated signal during the clean stop (Slurm's step daemon may deliver one
+/// `scancel --signal` twice; a time limit sends USR1, then TERM) is ignored: the run
+/// still stops cleanly with its one-line message, exits with the code of the signal it
+/// names and leaves nothing staged. (A second signal used to end the process at once,
+/// silently.) Which of USR1 and TERM is "first" is up to the kernel and the threads that
+/// run the handlers when they arrive 2 ms apart on a loaded machine, so either is accepted.
+#[test]
+fn fault_repeated_signals_still_stop_cleanly() {
+    let dir = TempDir::new("sig-repeat");
+    let long = sweep_spec(dir.path(), "long", 400_000, "out");
+    let out = dir.path().join("out");
+    for delay in delays(7, 3) {
+        let mut child = spawn(dir.path(), &["sweep", &long, "--threads", "2"]);
+        wait_running(&mut child, &out);
+        std::thread::sleep(Duration::from_millis(delay));
+        for sig in ["USR1", "USR1", "TERM"] {
+            signal(&child, sig);
+            std::thread::sleep(Duration::from_millis(2));
+        }
+        let o = finish(child);
+        let line = one_line_error(&o);
+        let named = match o.status.code() {
+            Some(138) => "stopped by SIGUSR1",
+            Some(143) => "stopped by SIGTERM",
+            c => panic!("delay {delay}: exit {c:?}: {line}"),
+        };
+        assert!(line.contains(named), "delay {delay}: {line}");
+        // (a folder the run created is removed with what it staged)
+        assert!(
+            !out.exists() || debris(&out).is_empty(),
+            "{:?}",
+            debris(&out)
+        );
+    }
+}
+
 #[test]
 fn fault_signals_during_zones_keep_the_previous_set() {
     let dir = TempDir::new("sig-zones");
