@@ -3,6 +3,7 @@
 
 use std::cell::{Cell, OnceCell};
 
+use super::arith::{Arith, Plain};
 use super::controller::{FACC1, UROUND, initial_step, step_factors};
 use super::rk_step::{Stages, all_finite, combine_with_error, rk_stages};
 use super::{Control, Observer, OdeError, OdeOptions, OdeStats, OdeSystem, Step};
@@ -89,7 +90,7 @@ impl Dop853 {
         y0: [f64; N],
         t_end: f64,
     ) -> Result<Outcome<N>, OdeError> {
-        self.run(sys, t0, y0, t_end, &mut NoObserver)
+        self.run::<Plain, S, NoObserver, N>(sys, t0, y0, t_end, &mut NoObserver)
     }
 
     /// Same as [`Dop853::integrate`], calling `obs` after every accepted step;
@@ -107,12 +108,16 @@ impl Dop853 {
         S: OdeSystem<N>,
         O: Observer<N>,
     {
-        self.run(sys, t0, y0, t_end, obs)
+        self.run::<Plain, S, O, N>(sys, t0, y0, t_end, obs)
     }
 
-    /// The driver: dop853.f's `DP86CO` without the stiffness test.
-    #[inline]
-    fn run<S, O, const N: usize>(
+    /// [`Dop853::integrate_with`] with the stage sums, the solution update and the error
+    /// norm rounded as `F` says ([`Plain`] is `integrate_with`; [`Fused`](super::Fused)
+    /// uses `mul_add`, as the [`Lanes`](super::Lanes) do with the same `F`: bitwise the
+    /// same results). Always inlined, so that inside a function compiled with
+    /// `#[target_feature(enable = "fma")]` the `mul_add`s are FMA instructions.
+    #[inline(always)]
+    pub fn integrate_with_arith<F, S, O, const N: usize>(
         &self,
         sys: &S,
         t0: f64,
@@ -121,6 +126,25 @@ impl Dop853 {
         obs: &mut O,
     ) -> Result<Outcome<N>, OdeError>
     where
+        F: Arith,
+        S: OdeSystem<N>,
+        O: Observer<N>,
+    {
+        self.run::<F, S, O, N>(sys, t0, y0, t_end, obs)
+    }
+
+    /// The driver: dop853.f's `DP86CO` without the stiffness test.
+    #[inline(always)]
+    fn run<F, S, O, const N: usize>(
+        &self,
+        sys: &S,
+        t0: f64,
+        y0: [f64; N],
+        t_end: f64,
+        obs: &mut O,
+    ) -> Result<Outcome<N>, OdeError>
+    where
+        F: Arith,
         S: OdeSystem<N>,
         O: Observer<N>,
     {
@@ -171,9 +195,9 @@ impl Dop853 {
                 last = true;
             }
 
-            rk_stages(sys, t, h, &y, &mut k);
+            rk_stages::<F, S, N>(sys, t, h, &y, &mut k);
             stats.rhs_evals += 11;
-            let mut err = combine_with_error(h, &y, &k, &mut y_new, rtol, atol);
+            let mut err = combine_with_error::<F, N>(h, &y, &k, &mut y_new, rtol, atol);
             if !err.is_finite() {
                 // NaN/inf in a stage, or an overflowing error norm of a finite step.
                 if !(all_finite(&y_new) && k[1..12].iter().all(all_finite)) {

@@ -15,6 +15,7 @@
 //!
 //! Only autonomous systems (`y' = f(y)`): the right-hand side gets no time argument.
 
+use super::arith::{Arith, Plain};
 use super::controller::{FACC1, UROUND, initial_guess, initial_refine, step_factors};
 use super::tableau::{A, B as BW, BHH, ER};
 use super::{OdeError, OdeOptions, OdeStats};
@@ -86,12 +87,15 @@ impl LaneState {
     };
 }
 
-/// `B` DOP853 integrations advanced together (see the module documentation).
+/// `B` DOP853 integrations advanced together (see the module documentation), their sums
+/// rounded as `F` says (bitwise those of [`Dop853::integrate_with_arith`](super::Dop853)
+/// with the same `F`).
 ///
 /// [`Lanes::start`] rejects a lane index `l ≥ B` with an error; the per-lane accessors
 /// ([`Lanes::t`], [`Lanes::y`], [`Lanes::stop`], …) index like a slice and panic for it.
 #[derive(Clone, Debug)]
-pub struct Lanes<const N: usize, const B: usize> {
+pub struct Lanes<const N: usize, const B: usize, F: Arith = Plain> {
+    arith: std::marker::PhantomData<F>,
     opts: OdeOptions,
     y: [[f64; B]; N],
     y_new: [[f64; B]; N],
@@ -105,12 +109,13 @@ fn column<const N: usize, const B: usize>(a: &[[f64; B]; N], l: usize) -> [f64; 
     std::array::from_fn(|i| a[i][l])
 }
 
-impl<const N: usize, const B: usize> Lanes<N, B> {
+impl<const N: usize, const B: usize, F: Arith> Lanes<N, B, F> {
     /// `B` idle lanes integrating with `opts` (validated; `opts.h_init` is ignored: each
     /// [`Lanes::start`] gives its own).
     pub fn new(opts: OdeOptions) -> Result<Self, OdeError> {
         opts.validate()?;
         Ok(Self {
+            arith: std::marker::PhantomData,
             opts,
             y: [[0.0; B]; N],
             y_new: [[0.0; B]; N],
@@ -426,14 +431,14 @@ impl<const N: usize, const B: usize> Lanes<N, B> {
                 if a[j] != 0.0 {
                     for b in 0..nb {
                         for l in 0..B {
-                            acc[b][l] += a[j] * k[j][i0 + b][l];
+                            acc[b][l] = F::mul_add(a[j], k[j][i0 + b][l], acc[b][l]);
                         }
                     }
                 }
             }
             for b in 0..nb {
                 for l in 0..B {
-                    ytmp[i0 + b][l] = self.y[i0 + b][l] + h[l] * acc[b][l];
+                    ytmp[i0 + b][l] = F::mul_add(h[l], acc[b][l], self.y[i0 + b][l]);
                 }
             }
             i0 += BLOCK;
@@ -458,24 +463,28 @@ impl<const N: usize, const B: usize> Lanes<N, B> {
             for j in 1..12 {
                 if BW[j] != 0.0 {
                     for l in 0..B {
-                        bk[l] += BW[j] * k[j][i][l];
+                        bk[l] = F::mul_add(BW[j], k[j][i][l], bk[l]);
                     }
                 }
                 if ER[j] != 0.0 {
                     for l in 0..B {
-                        e5[l] += ER[j] * k[j][i][l];
+                        e5[l] = F::mul_add(ER[j], k[j][i][l], e5[l]);
                     }
                 }
             }
             for l in 0..B {
                 let y = self.y[i][l];
-                let yn = y + h[l] * bk[l];
+                let yn = F::mul_add(h[l], bk[l], y);
                 self.y_new[i][l] = yn;
-                let e3 = bk[l] - BHH[0] * k[0][i][l] - BHH[8] * k[8][i][l] - BHH[11] * k[11][i][l];
-                let inv_sk = 1.0 / (atol + rtol * y.abs().max(yn.abs()));
+                let e3 = F::mul_add(
+                    -BHH[11],
+                    k[11][i][l],
+                    F::mul_add(-BHH[8], k[8][i][l], F::mul_add(-BHH[0], k[0][i][l], bk[l])),
+                );
+                let inv_sk = 1.0 / F::mul_add(rtol, y.abs().max(yn.abs()), atol);
                 let (e5, e3) = (e5[l] * inv_sk, e3 * inv_sk);
-                err5[l] += e5 * e5;
-                err3[l] += e3 * e3;
+                err5[l] = F::mul_add(e5, e5, err5[l]);
+                err3[l] = F::mul_add(e3, e3, err3[l]);
             }
         }
         let mut err = [0.0; B];
@@ -513,8 +522,11 @@ mod tests {
 
     /// Runs lane problems `(t0, y0, t_end, h_init)` through 3 lanes, refilling lanes as
     /// they finish, and returns each problem's outcome.
-    fn through_lanes(opts: OdeOptions, problems: &[(f64, [f64; 2], f64, f64)]) -> Vec<Outcome<2>> {
-        let mut lanes = Lanes::<2, 3>::new(opts).unwrap();
+    fn through_lanes<F: Arith>(
+        opts: OdeOptions,
+        problems: &[(f64, [f64; 2], f64, f64)],
+    ) -> Vec<Outcome<2>> {
+        let mut lanes = Lanes::<2, 3, F>::new(opts).unwrap();
         let mut slot = [None; 3];
         let mut next = 0;
         let mut out = vec![None; problems.len()];
@@ -551,6 +563,12 @@ mod tests {
 
     #[test]
     fn regress_lanes_match_scalar_bitwise() {
+        lanes_match_scalar::<Plain>();
+        lanes_match_scalar::<crate::ode::Fused>();
+    }
+
+    /// Lanes and the scalar integrator with the same rounding `F`: bitwise equal.
+    fn lanes_match_scalar<F: Arith>() {
         for rtol in [1e-4, 1e-8, 1e-12] {
             let opts = OdeOptions {
                 rtol,
@@ -573,7 +591,7 @@ mod tests {
                     )
                 })
                 .collect();
-            let lanes = through_lanes(opts, &problems);
+            let lanes = through_lanes::<F>(opts, &problems);
             let mut rejected = 0;
             for (p, got) in problems.iter().zip(&lanes) {
                 let f = |_t: f64, y: &[f64; 2], d: &mut [f64; 2]| *d = vdp(y);
@@ -582,7 +600,10 @@ mod tests {
                     ..opts
                 })
                 .unwrap();
-                let want = solver.integrate(&f, p.0, p.1, p.2).unwrap();
+                let mut obs = |_: &crate::ode::Step<'_, 2>| crate::ode::Control::Continue;
+                let want = solver
+                    .integrate_with_arith::<F, _, _, 2>(&f, p.0, p.1, p.2, &mut obs)
+                    .unwrap();
                 assert_eq!(got.t, want.t);
                 assert_eq!(
                     got.y.map(f64::to_bits),

@@ -44,6 +44,7 @@
 //! - `rk_step.rs`: one explicit step (the 12 stages) and its scaled error estimate.
 //! - `controller.rs`: the step-size controller and the initial step (`HINIT`).
 //! - `options.rs`: [`OdeOptions`] with `validate`, [`OdeStats`] and [`OdeError`].
+//! - `arith.rs`: [`Arith`], the rounding of the sums ([`Plain`] or [`Fused`] `mul_add`).
 //! - `budget.rs`: [`StepBudget`], one bound on the steps of several integrations.
 //! - `system.rs`: the right-hand side and observer traits ([`OdeSystem`], [`Observer`]).
 //! - `dop853.rs`: the driver [`Dop853`] and its [`Outcome`].
@@ -52,6 +53,7 @@
 //! - `events.rs`: event location on the dense output ([`EventLocator`]).
 //! - `lanes.rs`: the same integrator on `B` independent problems at once ([`Lanes`]).
 
+pub mod arith;
 mod budget;
 mod controller;
 mod dense;
@@ -65,6 +67,7 @@ mod tableau;
 #[cfg(test)]
 mod test_problems;
 
+pub use arith::{Arith, Fused, Plain, fused_is_fast};
 pub use budget::StepBudget;
 pub use dense::{Step, integrate_sampled};
 pub use dop853::{Dop853, Outcome};

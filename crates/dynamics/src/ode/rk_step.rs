@@ -1,6 +1,7 @@
 //! One explicit DOP853 step without error control decisions: the 12 stages and the
 //! new state with the scaled error estimate of `dop853.f` (module docs of [`super`]).
 
+use super::arith::Arith;
 use super::system::OdeSystem;
 use super::tableau::{A, B, BHH, C, ER};
 
@@ -16,7 +17,7 @@ pub(super) fn all_finite<const N: usize>(y: &[f64; N]) -> bool {
 /// Stage `I+1` (0-based `I` in `1..12`): `k_I = f(t + c h, y + h Σ_{j<I} a_Ij k_j)`.
 /// `I` is a const so that the zero coefficients are skipped at compile time.
 #[inline(always)]
-fn stage<S: OdeSystem<N>, const N: usize, const I: usize>(
+fn stage<F: Arith, S: OdeSystem<N>, const N: usize, const I: usize>(
     sys: &S,
     t: f64,
     h: f64,
@@ -29,17 +30,17 @@ fn stage<S: OdeSystem<N>, const N: usize, const I: usize>(
         let mut acc = a[0] * k[0][i];
         for j in 1..I {
             if a[j] != 0.0 {
-                acc += a[j] * k[j][i];
+                acc = F::mul_add(a[j], k[j][i], acc);
             }
         }
-        ytmp[i] = y[i] + h * acc;
+        ytmp[i] = F::mul_add(h, acc, y[i]);
     }
     sys.rhs(t + C[I] * h, ytmp, &mut k[I]);
 }
 
 /// Stages 2–12 of a step from `(t, y)` with `k[0] = f(t, y)` given (11 RHS calls).
 #[inline(always)]
-pub(super) fn rk_stages<S: OdeSystem<N>, const N: usize>(
+pub(super) fn rk_stages<F: Arith, S: OdeSystem<N>, const N: usize>(
     sys: &S,
     t: f64,
     h: f64,
@@ -47,22 +48,22 @@ pub(super) fn rk_stages<S: OdeSystem<N>, const N: usize>(
     k: &mut Stages<N>,
 ) {
     let mut ytmp = [0.0; N];
-    stage::<S, N, 1>(sys, t, h, y, k, &mut ytmp);
-    stage::<S, N, 2>(sys, t, h, y, k, &mut ytmp);
-    stage::<S, N, 3>(sys, t, h, y, k, &mut ytmp);
-    stage::<S, N, 4>(sys, t, h, y, k, &mut ytmp);
-    stage::<S, N, 5>(sys, t, h, y, k, &mut ytmp);
-    stage::<S, N, 6>(sys, t, h, y, k, &mut ytmp);
-    stage::<S, N, 7>(sys, t, h, y, k, &mut ytmp);
-    stage::<S, N, 8>(sys, t, h, y, k, &mut ytmp);
-    stage::<S, N, 9>(sys, t, h, y, k, &mut ytmp);
-    stage::<S, N, 10>(sys, t, h, y, k, &mut ytmp);
-    stage::<S, N, 11>(sys, t, h, y, k, &mut ytmp);
+    stage::<F, S, N, 1>(sys, t, h, y, k, &mut ytmp);
+    stage::<F, S, N, 2>(sys, t, h, y, k, &mut ytmp);
+    stage::<F, S, N, 3>(sys, t, h, y, k, &mut ytmp);
+    stage::<F, S, N, 4>(sys, t, h, y, k, &mut ytmp);
+    stage::<F, S, N, 5>(sys, t, h, y, k, &mut ytmp);
+    stage::<F, S, N, 6>(sys, t, h, y, k, &mut ytmp);
+    stage::<F, S, N, 7>(sys, t, h, y, k, &mut ytmp);
+    stage::<F, S, N, 8>(sys, t, h, y, k, &mut ytmp);
+    stage::<F, S, N, 9>(sys, t, h, y, k, &mut ytmp);
+    stage::<F, S, N, 10>(sys, t, h, y, k, &mut ytmp);
+    stage::<F, S, N, 11>(sys, t, h, y, k, &mut ytmp);
 }
 
 /// New state `y_new = y + h Σ b k` and the scaled error `err` of dop853.f, in one pass.
 #[inline(always)]
-pub(super) fn combine_with_error<const N: usize>(
+pub(super) fn combine_with_error<F: Arith, const N: usize>(
     h: f64,
     y: &[f64; N],
     k: &Stages<N>,
@@ -77,19 +78,23 @@ pub(super) fn combine_with_error<const N: usize>(
         let mut e5 = ER[0] * k[0][i];
         for j in 1..12 {
             if B[j] != 0.0 {
-                bk += B[j] * k[j][i];
+                bk = F::mul_add(B[j], k[j][i], bk);
             }
             if ER[j] != 0.0 {
-                e5 += ER[j] * k[j][i];
+                e5 = F::mul_add(ER[j], k[j][i], e5);
             }
         }
-        let yn = y[i] + h * bk;
+        let yn = F::mul_add(h, bk, y[i]);
         y_new[i] = yn;
-        let e3 = bk - BHH[0] * k[0][i] - BHH[8] * k[8][i] - BHH[11] * k[11][i];
-        let inv_sk = 1.0 / (atol + rtol * y[i].abs().max(yn.abs()));
+        let e3 = F::mul_add(
+            -BHH[11],
+            k[11][i],
+            F::mul_add(-BHH[8], k[8][i], F::mul_add(-BHH[0], k[0][i], bk)),
+        );
+        let inv_sk = 1.0 / F::mul_add(rtol, y[i].abs().max(yn.abs()), atol);
         let (e5, e3) = (e5 * inv_sk, e3 * inv_sk);
-        err5 += e5 * e5;
-        err3 += e3 * e3;
+        err5 = F::mul_add(e5, e5, err5);
+        err3 = F::mul_add(e3, e3, err3);
     }
     let mut deno = err5 + 0.01 * err3;
     if deno <= 0.0 {
@@ -108,9 +113,9 @@ pub(super) fn single_step<S: OdeSystem<N>, const N: usize>(
     h: f64,
     k: &mut Stages<N>,
 ) -> [f64; N] {
-    rk_stages(sys, t, h, y, k);
+    rk_stages::<super::Plain, S, N>(sys, t, h, y, k);
     let mut y_new = [0.0; N];
-    let _ = combine_with_error(h, y, k, &mut y_new, 1.0, 1.0);
+    let _ = combine_with_error::<super::Plain, N>(h, y, k, &mut y_new, 1.0, 1.0);
     sys.rhs(t + h, &y_new, &mut k[12]);
     y_new
 }
