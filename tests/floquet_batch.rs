@@ -1,6 +1,7 @@
 //! The batched Floquet evaluation (points in SIMD lanes) gives bitwise the results of
-//! evaluating each point on its own, on every code path (AVX2 where the CPU has it, the
-//! portable baseline), for every mode, near the ends of the ranges (several segments),
+//! evaluating each point on its own with the same rounding, on every code path (the best
+//! kernel of the CPU against `evaluate`, the portable baseline against `evaluate` with
+//! plain rounding; every kernel on the zone grid: tests/floquet_kernels.rs), for every mode, near the ends of the ranges (several segments),
 //! at other tolerances, energies and options, and for points that fail.
 
 use kirchhoff_dynamics::Body;
@@ -8,7 +9,7 @@ use kirchhoff_dynamics::body::Ellipsoid;
 use kirchhoff_dynamics::planar::Mode;
 use kirchhoff_floquet::{
     BatchPoint, FloquetOptions, FloquetResult, LANES, evaluate, evaluate_batch, evaluate_many,
-    evaluate_many_portable,
+    evaluate_many_portable, evaluate_rounded,
 };
 
 /// Bitwise comparison (`Debug` prints the shortest round-trip form of every float, and
@@ -57,8 +58,9 @@ fn check(body: &Body, mode: Mode, rs: &[f64], energy: f64, opts: &FloquetOptions
             fast[i],
             single
         );
+        let plain = evaluate_rounded(body, mode, r, energy, opts, false);
         assert!(
-            same(&portable[i], &single),
+            same(&portable[i], &plain),
             "{} r = {r}: portable",
             mode.name(body)
         );
@@ -188,7 +190,8 @@ fn mixed_bodies_and_modes_share_the_lanes() {
                 fast[i],
                 single
             );
-            assert!(same(&portable[i], &single), "point {i} portable");
+            let plain = evaluate_rounded(p.body, p.mode, p.ratio, energy, &opts, false);
+            assert!(same(&portable[i], &plain), "point {i} portable");
         }
     }
 }

@@ -6,6 +6,7 @@ use kirchhoff_dynamics::Body;
 use kirchhoff_dynamics::planar::Mode;
 use kirchhoff_floquet::{
     BatchPoint, FloquetError, FloquetOptions, evaluate, evaluate_many, evaluate_many_portable,
+    evaluate_rounded, fused_rounding,
 };
 
 /// The legal but extreme tensor body of issue 11: its out-of-plane motion (`I_a = 1e-6`)
@@ -81,12 +82,12 @@ fn regress_the_budget_is_the_same_error_in_the_lanes() {
             ratio: lo + 0.3 * (hi - lo),
         });
     }
-    for results in [
-        evaluate_many(&points, 1.0, &opts),
-        evaluate_many_portable(&points, 1.0, &opts),
+    for (results, fused) in [
+        (evaluate_many(&points, 1.0, &opts), fused_rounding()),
+        (evaluate_many_portable(&points, 1.0, &opts), false),
     ] {
         for (p, r) in points.iter().zip(&results) {
-            let single = evaluate(p.body, p.mode, p.ratio, 1.0, &opts);
+            let single = evaluate_rounded(p.body, p.mode, p.ratio, 1.0, &opts, fused);
             assert_eq!(format!("{r:?}"), format!("{single:?}"));
             let spent = matches!(r, Err(FloquetError::WorkBudget { .. }));
             assert_eq!(spent, std::ptr::eq(p.body, &extreme), "{r:?}");

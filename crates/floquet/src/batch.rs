@@ -5,18 +5,143 @@
 //! Each lane follows exactly the segments and steps that [`monodromy`](crate::monodromy())
 //! takes for its point alone, with the same floating-point operations, so the results are
 //! bitwise those of [`evaluate`](crate::evaluate) (tested): batching changes the speed,
-//! never a number. A lane that finishes its point takes the next one.
+//! never a number. A lane that finishes its point takes the next one, the longest points
+//! (by period) first, so that the lanes stay full to the end of a call.
+//!
+//! # Code paths and the contract with one-by-one evaluation
+//! The arithmetic is written once, generic over the lane count `B` and the rounding
+//! [`Arith`] ([`Plain`] `a·b + c` or [`Fused`] `mul_add`), and compiled into one entry point
+//! per [`Kernel`]: `#[target_feature(enable = "avx2,fma")]` (4 lanes),
+//! `"avx512f,avx2,fma"` (8 lanes), `"avx2"` without FMA, and the target's baseline
+//! (portable: any CPU). [`Kernel::best`] picks one at run time. The fused kernels round
+//! like [`evaluate`] does where the CPU has FMA ([`fused_rounding`](crate::fused_rounding));
+//! the plain ones as it does where it has not. So on any machine `evaluate_many` and
+//! `evaluate` are bitwise equal, and a point's result does not depend on the other points
+//! of its batch, on the lane it ran in, on the lane count or on the thread count. Between
+//! machines with and without FMA the results differ by rounding, and where that moves a
+//! step's accept/reject decision by the integration error: tested to agree within
+//! `0.1 · trace_tol` in `Tr C` (so within `10·rtol·max(1, ‖C‖, …)`), with the same class
+//! away from the levels, on the zone grid and next to the separatrices
+//! (tests/floquet_kernels.rs).
 
 use crate::accumulator::Accumulator;
 use crate::monodromy::Setup;
 use crate::variational::Variational;
 use crate::{FloquetError, FloquetOptions, FloquetResult};
 use kirchhoff_dynamics::Body;
-use kirchhoff_dynamics::ode::{LaneEvent, LaneSystem, Lanes};
+use kirchhoff_dynamics::ode::{Arith, Fused, LaneEvent, LaneSystem, Lanes, Plain};
 use kirchhoff_dynamics::planar::{Mode, PlanarOrbit};
 
-/// Points integrated side by side.
+/// Points integrated side by side on the AVX2 and portable paths (8 with AVX-512).
 pub const LANES: usize = 4;
+
+/// Points integrated side by side on the AVX-512 path.
+pub const LANES_AVX512: usize = 8;
+
+/// A compiled lane driver: vector extension, lane count and rounding (module docs).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Kernel {
+    /// 4 lanes, the target's baseline (SSE2 on x86-64), plain rounding: any CPU.
+    Portable,
+    /// 4 lanes, baseline, fused rounding: `mul_add` through the C library's `fma` where the
+    /// CPU lacks FMA instructions (slow); bitwise the numbers of [`Kernel::Avx2Fma`].
+    PortableFused,
+    /// 4 lanes of AVX2, plain rounding (a CPU with AVX2 but no FMA).
+    Avx2,
+    /// 4 lanes of AVX2 with FMA, fused rounding.
+    Avx2Fma,
+    /// 8 lanes of AVX-512F with FMA, fused rounding.
+    Avx512,
+}
+
+impl Kernel {
+    /// Every kernel, in the order above.
+    pub const ALL: [Kernel; 5] = [
+        Kernel::Portable,
+        Kernel::PortableFused,
+        Kernel::Avx2,
+        Kernel::Avx2Fma,
+        Kernel::Avx512,
+    ];
+
+    /// Whether its sums are fused (`mul_add`).
+    pub fn fused(self) -> bool {
+        matches!(
+            self,
+            Kernel::PortableFused | Kernel::Avx2Fma | Kernel::Avx512
+        )
+    }
+
+    /// Points side by side.
+    pub fn lanes(self) -> usize {
+        match self {
+            Kernel::Avx512 => LANES_AVX512,
+            _ => LANES,
+        }
+    }
+
+    /// Whether this CPU can run it (checked at run time).
+    pub fn available(self) -> bool {
+        #[cfg(target_arch = "x86_64")]
+        {
+            use std::arch::is_x86_feature_detected as has;
+            match self {
+                Kernel::Portable | Kernel::PortableFused => true,
+                Kernel::Avx2 => has!("avx2"),
+                Kernel::Avx2Fma => has!("avx2") && has!("fma"),
+                Kernel::Avx512 => has!("avx512f") && has!("avx2") && has!("fma"),
+            }
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        {
+            matches!(self, Kernel::Portable | Kernel::PortableFused)
+        }
+    }
+
+    /// The fastest kernel this CPU runs whose rounding is that of
+    /// [`evaluate`](crate::evaluate) here ([`fused_rounding`](crate::fused_rounding)).
+    pub fn best() -> Kernel {
+        if crate::fused_rounding() {
+            [Kernel::Avx512, Kernel::Avx2Fma]
+                .into_iter()
+                .find(|k| k.available())
+                .unwrap_or(Kernel::PortableFused)
+        } else if Kernel::Avx2.available() {
+            Kernel::Avx2
+        } else {
+            Kernel::Portable
+        }
+    }
+
+    /// A short name (`portable`, `portable-fused`, `avx2`, `avx2-fma`, `avx512`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Kernel::Portable => "portable",
+            Kernel::PortableFused => "portable-fused",
+            Kernel::Avx2 => "avx2",
+            Kernel::Avx2Fma => "avx2-fma",
+            Kernel::Avx512 => "avx512",
+        }
+    }
+}
+
+/// How full the lanes were over one call ([`evaluate_many_kernel`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Occupancy {
+    /// Lane steps (calls of [`Lanes::step`]).
+    pub steps: u64,
+    /// Sum over those steps of the lanes holding a point.
+    pub busy: u64,
+    /// Lanes of the kernel.
+    pub lanes: u64,
+}
+
+impl Occupancy {
+    /// `busy / (steps · lanes)`: 1 when every lane computed at every step.
+    pub fn fraction(&self) -> f64 {
+        self.busy as f64 / (self.steps * self.lanes).max(1) as f64
+    }
+}
 
 /// One point of [`evaluate_many`].
 #[derive(Clone, Copy, Debug)]
@@ -29,8 +154,9 @@ pub struct BatchPoint<'a> {
     pub ratio: f64,
 }
 
-/// The coefficients of [`Variational`], one per lane.
-struct LaneCoeffs<const B: usize> {
+/// The coefficients of [`Variational`], one per lane, and the rounding `F`.
+struct LaneCoeffs<const B: usize, F> {
+    arith: std::marker::PhantomData<F>,
     a01: [f64; B],
     a02: [f64; B],
     a10: [f64; B],
@@ -43,9 +169,10 @@ struct LaneCoeffs<const B: usize> {
     s: [f64; B],
 }
 
-impl<const B: usize> LaneCoeffs<B> {
+impl<const B: usize, F> LaneCoeffs<B, F> {
     fn new() -> Self {
         Self {
+            arith: std::marker::PhantomData,
             a01: [0.0; B],
             a02: [0.0; B],
             a10: [0.0; B],
@@ -73,10 +200,10 @@ impl<const B: usize> LaneCoeffs<B> {
     }
 }
 
-impl<const B: usize> LaneSystem<12, B> for LaneCoeffs<B> {
+impl<const B: usize, F: Arith> LaneSystem<12, B> for LaneCoeffs<B, F> {
     #[inline(always)]
     fn rhs(&self, y: &[[f64; B]; 12], dy: &mut [[f64; B]; 12]) {
-        // The scalar `Variational::rhs`, lane by lane (same operations, same order),
+        // The scalar `Variational::rhs_with::<F>`, lane by lane (same operations, same order),
         // written as whole-lane operations so that each is one vector instruction.
         let (pi, pk, lj) = (&y[0], &y[1], &y[2]);
         let w: [f64; B] = std::array::from_fn(|l| lj[l] * self.inv_ij[l]);
@@ -94,9 +221,9 @@ impl<const B: usize> LaneSystem<12, B> for LaneCoeffs<B> {
         for q in 0..3 {
             for l in 0..B {
                 let (f0, f1, f2) = (y[3 + q][l], y[6 + q][l], y[9 + q][l]);
-                dy[3 + q][l] = a01[l] * f1 + a02[l] * f2;
-                dy[6 + q][l] = a10[l] * f0 + a12[l] * f2;
-                dy[9 + q][l] = a20[l] * f0 + a21[l] * f1;
+                dy[3 + q][l] = F::mul_add(a01[l], f1, a02[l] * f2);
+                dy[6 + q][l] = F::mul_add(a10[l], f0, a12[l] * f2);
+                dy[9 + q][l] = F::mul_add(a20[l], f0, a21[l] * f1);
             }
         }
     }
@@ -115,7 +242,7 @@ pub fn evaluate_batch(
         .iter()
         .map(|&ratio| BatchPoint { body, mode, ratio })
         .collect();
-    many(&points, energy, opts, true)
+    many(&points, energy, opts, Kernel::best(), true).0
 }
 
 /// [`evaluate`](crate::evaluate) at every point (any bodies and modes, one energy),
@@ -152,18 +279,47 @@ pub fn evaluate_many(
     energy: f64,
     opts: &FloquetOptions,
 ) -> Vec<Result<FloquetResult, FloquetError>> {
-    many(points, energy, opts, true)
+    many(points, energy, opts, Kernel::best(), true).0
 }
 
-/// [`evaluate_many`] on the target's baseline vector width only (no AVX2 even where the
-/// CPU has it): for tests that compare the code paths.
+/// [`evaluate_many`] on the portable kernel ([`Kernel::Portable`]: baseline vector width,
+/// plain rounding), bitwise [`evaluate_rounded`](crate::evaluate_rounded) with
+/// `fused = false`: for tests that compare the code paths.
 #[doc(hidden)]
 pub fn evaluate_many_portable(
     points: &[BatchPoint<'_>],
     energy: f64,
     opts: &FloquetOptions,
 ) -> Vec<Result<FloquetResult, FloquetError>> {
-    many(points, energy, opts, false)
+    many(points, energy, opts, Kernel::Portable, true).0
+}
+
+/// [`evaluate_many`] on a given kernel, with the lanes' [`Occupancy`]; `None` if this CPU
+/// cannot run it. For tests and benchmarks that compare the code paths.
+#[doc(hidden)]
+pub fn evaluate_many_kernel(
+    points: &[BatchPoint<'_>],
+    energy: f64,
+    opts: &FloquetOptions,
+    kernel: Kernel,
+) -> Option<(Vec<Result<FloquetResult, FloquetError>>, Occupancy)> {
+    kernel
+        .available()
+        .then(|| many(points, energy, opts, kernel, true))
+}
+
+/// [`evaluate_many_kernel`] with the points taken into the lanes in input order instead
+/// of longest first: the same results (bitwise), for benchmarks of the lanes' occupancy.
+#[doc(hidden)]
+pub fn evaluate_many_kernel_in_order(
+    points: &[BatchPoint<'_>],
+    energy: f64,
+    opts: &FloquetOptions,
+    kernel: Kernel,
+) -> Option<(Vec<Result<FloquetResult, FloquetError>>, Occupancy)> {
+    kernel
+        .available()
+        .then(|| many(points, energy, opts, kernel, false))
 }
 
 /// A point ready for the lanes: its orbits (at `E` for the report, at `E = 1` to
@@ -175,14 +331,18 @@ struct Prepared {
     setup: usize,
 }
 
+/// The work of [`evaluate_many`] on `kernel` (available: checked by the callers), the
+/// longest points first or in input order.
 fn many(
     points: &[BatchPoint<'_>],
     energy: f64,
     opts: &FloquetOptions,
-    allow_simd: bool,
-) -> Vec<Result<FloquetResult, FloquetError>> {
+    kernel: Kernel,
+    longest_first: bool,
+) -> (Vec<Result<FloquetResult, FloquetError>>, Occupancy) {
     if let Err(e) = opts.validate() {
-        return points.iter().map(|_| Err(e.clone())).collect();
+        let r = points.iter().map(|_| Err(e.clone())).collect();
+        return (r, Occupancy::default());
     }
     // The orbits first (a ratio outside the mode's range is that point's error, as in
     // `evaluate`), then what each (body, mode) shares, made once.
@@ -213,47 +373,104 @@ fn many(
         })
         .collect();
     let setups: Vec<Option<Setup>> = setups.into_iter().map(Result::ok).collect();
-    run_best(&setups, &prepared, opts, allow_simd)
+    let order = schedule(&prepared, longest_first);
+    run_kernel(kernel, &setups, &prepared, &order, opts)
 }
 
-/// The lane driver compiled for the best vector extension of the CPU (AVX2 where the
-/// CPU has it, checked at run time; otherwise the target's baseline, SSE2 on x86-64).
-/// No FMA: the operations, and so the results, are the same on every path.
-fn run_best(
+/// The order in which the points enter the lanes: longest first (by the integrated
+/// orbit's period, which the step count follows), so that the lanes drain on short points
+/// at the end of a call, not on a long one running alone; or input order. The order
+/// changes no result (each lane computes its own point).
+fn schedule(prepared: &[Result<Prepared, FloquetError>], longest_first: bool) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..prepared.len()).collect();
+    if longest_first {
+        let period = |p: &Result<Prepared, FloquetError>| match p {
+            Ok(p) => p.unit.as_deref().unwrap_or(&p.orbit).period,
+            Err(_) => f64::INFINITY, // (no work: stored at once)
+        };
+        // (stable: equal periods keep their input order)
+        order.sort_by(|&a, &b| period(&prepared[b]).total_cmp(&period(&prepared[a])));
+    }
+    order
+}
+
+type Results = (Vec<Result<FloquetResult, FloquetError>>, Occupancy);
+
+/// Runs the lane driver compiled for `kernel`, which the CPU must be able to run.
+fn run_kernel(
+    kernel: Kernel,
     setups: &[Option<Setup>],
     prepared: &[Result<Prepared, FloquetError>],
+    order: &[usize],
     opts: &FloquetOptions,
-    allow_simd: bool,
-) -> Vec<Result<FloquetResult, FloquetError>> {
-    #[cfg(target_arch = "x86_64")]
-    if allow_simd && std::arch::is_x86_feature_detected!("avx2") {
+) -> Results {
+    debug_assert!(kernel.available());
+    match kernel {
+        Kernel::Portable => run::<LANES, Plain>(setups, prepared, order, opts),
+        Kernel::PortableFused => run::<LANES, Fused>(setups, prepared, order, opts),
+        #[cfg(target_arch = "x86_64")]
         #[allow(unsafe_code)]
-        // SAFETY: `run_avx2` only needs AVX2, which the CPU has (checked just above).
-        return unsafe { run_avx2(setups, prepared, opts) };
+        // SAFETY: the CPU has AVX2 (`Kernel::available`, checked by the callers).
+        Kernel::Avx2 => unsafe { run_avx2(setups, prepared, order, opts) },
+        #[cfg(target_arch = "x86_64")]
+        #[allow(unsafe_code)]
+        // SAFETY: the CPU has AVX2 and FMA (`Kernel::available`).
+        Kernel::Avx2Fma => unsafe { run_avx2_fma(setups, prepared, order, opts) },
+        #[cfg(target_arch = "x86_64")]
+        #[allow(unsafe_code)]
+        // SAFETY: the CPU has AVX-512F, AVX2 and FMA (`Kernel::available`).
+        Kernel::Avx512 => unsafe { run_avx512(setups, prepared, order, opts) },
+        #[cfg(not(target_arch = "x86_64"))]
+        _ => unreachable!("only the portable kernels are available off x86-64"),
     }
-    run::<LANES>(setups, prepared, opts)
 }
 
-/// [`run`] with AVX2 enabled (its body is inlined here, so the stage sums and the
-/// right-hand side become 256-bit operations on the four lanes).
+/// [`run`] with AVX2 (its body is inlined here, so the stage sums and the right-hand side
+/// become 256-bit operations on the four lanes), plain rounding.
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
 fn run_avx2(
     setups: &[Option<Setup>],
     prepared: &[Result<Prepared, FloquetError>],
+    order: &[usize],
     opts: &FloquetOptions,
-) -> Vec<Result<FloquetResult, FloquetError>> {
-    run::<LANES>(setups, prepared, opts)
+) -> Results {
+    run::<LANES, Plain>(setups, prepared, order, opts)
+}
+
+/// [`run`] with AVX2 and FMA: four lanes, every `mul_add` one `vfmadd` instruction.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn run_avx2_fma(
+    setups: &[Option<Setup>],
+    prepared: &[Result<Prepared, FloquetError>],
+    order: &[usize],
+    opts: &FloquetOptions,
+) -> Results {
+    run::<LANES, Fused>(setups, prepared, order, opts)
+}
+
+/// [`run`] with AVX-512F: eight lanes in one 512-bit register per component.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx512f,avx2,fma")]
+fn run_avx512(
+    setups: &[Option<Setup>],
+    prepared: &[Result<Prepared, FloquetError>],
+    order: &[usize],
+    opts: &FloquetOptions,
+) -> Results {
+    run::<LANES_AVX512, Fused>(setups, prepared, order, opts)
 }
 
 /// The lane driver: loads points into free lanes, steps all lanes, ends and restarts
 /// segments as [`monodromy`](crate::monodromy()) does.
 #[inline(always)]
-fn run<const B: usize>(
+fn run<const B: usize, F: Arith>(
     setups: &[Option<Setup>],
     prepared: &[Result<Prepared, FloquetError>],
+    order: &[usize],
     opts: &FloquetOptions,
-) -> Vec<Result<FloquetResult, FloquetError>> {
+) -> Results {
     let n = prepared.len();
     // Results go straight to their place (no second pass that moves every result);
     // `failed[i]` marks a point whose error is already stored.
@@ -265,18 +482,25 @@ fn run<const B: usize>(
     let mut results: Vec<Result<FloquetResult, FloquetError>> =
         (0..n).map(|_| Err(unevaluated.clone())).collect();
     let mut failed = vec![false; n];
-    let mut lanes = match Lanes::<12, B>::new(opts.ode()) {
+    let mut lanes = match Lanes::<12, B, F>::new(opts.ode()) {
         Ok(l) => l,
-        Err(e) => return (0..n).map(|_| Err(e.clone().into())).collect(),
+        Err(e) => {
+            let r = (0..n).map(|_| Err(e.clone().into())).collect();
+            return (r, Occupancy::default());
+        }
+    };
+    let mut occupancy = Occupancy {
+        lanes: B as u64,
+        ..Occupancy::default()
     };
     let growth = opts.max_segment_growth;
     let mut slots: [Option<(usize, Accumulator<'_>)>; B] = std::array::from_fn(|_| None);
-    let mut pending = prepared.iter().enumerate();
-    let mut coeffs = LaneCoeffs::<B>::new();
+    let mut pending = order.iter().map(|&i| (i, &prepared[i]));
+    let mut coeffs = LaneCoeffs::<B, F>::new();
     let mut events: [LaneEvent; B] = std::array::from_fn(|_| LaneEvent::Idle);
     // Starts the next segment of `acc` in lane `l`; `false` if there is none (or it
     // failed), with the point's result stored.
-    let begin = |lanes: &mut Lanes<12, B>,
+    let begin = |lanes: &mut Lanes<12, B, F>,
                  l: usize,
                  idx: usize,
                  acc: &mut Accumulator<'_>,
@@ -330,6 +554,8 @@ fn run<const B: usize>(
         if slots.iter().all(Option::is_none) {
             break;
         }
+        occupancy.steps += 1;
+        occupancy.busy += slots.iter().filter(|s| s.is_some()).count() as u64;
         lanes.step(&coeffs, &mut events);
         for l in 0..B {
             let done = match &events[l] {
@@ -367,5 +593,5 @@ fn run<const B: usize>(
             }
         }
     }
-    results
+    (results, occupancy)
 }

@@ -27,10 +27,11 @@
 //!
 //! # Many points at once
 //! [`evaluate_many`] (any bodies and modes) and [`evaluate_batch`] (one body and mode)
-//! integrate four points side by side in SIMD lanes
-//! ([`kirchhoff_dynamics::ode::Lanes`]; AVX2 where the CPU has it, detected at run time).
-//! Every lane repeats the operations of [`evaluate`] for its point, so the results are
-//! bitwise the same; the sweeps use it. About 2× faster per point than one by one.
+//! integrate points side by side in SIMD lanes ([`kirchhoff_dynamics::ode::Lanes`]; the
+//! [`Kernel`] chosen at run time: AVX-512 with 8 lanes, AVX2 with FMA, AVX2, or the
+//! portable baseline). Every lane repeats the operations of [`evaluate`] for its point,
+//! with the same rounding (fused where the CPU has FMA), so the results are bitwise the
+//! same; the sweeps use it.
 //!
 //! # A way in
 //! [`evaluate`] and [`evaluate_many`] show one point and a batch in their examples;
@@ -51,10 +52,13 @@ mod result;
 mod symmetry;
 mod variational;
 
-pub use batch::{BatchPoint, LANES, evaluate_batch, evaluate_many, evaluate_many_portable};
+pub use batch::{
+    BatchPoint, Kernel, LANES, LANES_AVX512, Occupancy, evaluate_batch, evaluate_many,
+    evaluate_many_kernel, evaluate_many_kernel_in_order, evaluate_many_portable,
+};
 pub use classify::{Stability, TRACE_TOL_FACTOR, multipliers_from_trace};
 pub use error::FloquetError;
-pub use monodromy::{evaluate, monodromy};
+pub use monodromy::{evaluate, evaluate_rounded, fused_rounding, monodromy};
 pub use options::FloquetOptions;
 pub use result::FloquetResult;
 pub use variational::OutOfPlane;

@@ -3,9 +3,9 @@
 
 use crate::accumulator::Accumulator;
 use crate::symmetry::{S_REV, reversor};
-use crate::variational::Variational;
+use crate::variational::{Rounded, Variational};
 use crate::{FloquetError, FloquetOptions, FloquetResult, OutOfPlane};
-use kirchhoff_dynamics::ode::{Control, Dop853, Step};
+use kirchhoff_dynamics::ode::{Arith, Control, Dop853, Fused, Plain, Step};
 use kirchhoff_dynamics::planar::{Mode, ModeAxes, PlanarOrbit};
 use kirchhoff_dynamics::{Body, DynamicsError};
 
@@ -69,9 +69,82 @@ pub fn monodromy(
     monodromy_of(body, orbit, orbit, opts)
 }
 
-/// The monodromy of `orbit`, reported as that of `report` (the same orbit at another
-/// energy: its period gives `λ`).
+/// The rounding of the integrator's sums that [`evaluate`] and
+/// [`evaluate_many`](crate::evaluate_many) use on this CPU: fused (`mul_add`) where the
+/// CPU has FMA in hardware ([`fused_is_fast`](kirchhoff_dynamics::ode::fused_is_fast)),
+/// plain elsewhere. Both drivers choose alike, so they stay bitwise equal.
+pub fn fused_rounding() -> bool {
+    kirchhoff_dynamics::ode::fused_is_fast()
+}
+
+/// [`evaluate`] with the rounding forced (`fused`: `mul_add`, else two roundings), for
+/// tests that compare the code paths; `fused` runs through the C library's `fma` where
+/// the CPU lacks it (slow, same numbers).
+#[doc(hidden)]
+pub fn evaluate_rounded(
+    body: &Body,
+    mode: Mode,
+    ratio: f64,
+    energy: f64,
+    opts: &FloquetOptions,
+    fused: bool,
+) -> Result<FloquetResult, FloquetError> {
+    opts.validate()?;
+    let orbit = PlanarOrbit::new(body, mode, ratio, energy)?;
+    if energy == 1.0 {
+        return monodromy_rounded(body, &orbit, &orbit, opts, fused);
+    }
+    let unit = PlanarOrbit::new(body, mode, ratio, 1.0)?;
+    monodromy_rounded(body, &unit, &orbit, opts, fused)
+}
+
+/// [`monodromy_of`] with the rounding of [`fused_rounding`].
 fn monodromy_of(
+    body: &Body,
+    orbit: &PlanarOrbit,
+    report: &PlanarOrbit,
+    opts: &FloquetOptions,
+) -> Result<FloquetResult, FloquetError> {
+    monodromy_rounded(body, orbit, report, opts, fused_rounding())
+}
+
+/// Dispatch on the rounding: fused in a function compiled with FMA where the CPU has it.
+fn monodromy_rounded(
+    body: &Body,
+    orbit: &PlanarOrbit,
+    report: &PlanarOrbit,
+    opts: &FloquetOptions,
+    fused: bool,
+) -> Result<FloquetResult, FloquetError> {
+    if !fused {
+        return monodromy_with::<Plain>(body, orbit, report, opts);
+    }
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
+        #[allow(unsafe_code)]
+        // SAFETY: `monodromy_fma` needs AVX2 and FMA, which the CPU has (checked above).
+        return unsafe { monodromy_fma(body, orbit, report, opts) };
+    }
+    monodromy_with::<Fused>(body, orbit, report, opts)
+}
+
+/// [`monodromy_with`] `<Fused>` compiled with AVX2 and FMA (each `mul_add` one
+/// instruction).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+fn monodromy_fma(
+    body: &Body,
+    orbit: &PlanarOrbit,
+    report: &PlanarOrbit,
+    opts: &FloquetOptions,
+) -> Result<FloquetResult, FloquetError> {
+    monodromy_with::<Fused>(body, orbit, report, opts)
+}
+
+/// The monodromy of `orbit`, reported as that of `report` (the same orbit at another
+/// energy: its period gives `λ`), the integrator's sums rounded as `F` says.
+#[inline(always)]
+fn monodromy_with<F: Arith>(
     body: &Body,
     orbit: &PlanarOrbit,
     report: &PlanarOrbit,
@@ -101,8 +174,9 @@ fn monodromy_of(
         };
         ode.h_init = acc.h_init;
         ode.max_steps = acc.segment_max_steps()?;
+        let sys = Rounded::<F>(&setup.sys, std::marker::PhantomData);
         let out = Dop853::new(ode)?
-            .integrate_with(&setup.sys, t0, y0, t1, &mut obs)
+            .integrate_with_arith::<F, _, _, 12>(&sys, t0, y0, t1, &mut obs)
             .map_err(|e| acc.fail(e))?;
         acc.end_segment(&out.y, out.t, out.stopped, out.stats, out.h_next);
     }

@@ -2,6 +2,7 @@
 //! Jacobian and the 12-dimensional system (base orbit and fundamental matrix).
 
 use crate::FloquetError;
+use kirchhoff_dynamics::ode::{Arith, Plain};
 use kirchhoff_dynamics::planar::ModeAxes;
 use kirchhoff_dynamics::{Body, DynamicsError};
 
@@ -111,9 +112,11 @@ impl Variational {
     }
 }
 
-impl kirchhoff_dynamics::ode::OdeSystem<12> for Variational {
+impl Variational {
+    /// The right-hand side with the sums of `AΦ` rounded as `F` says (`a·f + b·g` as
+    /// `F::mul_add(a, f, b·g)`); the lanes of [`crate::batch`] do the same per lane.
     #[inline(always)]
-    fn rhs(&self, _t: f64, y: &[f64; 12], dy: &mut [f64; 12]) {
+    pub(crate) fn rhs_with<F: Arith>(&self, y: &[f64; 12], dy: &mut [f64; 12]) {
         // In-plane Kirchhoff equations about j, with s = (e_j × e_k)·e_i and ω = L_j/I_j:
         // Ṗ_i = −s ω P_k, Ṗ_k = s ω P_i, L̇_j = s (1/M_i − 1/M_k) P_i P_k
         // (for j = b, s = 1: the paper's eq. kirchplanar).
@@ -127,9 +130,29 @@ impl kirchhoff_dynamics::ode::OdeSystem<12> for Variational {
         let (a20, a21) = (self.a20 * pi, self.a21 * lj);
         for q in 0..3 {
             let (f0, f1, f2) = (y[3 + q], y[6 + q], y[9 + q]);
-            dy[3 + q] = a01 * f1 + a02 * f2;
-            dy[6 + q] = a10 * f0 + a12 * f2;
-            dy[9 + q] = a20 * f0 + a21 * f1;
+            dy[3 + q] = F::mul_add(a01, f1, a02 * f2);
+            dy[6 + q] = F::mul_add(a10, f0, a12 * f2);
+            dy[9 + q] = F::mul_add(a20, f0, a21 * f1);
         }
+    }
+}
+
+/// [`Variational`] as an ODE system whose sums are rounded as `F` says.
+pub(crate) struct Rounded<'a, F>(
+    pub(crate) &'a Variational,
+    pub(crate) std::marker::PhantomData<F>,
+);
+
+impl<F: Arith> kirchhoff_dynamics::ode::OdeSystem<12> for Rounded<'_, F> {
+    #[inline(always)]
+    fn rhs(&self, _t: f64, y: &[f64; 12], dy: &mut [f64; 12]) {
+        self.0.rhs_with::<F>(y, dy);
+    }
+}
+
+impl kirchhoff_dynamics::ode::OdeSystem<12> for Variational {
+    #[inline(always)]
+    fn rhs(&self, _t: f64, y: &[f64; 12], dy: &mut [f64; 12]) {
+        self.rhs_with::<Plain>(y, dy);
     }
 }
