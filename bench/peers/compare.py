@@ -150,10 +150,12 @@ def build_table(results, rtols):
         rows.append(("**kirchhoff (ours)**", rtol, ref, 1.0, o[0]["max_rel_diff"],
                      f'{o[0]["n_agree_1e-8"]}/{o[0]["n_points"]}', None,
                      f"batched: the {o[0]['n_points']} points in one `evaluate_many` call, "
-                     f"{o[0]['batch_lanes']} SIMD lanes (AVX2 where the CPU has it), time / "
+                     f"{o[0]['batch_lanes']} SIMD lanes (kernel `{o[0].get('batch_kernel', 'avx2')}`, "
+                     f"chosen at run time), time / "
                      f"points (each mode's 10 points in a call of their own: "
                      f"{fmt_time(o[0]['batch_per_point_ns'] * 1e-9)}); results "
-                     f"{'bitwise identical' if identical else 'NOT identical'} to one by one; "
+                     f"{'bitwise identical' if identical else 'NOT identical'} to one by one "
+                     f"(same rounding); "
                      f"median of {len(o_med)} runs, one before each peer (range "
                      f"{fmt_time(min(o_med))}–{fmt_time(max(o_med))}); each peer's ratio is "
                      f"to the run just before it; {o[0]['steps_median']:.0f} steps, "
@@ -237,14 +239,15 @@ RHS_FLOPS_DENSE = 10 + 45 + 45                              # forming A, then A�
 RHS_FLOPS_FIXED = 8 + 6 + 9 * 3                             # 41: written-out product
 
 
-def roofline(bd, run, mach):
+def roofline(bd, run, mach, clock_ghz=None):
     steps = run["steps_median"]
     evals = run["rhs_evals_median"]
     step_flops = N * (STAGE_FLOPS + COMBINE_FLOPS)
     flops = evals * RHS_FLOPS_FIXED + steps * step_flops
     t = run["per_point_ns_median"] * 1e-9
     t_batch = run["many_per_point_ns"] * 1e-9
-    ghz = (mach["mhz"] or 0) / 1e3
+    # the clock measured by the driver (a dependent add chain), else /proc/cpuinfo's
+    ghz = clock_ghz if clock_ghz and clock_ghz == clock_ghz else (mach["mhz"] or 0) / 1e3
     lanes = {"avx512f": 8, "avx2": 4, "sse2": 2}[mach["simd"]]
     # 2 FP pipes per core (an FMA counts 2 flops); scalar = 1 lane
     peak_scalar = ghz * 2 * (2 if mach["fma"] else 1)
@@ -257,8 +260,11 @@ def roofline(bd, run, mach):
         "steps": steps, "evals": evals, "step_flops": step_flops, "flops": flops,
         "t": t, "rate": flops / t * 1e-9 if t else None, "ghz": ghz, "lanes": lanes,
         "t_batch": t_batch, "rate_batch": flops / t_batch * 1e-9 if t_batch else None,
-        # the batched code: 4 lanes of AVX2, no FMA (kept bitwise equal to the scalar path)
+        # 4 lanes of AVX2 without FMA; with FMA (an FMA counts 2 flops)
         "peak_avx2_nofma": ghz * 2 * 4,
+        "peak_avx2_fma": ghz * 2 * 4 * 2,
+        "kernels": run.get("kernels", {}),
+        "batch_kernel": run.get("batch_kernel", "avx2"),
         "peak_scalar": peak_scalar, "peak_simd": peak_simd, "peak_sse2": peak_sse2,
         "t_scalar": flops / (peak_scalar * 1e9) if ghz else None,
         "t_simd": flops / (peak_simd * 1e9) if ghz else None,
@@ -288,22 +294,25 @@ def roofline_md(bd, rf, mach):
         f"(a quarter period, by the reversing symmetries about 0 and τ/4). The step arithmetic is "
         f"{rf['steps'] * rf['step_flops'] / rf['flops']:.0%} of it, the RHS the rest.",
         "",
-        f"**Machine.** {mach['model']}, {g:.2f} GHz (`cpu MHz` of /proc/cpuinfo; no turbo "
-        f"figure is visible in the VM), {mach['simd'].upper()} with"
+        f"**Machine.** {mach['model']}, {g:.2f} GHz measured (a chain of dependent 1-cycle "
+        f"integer adds, the fastest of 300 runs of 1 ms; `cpu MHz` of /proc/cpuinfo says "
+        f"{(mach['mhz'] or 0) / 1e3:.2f}), {mach['simd'].upper()} with"
         f"{'' if mach['fma'] else 'out'} FMA, 2 FP pipes per core. Peak per core: scalar "
         f"{rf['peak_scalar']:.1f} Gflop/s (2 FMA/cycle), {rf['lanes']}-lane SIMD "
-        f"{rf['peak_simd']:.0f} Gflop/s; the default build (`x86-64` target, SSE2 without "
-        f"FMA: 2 lanes × 2 pipes) {rf['peak_sse2']:.1f} Gflop/s.",
+        f"{rf['peak_simd']:.0f} Gflop/s (with FMA: 2 pipes × {rf['lanes']} doubles × 2 flops "
+        f"per cycle); AVX2 without FMA {rf['peak_avx2_nofma']:.1f} Gflop/s.",
         "",
         "| | time per point | Gflop/s | fraction of scalar peak | fraction of SIMD peak |",
         "|---|---|---|---|---|",
         f"| measured, one point per call (median point) | {fmt_time(rf['t'])} | {rf['rate']:.2f} | "
         f"{rf['rate'] / rf['peak_scalar']:.0%} | {rf['rate'] / rf['peak_simd']:.1%} |",
-        f"| measured, batched (4 lanes of AVX2 without FMA: peak "
-        f"{rf['peak_avx2_nofma']:.1f} Gflop/s) | {fmt_time(rf['t_batch'])} | "
-        f"{rf['rate_batch']:.2f} | {rf['rate_batch'] / rf['peak_scalar']:.0%} | "
-        f"{rf['rate_batch'] / rf['peak_simd']:.1%} ({rf['rate_batch'] / rf['peak_avx2_nofma']:.0%} "
-        f"of the 4-lane no-FMA peak) |",
+        *[f"| measured, batched, kernel `{name}` ({k['lanes']} lanes"
+          f"{', fused' if k['fused'] else ''}{', the default here' if name == rf['batch_kernel'] else ''}) | "
+          f"{fmt_time(k['per_point_ns'] * 1e-9)} | {rf['flops'] / k['per_point_ns']:.2f} | "
+          f"{rf['flops'] / k['per_point_ns'] / rf['peak_scalar']:.0%} | "
+          f"{rf['flops'] / k['per_point_ns'] / rf['peak_simd']:.1%} |"
+          if isinstance(k, dict) else f"| kernel `{name}` | {k} | — | — | — |"
+          for name, k in rf["kernels"].items()],
         f"| at scalar peak | {fmt_time(rf['t_scalar'])} | {rf['peak_scalar']:.1f} | 100 % | "
         f"{rf['peak_scalar'] / rf['peak_simd']:.0%} |",
         f"| at SIMD peak | {fmt_time(rf['t_simd'])} | {rf['peak_simd']:.0f} | — | 100 % |",
@@ -452,6 +461,16 @@ def main():
                 targets.append(f"- ≥ {goal}× faster than {tool.split()[0]}: {fmt_ratio(ratio)} "
                                f"at rtol 1e-10{also}: "
                                f"**{'met' if ratio >= goal else 'not met'}**.")
+    if ours10:
+        sp = by.get("SciPy solve_ivp DOP853")
+        targets.append(f"- issue 14: ≤ 0.6 µs per point at rtol 1e-10 batched on one core: "
+                       f"{fmt_time(t10)}: **{'met' if t10 <= 0.6e-6 else 'not met'}**"
+                       + (f"; ≥ 5,000× SciPy: {fmt_ratio(sp[3])}: "
+                          f"**{'met' if sp[3] >= 5000 else 'not met'}**" if sp else "")
+                       + (f"; ≤ 0.9 µs per point on the zone grid: "
+                          f"{fmt_time(zg['many_per_point_ns'] * 1e-9)}: "
+                          f"**{'met' if zg['many_per_point_ns'] <= 900 else 'not met'}**"
+                          if zg else "") + ".")
     section = "\n".join([
         PEER_HEADING,
         "",
@@ -489,7 +508,7 @@ def main():
     ])
     bd = results["ours"][0]["breakdown"]
     rf = roofline(bd, run_of(results["ours"][0], 1e-10) or results["ours"][0]["runs"][0],
-                  mach)
+                  mach, results["ours"][0].get("clock_ghz"))
     roof = roofline_md(bd, rf, mach)
     print(section)
     print()

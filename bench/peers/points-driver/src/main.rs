@@ -23,7 +23,10 @@
 
 use kirchhoff_dynamics::Body;
 use kirchhoff_dynamics::planar::Mode;
-use kirchhoff_floquet::{BatchPoint, FloquetOptions, evaluate, evaluate_batch, evaluate_many};
+use kirchhoff_floquet::{
+    BatchPoint, FloquetOptions, Kernel, Occupancy, evaluate, evaluate_batch, evaluate_many,
+    evaluate_many_kernel, evaluate_many_kernel_in_order,
+};
 use serde_json::{Value, json};
 use std::hint::black_box;
 use std::time::Instant;
@@ -120,6 +123,41 @@ fn zone_grid(body: &Body) -> Vec<Point> {
         }));
     }
     out
+}
+
+/// The core's clock in GHz, measured: a chain of dependent 1-cycle integer adds (8 per
+/// loop iteration, the loop's own decrement and branch run beside them), timed over many
+/// 1 ms runs and the fastest taken (on a shared machine most runs are interrupted).
+#[cfg(target_arch = "x86_64")]
+fn measured_ghz() -> f64 {
+    let n: u64 = 400_000;
+    let mut best = f64::INFINITY;
+    for _ in 0..300 {
+        let t0 = Instant::now();
+        let (mut x, mut k) = (0u64, n);
+        // SAFETY: register-only arithmetic and a local loop.
+        #[allow(unsafe_code)]
+        unsafe {
+            std::arch::asm!(
+                "2:",
+                "add {x}, 1", "add {x}, 1", "add {x}, 1", "add {x}, 1",
+                "add {x}, 1", "add {x}, 1", "add {x}, 1", "add {x}, 1",
+                "dec {k}",
+                "jnz 2b",
+                x = inout(reg) x,
+                k = inout(reg) k,
+                options(nomem, nostack),
+            );
+        }
+        black_box((x, k));
+        best = best.min(t0.elapsed().as_secs_f64());
+    }
+    (8 * n) as f64 / best * 1e-9
+}
+
+#[cfg(not(target_arch = "x86_64"))]
+fn measured_ghz() -> f64 {
+    f64::NAN
 }
 
 mod breakdown;
@@ -241,6 +279,62 @@ fn timing(body: &Body, points: &[Point], rtol: f64, samples: usize) -> Value {
     let all_ns = time_ns(samples, || {
         black_box(evaluate_many(black_box(&all), 1.0, &opts));
     }) / points.len() as f64;
+    // Every lane kernel this CPU runs (kirchhoff_floquet::Kernel), all points in one call,
+    // and the lanes' occupancy: in that call and in calls of the chunk size a sweep uses
+    // on two threads (evaluate_in_phase: n / 128 clamped to 8..=256).
+    let mut kernels = serde_json::Map::new();
+    for kernel in Kernel::ALL {
+        let Some((_, occ)) = evaluate_many_kernel(&all, 1.0, &opts, kernel) else {
+            kernels.insert(kernel.name().into(), json!("not available on this CPU"));
+            continue;
+        };
+        let t = time_ns(samples, || {
+            black_box(evaluate_many_kernel(black_box(&all), 1.0, &opts, kernel));
+        }) / points.len() as f64;
+        let chunk = (points.len() / 128).clamp(8, 256);
+        let chunked = |longest_first: bool| {
+            let (mut steps, mut busy) = (0, 0);
+            for c in all.chunks(chunk) {
+                let (_, o) = if longest_first {
+                    evaluate_many_kernel(c, 1.0, &opts, kernel)
+                } else {
+                    evaluate_many_kernel_in_order(c, 1.0, &opts, kernel)
+                }
+                .expect("available");
+                steps += o.steps;
+                busy += o.busy;
+            }
+            Occupancy {
+                steps,
+                busy,
+                lanes: occ.lanes,
+            }
+        };
+        let (_, in_order) = evaluate_many_kernel_in_order(&all, 1.0, &opts, kernel).unwrap();
+        let t_in_order = time_ns(samples, || {
+            black_box(evaluate_many_kernel_in_order(
+                black_box(&all),
+                1.0,
+                &opts,
+                kernel,
+            ));
+        }) / points.len() as f64;
+        kernels.insert(
+            kernel.name().into(),
+            json!({
+                "per_point_ns": t,
+                "lanes": kernel.lanes(),
+                "fused": kernel.fused(),
+                "occupancy_one_call": occ.fraction(),
+                "occupancy_chunked": chunked(true).fraction(),
+                "in_order_per_point_ns": t_in_order,
+                "in_order_occupancy_one_call": in_order.fraction(),
+                "in_order_occupancy_chunked": chunked(false).fraction(),
+                "chunk": chunk,
+                "lane_steps": occ.steps,
+            }),
+        );
+    }
     let mut by_mode = serde_json::Map::new();
     for mode in Mode::ALL {
         let name = mode.name(body);
@@ -264,7 +358,9 @@ fn timing(body: &Body, points: &[Point], rtol: f64, samples: usize) -> Value {
         "batch_per_point_ns": batch_ns_total / points.len() as f64,
         "many_per_point_ns": all_ns,
         "batch_per_point_ns_by_mode": batch_by_mode,
-        "batch_lanes": kirchhoff_floquet::LANES,
+        "batch_lanes": Kernel::best().lanes(),
+        "batch_kernel": Kernel::best().name(),
+        "kernels": kernels,
         "batch_identical": batch_identical,
         "steps_median": median(&steps),
         "steps_mean": steps.iter().sum::<f64>() / steps.len() as f64,
@@ -284,7 +380,8 @@ fn main() {
     if let Ok(spec) = std::env::var("PEER_POINTS_PROFILE") {
         // Profiling aid (perf, callgrind): PEER_POINTS_PROFILE=PATH:SECONDS loops one path
         // over the points for that long; PATH is `many` (all points in one evaluate_many),
-        // `portable` (the same without AVX2) or `single` (evaluate per point).
+        // `portable` (the same without AVX2), a kernel by name (`avx2`, `avx2-fma`,
+        // `portable-fused`, …) or `single` (evaluate per point).
         let points = if args.zone_grid {
             zone_grid(&body)
         } else {
@@ -310,6 +407,10 @@ fn main() {
                 }
                 "portable" => {
                     black_box(kirchhoff_floquet::evaluate_many_portable(&all, 1.0, &opts));
+                }
+                k if Kernel::ALL.iter().any(|x| x.name() == k) => {
+                    let kernel = *Kernel::ALL.iter().find(|x| x.name() == k).unwrap();
+                    black_box(evaluate_many_kernel(&all, 1.0, &opts, kernel).expect("kernel"));
                 }
                 "single" => {
                     for p in &all {
@@ -348,6 +449,7 @@ fn main() {
         let mut doc = json!({
             "tool": "kirchhoff (ours)",
             "version": env!("CARGO_PKG_VERSION"),
+            "clock_ghz": measured_ghz(),
             "points": if args.zone_grid { "zone grid (sweeps/zones.toml)".to_string() } else { args.points.clone() },
             "runs": runs,
         });
@@ -371,6 +473,11 @@ fn main() {
             r["n_agree_1e-8"],
         );
         println!("  by mode: {}", r["per_point_ns_by_mode"]);
+        println!(
+            "  kernels (best: {}): {}",
+            r["batch_kernel"],
+            serde_json::to_string_pretty(&r["kernels"]).expect("json")
+        );
         println!(
             "  batched ({} lanes): all points in one call {:.0} ns/point, per mode {:.0} \
              ns/point, identical to one by one: {}; by mode {}",
