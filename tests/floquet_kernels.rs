@@ -69,7 +69,10 @@ fn batch<'a>(body: &'a Body, pts: &[(Mode, f64)]) -> Vec<BatchPoint<'a>> {
         .collect()
 }
 
-fn sets() -> Vec<(&'static str, Vec<(Mode, f64)>, f64)> {
+/// A named point set and its tolerance.
+type PointSet = (&'static str, Vec<(Mode, f64)>, f64);
+
+fn sets() -> Vec<PointSet> {
     let body = Body::paper();
     let (grid, rtol) = zone_grid();
     vec![
