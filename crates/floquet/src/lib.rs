@@ -46,6 +46,7 @@ mod error;
 mod mat3;
 mod monodromy;
 mod options;
+pub mod orbit;
 pub mod pure;
 mod result;
 mod symmetry;
