@@ -45,6 +45,8 @@ pub enum Command {
     Poincare(commands::poincare::Args),
     /// Largest Lyapunov exponent of a trajectory (Benettin's method).
     Lyapunov(commands::lyapunov::Args),
+    /// Periodic orbits of the full system: `orbit find` (shooting on a section, multipliers).
+    Orbit(commands::orbit::Args),
     /// The state of a sharded run: shards done, missing, inconsistent; what to resubmit.
     Status(commands::shards::StatusArgs),
     /// Merge a complete sharded run into the single-machine table.
@@ -85,6 +87,7 @@ pub fn main() -> ExitCode {
         Command::Ensemble(a) => commands::ensemble::run(a),
         Command::Poincare(a) => commands::poincare::run(a),
         Command::Lyapunov(a) => commands::lyapunov::run(a),
+        Command::Orbit(a) => commands::orbit::run(a),
         Command::Status(a) => commands::shards::status_run(a),
         Command::Merge(a) => commands::shards::merge_run(a),
         Command::Slurm(a) => commands::slurm::run(a),

@@ -7,6 +7,7 @@ pub mod floquet;
 pub mod ic;
 pub mod integrate;
 pub mod lyapunov;
+pub mod orbit;
 pub mod poincare;
 pub mod pure;
 pub mod shards;
