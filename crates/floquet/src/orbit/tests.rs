@@ -395,3 +395,38 @@ fn a_spurious_root_of_the_unfolded_system_is_an_error_not_an_orbit() {
         Err(e) => panic!("{e}"),
     }
 }
+
+/// Issue 15's question, first case: from the caption initial condition "(a) dark grey"
+/// of the paper's Zone 2 figure (zone2fol, r = 2.3), Newton lands on a periodic orbit
+/// through `P ∥ e_a` with `L` oblique in the `L_b–L_c` plane — not a planar mode (those
+/// have `L ∥` one axis) — elliptic, period 1.2075983283. Checked independently by the
+/// orbit traversed twice (two returns): its pair sum is `s² − 2` of the single one's `s`.
+#[test]
+fn zone_two_caption_guess_finds_an_elliptic_non_planar_orbit() {
+    let body = Body::paper();
+    let section = Section {
+        plane: Plane::coordinate(1, 0.0).unwrap(),
+        direction: Direction::Rising,
+    };
+    let guess = OrbitGuess::state([-5.8736, 0.0, 0.0, 0.0, -1.9872, 2.7]);
+    let once = find_orbit(&body, &guess, &section, &OrbitOptions::default()).unwrap();
+    check_reintegration(&body, &once);
+    assert!((once.period - 1.2075983283).abs() < 1e-8, "{}", once.period);
+    assert_eq!(once.multipliers.stability, OrbitStability::Elliptic);
+    let x = once.x0;
+    assert!(x[1].abs() < 1e-12 && x[2].abs() < 1e-12, "P ∥ e_a: {x:?}");
+    assert!(x[4].abs() > 1.0 && x[5].abs() > 1.0, "L oblique: {x:?}");
+    let twice = find_orbit(
+        &body,
+        &guess,
+        &section,
+        &OrbitOptions {
+            returns: 2,
+            ..OrbitOptions::default()
+        },
+    )
+    .unwrap();
+    assert!((twice.period - 2.0 * once.period).abs() < 1e-10 * twice.period);
+    let s = once.multipliers.pair_sum;
+    assert!((twice.multipliers.pair_sum - (s * s - 2.0)).abs() < 1e-9);
+}
