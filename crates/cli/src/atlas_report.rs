@@ -147,14 +147,11 @@ pub fn atlas_report(
             summary.warnings.len() - MAX_WARNINGS
         ));
     }
-    report.section("Warnings").warnings(&warnings);
-    report
-        .section("Spec")
-        .pre(&spec.path.display().to_string(), &spec.text);
-    let keys: Vec<(String, String)> = meta.iter().filter(|(k, _)| k != "spec").cloned().collect();
-    report
-        .section("Provenance")
-        .paragraph("The key/value metadata of every table of this run.")
-        .key_values(&keys);
+    report.run_sections(
+        &warnings,
+        &spec.path.display().to_string(),
+        &spec.text,
+        meta,
+    );
     report
 }

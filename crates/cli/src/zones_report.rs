@@ -95,14 +95,11 @@ pub fn zones_report(
         .digits("check_above", 3),
     );
     let warnings: Vec<String> = map.warnings.iter().map(|w| w.to_string()).collect();
-    report.section("Warnings").warnings(&warnings);
-    report
-        .section("Spec")
-        .pre(&spec.path.display().to_string(), &spec.text);
-    let keys: Vec<(String, String)> = meta.iter().filter(|(k, _)| k != "spec").cloned().collect();
-    report
-        .section("Provenance")
-        .paragraph("The key/value metadata of every table of this run.")
-        .key_values(&keys);
+    report.run_sections(
+        &warnings,
+        &spec.path.display().to_string(),
+        &spec.text,
+        meta,
+    );
     report
 }

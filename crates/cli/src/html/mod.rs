@@ -154,6 +154,25 @@ impl Report {
         self.sections.last_mut().expect("just pushed")
     }
 
+    /// The closing sections every run's report has: its warnings, its spec (`path`,
+    /// `text`) and the tables' provenance `meta` (its `spec` entry is the spec section).
+    pub fn run_sections(
+        &mut self,
+        warnings: &[String],
+        path: &str,
+        text: &str,
+        meta: &[(String, String)],
+    ) -> &mut Self {
+        self.section("Warnings").warnings(warnings);
+        self.section("Spec").pre(path, text);
+        let keys: Vec<(String, String)> =
+            meta.iter().filter(|(k, _)| k != "spec").cloned().collect();
+        self.section("Provenance")
+            .paragraph("The key/value metadata of every table of this run.")
+            .key_values(&keys);
+        self
+    }
+
     /// The sections so far.
     pub fn sections(&self) -> &[Section] {
         &self.sections
