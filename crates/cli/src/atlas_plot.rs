@@ -33,7 +33,8 @@ pub struct FamilyFigure<'a> {
     pub p0: f64,
 }
 
-/// Colours of the six modes by name (tumbling blues, fluttering reds, as the zone figure).
+/// Colours of the six modes by name, shared by the zone and atlas figures: tumbling in
+/// blues, fluttering in reds, darkest about the first axis.
 pub fn mode_color(name: &str) -> RGBColor {
     match name.as_bytes() {
         [b'T', b'_', b'a'] => RGBColor(8, 48, 107),

@@ -6,7 +6,7 @@
 use crate::plot::{FONT, Figure};
 use anyhow::{Result, anyhow};
 use kirchhoff_dynamics::Body;
-use kirchhoff_dynamics::planar::{Family, Mode};
+use kirchhoff_dynamics::planar::Mode;
 use kirchhoff_sweep::evaluate::RowStatus;
 use kirchhoff_sweep::zones::{BoundaryKind, ZoneMap};
 use plotters::coord::Shift;
@@ -22,17 +22,6 @@ impl<'a> ZoneFigure<'a> {
     /// A figure of `map` for `body`.
     pub fn new(map: &'a ZoneMap, body: &'a Body) -> Self {
         Self { map, body }
-    }
-}
-
-fn mode_color(m: Mode) -> RGBColor {
-    match (m.family, m.axis) {
-        (Family::Tumble, 0) => RGBColor(8, 48, 107),
-        (Family::Tumble, 1) => RGBColor(33, 113, 181),
-        (Family::Tumble, _) => RGBColor(107, 174, 214),
-        (Family::Flutter, 0) => RGBColor(103, 0, 13),
-        (Family::Flutter, 1) => RGBColor(203, 24, 29),
-        (Family::Flutter, _) => RGBColor(251, 106, 74),
     }
 }
 
@@ -133,7 +122,7 @@ impl Figure for ZoneFigure<'_> {
                 })
                 .collect();
             pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-            let c = mode_color(m);
+            let c = crate::atlas_plot::mode_color(m.label(self.body));
             chart
                 .draw_series(LineSeries::new(pts, c.stroke_width(2)))
                 .map_err(e)?
