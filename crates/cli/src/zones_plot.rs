@@ -7,7 +7,6 @@ use crate::plot::{FONT, Figure};
 use anyhow::{Result, anyhow};
 use kirchhoff_dynamics::Body;
 use kirchhoff_dynamics::planar::Mode;
-use kirchhoff_sweep::evaluate::RowStatus;
 use kirchhoff_sweep::zones::{BoundaryKind, ZoneMap};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -35,7 +34,7 @@ impl Figure for ZoneFigure<'_> {
         let map = self.map;
         let r_max = map.zones.iter().map(|z| z.r_hi).fold(0.0f64, f64::max);
         let lam_max = map
-            .rows
+            .samples
             .iter()
             .filter_map(|r| r.lambda)
             .filter(|l| l.is_finite())
@@ -107,14 +106,14 @@ impl Figure for ZoneFigure<'_> {
                 .map_err(e)?;
         }
         // λ of each mode
-        let mut modes: Vec<Mode> = map.rows.iter().map(|r| r.mode).collect();
+        let mut modes: Vec<Mode> = map.samples.iter().map(|r| r.mode).collect();
         modes.sort();
         modes.dedup();
         for m in modes {
             let mut pts: Vec<(f64, f64)> = map
-                .rows
+                .samples
                 .iter()
-                .filter(|r| r.mode == m && r.status == RowStatus::Ok)
+                .filter(|r| r.mode == m && r.ok)
                 .filter_map(|r| {
                     r.lambda
                         .filter(|l| l.is_finite())

@@ -36,7 +36,7 @@ pub fn zones_report(
          {:.4}), I = ({:.4}, {:.4}, {:.4})",
         map.zones.len() - n_zones,
         map.boundaries.len(),
-        map.rows.len(),
+        map.samples.len(),
         m[0],
         m[1],
         m[2],

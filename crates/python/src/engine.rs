@@ -12,7 +12,7 @@ use kirchhoff_sweep::plan::{Plan, Point};
 use kirchhoff_sweep::provenance::plan_metadata;
 use kirchhoff_sweep::schema::{boundaries_table, rows_table, zones_table};
 use kirchhoff_sweep::spec::SpecFile;
-use kirchhoff_sweep::zones::{check_zone_plan, zone_map_with};
+use kirchhoff_sweep::zones::{check_zone_plan, zone_map_streaming};
 use kirchhoff_sweep::{Progress, SweepError, paper};
 use pyo3::prelude::*;
 use std::path::PathBuf;
@@ -236,14 +236,25 @@ pub fn zones(
         }
     };
     let (stability, boundaries, zones, warnings) = run(py, threads, |stop| {
-        let map = zone_map_with(&plan, min_width, stop)?;
         let ms = plan.bodies[0].body.solid_mass();
         let mut meta = plan_metadata(&spec, &plan);
         meta.push(min_width.metadata());
+        // the rows become record batches as they are computed (the batches of
+        // `kirchhoff zones`' streamed stability.parquet)
+        let mut schema = rows_table(&[]).arrow_schema(&meta);
+        let mut batches = vec![];
+        let map = zone_map_streaming(&plan, min_width, stop, |rows| {
+            let t = rows_table(&rows);
+            if batches.is_empty() {
+                schema = t.arrow_schema(&meta);
+            }
+            batches.push(record_batch(t, &schema)?);
+            Ok(())
+        })?;
         let table = |t| PyTable::from_table(t, &meta);
         let warnings = map.warnings.iter().map(ToString::to_string).collect();
         Ok((
-            table(rows_table(&map.rows))?,
+            PyTable::new(schema, batches),
             table(boundaries_table(&map, ms))?,
             table(zones_table(&map, ms))?,
             warnings,

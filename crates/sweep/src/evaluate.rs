@@ -255,6 +255,42 @@ pub fn evaluate_in_phase(
     rows
 }
 
+/// Points per batch: memory stays flat as the grid grows, and batch n is written while
+/// batch n + 1 is computed.
+pub const BATCH: usize = 8_192;
+
+/// Evaluates the points of `chunks` batch by batch on the current pool (inside a phase
+/// the caller began) and hands each batch's rows, in order, to `consume`, which runs as
+/// work items of the same pool while the next batch is evaluated (`rayon::join`): no
+/// thread beside the workers competes with them for the cores, whichever part finishes
+/// first helps with the other, and at most two batches are alive (the one consumed, the
+/// one computed), so memory stays flat. A batch cut short by an interruption is not
+/// consumed ([`SweepError::Interrupted`]); the first error of `consume` stops the run.
+pub fn evaluate_batches(
+    plan: &Plan,
+    chunks: impl Iterator<Item = Vec<Point>>,
+    progress: &dyn Progress,
+    mut consume: impl FnMut(Vec<Row>) -> Result<(), SweepError> + Send,
+) -> Result<(), SweepError> {
+    let mut pending: Option<Vec<Row>> = None;
+    for chunk in chunks {
+        if chunk.is_empty() {
+            continue;
+        }
+        let previous = pending.take();
+        let (consumed, rows) = rayon::join(
+            || previous.map_or(Ok(()), &mut consume),
+            || evaluate_in_phase(plan, &chunk, plan.rtol, progress),
+        );
+        consumed?;
+        if progress.cancelled() {
+            return Err(SweepError::Interrupted);
+        }
+        pending = Some(rows);
+    }
+    pending.map_or(Ok(()), consume)
+}
+
 /// Runs `f` on a rayon pool of `threads` threads (0 = all cores).
 pub fn with_threads<T: Send>(
     threads: usize,

@@ -1,5 +1,5 @@
 //! The sizes a run can honour: every result the tool holds in memory before writing it
-//! (a sampled trajectory, the rows of a zone map, an ensemble, a pure-mode range) is
+//! (a sampled trajectory, the samples of a zone map, an ensemble, a pure-mode range) is
 //! checked against [`MEMORY_BUDGET`] up front, so an input that is too large is refused
 //! with the memory it would need instead of aborting in an allocation.
 //!
@@ -28,9 +28,10 @@ pub const BODY_FRAME_SAMPLE_BYTES: u64 = 640;
 /// overlay figure; measured ≈ 700).
 pub const ENSEMBLE_SAMPLE_BYTES: u64 = 768;
 
-/// Bytes per point of a zone map (every row is kept for the boundary search and the
-/// tables; measured ≈ 800).
-pub const ZONE_POINT_BYTES: u64 = 1024;
+/// Bytes per point of a zone map (the rows are streamed to the table; one 64-byte
+/// `zones::Sample` per point is kept for the boundary search and the figure; measured
+/// ≈ 90 between 0.72 and 3.0 million points, 108 and 314 MB peak).
+pub const ZONE_POINT_BYTES: u64 = 128;
 
 /// Bytes per row of a pure-mode range (eigenvalues of both forms; measured ≈ 470).
 pub const PURE_ROW_BYTES: u64 = 512;

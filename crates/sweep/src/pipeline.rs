@@ -3,17 +3,15 @@
 //! flat however large the grid, the table is written as it is computed, and every core
 //! computes.
 
-use crate::error::{Result, SweepError};
-use crate::evaluate::{Row, evaluate_in_phase, with_threads};
-use crate::plan::Plan;
+use crate::error::Result;
+use crate::evaluate::{Row, with_threads};
+use crate::plan::{Plan, Point};
 use crate::progress::Progress;
 use crate::schema::rows_table;
 use crate::table::ParquetSink;
 use std::path::Path;
 
-/// Points per batch: memory stays flat as the grid grows, and batch n is written while
-/// batch n + 1 is computed.
-pub const BATCH: usize = 8_192;
+pub use crate::evaluate::{BATCH, evaluate_batches};
 
 /// Evaluates every point of `plan` on a pool of `threads` threads (0 = all cores) and
 /// writes the stability table to `path` (temporary file, renamed when complete) with
@@ -41,54 +39,25 @@ pub fn run_sweep_range(
 ) -> Result<usize> {
     let total = range.len();
     with_threads(threads, || -> Result<usize> {
-        // Batch n is tabulated and encoded as work items of the same pool that evaluates
-        // batch n + 1 (`rayon::join`): no thread beside the workers competes with them for
-        // the cores, and whichever part finishes first helps with the other. At most two
-        // batches are alive (the one written, the one computed): memory stays flat.
         let mut sink: Option<ParquetSink> = None;
-        let mut written: Option<Vec<Row>> = None;
         progress.begin(total as u64, "sweep");
-        let mut interrupted = false;
-        let mut result: Result<()> = Ok(());
-        for chunk in plan.point_chunks(BATCH) {
-            let (first, last) = match (chunk.first(), chunk.last()) {
-                (Some(a), Some(b)) => (a.index, b.index),
-                _ => continue,
-            };
-            if last < range.start {
-                continue;
-            }
-            if first >= range.end {
-                break;
-            }
-            let chunk: Vec<_> = chunk
-                .into_iter()
-                .filter(|p| range.contains(&p.index))
-                .collect();
-            let previous = written.take();
-            let (wrote, rows) = rayon::join(
-                || write_rows(&mut sink, previous, path, meta),
-                || evaluate_in_phase(plan, &chunk, plan.rtol, progress),
-            );
-            if let Err(e) = wrote {
-                result = Err(e);
-                break;
-            }
-            // (a batch cut short is not written: its rows are unevaluated)
-            if progress.cancelled() {
-                interrupted = true;
-                break;
-            }
-            written = Some(rows);
-        }
+        let (lo, hi) = (range.start, range.end);
+        let chunks = plan
+            .point_chunks(BATCH)
+            .skip_while(move |c| c.last().is_some_and(|p| p.index < lo))
+            .take_while(move |c| c.first().is_some_and(|p| p.index < hi))
+            .map(move |c| -> Vec<Point> {
+                c.into_iter()
+                    .filter(|p| (lo..hi).contains(&p.index))
+                    .collect()
+            });
+        let done = evaluate_batches(plan, chunks, progress, |rows| {
+            write_rows(&mut sink, rows, path, meta)
+        });
         progress.end();
-        if interrupted {
-            // the partial table is only in the caller's staging folder or a temporary
-            // file; it is not returned as a result
-            return Err(SweepError::Interrupted);
-        }
-        result?;
-        write_rows(&mut sink, written.take(), path, meta)?;
+        // (an interrupted table is only in the caller's staging folder or a temporary
+        // file; it is not returned as a result)
+        done?;
         match sink {
             Some(s) => s.finish(),
             // no rows (an empty shard): the table with its columns and no rows
@@ -97,17 +66,14 @@ pub fn run_sweep_range(
     })?
 }
 
-/// Tabulates `rows` (if any) and appends them to the table, starting it on the first
+/// Tabulates `rows` and appends them to the table, starting it on the first
 /// batch; the columns are encoded in parallel on the current pool.
-fn write_rows(
+pub fn write_rows(
     sink: &mut Option<ParquetSink>,
-    rows: Option<Vec<Row>>,
+    rows: Vec<Row>,
     path: &Path,
     meta: &[(String, String)],
 ) -> Result<()> {
-    let Some(rows) = rows else {
-        return Ok(());
-    };
     let t = rows_table(&rows);
     drop(rows);
     match sink {

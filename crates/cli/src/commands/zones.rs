@@ -8,11 +8,13 @@ use anyhow::Result;
 use kirchhoff_sweep::evaluate::{check_threads, with_threads};
 use kirchhoff_sweep::output::OutputPlan;
 use kirchhoff_sweep::paper;
+use kirchhoff_sweep::pipeline::write_rows;
 use kirchhoff_sweep::plan::Plan;
 use kirchhoff_sweep::provenance::plan_metadata;
 use kirchhoff_sweep::schema::{boundaries_table, rows_table, zones_table};
 use kirchhoff_sweep::spec::SpecFile;
-use kirchhoff_sweep::zones::{ZoneMap, check_zone_plan, zone_map_with};
+use kirchhoff_sweep::table::ParquetSink;
+use kirchhoff_sweep::zones::{ZoneMap, check_zone_plan, zone_map_streaming};
 use std::path::PathBuf;
 
 /// Arguments of `kirchhoff zones`.
@@ -88,42 +90,43 @@ pub fn run(args: Args) -> Result<()> {
     };
     let set = crate::args::open_outputs(outputs)?;
     let started = std::time::Instant::now();
-    let map = with_threads(args.threads.threads, || {
-        zone_map_with(&plan, min_width, &Bar::new())
-    })??;
-    for w in &map.warnings {
-        eprintln!("warning: {w}");
-    }
-    let map_secs = started.elapsed().as_secs_f64();
     let ms = plan.bodies[0].body.solid_mass();
     let mut meta = plan_metadata(&spec, &plan);
     meta.push(min_width.metadata());
     meta.push(set.metadata());
-    // the large sweep table is written alongside the small tables and the figures
-    let (sweep, rest) = with_threads(args.threads.threads, || {
-        rayon::join(
-            || set.write_table(h_sweep, &rows_table(&map.rows), &meta),
-            || -> Result<()> {
-                set.write_table(h_bounds, &boundaries_table(&map, ms), &meta)?;
-                set.write_table(h_zones, &zones_table(&map, ms), &meta)?;
-                let body = &plan.bodies[0].body;
-                let fig = crate::zones_plot::ZoneFigure::new(&map, body);
-                let inline = match h_figs {
-                    Some((svg, png)) => {
-                        crate::plot::render(&set, svg, FIGURE_SIZE, &fig)?;
-                        crate::plot::render(&set, png, FIGURE_SIZE, &fig)?;
-                        Some(Svg::render(FIGURE_SIZE, &fig)?)
-                    }
-                    None => None,
-                };
-                let report = zones_report(&map, body, &spec, &meta, inline);
-                set.write_file(h_report, report.to_html().as_bytes())?;
-                Ok(())
-            },
-        )
-    })?;
-    sweep?;
-    rest?;
+    // the large sweep table is streamed to its staged file as it is computed (two batches
+    // of rows in memory at a time), the zone finder keeping one small sample per point
+    let mut sink = None;
+    let staged = set.staged(h_sweep);
+    let map = with_threads(args.threads.threads, || {
+        zone_map_streaming(&plan, min_width, &Bar::new(), |rows| {
+            write_rows(&mut sink, rows, staged, &meta)
+        })
+    })?
+    .map_err(|e| set.write_error(h_sweep, e))?;
+    let rows = match sink {
+        Some(s) => s.finish(),
+        None => ParquetSink::create(staged, &rows_table(&[]), &meta).and_then(|s| s.finish()),
+    }
+    .map_err(|e| set.write_error(h_sweep, e))?;
+    for w in &map.warnings {
+        eprintln!("warning: {w}");
+    }
+    let map_secs = started.elapsed().as_secs_f64();
+    set.write_table(h_bounds, &boundaries_table(&map, ms), &meta)?;
+    set.write_table(h_zones, &zones_table(&map, ms), &meta)?;
+    let body = &plan.bodies[0].body;
+    let fig = crate::zones_plot::ZoneFigure::new(&map, body);
+    let inline = match h_figs {
+        Some((svg, png)) => {
+            crate::plot::render(&set, svg, FIGURE_SIZE, &fig)?;
+            crate::plot::render(&set, png, FIGURE_SIZE, &fig)?;
+            Some(Svg::render(FIGURE_SIZE, &fig)?)
+        }
+        None => None,
+    };
+    let report = zones_report(&map, body, &spec, &meta, inline);
+    set.write_file(h_report, report.to_html().as_bytes())?;
     crate::args::commit_outputs(set)?;
     print_zones(&map, ms);
     let n_zones = map.zones.iter().filter(|z| !z.window).count();
@@ -134,7 +137,7 @@ pub fn run(args: Args) -> Result<()> {
         n_zones,
         n_windows,
         map.boundaries.len(),
-        map.rows.len(),
+        rows,
         started.elapsed().as_secs_f64(),
         map_secs,
         started.elapsed().as_secs_f64() - map_secs,

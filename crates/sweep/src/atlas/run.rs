@@ -142,7 +142,7 @@ pub fn compute_body(
     let body = plan.body(index).map_err(SweepError::Usage)?;
     let map = match zone_map_with(&plan.body_plan(&body), plan.rule, &Quiet(progress)) {
         Ok(mut m) => {
-            m.rows = Vec::new();
+            m.samples = Vec::new();
             Ok(m)
         }
         Err(SweepError::Interrupted) => return Err(SweepError::Interrupted),

@@ -123,7 +123,7 @@ pub fn atlas_boundaries_table(out: &[BodyOutcome]) -> Table {
 /// A table's columns with no rows.
 fn empty(f: impl Fn(&ZoneMap, Option<f64>) -> Table) -> Table {
     let map = ZoneMap {
-        rows: vec![],
+        samples: vec![],
         boundaries: vec![],
         zones: vec![],
         warnings: vec![],

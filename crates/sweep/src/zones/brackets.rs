@@ -1,14 +1,14 @@
 //! Brackets of stability changes from a mode's sorted samples, including windows that
 //! open and close between two samples (found at local extrema of `Tr C` near a level).
 
-use crate::evaluate::Row;
+use super::Sample;
 use kirchhoff_dynamics::Body;
 use kirchhoff_dynamics::planar::Mode;
 use kirchhoff_floquet::FloquetOptions;
 use kirchhoff_floquet::boundary::trace_minus;
 
 /// `Tr C − level` of a row (±inf for an overflowed trace, whose sign is still right).
-fn excess(row: &Row, level: f64) -> f64 {
+fn excess(row: &Sample, level: f64) -> f64 {
     row.trace.map_or(f64::NAN, |t| t - level)
 }
 
@@ -105,7 +105,7 @@ fn extreme(
 pub(super) fn brackets(
     body: &Body,
     mode: Mode,
-    rows: &[&Row],
+    rows: &[&Sample],
     opts: &FloquetOptions,
 ) -> Vec<(f64, f64, f64)> {
     let mut out = vec![];

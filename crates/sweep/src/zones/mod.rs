@@ -12,7 +12,7 @@
 //! zones with the characters of §3.3 and §5 (tested).
 
 use crate::error::Num;
-use crate::evaluate::{Row, RowStatus, evaluate_all};
+use crate::evaluate::{Row, RowStatus};
 
 mod brackets;
 mod numbering;
@@ -173,11 +173,43 @@ impl From<f64> for WindowRule {
     }
 }
 
+/// What the zone finder keeps of one sweep row: all the bracket search and the figure
+/// need (the rows themselves, ≈ 0.9 kB each, go to a sink as they are computed:
+/// [`zone_map_streaming`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sample {
+    /// The mode.
+    pub mode: Mode,
+    /// `r = P·P/E`.
+    pub ratio: f64,
+    /// Whether the point was evaluated ([`RowStatus::Ok`]).
+    pub ok: bool,
+    /// `Tr C`.
+    pub trace: Option<f64>,
+    /// The uncertainty of `Tr C`.
+    pub trace_tol: Option<f64>,
+    /// `λ = μ/τ`.
+    pub lambda: Option<f64>,
+}
+
+impl From<&Row> for Sample {
+    fn from(r: &Row) -> Self {
+        Sample {
+            mode: r.mode,
+            ratio: r.ratio,
+            ok: r.status == RowStatus::Ok,
+            trace: r.trace,
+            trace_tol: r.trace_tol,
+            lambda: r.lambda,
+        }
+    }
+}
+
 /// Everything `kirchhoff zones` computes.
 #[derive(Clone, Debug)]
 pub struct ZoneMap {
-    /// The sweep rows.
-    pub rows: Vec<Row>,
+    /// The sweep's samples, in the rows' order.
+    pub samples: Vec<Sample>,
     /// All boundaries, sorted by `r` then mode.
     pub boundaries: Vec<Boundary>,
     /// Zones and windows in order of `r`.
@@ -186,8 +218,8 @@ pub struct ZoneMap {
     pub warnings: Vec<Warning>,
 }
 
-/// Checks that the zone map of `plan` fits the memory budget (every point's row is kept,
-/// [`crate::limits::ZONE_POINT_BYTES`] each), counting its points without expanding the
+/// Checks that the zone map of `plan` fits the memory budget (every point's [`Sample`] is
+/// kept, budgeted at [`crate::limits::ZONE_POINT_BYTES`] each), counting its points without expanding the
 /// grid; the error is located at the ratio grid's key.
 pub fn check_size(plan: &Plan) -> Result<(), crate::spec::KeyError> {
     let per_mode = match &plan.ratio {
@@ -278,17 +310,44 @@ pub fn zone_map(plan: &Plan, rule: impl Into<WindowRule>) -> crate::Result<ZoneM
 }
 
 /// Computes the zone map of the plan's single body, reporting the sweep and the root
-/// finding as two phases (`sweep`, `boundaries`) to `progress`.
+/// finding as two phases (`sweep`, `boundaries`) to `progress`; the sweep rows are
+/// dropped as they are computed.
 pub fn zone_map_with(
     plan: &Plan,
     rule: impl Into<WindowRule>,
     progress: &dyn Progress,
 ) -> crate::Result<ZoneMap> {
+    zone_map_streaming(plan, rule, progress, |_| Ok(()))
+}
+
+/// As [`zone_map_with`], handing the sweep rows to `on_rows` batch by batch in input
+/// order ([`crate::evaluate::evaluate_batches`]: batches of
+/// [`crate::evaluate::BATCH`] points, consumed while the next is computed), so that
+/// memory holds two batches of rows and one [`Sample`] per point however large the grid.
+/// The zone map does not depend on the batching (every point's numbers are
+/// independent of the batch it is evaluated in).
+pub fn zone_map_streaming(
+    plan: &Plan,
+    rule: impl Into<WindowRule>,
+    progress: &dyn Progress,
+    mut on_rows: impl FnMut(Vec<Row>) -> crate::Result<()> + Send,
+) -> crate::Result<ZoneMap> {
     check_size(plan)?;
     let bp = &plan.bodies[0];
     let body = &bp.body;
-    let points = plan.points();
-    let rows = evaluate_all(plan, &points, plan.rtol, "sweep", progress);
+    let mut samples: Vec<Sample> = Vec::with_capacity(plan.point_count());
+    progress.begin(plan.point_count() as u64, "sweep");
+    let swept = crate::evaluate::evaluate_batches(
+        plan,
+        plan.point_chunks(crate::evaluate::BATCH),
+        progress,
+        |rows| {
+            samples.extend(rows.iter().map(Sample::from));
+            on_rows(rows)
+        },
+    );
+    progress.end();
+    swept?;
     crate::progress::check(progress)?;
     let bopts = FloquetOptions::with_rtol(plan.boundary_rtol);
     // stability crossings per mode
@@ -297,10 +356,7 @@ pub fn zone_map_with(
         .modes
         .par_iter()
         .flat_map_iter(|&m| {
-            let mut mr: Vec<&Row> = rows
-                .iter()
-                .filter(|r| r.mode == m && r.status == RowStatus::Ok)
-                .collect();
+            let mut mr: Vec<&Sample> = samples.iter().filter(|r| r.mode == m && r.ok).collect();
             mr.sort_by(|a, b| a.ratio.total_cmp(&b.ratio));
             brackets(body, m, &mr, &bopts)
                 .into_iter()
@@ -402,7 +458,7 @@ pub fn zone_map_with(
     boundaries.sort_by(|a, b| a.r.total_cmp(&b.r).then(a.mode_name.cmp(b.mode_name)));
     let zones = number_zones(plan, body, &bp.modes, &boundaries, rule.into());
     Ok(ZoneMap {
-        rows,
+        samples,
         boundaries,
         zones,
         warnings,
