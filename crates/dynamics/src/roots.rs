@@ -19,61 +19,152 @@ pub struct Root {
 /// returned as is.
 pub fn brent<E>(
     mut f: impl FnMut(f64) -> Result<f64, E>,
-    mut a: f64,
-    mut fa: f64,
-    mut b: f64,
-    mut fb: f64,
+    a: f64,
+    fa: f64,
+    b: f64,
+    fb: f64,
     tol: f64,
 ) -> Result<Root, E> {
-    let done = |x: f64, bracket: f64, evaluations: u32| {
-        Ok(Root {
+    let mut s = Brent::new(a, fa, b, fb, tol);
+    loop {
+        match s.next() {
+            BrentStep::Evaluate(x) => s.tell(f(x)?),
+            BrentStep::Done(root) => return Ok(root),
+        }
+    }
+}
+
+/// What [`Brent::next`] asks for.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum BrentStep {
+    /// Evaluate `f` here and pass the value to [`Brent::tell`].
+    Evaluate(f64),
+    /// The search has ended.
+    Done(Root),
+}
+
+/// [`brent`] as a state machine that asks for one value of `f` at a time, so that many
+/// searches can advance together and have their points evaluated in one batch (SIMD
+/// lanes); the iterates are bitwise those of [`brent`] (which runs on it).
+#[derive(Clone, Debug)]
+pub struct Brent {
+    a: f64,
+    fa: f64,
+    b: f64,
+    fb: f64,
+    c: f64,
+    fc: f64,
+    d: f64,
+    e: f64,
+    tol: f64,
+    evaluations: u32,
+    /// Set once the search has ended.
+    done: Option<Root>,
+    /// Whether the last point asked for awaits its value.
+    waiting: bool,
+}
+
+impl Brent {
+    /// A search in `[a, b]` with `fa = f(a)`, `fb = f(b)` of opposite signs (or one of them
+    /// zero), to a bracket of `4 ε |x| + tol`.
+    pub fn new(a: f64, fa: f64, b: f64, fb: f64, tol: f64) -> Self {
+        let root = |x| Root {
+            x,
+            bracket: 0.0,
+            evaluations: 0,
+        };
+        let done = if fb == 0.0 {
+            Some(root(b))
+        } else if fa == 0.0 {
+            Some(root(a))
+        } else {
+            None
+        };
+        Brent {
+            a,
+            fa,
+            b,
+            fb,
+            c: b,
+            fc: fb,
+            d: b - a,
+            e: b - a,
+            tol,
+            evaluations: 0,
+            done,
+            waiting: false,
+        }
+    }
+
+    /// The next point to evaluate, or the root (at most 200 evaluations: then the last
+    /// iterate). Calling it again before [`Brent::tell`] asks for the same point.
+    pub fn next(&mut self) -> BrentStep {
+        if let Some(r) = self.done {
+            return BrentStep::Done(r);
+        }
+        if self.waiting {
+            return BrentStep::Evaluate(self.b);
+        }
+        let done = |x: f64, bracket: f64, evaluations: u32| Root {
             x,
             bracket,
             evaluations,
-        })
-    };
-    if fb == 0.0 {
-        return done(b, 0.0, 0);
-    }
-    if fa == 0.0 {
-        return done(a, 0.0, 0);
-    }
-    let (mut c, mut fc) = (b, fb);
-    let (mut d, mut e) = (b - a, b - a);
-    let mut evaluations = 0;
-    for _ in 0..200 {
-        if (fb > 0.0) == (fc > 0.0) {
-            c = a;
-            fc = fa;
-            d = b - a;
-            e = d;
+        };
+        if self.evaluations >= 200 {
+            let r = done(self.b, (self.c - self.b).abs(), self.evaluations);
+            self.done = Some(r);
+            return BrentStep::Done(r);
+        }
+        let Brent {
+            a,
+            fa,
+            b,
+            fb,
+            c,
+            fc,
+            d,
+            e,
+            tol,
+            evaluations,
+            ..
+        } = self;
+        let (tol, evaluations) = (*tol, *evaluations);
+        if (*fb > 0.0) == (*fc > 0.0) {
+            *c = *a;
+            *fc = *fa;
+            *d = *b - *a;
+            *e = *d;
         }
         if fc.abs() < fb.abs() {
-            a = b;
-            b = c;
-            c = a;
-            fa = fb;
-            fb = fc;
-            fc = fa;
+            *a = *b;
+            *b = *c;
+            *c = *a;
+            *fa = *fb;
+            *fb = *fc;
+            *fc = *fa;
         }
         let tol1 = 2.0 * f64::EPSILON * b.abs() + 0.5 * tol;
-        let xm = 0.5 * (c - b);
-        if fb == 0.0 {
-            return done(b, 0.0, evaluations);
+        let xm = 0.5 * (*c - *b);
+        if *fb == 0.0 {
+            let r = done(*b, 0.0, evaluations);
+            self.done = Some(r);
+            return BrentStep::Done(r);
         }
         if xm.abs() <= tol1 {
-            return done(b, (c - b).abs(), evaluations);
+            let r = done(*b, (*c - *b).abs(), evaluations);
+            self.done = Some(r);
+            return BrentStep::Done(r);
         }
         if e.abs() >= tol1 && fa.abs() > fb.abs() {
-            let s = fb / fa;
+            let s = *fb / *fa;
             let (mut p, mut q);
-            if a == c {
+            if *a == *c {
                 p = 2.0 * xm * s;
                 q = 1.0 - s;
             } else {
-                let qq = fa / fc;
-                let r = fb / fc;
-                p = s * (2.0 * xm * qq * (qq - r) - (b - a) * (r - 1.0));
+                let qq = *fa / *fc;
+                let r = *fb / *fc;
+                p = s * (2.0 * xm * qq * (qq - r) - (*b - *a) * (r - 1.0));
                 q = (qq - 1.0) * (r - 1.0) * (s - 1.0);
             }
             if p > 0.0 {
@@ -81,28 +172,35 @@ pub fn brent<E>(
             } else {
                 p = -p;
             }
-            if 2.0 * p < (3.0 * xm * q - (tol1 * q).abs()).min((e * q).abs()) {
-                e = d;
-                d = p / q;
+            if 2.0 * p < (3.0 * xm * q - (tol1 * q).abs()).min((*e * q).abs()) {
+                *e = *d;
+                *d = p / q;
             } else {
-                d = xm;
-                e = d;
+                *d = xm;
+                *e = *d;
             }
         } else {
-            d = xm;
-            e = d;
+            *d = xm;
+            *e = *d;
         }
-        a = b;
-        fa = fb;
-        b += if d.abs() > tol1 {
-            d
+        *a = *b;
+        *fa = *fb;
+        *b += if d.abs() > tol1 {
+            *d
         } else {
             tol1.max(f64::MIN_POSITIVE).copysign(xm)
         };
-        fb = f(b)?;
-        evaluations += 1;
+        self.waiting = true;
+        BrentStep::Evaluate(self.b)
     }
-    done(b, (c - b).abs(), evaluations)
+
+    /// The value of `f` at the point [`Brent::next`] asked for.
+    pub fn tell(&mut self, fx: f64) {
+        debug_assert!(self.waiting, "tell without a point asked for");
+        self.fb = fx;
+        self.evaluations += 1;
+        self.waiting = false;
+    }
 }
 
 #[cfg(test)]

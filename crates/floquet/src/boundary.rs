@@ -28,9 +28,15 @@ pub fn trace_minus(
     level: f64,
     opts: &FloquetOptions,
 ) -> Result<f64, FloquetError> {
-    let res = evaluate(body, mode, ratio, 1.0, opts)?;
+    Ok(excess(&evaluate(body, mode, ratio, 1.0, opts)?, level))
+}
+
+/// `Tr C − level` of an evaluation ([`trace_minus`] of a result at hand, e.g. from the
+/// batched [`evaluate_many`](crate::evaluate_many)): beyond the f64 range, `±f64::MAX`
+/// with the trace's sign.
+pub fn excess(res: &crate::FloquetResult, level: f64) -> f64 {
     // beyond the f64 range the sign is what matters
-    Ok(if res.log_scale > 0.0 {
+    if res.log_scale > 0.0 {
         res.monodromy
             .iter()
             .enumerate()
@@ -40,7 +46,7 @@ pub fn trace_minus(
             * f64::MAX
     } else {
         res.trace - level
-    })
+    }
 }
 
 /// Finds the crossing of `Tr C = level` in `[lo, hi]` by Brent's method to `r_tol`

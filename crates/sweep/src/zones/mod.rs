@@ -15,14 +15,14 @@ use crate::error::Num;
 use crate::evaluate::{Row, RowStatus};
 
 mod brackets;
+mod crossings;
 mod numbering;
 use crate::plan::{Plan, RatioGrid};
 use crate::progress::{Progress, Silent};
 use crate::spec::SpecFile;
 use brackets::brackets;
 use kirchhoff_dynamics::planar::Mode;
-use kirchhoff_floquet::FloquetOptions;
-use kirchhoff_floquet::boundary::{find_crossing, trace_minus};
+use kirchhoff_floquet::{FloquetError, FloquetOptions};
 use numbering::number_zones;
 use rayon::prelude::*;
 
@@ -364,29 +364,33 @@ pub fn zone_map_streaming(
         })
         .collect();
     progress.begin(jobs.len() as u64, "boundaries");
+    let r_tol = plan.boundary_r_tol;
+    let crossings = if r_tol >= 0.0 && r_tol.is_finite() {
+        crossings::find_crossings(body, &jobs, r_tol, &bopts, progress)
+    } else {
+        let e = FloquetError::InvalidOption {
+            name: "r_tol",
+            value: r_tol,
+            allowed: "a finite number >= 0",
+        };
+        vec![Some(Err(e)); jobs.len()]
+    };
     let found: Vec<Result<Boundary, Warning>> = jobs
-        .par_iter()
-        .map(|&(m, lo, hi, level)| {
-            if progress.cancelled() {
-                return Err(Warning::UnconfirmedBracket {
-                    mode: m.label(body),
-                    level,
-                    lo,
-                    hi,
-                    reason: "interrupted".into(),
-                });
-            }
-            let c = find_crossing(body, m, level, lo, hi, plan.boundary_r_tol, &bopts);
-            progress.advance(1);
+        .iter()
+        .zip(crossings)
+        .map(|(&(m, lo, hi, level), c)| {
             // a bracket from the sweep (at rtol) that the tighter boundary tolerance does
             // not confirm is reported, not dropped silently
-            let c = c.map_err(|e| Warning::UnconfirmedBracket {
+            let unconfirmed = |reason: String| Warning::UnconfirmedBracket {
                 mode: m.label(body),
                 level,
                 lo,
                 hi,
-                reason: e.to_string(),
-            })?;
+                reason,
+            };
+            let c = c
+                .ok_or_else(|| unconfirmed("interrupted".into()))?
+                .map_err(|e| unconfirmed(e.to_string()))?;
             Ok(Boundary {
                 mode: m,
                 mode_name: m.label(body),
@@ -414,21 +418,33 @@ pub fn zone_map_streaming(
     // nearest other boundary of the same mode where windows are narrower, or half the
     // distance to the nearer end of the mode's existence range (boundaries within 1e-8
     // of a separatrix keep a check inside the range)
-    let snapshot = boundaries.clone();
-    boundaries.par_iter_mut().for_each(|b| {
-        let nearest = snapshot
-            .iter()
-            .filter(|o| o.mode == b.mode && o.r != b.r)
-            .map(|o| (o.r - b.r).abs())
-            .fold(f64::INFINITY, f64::min);
-        let (lo, hi) = b.mode.existence(body);
-        let to_end = (b.r - lo).min(hi - b.r);
-        let h = 1e-8f64.min(0.25 * nearest).min(0.5 * to_end);
-        let level = b.level.unwrap_or(3.0);
+    let offsets: Vec<f64> = boundaries
+        .iter()
+        .map(|b| {
+            let nearest = boundaries
+                .iter()
+                .filter(|o| o.mode == b.mode && o.r != b.r)
+                .map(|o| (o.r - b.r).abs())
+                .fold(f64::INFINITY, f64::min);
+            let (lo, hi) = b.mode.existence(body);
+            let to_end = (b.r - lo).min(hi - b.r);
+            1e-8f64.min(0.25 * nearest).min(0.5 * to_end)
+        })
+        .collect();
+    let sides: Vec<(Mode, f64, f64)> = boundaries
+        .iter()
+        .zip(&offsets)
+        .flat_map(|(b, &h)| {
+            let level = b.level.unwrap_or(3.0);
+            [(b.mode, b.r - h, level), (b.mode, b.r + h, level)]
+        })
+        .collect();
+    let checks = crossings::trace_minus_many(body, &sides, &bopts);
+    for ((b, &h), c) in boundaries.iter_mut().zip(&offsets).zip(checks.chunks(2)) {
         b.check_offset = Some(h);
-        b.check_below = trace_minus(body, b.mode, b.r - h, level, &bopts).ok();
-        b.check_above = trace_minus(body, b.mode, b.r + h, level, &bopts).ok();
-    });
+        b.check_below = c[0].as_ref().ok().copied();
+        b.check_above = c[1].as_ref().ok().copied();
+    }
     // closed-form limits
     for &m in &bp.modes {
         let (lo, hi) = m.existence(body);
