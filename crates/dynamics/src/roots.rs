@@ -27,14 +27,14 @@ pub fn brent<E>(
 ) -> Result<Root, E> {
     let mut s = Brent::new(a, fa, b, fb, tol);
     loop {
-        match s.next() {
+        match s.step() {
             BrentStep::Evaluate(x) => s.tell(f(x)?),
             BrentStep::Done(root) => return Ok(root),
         }
     }
 }
 
-/// What [`Brent::next`] asks for.
+/// What [`Brent::step`] asks for.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum BrentStep {
     /// Evaluate `f` here and pass the value to [`Brent::tell`].
@@ -98,7 +98,7 @@ impl Brent {
 
     /// The next point to evaluate, or the root (at most 200 evaluations: then the last
     /// iterate). Calling it again before [`Brent::tell`] asks for the same point.
-    pub fn next(&mut self) -> BrentStep {
+    pub fn step(&mut self) -> BrentStep {
         if let Some(r) = self.done {
             return BrentStep::Done(r);
         }
@@ -194,7 +194,7 @@ impl Brent {
         BrentStep::Evaluate(self.b)
     }
 
-    /// The value of `f` at the point [`Brent::next`] asked for.
+    /// The value of `f` at the point [`Brent::step`] asked for.
     pub fn tell(&mut self, fx: f64) {
         debug_assert!(self.waiting, "tell without a point asked for");
         self.fb = fx;

@@ -93,7 +93,7 @@ pub(super) fn find_crossings(
         if let Search::Ended(_) = s {
             progress.advance(1);
         } else if let Search::Running(b) = s
-            && let BrentStep::Done(root) = b.next()
+            && let BrentStep::Done(root) = b.step()
         {
             end(s, Ok(crossing(root, level)));
         }
@@ -108,7 +108,7 @@ pub(super) fn find_crossings(
             .zip(jobs)
             .enumerate()
             .filter_map(|(i, (s, &(m, _, _, level)))| match s {
-                Search::Running(b) => match b.next() {
+                Search::Running(b) => match b.step() {
                     BrentStep::Evaluate(x) => Some((i, (m, x, level))),
                     BrentStep::Done(_) => unreachable!("ended searches are marked ended"),
                 },
@@ -130,7 +130,7 @@ pub(super) fn find_crossings(
                 Err(e) => end(s, Err(e)),
                 Ok(fx) => {
                     b.tell(fx);
-                    if let BrentStep::Done(root) = b.next() {
+                    if let BrentStep::Done(root) = b.step() {
                         end(s, Ok(crossing(root, level)));
                     }
                 }
