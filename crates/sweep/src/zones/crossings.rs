@@ -8,6 +8,7 @@
 //!
 //! [`find_crossing`]: kirchhoff_floquet::boundary::find_crossing
 
+use super::brackets::{Extreme, ExtremeStep};
 use crate::progress::Progress;
 use kirchhoff_dynamics::Body;
 use kirchhoff_dynamics::planar::Mode;
@@ -146,6 +147,39 @@ pub(super) fn find_crossings(
         .collect()
 }
 
+/// The extremes of `Tr C` that the `searches` look for (each for its mode), advanced
+/// together with their points evaluated in batches (bitwise the searches run one by one
+/// with scalar evaluations); `None` where an evaluation failed. Stops early, leaving
+/// `None`s, when `progress` is cancelled.
+pub(super) fn find_extremes(
+    body: &Body,
+    mut searches: Vec<(Mode, Extreme)>,
+    opts: &FloquetOptions,
+    progress: &dyn Progress,
+) -> Vec<Option<(f64, f64)>> {
+    let mut results: Vec<Option<Option<(f64, f64)>>> = vec![None; searches.len()];
+    while !progress.cancelled() {
+        let mut asked = vec![];
+        for (i, (m, s)) in searches.iter_mut().enumerate() {
+            if results[i].is_some() {
+                continue;
+            }
+            match s.step() {
+                ExtremeStep::Evaluate(x) => asked.push((i, (*m, x, 0.0))),
+                ExtremeStep::Done(r) => results[i] = Some(r),
+            }
+        }
+        if asked.is_empty() {
+            break;
+        }
+        let points: Vec<(Mode, f64, f64)> = asked.iter().map(|a| a.1).collect();
+        for ((i, _), v) in asked.into_iter().zip(trace_minus_many(body, &points, opts)) {
+            searches[i].1.tell(v.ok());
+        }
+    }
+    results.into_iter().map(Option::flatten).collect()
+}
+
 /// A crossing from its root (the two end evaluations counted, as `find_crossing` does).
 fn crossing(root: kirchhoff_dynamics::roots::Root, level: f64) -> Crossing {
     Crossing {
@@ -225,5 +259,51 @@ mod tests {
                 (w, g) => assert_eq!(w, g),
             }
         }
+    }
+
+    /// The extremum searches advanced together with batched evaluations end where each
+    /// ends run alone on scalar evaluations (bitwise), for maxima and minima, with early
+    /// stops at a target and failures (beyond the existence range).
+    #[test]
+    fn batched_extremes_are_bitwise_those_of_one_search_at_a_time() {
+        let body = Body::paper();
+        let opts = FloquetOptions::with_rtol(1e-13);
+        let mut searches = vec![];
+        for &mode in &Mode::ALL {
+            let (lo, hi) = mode.existence(&body);
+            if hi <= lo {
+                continue;
+            }
+            for k in 0..6 {
+                let a = lo + (hi - lo) * (0.05 + 0.15 * k as f64);
+                let b = a + 0.1 * (hi - lo);
+                for (maximize, target) in [(true, 1e9), (false, -1e9), (true, 0.0), (false, 3.0)] {
+                    searches.push((mode, Extreme::new((a, b), maximize, target)));
+                }
+            }
+            searches.push((mode, Extreme::new((hi + 0.1, hi + 0.2), true, 3.0)));
+        }
+        let one_by_one: Vec<Option<(f64, f64)>> = searches
+            .iter()
+            .map(|(m, s)| {
+                let mut s = s.clone();
+                loop {
+                    match s.step() {
+                        ExtremeStep::Evaluate(x) => {
+                            s.tell(trace_minus(&body, *m, x, 0.0, &opts).ok());
+                        }
+                        ExtremeStep::Done(r) => break r,
+                    }
+                }
+            })
+            .collect();
+        let batched = find_extremes(&body, searches, &opts, &Silent);
+        assert_eq!(batched.len(), one_by_one.len());
+        let bits = |r: &Option<(f64, f64)>| r.map(|(x, f)| (x.to_bits(), f.to_bits()));
+        for (b, o) in batched.iter().zip(&one_by_one) {
+            assert_eq!(bits(b), bits(o));
+        }
+        assert!(one_by_one.iter().filter(|r| r.is_some()).count() >= 60);
+        assert!(one_by_one.iter().any(|r| r.is_none()));
     }
 }

@@ -20,7 +20,7 @@ mod numbering;
 use crate::plan::{Plan, RatioGrid};
 use crate::progress::{Progress, Silent};
 use crate::spec::SpecFile;
-use brackets::brackets;
+use brackets::{brackets, finish_brackets};
 use kirchhoff_dynamics::planar::Mode;
 use kirchhoff_floquet::{FloquetError, FloquetOptions};
 use numbering::number_zones;
@@ -350,15 +350,29 @@ pub fn zone_map_streaming(
     swept?;
     crate::progress::check(progress)?;
     let bopts = FloquetOptions::with_rtol(plan.boundary_rtol);
-    // stability crossings per mode
-    // brackets per mode in parallel (the extremum searches evaluate the trace)
-    let jobs: Vec<(Mode, f64, f64, f64)> = bp
+    // stability crossings per mode: sign changes between samples, and windows between
+    // samples found by extremum searches, all searches advancing together (batched)
+    let per_mode: Vec<(Mode, Vec<(f64, f64, f64)>, Vec<brackets::Candidate>)> = bp
         .modes
         .par_iter()
-        .flat_map_iter(|&m| {
+        .map(|&m| {
             let mut mr: Vec<&Sample> = samples.iter().filter(|r| r.mode == m && r.ok).collect();
             mr.sort_by(|a, b| a.ratio.total_cmp(&b.ratio));
-            brackets(body, m, &mr, &bopts)
+            let (signs, candidates) = brackets(&mr, &bopts);
+            (m, signs, candidates)
+        })
+        .collect();
+    let searches: Vec<(Mode, brackets::Extreme)> = per_mode
+        .iter()
+        .flat_map(|(m, _, cs)| cs.iter().map(move |c| (*m, c.search())))
+        .collect();
+    let mut extremes = crossings::find_extremes(body, searches, &bopts, progress).into_iter();
+    crate::progress::check(progress)?;
+    let jobs: Vec<(Mode, f64, f64, f64)> = per_mode
+        .into_iter()
+        .flat_map(|(m, signs, cs)| {
+            let x: Vec<Option<(f64, f64)>> = extremes.by_ref().take(cs.len()).collect();
+            finish_brackets(signs, &cs, &x)
                 .into_iter()
                 .map(move |(lo, hi, level)| (m, lo, hi, level))
         })
