@@ -66,15 +66,22 @@
 //! - `flow.rs`: the variational system and the segmented monodromy ([`monodromy6`]).
 //! - `multipliers.rs`: the reduction above ([`analyse`], [`OrbitMultipliers`]).
 //! - `shoot.rs`: the first return to the section and Newton ([`find_orbit`]).
+//! - `system.rs`, `multiple.rs`: the multiple-shooting system (segment states as
+//!   unknowns, each segment's monodromy as its Jacobian block) and Newton on it
+//!   ([`find_orbit_multiple`]).
 
 mod flow;
 mod linalg;
+mod multiple;
 mod multipliers;
 mod shoot;
+mod system;
 
 pub use flow::{Monodromy6, monodromy6};
 pub use linalg::Mat6;
+pub use multiple::{MultiOrbit, find_orbit_multiple};
 pub use multipliers::{OrbitMultipliers, OrbitStability, analyse};
+pub(crate) use shoot::validate_guess;
 pub use shoot::{OrbitGuess, PeriodicOrbit, find_orbit, first_return};
 
 use kirchhoff_dynamics::Invariants;
@@ -240,3 +247,5 @@ pub(crate) fn targets(inv: &Invariants) -> [f64; 3] {
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod tests_multiple;

@@ -211,22 +211,8 @@ fn evaluate(
     })
 }
 
-/// A periodic orbit near `guess` with the invariants [`OrbitGuess::invariants`]
-/// (default: those of the guessed state), on `section`: the guess is integrated to its
-/// first crossing of the section and its [`OrbitOptions::returns`]-th return (the period
-/// guess, unless [`OrbitGuess::period`] is given: give it for unstable orbits, whose
-/// nearby trajectories return late or early), then Newton solves the
-/// unfolded system of the module docs of [`orbit`](crate::orbit) with a backtracking
-/// line search on the scaled residual. An error, never an orbit, when Newton stops above
-/// [`OrbitOptions::newton_tol`] or the orbit closes worse than
-/// [`OrbitOptions::max_closure`] (both carry the residual reached).
-pub fn find_orbit(
-    body: &Body,
-    start: &OrbitGuess,
-    section: &Section,
-    opts: &OrbitOptions,
-) -> Result<PeriodicOrbit, OrbitError> {
-    opts.validate()?;
+/// The invariants a guess asks for, after checking the guess.
+pub(crate) fn validate_guess(body: &Body, start: &OrbitGuess) -> Result<Invariants, OrbitError> {
     let (guess, period_guess, invariants) = (&start.state, start.period, start.invariants);
     if let Some(t) = period_guess
         && !(t > 0.0 && t.is_finite())
@@ -250,6 +236,28 @@ pub fn find_orbit(
             reason: format!("{want:?}: P·P and E must be finite and > 0"),
         });
     }
+    Ok(want)
+}
+
+/// A periodic orbit near `guess` with the invariants [`OrbitGuess::invariants`]
+/// (default: those of the guessed state), on `section`: the guess is integrated to its
+/// first crossing of the section and its [`OrbitOptions::returns`]-th return (the period
+/// guess, unless [`OrbitGuess::period`] is given: give it for unstable orbits, whose
+/// nearby trajectories return late or early), then Newton solves the
+/// unfolded system of the module docs of [`orbit`](crate::orbit) with a backtracking
+/// line search on the scaled residual. An error, never an orbit, when Newton stops above
+/// [`OrbitOptions::newton_tol`] or the orbit closes worse than
+/// [`OrbitOptions::max_closure`] (both carry the residual reached).
+pub fn find_orbit(
+    body: &Body,
+    start: &OrbitGuess,
+    section: &Section,
+    opts: &OrbitOptions,
+) -> Result<PeriodicOrbit, OrbitError> {
+    opts.validate()?;
+    let (guess, period_guess) = (&start.state, start.period);
+    let want = validate_guess(body, start)?;
+    let g = targets(&want);
     let (x_start, t_guess, mut stats) = first_return(body, guess, section, opts)?;
     let xs = max_norm(&x_start);
     let scales = Scales {
