@@ -69,7 +69,12 @@
 //! - `system.rs`, `multiple.rs`: the multiple-shooting system (segment states as
 //!   unknowns, each segment's monodromy as its Jacobian block) and Newton on it
 //!   ([`find_orbit_multiple`]).
+//! - `continuation.rs`, `branch.rs`: pseudo-arclength continuation in `r` with located
+//!   folds, branch points and period doublings ([`continue_family`]); starts from a
+//!   planar mode, an orbit, or a branch switch ([`FamilyStart`]).
 
+mod branch;
+mod continuation;
 mod flow;
 mod linalg;
 mod multiple;
@@ -77,6 +82,10 @@ mod multipliers;
 mod shoot;
 mod system;
 
+pub use continuation::{
+    ContinuationOptions, EventKind, FamilyEvent, FamilyPoint, FamilyStart, OrbitFamily,
+    PLANAR_FOLD, Planarity, StopReason, continue_family, planar_mode_at, planarity,
+};
 pub use flow::{Monodromy6, monodromy6};
 pub use linalg::Mat6;
 pub use multiple::{MultiOrbit, find_orbit_multiple};
@@ -247,5 +256,7 @@ pub(crate) fn targets(inv: &Invariants) -> [f64; 3] {
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod tests_continuation;
 #[cfg(test)]
 mod tests_multiple;

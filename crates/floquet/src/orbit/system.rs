@@ -24,7 +24,7 @@ use super::multipliers::gradients;
 use super::{Monodromy6, OrbitError, OrbitOptions, monodromy6, targets};
 use kirchhoff_dynamics::ode::OdeStats;
 use kirchhoff_dynamics::trajectory::Plane;
-use kirchhoff_dynamics::{Body, Invariants, State};
+use kirchhoff_dynamics::{Body, State};
 
 /// What the invariant rows ask for.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -299,13 +299,4 @@ pub(crate) fn solve_dense(mut a: Vec<Vec<f64>>, mut b: Vec<f64>) -> Option<Vec<f
         x[r] = (b[r] - s) / a[r][r];
     }
     x.iter().all(|v| v.is_finite()).then_some(x)
-}
-
-/// The invariants `(P·P, L·P, E)` of a target triple.
-pub(crate) fn invariants_of(g: [f64; 3]) -> Invariants {
-    Invariants {
-        p_dot_p: g[0],
-        l_dot_p: g[1],
-        energy: g[2],
-    }
 }

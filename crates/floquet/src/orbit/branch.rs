@@ -1,0 +1,185 @@
+//! Starting points of a continuation: a planar mode (closed form), an orbit found by
+//! shooting, and branch switching at a located branch point or period doubling.
+//!
+//! # Branch switching
+//! At a simple branch point the Jacobian `J` of the shooting system (one column more
+//! than rows, `r` included) has a two-dimensional kernel: the old branch's tangent `τ`
+//! and the new branch's direction. The bordered matrix `[J; τᵀ]` is then singular with
+//! the new direction `v ⊥ τ` as its kernel, found by two steps of inverse iteration
+//! (the located point is within the location tolerance of the singular one, so the
+//! near-null vector dominates). The new family starts at the branch point with tangent
+//! `±v`. At a period doubling the orbit traversed twice has a multiplier `(−1)² = 1`:
+//! the same construction on the doubled system (segments repeated, period doubled)
+//! gives the period-doubled family.
+
+use super::continuation::{Ctx, FamilyEvent, FamilyStart, OrbitFamily, phase_at};
+use super::multiple::segment_states;
+use super::system::{Layout, Targets, solve_dense};
+use super::{ContinuationOptions, EventKind, OrbitError, PeriodicOrbit};
+use kirchhoff_dynamics::Body;
+use kirchhoff_dynamics::planar::{Mode, PlanarOrbit};
+
+fn unit(mut v: Vec<f64>) -> Vec<f64> {
+    let n = v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    v.iter_mut().for_each(|x| *x /= n);
+    v
+}
+
+/// The unit tangent with a positive `r` component (`direction` = +1) or negative (−1) at
+/// a solved `z` of `ctx`.
+fn tangent_along_r(ctx: &Ctx<'_>, z: &[f64], direction: f64) -> Result<Vec<f64>, OrbitError> {
+    let phase = phase_at(ctx.body, &ctx.layout.state(z, 0));
+    let ev = ctx.eval(z, &phase)?;
+    let n = z.len();
+    let mut er = vec![0.0; n];
+    er[n - 1] = direction.signum();
+    Ctx::tangent(&ev.jac, &er)
+        .ok_or_else(|| OrbitError::Degenerate("singular tangent system at the start".into()))
+}
+
+impl FamilyStart {
+    /// The planar mode `mode` at `r` (`E = 1`, `L·P = 0`), `segments` shooting segments,
+    /// continued towards larger `r` (`direction > 0`) or smaller.
+    pub fn planar(
+        body: &Body,
+        mode: Mode,
+        r: f64,
+        segments: usize,
+        direction: f64,
+        opts: &ContinuationOptions,
+    ) -> Result<Self, OrbitError> {
+        check_segments(segments)?;
+        let orbit = PlanarOrbit::new(body, mode, r, 1.0).map_err(|e| OrbitError::InvalidInput {
+            name: "mode",
+            reason: e.to_string(),
+        })?;
+        let layout = Layout::equal(segments);
+        let mut z = Vec::with_capacity(6 * segments + 5);
+        let mut t = 0.0;
+        for th in &layout.theta {
+            z.extend(orbit.state_at(t));
+            t += th * orbit.period;
+        }
+        z.extend([orbit.period, 0.0, 0.0, 0.0, r]);
+        let ctx = Ctx {
+            body,
+            layout,
+            targets: Targets::Family { c: 0.0 },
+            opts: *opts,
+        };
+        let tangent = tangent_along_r(&ctx, &z, direction)?;
+        Ok(Self {
+            layout: ctx.layout,
+            z,
+            tangent,
+            c: 0.0,
+            switched: false,
+        })
+    }
+
+    /// A periodic orbit (any energy: scaled to `E = 1`), continued towards larger `r`
+    /// (`direction > 0`) or smaller, at its own `c = L·P/(|P|√E)`.
+    pub fn orbit(
+        body: &Body,
+        orbit: &PeriodicOrbit,
+        segments: usize,
+        direction: f64,
+        opts: &ContinuationOptions,
+    ) -> Result<Self, OrbitError> {
+        check_segments(segments)?;
+        let inv = orbit.invariants;
+        let s = 1.0 / inv.energy.sqrt();
+        let x = orbit.x0.map(|v| s * v);
+        let period = orbit.period / s;
+        let r = inv.p_dot_p / inv.energy;
+        let c = inv.l_dot_p / (inv.p_dot_p.sqrt() * inv.energy.sqrt());
+        let layout = Layout::equal(segments);
+        let states = segment_states(body, &x, period, &layout, &opts.orbit)?;
+        let mut z: Vec<f64> = states.iter().flatten().copied().collect();
+        z.extend([period, 0.0, 0.0, 0.0, r]);
+        let ctx = Ctx {
+            body,
+            layout,
+            targets: Targets::Family { c },
+            opts: *opts,
+        };
+        // re-solve at fixed r (the scaled states carry the shooting's small errors)
+        let n = z.len();
+        let mut er = vec![0.0; n];
+        er[n - 1] = 1.0;
+        let phase = phase_at(body, &x);
+        let (z, _, _) = ctx.correct(&z, &er, &phase)?;
+        let tangent = tangent_along_r(&ctx, &z, direction)?;
+        Ok(Self {
+            layout: ctx.layout,
+            z,
+            tangent,
+            c,
+            switched: false,
+        })
+    }
+
+    /// The new family at a branch point or period doubling of `family` (the event
+    /// `event`), leaving on the side `side` (+1 or −1) of the new direction.
+    pub fn switch(
+        body: &Body,
+        family: &OrbitFamily,
+        event: &FamilyEvent,
+        side: f64,
+        opts: &ContinuationOptions,
+    ) -> Result<Self, OrbitError> {
+        let (layout, z, tau) = match event.kind {
+            EventKind::BranchPoint => (
+                family.layout.clone(),
+                event.point.z.clone(),
+                event.point.tangent.clone(),
+            ),
+            EventKind::PeriodDoubling => (
+                family.layout.doubled(),
+                family.layout.double_z(&event.point.z, 2.0),
+                unit(family.layout.double_z(&event.point.tangent, 2.0)),
+            ),
+            EventKind::Fold => {
+                return Err(OrbitError::InvalidInput {
+                    name: "event",
+                    reason: "a fold has no other branch to switch to".into(),
+                });
+            }
+        };
+        let ctx = Ctx {
+            body,
+            layout,
+            targets: Targets::Family { c: family.c },
+            opts: *opts,
+        };
+        let phase = phase_at(body, &ctx.layout.state(&z, 0));
+        let ev = ctx.eval(&z, &phase)?;
+        let a = Ctx::bordered(&ev.jac, &tau);
+        let singular = || OrbitError::Degenerate("the bordered matrix is exactly singular".into());
+        let mut w = unit((0..z.len()).map(|k| 1.0 + 0.1 * k as f64).collect());
+        for _ in 0..3 {
+            w = unit(solve_dense(a.clone(), w).ok_or_else(singular)?);
+        }
+        // project off τ (exactly orthogonal in exact arithmetic)
+        let p: f64 = w.iter().zip(&tau).map(|(x, t)| x * t).sum();
+        let v = unit(w.iter().zip(&tau).map(|(x, t)| x - p * t).collect());
+        let sign = side.signum();
+        Ok(Self {
+            layout: ctx.layout,
+            z,
+            tangent: v.iter().map(|x| sign * x).collect(),
+            c: family.c,
+            switched: true,
+        })
+    }
+}
+
+fn check_segments(segments: usize) -> Result<(), OrbitError> {
+    if !(1..=200).contains(&segments) {
+        return Err(OrbitError::InvalidInput {
+            name: "segments",
+            reason: format!("{segments} (allowed 1 ≤ segments ≤ 200)"),
+        });
+    }
+    Ok(())
+}
