@@ -260,3 +260,5 @@ mod tests;
 mod tests_continuation;
 #[cfg(test)]
 mod tests_multiple;
+#[cfg(test)]
+mod tests_neighbours;
