@@ -16,7 +16,7 @@
 //! - period doubling: `ℓ + 1/ℓ + 2` changes sign (through −1; `Tr C` crosses −1).
 //!
 //! A fold where the orbit is planar (out-of-plane amplitude, see [`FamilyPoint::planar`],
-//! below [`PLANAR_FOLD`]) is where a family that branched off a planar mode meets it again: the
+//! below [`NEAR_PLANAR`], and the mode's stability boundary next to it) is where a family that branched off a planar mode meets it again: the
 //! pitchfork seen from the bifurcating side. The continuation stops there when
 //! [`ContinuationOptions::stop_at_planar`] is set (beyond it is the mirror image).
 
@@ -158,11 +158,45 @@ pub fn planar_mode_at(body: &Body, axis: usize, r: f64) -> Mode {
     }
 }
 
-/// A fold whose orbit is this close to planar (see [`Planarity`]) is where the family
-/// meets a planar mode. Folds of the bifurcating branch are located to about `1e-5` in
-/// amplitude (the bordered matrix is nearly singular there, so the tangent is less
-/// accurate); the other folds seen have amplitudes of order 1.
-pub const PLANAR_FOLD: f64 = 1e-4;
+/// A fold whose orbit is this close to planar (see [`Planarity`]) is checked for a
+/// meeting with the planar mode: the mode's `Tr C = 3` (or `−1`) crossing is looked for
+/// within `±max(0.02, 2·bracket)` in `r` of the fold by the Floquet crate's root finder.
+/// Near the pitchfork the bordered matrix is nearly singular and the corrector may step
+/// over the tip (amplitudes of `1e-2` seen on either side), hence the generous bound.
+pub const NEAR_PLANAR: f64 = 0.1;
+
+/// Replaces a fold next to a planar mode's branch point by that branch point (the
+/// closed-form planar orbit at the located `r`, evaluated on the family's layout) and
+/// records the meeting in [`FamilyEvent::met`].
+fn meet_planar(ctx: &Ctx<'_>, event: &mut FamilyEvent, phase: &Plane) {
+    let p = &event.point;
+    let mode = planar_mode_at(ctx.body, p.planar.axis, p.r);
+    let w = (2.0 * event.bracket).max(0.02);
+    let fo = crate::FloquetOptions::with_rtol(ctx.opts.orbit.rtol);
+    let crossing = [3.0, -1.0].into_iter().find_map(|level| {
+        crate::boundary::find_crossing(ctx.body, mode, level, p.r - w, p.r + w, 1e-13, &fo).ok()
+    });
+    let Some(c) = crossing else { return };
+    let Ok(orbit) = kirchhoff_dynamics::planar::PlanarOrbit::new(ctx.body, mode, c.ratio, 1.0)
+    else {
+        return;
+    };
+    let turns = (p.period / orbit.period).round().max(1.0);
+    let period = turns * orbit.period;
+    let mut z = Vec::with_capacity(p.z.len());
+    let mut t = 0.0;
+    for th in &ctx.layout.theta {
+        z.extend(orbit.state_at(t));
+        t += th * period;
+    }
+    z.extend([period, 0.0, 0.0, 0.0, c.ratio]);
+    let Ok(ev) = ctx.eval(&z, phase) else { return };
+    if let Ok(point) = ctx.point(z, &ev, p.tangent.clone(), p.s) {
+        event.point = point;
+        event.bracket = c.bracket;
+        event.met = Some(mode.name(ctx.body));
+    }
+}
 
 /// One point of a family (at `E = 1`).
 #[derive(Clone, Debug, PartialEq)]
@@ -220,8 +254,11 @@ pub struct FamilyEvent {
     pub point: FamilyPoint,
     /// It lies between points `after` and `after + 1`.
     pub after: usize,
-    /// Final bracket width in arclength.
+    /// Final bracket width in arclength (in `r` for a meeting with a planar mode).
     pub bracket: f64,
+    /// For a fold where the family meets a planar mode at that mode's branch point (or
+    /// period doubling): the mode. The event's point is then the planar orbit there.
+    pub met: Option<String>,
 }
 
 /// Why a continuation stopped.
@@ -468,10 +505,7 @@ pub fn continue_family(
         } else {
             locate_events(&ctx, &prev, &next, ds, &phase, points.len() - 1)
         };
-        let met = found
-            .iter()
-            .find(|e| e.kind == EventKind::Fold && e.point.planar.amplitude < PLANAR_FOLD)
-            .map(|e| planar_mode_at(body, e.point.planar.axis, e.point.r).name(body));
+        let met = found.iter().find_map(|e| e.met.clone());
         events.extend(found);
         phase = phase_at(body, &next.x0);
         let (r, period) = (next.r, next.period);
@@ -533,11 +567,18 @@ fn locate_events(
             last = Some(p);
             Ok(v)
         };
-        let Ok(root) =
-            kirchhoff_dynamics::roots::brent(f, 0.0, ta[k], ds, tb[k], ctx.opts.locate_tol)
-        else {
-            continue;
-        };
+        let root =
+            match kirchhoff_dynamics::roots::brent(f, 0.0, ta[k], ds, tb[k], ctx.opts.locate_tol) {
+                Ok(root) => root,
+                // the corrector fails inside the bracket (near a branch point of a planar
+                // mode the bordered matrix is singular): the end nearer the root, the whole
+                // step as the bracket
+                Err(_) => kirchhoff_dynamics::roots::Root {
+                    x: if ta[k].abs() < tb[k].abs() { 0.0 } else { ds },
+                    bracket: ds,
+                    evaluations: 0,
+                },
+            };
         // the point at the root itself (Brent's last evaluation need not be it)
         let pred: Vec<f64> =
             a.z.iter()
@@ -551,14 +592,20 @@ fn locate_events(
                 let t = Ctx::tangent(&ev.jac, &a.tangent)?;
                 ctx.point(z, &ev, t, a.s + root.x).ok()
             });
-        if let Some(point) = at.or(last) {
-            out.push(FamilyEvent {
-                kind,
-                point,
-                after,
-                bracket: root.bracket,
-            });
+        let point = at
+            .or(last)
+            .unwrap_or_else(|| if root.x == 0.0 { a.clone() } else { b.clone() });
+        let mut event = FamilyEvent {
+            kind,
+            point,
+            after,
+            bracket: root.bracket,
+            met: None,
+        };
+        if kind == EventKind::Fold && event.point.planar.amplitude < NEAR_PLANAR {
+            meet_planar(ctx, &mut event, phase);
         }
+        out.push(event);
     }
     out.sort_by(|x, y| x.point.s.total_cmp(&y.point.s));
     out

@@ -72,9 +72,11 @@
 //! - `continuation.rs`, `branch.rs`: pseudo-arclength continuation in `r` with located
 //!   folds, branch points and period doublings ([`continue_family`]); starts from a
 //!   planar mode, an orbit, or a branch switch ([`FamilyStart`]).
+//! - `diagram.rs`: every branch switch along a body's zone diagram ([`orbit_diagram`]).
 
 mod branch;
 mod continuation;
+mod diagram;
 mod flow;
 mod linalg;
 mod multiple;
@@ -83,9 +85,10 @@ mod shoot;
 mod system;
 
 pub use continuation::{
-    ContinuationOptions, EventKind, FamilyEvent, FamilyPoint, FamilyStart, OrbitFamily,
-    PLANAR_FOLD, Planarity, StopReason, continue_family, planar_mode_at, planarity,
+    ContinuationOptions, EventKind, FamilyEvent, FamilyPoint, FamilyStart, NEAR_PLANAR,
+    OrbitFamily, Planarity, StopReason, continue_family, planar_mode_at, planarity,
 };
+pub use diagram::{DiagramFamily, DiagramOptions, orbit_diagram};
 pub use flow::{Monodromy6, monodromy6};
 pub use linalg::Mat6;
 pub use multiple::{MultiOrbit, find_orbit_multiple};

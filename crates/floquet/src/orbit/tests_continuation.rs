@@ -253,3 +253,42 @@ fn zone_seven_family_bridges_t_b_and_t_a() {
     check_meeting(&body, &meets(&body, &orbit, 1.0), "T_a", 5.4667030128);
     check_meeting(&body, &meets(&body, &orbit, -1.0), "T_b", 5.0251011855);
 }
+
+/// The whole zone diagram of the paper's body: the eight stability boundaries of the
+/// planar modes (98% of their ranges) are four bifurcating families, each joining two
+/// boundaries of different modes; the two switched at the remaining boundaries are
+/// recognized as reached from the other end and not computed twice.
+#[test]
+fn the_paper_body_has_four_bridge_families() {
+    let body = Body::paper();
+    let d = orbit_diagram(&body, &DiagramOptions::default()).unwrap();
+    assert_eq!(
+        d.len(),
+        6 + 4,
+        "{:?}",
+        d.iter().map(|f| &f.name).collect::<Vec<_>>()
+    );
+    let mut bridges = Vec::new();
+    for f in &d[6..] {
+        let fam = f.result.as_ref().unwrap();
+        let StopReason::MetPlanarMode(end) = &fam.stop else {
+            panic!("{}: {:?}", f.name, fam.stop)
+        };
+        let (parent, r0) = (f.parent.clone().unwrap(), fam.points[0].r);
+        let r1 = fam.events.last().unwrap().point.r;
+        bridges.push((parent, r0, end.clone(), r1));
+    }
+    let want = [
+        ("T_a", 4.8693453112, "T_c", 4.2252214263),
+        ("T_a", 5.4667030129, "T_b", 5.0251011855),
+        ("T_b", 2.3608449066, "T_c", 2.2705339691),
+        ("T_c", 4.7058820959, "F_bc", 6.9065642759),
+    ];
+    for ((p, r0, e, r1), (wp, wr0, we, wr1)) in bridges.iter().zip(want) {
+        assert_eq!((p.as_str(), e.as_str()), (wp, we));
+        assert!(
+            (r0 - wr0).abs() <= 1e-9 && (r1 - wr1).abs() <= 1e-9,
+            "{p} {r0} → {e} {r1}"
+        );
+    }
+}
