@@ -47,6 +47,8 @@ pub enum Command {
     Lyapunov(commands::lyapunov::Args),
     /// Periodic orbits of the full system: `orbit find` (shooting on a section, multipliers).
     Orbit(commands::orbit::Args),
+    /// Every branch switch along a body's zone diagram: orbits.parquet, orbit-events.parquet.
+    Orbits(commands::orbits::OrbitsArgs),
     /// The state of a sharded run: shards done, missing, inconsistent; what to resubmit.
     Status(commands::shards::StatusArgs),
     /// Merge a complete sharded run into the single-machine table.
@@ -88,6 +90,7 @@ pub fn main() -> ExitCode {
         Command::Poincare(a) => commands::poincare::run(a),
         Command::Lyapunov(a) => commands::lyapunov::run(a),
         Command::Orbit(a) => commands::orbit::run(a),
+        Command::Orbits(a) => commands::orbits::orbits_cmd(a),
         Command::Status(a) => commands::shards::status_run(a),
         Command::Merge(a) => commands::shards::merge_run(a),
         Command::Slurm(a) => commands::slurm::run(a),

@@ -9,7 +9,11 @@ use kirchhoff_dynamics::ode::Direction;
 use kirchhoff_dynamics::planar::{Mode, PlanarOrbit};
 use kirchhoff_dynamics::trajectory::Plane;
 use kirchhoff_dynamics::{Body, Invariants};
-use kirchhoff_floquet::orbit::{OrbitGuess, OrbitOptions, Section, find_orbit};
+use kirchhoff_floquet::orbit::{
+    ContinuationOptions, FamilyStart, OrbitGuess, OrbitOptions, Section, analyse,
+    continue_family, find_orbit, monodromy6,
+};
+use kirchhoff_floquet::{FloquetOptions, evaluate};
 use std::hint::black_box;
 
 fn bench(c: &mut Criterion) {
@@ -65,5 +69,76 @@ fn bench(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, bench);
+/// A branch of 200 points with its events (target < 2 s on one core): `T_c` continued
+/// from r = 0.1 with steps ≤ 0.025 (three branch points on the way), 4 segments; and the
+/// Zone 2 bridge family switched to at `T_c`'s boundary 2.2705.
+fn bench_branch(c: &mut Criterion) {
+    let body = Body::paper();
+    let mode = Mode::parse("T_c", &body).unwrap();
+    let opts = ContinuationOptions {
+        ds_max: 0.025,
+        max_points: 200,
+        r_min: 0.05,
+        r_max: 5.2,
+        ..ContinuationOptions::default()
+    };
+    let start = FamilyStart::planar(&body, mode, 0.1, 4, 1.0, &opts).unwrap();
+    let fam = continue_family(&body, &start, &opts).unwrap();
+    println!(
+        "T_c branch: {} points to r = {:.4}, {} events ({:?})",
+        fam.points.len(),
+        fam.points.last().unwrap().r,
+        fam.events.len(),
+        fam.events.iter().map(|e| (e.kind.as_str(), e.point.r)).collect::<Vec<_>>()
+    );
+    let mut g = c.benchmark_group("branch");
+    g.sample_size(10);
+    g.bench_function("T_c planar branch, 200 points with events", |b| {
+        b.iter(|| continue_family(&body, black_box(&start), &opts).unwrap())
+    });
+    g.finish();
+}
+
+/// Single shot (the whole period in one variational integration, as BifurcationKit's
+/// shooting does) against the segmented monodromy, near `T_c`'s separatrix
+/// (`r = 2M_a(1 − δ)`): `ℓ + 1/ℓ + 1` against the Floquet crate's `Tr C` (segmented,
+/// resynchronized with the closed form: the reference).
+fn single_vs_segmented() {
+    let body = Body::paper();
+    let mode = Mode::parse("T_c", &body).unwrap();
+    println!("near the T_c separatrix: relative error of 1 + ℓ + 1/ℓ against Tr C");
+    for delta in [1e-2, 1e-4, 1e-6, 1e-8] {
+        let r = mode.transition(&body) * (1.0 - delta);
+        let orbit = PlanarOrbit::new(&body, mode, r, 1.0).unwrap();
+        let x0 = orbit.initial_state();
+        let tr = evaluate(&body, mode, r, 1.0, &FloquetOptions::with_rtol(1e-12))
+            .unwrap()
+            .trace;
+        let mut line = format!("  δ = {delta:e}: Tr C = {tr:.6e}");
+        for (name, growth) in [("single", f64::MAX), ("segmented", 1e3)] {
+            let o = OrbitOptions {
+                max_segment_growth: growth,
+                ..OrbitOptions::default()
+            };
+            let m = monodromy6(&body, &x0, orbit.period, &o)
+                .and_then(|mono| analyse(&body, &x0, &mono, o.rtol));
+            match m {
+                Ok(m) => {
+                    let err = (m.pair_sum + 1.0 - tr).abs() / tr.abs().max(1.0);
+                    line += &format!(", {name} {err:.1e}");
+                }
+                Err(e) => line += &format!(", {name} failed ({e})"),
+            }
+        }
+        println!("{line}");
+    }
+}
+
+fn bench_all(c: &mut Criterion) {
+    single_vs_segmented();
+    bench(c);
+    bench_branch(c);
+}
+
+criterion_group!(benches, bench_all);
 criterion_main!(benches);

@@ -8,6 +8,7 @@ pub mod ic;
 pub mod integrate;
 pub mod lyapunov;
 pub mod orbit;
+pub mod orbits;
 pub mod poincare;
 pub mod pure;
 pub mod shards;

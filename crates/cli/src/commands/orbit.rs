@@ -31,6 +31,8 @@ pub struct Args {
 pub enum OrbitCommand {
     /// One periodic orbit from a guess (--p/--l or --preset) on a section.
     Find(FindArgs),
+    /// A family of periodic orbits continued in r (from a mode, a mode's boundary, or a guess).
+    Continue(crate::commands::orbits::ContinueArgs),
 }
 
 /// Arguments of `kirchhoff orbit find`.
@@ -85,11 +87,21 @@ pub struct FindArgs {
 pub fn run(args: Args) -> Result<()> {
     match args.command {
         OrbitCommand::Find(a) => find(a),
+        OrbitCommand::Continue(a) => crate::commands::orbits::continue_cmd(a),
     }
 }
 
 fn guess(args: &FindArgs) -> Result<(State, Option<String>)> {
-    match (&args.preset, &args.p, &args.l) {
+    guess_state(&args.preset, &args.p, &args.l)
+}
+
+/// The guess from `--preset` or `--p`/`--l`, with the preset's id.
+pub fn guess_state(
+    preset: &Option<String>,
+    p: &Option<String>,
+    l: &Option<String>,
+) -> Result<(State, Option<String>)> {
+    match (preset, p, l) {
         (Some(f), _, _) => {
             let p = find_preset(f).map_err(|e| {
                 let msg = e.to_string();
@@ -107,7 +119,8 @@ fn guess(args: &FindArgs) -> Result<(State, Option<String>)> {
     }
 }
 
-fn finite(arg: &str, v: Option<f64>, positive: bool) -> Result<Option<f64>> {
+/// Checks an optional number (finite; `> 0` if `positive`), naming `arg`.
+pub fn finite(arg: &str, v: Option<f64>, positive: bool) -> Result<Option<f64>> {
     match v {
         Some(x) if !x.is_finite() || (positive && !(x > 0.0)) => Err(usage(format!(
             "{arg}: {x} is not {}",
@@ -123,7 +136,7 @@ fn finite(arg: &str, v: Option<f64>, positive: bool) -> Result<Option<f64>> {
 
 /// The orbit error as one line naming the argument it is about (all are usage errors:
 /// a guess that does not converge, a section that is not crossed, options out of range).
-fn explain(e: OrbitError, guess_arg: &str) -> anyhow::Error {
+pub fn explain(e: OrbitError, guess_arg: &str) -> anyhow::Error {
     match e {
         OrbitError::InvalidInput { name, reason } => usage(format!("--{name}: {reason}")),
         e @ (OrbitError::NoReturn { .. } | OrbitError::NotTransversal(_)) => {
@@ -131,6 +144,26 @@ fn explain(e: OrbitError, guess_arg: &str) -> anyhow::Error {
         }
         e => usage(format!("{guess_arg}: no periodic orbit found: {e}")),
     }
+}
+
+/// An options error as a usage error naming the flag.
+pub fn opts_error(e: OrbitError) -> anyhow::Error {
+    match e {
+        OrbitError::InvalidInput { name, reason } => {
+            usage(format!("--{}: {reason}", name.replace('_', "-")))
+        }
+        e => usage(e.to_string()),
+    }
+}
+
+/// The section `COORDINATE=VALUE` with its direction.
+pub fn section_of(section: &str, direction: &str) -> Result<Section> {
+    let (k, value) =
+        parse_plane(section).map_err(|e| usage(e.to_string().replace("--plane", "--section")))?;
+    Ok(Section {
+        plane: Plane::coordinate(k, value).map_err(|e| usage(format!("--section: {e}")))?,
+        direction: parse_direction(direction)?,
+    })
 }
 
 fn find(args: FindArgs) -> Result<()> {
@@ -156,12 +189,7 @@ fn find(args: FindArgs) -> Result<()> {
         returns: args.returns,
         ..OrbitOptions::default()
     };
-    opts.validate().map_err(|e| match e {
-        OrbitError::InvalidInput { name, reason } => {
-            usage(format!("--{}: {reason}", name.replace('_', "-")))
-        }
-        e => usage(e.to_string()),
-    })?;
+    opts.validate().map_err(opts_error)?;
     let plan = match &args.out {
         Some(out) => {
             let mut plan = kirchhoff_sweep::output::OutputPlan::new("orbit find");

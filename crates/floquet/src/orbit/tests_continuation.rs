@@ -292,3 +292,44 @@ fn the_paper_body_has_four_bridge_families() {
         );
     }
 }
+
+/// The doubled layout used for switching at a period doubling: a family point traversed
+/// twice solves the doubled system, with `ℓ² + 1/ℓ² = s² − 2` for the single pass's
+/// `s = ℓ + 1/ℓ`.
+#[test]
+fn the_doubled_system_is_solved_by_the_orbit_traversed_twice() {
+    let body = Body::paper();
+    let tc = Mode::parse("T_c", &body).unwrap();
+    let o = opts();
+    let fam = continue_family(
+        &body,
+        &FamilyStart::planar(&body, tc, 3.0, 4, 1.0, &o).unwrap(),
+        &ContinuationOptions {
+            max_points: 3,
+            ..o
+        },
+    )
+    .unwrap();
+    let p = fam.points.last().unwrap();
+    let layout = fam.layout.doubled();
+    assert_eq!(layout.m(), 8);
+    let z2 = fam.layout.double_z(&p.z, 2.0);
+    let ctx = continuation::Ctx {
+        body: &body,
+        layout,
+        targets: system::Targets::Family { c: 0.0 },
+        opts: o,
+    };
+    let ev = ctx
+        .eval(&z2, &continuation::phase_at(&body, &p.x0))
+        .unwrap();
+    assert!(ev.residual <= 1e-10, "{}", ev.residual);
+    let m = analyse(&body, &p.x0, &ev.monodromy(), 1e-13).unwrap();
+    let s = p.multipliers.pair_sum;
+    assert!(
+        (m.pair_sum - (s * s - 2.0)).abs() <= 1e-9 * (s * s).max(1.0),
+        "{} vs {}",
+        m.pair_sum,
+        s * s - 2.0
+    );
+}

@@ -1,0 +1,575 @@
+//! `kirchhoff orbit continue` (one family) and `kirchhoff orbits [SPEC]` (every branch
+//! switch along a body's zone diagram): the families as `orbits.parquet`, their events
+//! as `orbit-events.parquet` (`kirchhoff_floquet::orbit::{continue_family,
+//! orbit_diagram}`).
+
+use crate::commands::orbit::{explain, finite, guess_state, opts_error, section_of};
+use crate::usage;
+use anyhow::Result;
+use kirchhoff_dynamics::Body;
+use kirchhoff_dynamics::planar::Mode;
+use kirchhoff_floquet::orbit::{
+    ContinuationOptions, DiagramFamily, DiagramOptions, EventKind, FamilyStart, OrbitError,
+    OrbitFamily, OrbitGuess, OrbitOptions, StopReason, continue_family, find_orbit_multiple,
+    orbit_diagram,
+};
+use kirchhoff_sweep::output::OutputPlan;
+use kirchhoff_sweep::paper;
+use kirchhoff_sweep::plan::Plan;
+use kirchhoff_sweep::provenance::{base_metadata, body_json};
+use kirchhoff_sweep::schema::push_state_columns;
+use kirchhoff_sweep::spec::SpecFile;
+use kirchhoff_sweep::table::{Column, Table};
+use serde_json::json;
+use std::path::PathBuf;
+
+/// Arguments of `kirchhoff orbit continue`.
+#[derive(clap::Args, Debug)]
+pub struct ContinueArgs {
+    /// Start on this planar mode (T_a … F_ac), at --r (default: 2% into its range).
+    #[arg(long = "from-mode", conflicts_with_all = ["p", "l", "preset"])]
+    pub from_mode: Option<String>,
+    /// With --from-mode: switch to the family that branches off the mode at its stability
+    /// boundary (branch point or period doubling) nearest this r (within 0.01).
+    #[arg(
+        long = "at-boundary",
+        requires = "from_mode",
+        allow_hyphen_values = true
+    )]
+    pub at_boundary: Option<f64>,
+    /// With --from-mode (and no --at-boundary): the starting r.
+    #[arg(long, allow_hyphen_values = true)]
+    pub r: Option<f64>,
+    /// Guessed linear momentum Pa,Pb,Pc of an orbit to start from (with --l, --section).
+    #[arg(long, allow_hyphen_values = true, conflicts_with = "preset")]
+    pub p: Option<String>,
+    /// Guessed angular momentum La,Lb,Lc (with --p).
+    #[arg(long, allow_hyphen_values = true, conflicts_with = "preset")]
+    pub l: Option<String>,
+    /// A caption initial condition as the guess, `NAME[:LABEL]` (with --section).
+    #[arg(long)]
+    pub preset: Option<String>,
+    /// The section of the guess's orbit, COORDINATE=VALUE (e.g. p_b=0).
+    #[arg(long)]
+    pub section: Option<String>,
+    /// Which crossings are returns: rising, falling or both.
+    #[arg(long, default_value = "rising")]
+    pub direction: String,
+    /// Continue towards larger r (up), smaller (down) or both (default: both from an
+    /// orbit, up from a mode).
+    #[arg(long)]
+    pub towards: Option<String>,
+    /// Shooting segments per period (1 ≤ segments ≤ 200).
+    #[arg(long, default_value_t = 8)]
+    pub segments: usize,
+    /// Initial arclength step.
+    #[arg(long, default_value_t = 0.02, allow_hyphen_values = true)]
+    pub ds: f64,
+    /// Largest arclength step.
+    #[arg(long = "ds-max", default_value_t = 0.1, allow_hyphen_values = true)]
+    pub ds_max: f64,
+    /// Points per direction at most (≥ 2).
+    #[arg(long = "max-points", default_value_t = 300)]
+    pub max_points: usize,
+    /// Stop below this r.
+    #[arg(long = "r-min", default_value_t = 0.0, allow_hyphen_values = true)]
+    pub r_min: f64,
+    /// Stop above this r.
+    #[arg(long = "r-max", default_value_t = 10.0, allow_hyphen_values = true)]
+    pub r_max: f64,
+    /// Relative (and absolute) tolerance of the integrations, 1e-14 ≤ rtol ≤ 1e-6.
+    #[arg(long, default_value_t = 1e-12, allow_hyphen_values = true)]
+    pub rtol: f64,
+    /// The family's points as a Parquet table (the orbits.parquet schema).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Its events as a Parquet table (the orbit-events.parquet schema).
+    #[arg(long)]
+    pub events: Option<PathBuf>,
+    /// The ellipsoid (defaults: the paper's body).
+    #[command(flatten)]
+    pub body: crate::args::BodyArgs,
+}
+
+fn cont_opts(a: &ContinueArgs) -> Result<ContinuationOptions> {
+    let o = ContinuationOptions {
+        orbit: OrbitOptions {
+            rtol: a.rtol,
+            ..OrbitOptions::default()
+        },
+        ds: a.ds,
+        ds_min: 1e-7f64.min(a.ds),
+        ds_max: a.ds_max,
+        max_points: a.max_points,
+        r_min: a.r_min,
+        r_max: a.r_max,
+        ..ContinuationOptions::default()
+    };
+    o.validate().map_err(opts_error)?;
+    Ok(o)
+}
+
+/// Runs `kirchhoff orbit continue`.
+pub fn continue_cmd(a: ContinueArgs) -> Result<()> {
+    let body = a.body.body()?;
+    let opts = cont_opts(&a)?;
+    let towards: Vec<f64> = match (a.towards.as_deref(), a.from_mode.is_some()) {
+        (Some("up"), _) | (None, true) => vec![1.0],
+        (Some("down"), _) => vec![-1.0],
+        (Some("both"), _) | (None, false) => vec![1.0, -1.0],
+        (Some(x), _) => {
+            return Err(usage(format!(
+                "--towards: {x:?} is not one of up, down, both"
+            )));
+        }
+    };
+    let mut plan = OutputPlan::new("orbit continue");
+    let h_out = a.out.as_ref().map(|p| plan.file(p, "--out")).transpose()?;
+    let h_ev = a
+        .events
+        .as_ref()
+        .map(|p| plan.file(p, "--events"))
+        .transpose()?;
+    let mut families: Vec<DiagramFamily> = Vec::new();
+    let start_text;
+    if let Some(name) = &a.from_mode {
+        let mode = Mode::parse(name, &body).map_err(|e| usage(format!("--from-mode: {e}")))?;
+        let (lo, hi) = mode.existence(&body);
+        if let Some(rb) = a.at_boundary {
+            finite("--at-boundary", Some(rb), true)?;
+            start_text = format!("{name} at its boundary near r = {rb}");
+            families.push(switch_at_boundary(&body, mode, rb, &opts, a.segments)?);
+        } else {
+            let r = finite("--r", a.r, true)?.unwrap_or(lo + 0.02 * (hi - lo));
+            if !(r > lo && r < hi) {
+                return Err(usage(format!(
+                    "--r: {r} is outside the range of {name} ({lo} < r < {hi})"
+                )));
+            }
+            start_text = format!("{name} at r = {r}");
+            for d in &towards {
+                let fam = FamilyStart::planar(&body, mode, r, a.segments, *d, &opts)
+                    .map_err(|e| explain(e, "--from-mode"))?;
+                families.push(named(
+                    format!("{name}{}", suffix(*d, towards.len())),
+                    continue_family(&body, &fam, &opts),
+                ));
+            }
+        }
+    } else {
+        let (x0, preset) = guess_state(&a.preset, &a.p, &a.l)?;
+        let Some(sec) = &a.section else {
+            return Err(usage(
+                "--section: missing (the section of the guess's orbit)",
+            ));
+        };
+        let section = section_of(sec, &a.direction)?;
+        let guess = OrbitGuess::state(x0);
+        let arg = if preset.is_some() {
+            "--preset"
+        } else {
+            "--p, --l"
+        };
+        let orbit = find_orbit_multiple(&body, &guess, &section, a.segments, &opts.orbit)
+            .map_err(|e| explain(e, arg))?
+            .orbit;
+        let label = preset.unwrap_or_else(|| "guess".into());
+        start_text = format!("{label} (orbit of period {})", orbit.period);
+        for d in &towards {
+            let fam = FamilyStart::orbit(&body, &orbit, a.segments, *d, &opts)
+                .map_err(|e| explain(e, arg))?;
+            families.push(named(
+                format!("{label}{}", suffix(*d, towards.len())),
+                continue_family(&body, &fam, &opts),
+            ));
+        }
+    }
+    let report = json!({
+        "start": start_text,
+        "families": families.iter().map(family_json).collect::<Vec<_>>(),
+    });
+    if h_out.is_some() || h_ev.is_some() {
+        let set = crate::args::open_outputs(plan)?;
+        let meta = metadata(&body, &set, &report);
+        if let Some(h) = h_out {
+            set.write_table(h, &orbits_table(&body, &families), &meta)?;
+        }
+        if let Some(h) = h_ev {
+            set.write_table(h, &events_table(&body, &families), &meta)?;
+        }
+        crate::args::commit_outputs(set)?;
+    }
+    println!("{}", serde_json::to_string_pretty(&report)?);
+    Ok(())
+}
+
+fn suffix(d: f64, n: usize) -> &'static str {
+    match (n, d > 0.0) {
+        (1, _) => "",
+        (_, true) => "/up",
+        (_, false) => "/down",
+    }
+}
+
+fn named(name: String, result: Result<OrbitFamily, OrbitError>) -> DiagramFamily {
+    DiagramFamily {
+        name,
+        parent: None,
+        result,
+    }
+}
+
+/// The family branching off `mode` at its boundary nearest `rb`: the mode continued
+/// over `rb ± 0.01`, the event nearest `rb` located, the branch switched.
+fn switch_at_boundary(
+    body: &Body,
+    mode: Mode,
+    rb: f64,
+    opts: &ContinuationOptions,
+    segments: usize,
+) -> Result<DiagramFamily> {
+    let name = mode.name(body);
+    let (lo, hi) = mode.existence(body);
+    let (a, b) = (
+        (rb - 0.01).max(lo + 1e-3 * (hi - lo)),
+        (rb + 0.01).min(hi - 1e-3 * (hi - lo)),
+    );
+    if !(a < b) {
+        return Err(usage(format!(
+            "--at-boundary: {rb} is outside the range of {name} ({lo} < r < {hi})"
+        )));
+    }
+    let o = ContinuationOptions {
+        r_min: a,
+        r_max: b,
+        ds: opts.ds.min(0.005),
+        ds_max: opts.ds_max.min(0.005),
+        ..*opts
+    };
+    let start = FamilyStart::planar(body, mode, a, segments, 1.0, &o)
+        .map_err(|e| explain(e, "--from-mode"))?;
+    let planar = continue_family(body, &start, &o).map_err(|e| explain(e, "--from-mode"))?;
+    let Some(event) = planar
+        .events
+        .iter()
+        .filter(|e| e.kind != EventKind::Fold)
+        .min_by(|x, y| (x.point.r - rb).abs().total_cmp(&(y.point.r - rb).abs()))
+    else {
+        return Err(usage(format!(
+            "--at-boundary: {name} has no branch point or period doubling in [{a}, {b}]"
+        )));
+    };
+    let child = format!("{name}/{}@{:.10}", event.kind.as_str(), event.point.r);
+    let result = FamilyStart::switch(body, &planar, event, 1.0, opts)
+        .and_then(|s| continue_family(body, &s, opts));
+    Ok(DiagramFamily {
+        name: child,
+        parent: Some(name),
+        result,
+    })
+}
+
+fn metadata(
+    body: &Body,
+    set: &kirchhoff_sweep::output::OutputSet,
+    report: &serde_json::Value,
+) -> Vec<(String, String)> {
+    let mut meta = base_metadata();
+    meta.push(set.metadata());
+    meta.push(("body".into(), body_json(body).to_string()));
+    meta.push(("orbits".into(), report.to_string()));
+    meta
+}
+
+fn family_json(f: &DiagramFamily) -> serde_json::Value {
+    match &f.result {
+        Err(e) => {
+            json!({"family": f.name, "parent": f.parent, "status": "failed", "error": e.to_string()})
+        }
+        Ok(fam) => {
+            let rs = fam.points.iter().map(|p| p.r);
+            let ts = fam.points.iter().map(|p| p.period);
+            let mm = |it: &mut dyn Iterator<Item = f64>| {
+                it.fold((f64::INFINITY, f64::NEG_INFINITY), |a, v| {
+                    (a.0.min(v), a.1.max(v))
+                })
+            };
+            let (r0, r1) = mm(&mut rs.into_iter());
+            let (t0, t1) = mm(&mut ts.into_iter());
+            let mut classes: Vec<&str> = fam
+                .points
+                .iter()
+                .map(|p| p.multipliers.stability.as_str())
+                .collect();
+            classes.sort_unstable();
+            classes.dedup();
+            json!({
+                "family": f.name,
+                "parent": f.parent,
+                "status": "ok",
+                "points": fam.points.len(),
+                "l_dot_p_over_p_sqrt_e": fam.c,
+                "r_range": [r0, r1],
+                "period_range_at_e1": [t0, t1],
+                "stability": classes,
+                "stop": fam.stop.describe(),
+                "events": fam.events.iter().map(|e| json!({
+                    "kind": e.kind.as_str(),
+                    "r": e.point.r,
+                    "period": e.point.period,
+                    "pair_sum": e.point.multipliers.pair_sum,
+                    "planar_mode": e.met,
+                    "planar_amplitude": e.point.planar.amplitude,
+                })).collect::<Vec<_>>(),
+            })
+        }
+    }
+}
+
+/// `orbits.parquet`: one row per point of every family, a failure row (status `failed`,
+/// the error with its residual in `detail`) for a family that could not start.
+pub fn orbits_table(body: &Body, families: &[DiagramFamily]) -> Table {
+    let mut fam_col = Vec::new();
+    let mut point = Vec::new();
+    let mut status = Vec::new();
+    let mut detail: Vec<Option<String>> = Vec::new();
+    let mut xs = Vec::new();
+    let mut f64s: [Vec<f64>; 10] = Default::default();
+    let mut stab = Vec::new();
+    for f in families {
+        match &f.result {
+            Err(e) => {
+                fam_col.push(f.name.clone());
+                point.push(-1);
+                status.push("failed".to_string());
+                detail.push(Some(e.to_string()));
+                xs.push([0.0; 6]);
+                for c in f64s.iter_mut() {
+                    c.push(f64::NAN);
+                }
+                stab.push(None);
+            }
+            Ok(fam) => {
+                for (k, p) in fam.points.iter().enumerate() {
+                    fam_col.push(f.name.clone());
+                    point.push(k as i64);
+                    status.push("ok".to_string());
+                    detail.push(None);
+                    xs.push(p.x0);
+                    let m = &p.multipliers;
+                    for (c, v) in f64s.iter_mut().zip([
+                        p.r,
+                        p.period,
+                        m.pair_sum,
+                        m.pair[0][0],
+                        m.pair[0][1],
+                        m.mu,
+                        m.trivial_distance,
+                        p.residual,
+                        p.closure,
+                        p.planar.amplitude,
+                    ]) {
+                        c.push(v);
+                    }
+                    stab.push(Some(m.stability.as_str()));
+                }
+            }
+        }
+    }
+    let opt =
+        |v: &Vec<f64>| Column::OptF64(v.iter().map(|x| x.is_finite().then_some(*x)).collect());
+    let mut t = Table::default();
+    t.push(
+        "family",
+        "",
+        Column::categories(fam_col.iter().map(|s| Some(s.as_str())), false),
+    );
+    t.push("point", "index (−1: failed)", Column::I64(point));
+    t.push(
+        "status",
+        "",
+        Column::categories(status.iter().map(|s| Some(s.as_str())), false),
+    );
+    t.push("detail", "", Column::OptStr(detail));
+    t.push("r", "P·P/E", opt(&f64s[0]));
+    t.push("period", "time at E = 1", opt(&f64s[1]));
+    push_state_columns(&mut t, body, &xs);
+    for (k, (name, unit)) in [
+        ("pair_sum", "ℓ + 1/ℓ"),
+        ("multiplier_re", ""),
+        ("multiplier_im", ""),
+        ("mu", "ln|ℓ| per period"),
+        ("trivial_distance", "max |λ − 1| of the four trivial"),
+        ("residual", "scaled Newton residual"),
+        ("closure", "max segment mismatch / max|x0|"),
+        ("planar_amplitude", "|(p_j, l_i, l_k)| / max|x0|"),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        t.push(name, unit, opt(&f64s[k + 2]));
+    }
+    t.push("stability", "", Column::categories(stab.into_iter(), true));
+    t
+}
+
+/// `orbit-events.parquet`: one row per located event, and one `stop` row per family with
+/// why it stopped (`failed` with the error for a family that could not start).
+pub fn events_table(body: &Body, families: &[DiagramFamily]) -> Table {
+    let (mut fam_col, mut kind, mut met, mut detail) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let (mut r, mut period, mut pair, mut amp, mut after) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let mut xs = Vec::new();
+    for f in families {
+        match &f.result {
+            Err(e) => {
+                fam_col.push(f.name.clone());
+                kind.push("failed");
+                met.push(None);
+                detail.push(Some(e.to_string()));
+                for c in [&mut r, &mut period, &mut pair, &mut amp] {
+                    c.push(None);
+                }
+                after.push(None);
+                xs.push([0.0; 6]);
+            }
+            Ok(fam) => {
+                for e in &fam.events {
+                    fam_col.push(f.name.clone());
+                    kind.push(e.kind.as_str());
+                    met.push(e.met.clone());
+                    detail.push(None);
+                    r.push(Some(e.point.r));
+                    period.push(Some(e.point.period));
+                    pair.push(Some(e.point.multipliers.pair_sum));
+                    amp.push(Some(e.point.planar.amplitude));
+                    after.push(Some(e.after as i64));
+                    xs.push(e.point.x0);
+                }
+                let last = fam.points.last();
+                fam_col.push(f.name.clone());
+                kind.push("stop");
+                met.push(match &fam.stop {
+                    StopReason::MetPlanarMode(m) => Some(m.clone()),
+                    _ => None,
+                });
+                detail.push(Some(fam.stop.describe()));
+                r.push(last.map(|p| p.r));
+                period.push(last.map(|p| p.period));
+                pair.push(last.map(|p| p.multipliers.pair_sum));
+                amp.push(last.map(|p| p.planar.amplitude));
+                after.push(Some(fam.points.len() as i64 - 1));
+                xs.push(last.map_or([0.0; 6], |p| p.x0));
+            }
+        }
+    }
+    let mut t = Table::default();
+    t.push(
+        "family",
+        "",
+        Column::categories(fam_col.iter().map(|s| Some(s.as_str())), false),
+    );
+    t.push(
+        "kind",
+        "",
+        Column::categories(kind.into_iter().map(Some), false),
+    );
+    t.push("planar_mode", "mode met", Column::OptStr(met));
+    t.push("r", "P·P/E", Column::OptF64(r));
+    t.push("period", "time at E = 1", Column::OptF64(period));
+    t.push("pair_sum", "ℓ + 1/ℓ", Column::OptF64(pair));
+    t.push("planar_amplitude", "", Column::OptF64(amp));
+    t.push("after_point", "index", Column::OptI64(after));
+    push_state_columns(&mut t, body, &xs);
+    t.push("detail", "", Column::OptStr(detail));
+    t
+}
+
+/// Arguments of `kirchhoff orbits`.
+#[derive(clap::Args, Debug)]
+pub struct OrbitsArgs {
+    /// The spec (TOML) whose body is used; default: the paper's diagram (sweeps/zones.toml).
+    pub spec: Option<PathBuf>,
+    /// Output folder (overrides `[output] dir`).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Shooting segments per period of the planar families.
+    #[arg(long, default_value_t = 4)]
+    pub segments: usize,
+    /// Points per family at most (≥ 2).
+    #[arg(long = "max-points", default_value_t = 400)]
+    pub max_points: usize,
+    /// The fraction of each existence range left out at each end, 0 < edge < 0.5.
+    #[arg(long, default_value_t = 0.02, allow_hyphen_values = true)]
+    pub edge: f64,
+}
+
+/// Runs `kirchhoff orbits`.
+pub fn orbits_cmd(a: OrbitsArgs) -> Result<()> {
+    let spec = match &a.spec {
+        Some(p) => SpecFile::read(p)?,
+        None => paper::zones_spec(),
+    };
+    let plan = Plan::from_spec(&spec, a.out.clone())?;
+    if plan.bodies.len() != 1 {
+        return Err(usage(format!(
+            "SPEC: the body grid has {} bodies; orbits takes one",
+            plan.bodies.len()
+        )));
+    }
+    let body = plan.bodies[0].body.clone();
+    if !body.is_diagonal() {
+        return Err(usage(
+            "SPEC: orbits needs a body with diagonal M, I and S = 0 (planar modes)",
+        ));
+    }
+    let opts = DiagramOptions {
+        continuation: ContinuationOptions {
+            max_points: a.max_points,
+            ..ContinuationOptions::default()
+        },
+        segments: a.segments,
+        edge: a.edge,
+        ..DiagramOptions::default()
+    };
+    if !(1..=200).contains(&a.segments) {
+        return Err(usage(format!(
+            "--segments: {} (allowed 1 ≤ segments ≤ 200)",
+            a.segments
+        )));
+    }
+    opts.continuation.validate().map_err(opts_error)?;
+    let out_arg = if a.out.is_some() {
+        "--out"
+    } else {
+        "the spec's output.dir"
+    };
+    let mut outputs = OutputPlan::new("orbits");
+    let h_o = outputs.file_in(&plan.out_dir, "orbits.parquet", out_arg)?;
+    let h_e = outputs.file_in(&plan.out_dir, "orbit-events.parquet", out_arg)?;
+    let families = orbit_diagram(&body, &opts).map_err(opts_error)?;
+    let report = json!({
+        "families": families.iter().map(family_json).collect::<Vec<_>>(),
+    });
+    let set = crate::args::open_outputs(outputs)?;
+    let meta = metadata(&body, &set, &report);
+    set.write_table(h_o, &orbits_table(&body, &families), &meta)?;
+    set.write_table(h_e, &events_table(&body, &families), &meta)?;
+    crate::args::commit_outputs(set)?;
+    for f in &families {
+        match &f.result {
+            Ok(fam) => println!(
+                "{:<36} {:>4} points  r {:>9.6} … {:<9.6}  {}",
+                f.name,
+                fam.points.len(),
+                fam.points.first().map_or(f64::NAN, |p| p.r),
+                fam.points.last().map_or(f64::NAN, |p| p.r),
+                fam.stop.describe()
+            ),
+            Err(e) => println!("{:<36} failed: {e}", f.name),
+        }
+    }
+    println!("wrote {}", plan.out_dir.join("orbits.parquet").display());
+    Ok(())
+}
