@@ -10,8 +10,8 @@ use kirchhoff_dynamics::planar::{Mode, PlanarOrbit};
 use kirchhoff_dynamics::trajectory::Plane;
 use kirchhoff_dynamics::{Body, Invariants};
 use kirchhoff_floquet::orbit::{
-    ContinuationOptions, FamilyStart, OrbitGuess, OrbitOptions, Section, analyse,
-    continue_family, find_orbit, monodromy6,
+    ContinuationOptions, FamilyStart, OrbitGuess, OrbitOptions, Section, analyse, continue_family,
+    find_orbit, monodromy6,
 };
 use kirchhoff_floquet::{FloquetOptions, evaluate};
 use std::hint::black_box;
@@ -89,7 +89,10 @@ fn bench_branch(c: &mut Criterion) {
         fam.points.len(),
         fam.points.last().unwrap().r,
         fam.events.len(),
-        fam.events.iter().map(|e| (e.kind.as_str(), e.point.r)).collect::<Vec<_>>()
+        fam.events
+            .iter()
+            .map(|e| (e.kind.as_str(), e.point.r))
+            .collect::<Vec<_>>()
     );
     let mut g = c.benchmark_group("branch");
     g.sample_size(10);

@@ -304,10 +304,7 @@ fn the_doubled_system_is_solved_by_the_orbit_traversed_twice() {
     let fam = continue_family(
         &body,
         &FamilyStart::planar(&body, tc, 3.0, 4, 1.0, &o).unwrap(),
-        &ContinuationOptions {
-            max_points: 3,
-            ..o
-        },
+        &ContinuationOptions { max_points: 3, ..o },
     )
     .unwrap();
     let p = fam.points.last().unwrap();
