@@ -16,6 +16,7 @@ pub mod atlas_report;
 pub mod cli;
 pub mod commands;
 pub mod html;
+pub mod orbits_plot;
 pub mod plot;
 pub mod plot_trajectory;
 pub mod progress;

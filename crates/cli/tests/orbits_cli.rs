@@ -93,6 +93,12 @@ fn orbits_writes_the_families_and_events_of_the_zone_diagram() {
     assert!(cols.iter().any(|c| c == "planar_amplitude"));
     let (m, _) = rows(&d.path().join("dia/orbit-events.parquet"));
     assert!(m >= 6, "{m}");
+    let svg = std::fs::read_to_string(d.path().join("dia/orbit-branches.svg")).unwrap();
+    assert!(
+        svg.starts_with("<svg") && svg.contains("T_c"),
+        "{}",
+        &svg[..svg.len().min(200)]
+    );
 }
 
 #[test]

@@ -1,7 +1,7 @@
 //! `kirchhoff orbit continue` (one family) and `kirchhoff orbits [SPEC]` (every branch
 //! switch along a body's zone diagram): the families as `orbits.parquet`, their events
-//! as `orbit-events.parquet` (`kirchhoff_floquet::orbit::{continue_family,
-//! orbit_diagram}`).
+//! as `orbit-events.parquet`, the branch diagram as `orbit-branches.svg`
+//! (`kirchhoff_floquet::orbit::{continue_family, orbit_diagram}`).
 
 use crate::commands::orbit::{explain, finite, guess_state, opts_error, section_of};
 use crate::usage;
@@ -503,6 +503,9 @@ pub struct OrbitsArgs {
     /// The fraction of each existence range left out at each end, 0 < edge < 0.5.
     #[arg(long, default_value_t = 0.02, allow_hyphen_values = true)]
     pub edge: f64,
+    /// Skip the branch diagram (orbit-branches.svg).
+    #[arg(long)]
+    pub no_plot: bool,
 }
 
 /// Runs `kirchhoff orbits`.
@@ -548,6 +551,11 @@ pub fn orbits_cmd(a: OrbitsArgs) -> Result<()> {
     let mut outputs = OutputPlan::new("orbits");
     let h_o = outputs.file_in(&plan.out_dir, "orbits.parquet", out_arg)?;
     let h_e = outputs.file_in(&plan.out_dir, "orbit-events.parquet", out_arg)?;
+    let h_fig = if a.no_plot {
+        None
+    } else {
+        Some(outputs.file_in(&plan.out_dir, "orbit-branches.svg", out_arg)?)
+    };
     let families = orbit_diagram(&body, &opts).map_err(opts_error)?;
     let report = json!({
         "families": families.iter().map(family_json).collect::<Vec<_>>(),
@@ -556,6 +564,10 @@ pub fn orbits_cmd(a: OrbitsArgs) -> Result<()> {
     let meta = metadata(&body, &set, &report);
     set.write_table(h_o, &orbits_table(&body, &families), &meta)?;
     set.write_table(h_e, &events_table(&body, &families), &meta)?;
+    if let Some(h) = h_fig {
+        let fig = crate::orbits_plot::BranchFigure::new(&families, &body);
+        crate::plot::render(&set, h, (1100, 750), &fig)?;
+    }
     crate::args::commit_outputs(set)?;
     for f in &families {
         match &f.result {

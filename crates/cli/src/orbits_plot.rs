@@ -1,0 +1,126 @@
+//! The branch diagram of `kirchhoff orbits`: the period (at `E = 1`) of every family
+//! against `r = P·P/E`, each point coloured by its stability (elliptic green, hyperbolic
+//! red, flip-hyperbolic orange, parabolic black), the planar modes' branches as lines in
+//! their mode colour, and their stability boundaries (the zone boundaries, where the
+//! bridge families branch off) as vertical grey lines.
+
+use crate::plot::{FONT, Figure};
+use anyhow::{Result, anyhow};
+use kirchhoff_dynamics::Body;
+use kirchhoff_dynamics::planar::Mode;
+use kirchhoff_floquet::orbit::{DiagramFamily, EventKind, OrbitStability};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+/// The branch diagram of a set of families.
+pub struct BranchFigure<'a> {
+    families: &'a [DiagramFamily],
+    body: &'a Body,
+}
+
+impl<'a> BranchFigure<'a> {
+    /// A figure of `families` of `body`.
+    pub fn new(families: &'a [DiagramFamily], body: &'a Body) -> Self {
+        Self { families, body }
+    }
+}
+
+fn stability_color(s: OrbitStability) -> RGBColor {
+    match s {
+        OrbitStability::Elliptic => RGBColor(0, 150, 60),
+        OrbitStability::Hyperbolic => RGBColor(210, 30, 30),
+        OrbitStability::FlipHyperbolic => RGBColor(240, 140, 0),
+        OrbitStability::Parabolic | OrbitStability::FlipParabolic => BLACK,
+    }
+}
+
+impl Figure for BranchFigure<'_> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()>
+    where
+        DB::ErrorType: 'static,
+    {
+        let e = |x: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("plot: {x}");
+        root.fill(&WHITE).map_err(e)?;
+        let ok: Vec<_> = self
+            .families
+            .iter()
+            .filter_map(|f| f.result.as_ref().ok().map(|r| (f, r)))
+            .collect();
+        let (mut r_max, mut t_max) = (0.0f64, 0.0f64);
+        for (_, fam) in &ok {
+            for p in &fam.points {
+                r_max = r_max.max(p.r);
+                t_max = t_max.max(p.period);
+            }
+        }
+        let (r_max, t_max) = (r_max.max(1.0) * 1.02, t_max.max(1.0) * 1.05);
+        let mut chart = ChartBuilder::on(root)
+            .caption(
+                "Periodic orbits: planar modes and the families that branch off them",
+                (FONT, 22),
+            )
+            .margin(20)
+            .x_label_area_size(45)
+            .y_label_area_size(60)
+            .build_cartesian_2d(0f64..r_max, 0f64..t_max)
+            .map_err(e)?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc("r = P·P / E")
+            .y_desc("period at E = 1")
+            .label_style((FONT, 16))
+            .axis_desc_style((FONT, 18))
+            .draw()
+            .map_err(e)?;
+        let grey = RGBColor(170, 170, 170);
+        for (f, fam) in &ok {
+            if f.parent.is_some() {
+                continue;
+            }
+            for ev in fam.events.iter().filter(|e| e.kind != EventKind::Fold) {
+                chart
+                    .draw_series(LineSeries::new(
+                        [(ev.point.r, 0.0), (ev.point.r, t_max)],
+                        grey.stroke_width(1),
+                    ))
+                    .map_err(e)?;
+            }
+        }
+        for (f, fam) in &ok {
+            if f.parent.is_none()
+                && let Ok(mode) = Mode::parse(&f.name, self.body)
+            {
+                let c = crate::atlas_plot::mode_color(mode.label(self.body));
+                chart
+                    .draw_series(LineSeries::new(
+                        fam.points.iter().map(|p| (p.r, p.period)),
+                        c.stroke_width(2),
+                    ))
+                    .map_err(e)?
+                    .label(f.name.clone())
+                    .legend(move |(x, y)| {
+                        PathElement::new([(x, y), (x + 20, y)], c.stroke_width(2))
+                    });
+            }
+            chart
+                .draw_series(fam.points.iter().map(|p| {
+                    Circle::new(
+                        (p.r, p.period),
+                        2,
+                        stability_color(p.multipliers.stability).filled(),
+                    )
+                }))
+                .map_err(e)?;
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperLeft)
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font((FONT, 16))
+            .draw()
+            .map_err(e)?;
+        Ok(())
+    }
+}
