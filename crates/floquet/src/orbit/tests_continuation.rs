@@ -44,7 +44,7 @@ fn zone_boundaries(body: &Body, mode: Mode, a: f64, b: f64) -> Vec<(f64, f64)> {
 
 /// Issue 15's acceptance: the branch points detected along every planar mode of the
 /// paper's body (continued as a 6×6 periodic orbit, 98% of its existence range) are the
-/// zone boundaries to 1e-9 in `r` (measured: ≤ 3e-12), and there are no others.
+/// zone boundaries to 1e-9 in `r` (measured: ≤ 1e-11), and there are no others.
 #[test]
 fn branch_points_on_planar_modes_are_the_zone_boundaries() {
     let body = Body::paper();
