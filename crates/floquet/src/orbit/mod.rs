@@ -66,15 +66,34 @@
 //! - `flow.rs`: the variational system and the segmented monodromy ([`monodromy6`]).
 //! - `multipliers.rs`: the reduction above ([`analyse`], [`OrbitMultipliers`]).
 //! - `shoot.rs`: the first return to the section and Newton ([`find_orbit`]).
+//! - `system.rs`, `multiple.rs`: the multiple-shooting system (segment states as
+//!   unknowns, each segment's monodromy as its Jacobian block) and Newton on it
+//!   ([`find_orbit_multiple`]).
+//! - `continuation.rs`, `branch.rs`: pseudo-arclength continuation in `r` with located
+//!   folds, branch points and period doublings ([`continue_family`]); starts from a
+//!   planar mode, an orbit, or a branch switch ([`FamilyStart`]).
+//! - `diagram.rs`: every branch switch along a body's zone diagram ([`orbit_diagram`]).
 
+mod branch;
+mod continuation;
+mod diagram;
 mod flow;
 mod linalg;
+mod multiple;
 mod multipliers;
 mod shoot;
+mod system;
 
+pub use continuation::{
+    ContinuationOptions, EventKind, FamilyEvent, FamilyPoint, FamilyStart, NEAR_PLANAR,
+    OrbitFamily, Planarity, StopReason, continue_family, planar_mode_at, planarity,
+};
+pub use diagram::{DiagramFamily, DiagramOptions, orbit_diagram};
 pub use flow::{Monodromy6, monodromy6};
 pub use linalg::Mat6;
+pub use multiple::{MultiOrbit, find_orbit_multiple};
 pub use multipliers::{OrbitMultipliers, OrbitStability, analyse};
+pub(crate) use shoot::validate_guess;
 pub use shoot::{OrbitGuess, PeriodicOrbit, find_orbit, first_return};
 
 use kirchhoff_dynamics::Invariants;
@@ -240,3 +259,9 @@ pub(crate) fn targets(inv: &Invariants) -> [f64; 3] {
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod tests_continuation;
+#[cfg(test)]
+mod tests_multiple;
+#[cfg(test)]
+mod tests_neighbours;
