@@ -352,7 +352,8 @@ pub fn zone_map_streaming(
     let bopts = FloquetOptions::with_rtol(plan.boundary_rtol);
     // stability crossings per mode: sign changes between samples, and windows between
     // samples found by extremum searches, all searches advancing together (batched)
-    let per_mode: Vec<(Mode, Vec<(f64, f64, f64)>, Vec<brackets::Candidate>)> = bp
+    type Brackets = Vec<(f64, f64, f64)>;
+    let per_mode: Vec<(Mode, Brackets, Vec<brackets::Candidate>)> = bp
         .modes
         .par_iter()
         .map(|&m| {
