@@ -2,14 +2,15 @@
 # `make slurm-check`: the generated job array on a real Slurm. Installs Slurm and munge
 # from Debian's packages when missing (as root), starts a one-node cluster on localhost
 # without systemd (munged, slurmctld, slurmd; keys, sockets, state and logs in a temporary
-# folder), submits `kirchhoff slurm`'s scripts for a sweep of 8 shards, 2 at a time,
+# folder), submits `kirchhoff slurm`'s scripts for an atlas of 8 shards, 2 at a time,
 # stops two running shards on purpose (kill -9; Slurm's USR1 before a time limit),
 # resubmits what `kirchhoff status` lists, lets the
-# dependent merge job run, and checks that the merged table equals an unsharded run.
+# dependent merge job run, and checks that the merged tables equal an unsharded run.
 # Stops every daemon it started by its PID and removes the folder on exit.
 #
 # Environment: KIRCHHOFF (the binary, default target/release/kirchhoff), PYTHON (with
-# pyarrow, default .venv/bin/python), SPEC (default slurm/check.toml), SHARDS (8).
+# pyarrow, default .venv/bin/python), SPEC (default slurm/atlas-check.toml; a sweep's
+# spec, such as slurm/check.toml, works too), SHARDS (8).
 # Exit codes: 0 passed; 1 failed (with the daemons' log tails); 77 Slurm or munge is
 # missing and this is not root, so it cannot install them.
 set -euo pipefail
@@ -18,7 +19,7 @@ ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 KIRCHHOFF=$(realpath "${KIRCHHOFF:-$ROOT/target/release/kirchhoff}")
 PYTHON=${PYTHON:-$ROOT/.venv/bin/python}
 [[ $PYTHON == */* && $PYTHON != /* ]] && PYTHON=$PWD/$PYTHON   # absolute, links kept (a venv)
-SPEC=$(realpath "${SPEC:-$ROOT/slurm/check.toml}")
+SPEC=$(realpath "${SPEC:-$ROOT/slurm/atlas-check.toml}")
 SHARDS=${SHARDS:-8}
 PARALLEL=2
 WAIT_JOBS=${WAIT_JOBS:-120}   # seconds allowed for each job array to finish
@@ -190,6 +191,13 @@ RUN=$T/run
     --time 00:10:00 --partition debug --cpus-per-task 1 --out "$RUN" >"$T/slurm.out" \
     || fail "kirchhoff slurm: $(cat "$T/slurm.out")"
 cat "$T/slurm.out"
+# the run's command and tables (the first table's shard folders hold the manifests)
+KIND=$(sed -n 's/.*a job array of [0-9]* shards of the \([a-z]*\) .*/\1/p' "$T/slurm.out")
+case $KIND in
+    atlas) TABLES=(atlas-bodies atlas-zones atlas-boundaries atlas-curves atlas-events) ;;
+    sweep) TABLES=(stability) ;;
+    *) fail "kirchhoff slurm wrote a job of '$KIND': this check knows sweeps and atlases" ;;
+esac
 printed() { sed -n "s/^$1: *//p" "$T/slurm.out"; }
 SUBMIT=$(printed submit)
 RESUBMIT=$(printed resubmit)
@@ -220,7 +228,7 @@ age_ms() {
 # staging TASK: the shard has a staging folder without a commit marker
 staging() {
     local d st
-    d=$(printf '%s/stability/shard=%04d' "$RUN" "$1")
+    d=$(printf '%s/%s/shard=%04d' "$RUN" "${TABLES[0]}" "$1")
     for st in "$d"/.kirchhoff-stage-*; do
         [[ -d $st && ! -e $st/.kirchhoff-commit ]] && return 0
     done
@@ -298,24 +306,33 @@ say "resubmitted shards $todo as job $jid, merge job $merge2"
 wait_for "$WAIT_JOBS" "array job $jid to finish" job_gone "$jid"
 wait_for "$WAIT_JOBS" "merge job $merge2 to finish" job_gone "$merge2"
 "$KIRCHHOFF" status "$RUN" >"$T/status.out" 2>&1 || fail "status after the resubmission: $(cat "$T/status.out")"
-[[ -f $RUN/merged/stability.parquet ]] || fail "the merge job wrote no $RUN/merged/stability.parquet"
+for t in "${TABLES[@]}"; do
+    [[ -f $RUN/merged/$t.parquet ]] || fail "the merge job wrote no $RUN/merged/$t.parquet"
+done
 debris=$(find "$RUN" -name '.kirchhoff-stage-*' | head -n 3)
 [[ -z $debris ]] || fail "staged files left after the resubmission: $debris"
 tail -n 1 "$RUN"/slurm/merge-"$merge2".log
 
-# --- 4. the merged table equals an unsharded run ------------------------------------------
-"$KIRCHHOFF" sweep "$SPEC" --out "$T/single" >/dev/null || fail "the unsharded sweep failed"
-"$PYTHON" - "$RUN/merged/stability.parquet" "$T/single/stability.parquet" <<'EOF' || fail "the merged table differs from the unsharded one"
+# --- 4. the merged tables equal an unsharded run ----------------------------------------
+extra=()
+[[ $KIND == atlas ]] && extra=(--no-plot)
+"$KIRCHHOFF" "$KIND" "$SPEC" --out "$T/single" "${extra[@]}" >/dev/null || fail "the unsharded $KIND failed"
+"$PYTHON" - "$RUN/merged" "$T/single" "${TABLES[@]}" <<'EOF' || fail "a merged table differs from the unsharded one"
 import sys
 import pyarrow.parquet as pq
-merged, single = (pq.read_table(p) for p in sys.argv[1:3])
-merged, single = (t.replace_schema_metadata(None) for t in (merged, single))
-if not merged.equals(single):
-    for name in single.column_names:
-        if not merged.column(name).equals(single.column(name)):
-            print(f"column {name} differs", file=sys.stderr)
-    sys.exit(1)
-print(f"slurm-check: merged table equals the unsharded one: {single.num_rows} rows, "
-      f"{single.num_columns} columns")
+merged_dir, single_dir, tables = sys.argv[1], sys.argv[2], sys.argv[3:]
+bad = False
+for t in tables:
+    merged, single = (pq.read_table(f"{d}/{t}.parquet").replace_schema_metadata(None)
+                      for d in (merged_dir, single_dir))
+    if not merged.equals(single):
+        bad = True
+        for name in single.column_names:
+            if name not in merged.column_names or not merged.column(name).equals(single.column(name)):
+                print(f"{t}: column {name} differs", file=sys.stderr)
+    else:
+        print(f"slurm-check: merged {t} equals the unsharded one: {single.num_rows} rows, "
+              f"{single.num_columns} columns")
+sys.exit(1 if bad else 0)
 EOF
 say "passed in $(elapsed "$START") s (wall, after installation)"

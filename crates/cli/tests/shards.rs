@@ -224,7 +224,7 @@ fn shards_resume_verify_and_refuse_a_different_spec() {
     let o = run(d, &["status", "run"]);
     assert_eq!(o.status.code(), Some(1));
     assert!(
-        stdout(&o).contains("shard 2: inconsistent: the table's checksum does not match"),
+        stdout(&o).contains("shard 2: inconsistent: the checksum of 'stability/shard=0002/part.parquet' does not match"),
         "{}",
         stdout(&o)
     );

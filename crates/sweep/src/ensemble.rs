@@ -599,6 +599,96 @@ pub fn ensemble_metadata(
     ]
 }
 
+/// The run description of a sharded ensemble (`kirchhoff ensemble --shards K`, see
+/// [`crate::shard`]): one work item per planned member (cost 1, or 0.05 for a member
+/// whose targets cannot be reached), one table named `name` (the output stem). The
+/// canonical form holds every number a member's row depends on: the integration
+/// settings, the body and every planned initial state.
+pub fn shard_run_info(
+    text: &str,
+    spec: &EnsembleSpec,
+    body: &Body,
+    planned: &[Planned],
+    name: &str,
+    shards: usize,
+) -> crate::shard::RunInfo {
+    let canonical = crate::shard::canonical_debug(
+        "ensemble",
+        &(
+            name,
+            spec.t_end,
+            spec.rtol,
+            spec.samples,
+            spec.lyapunov,
+            spec.lyapunov_t_end,
+            spec.lyapunov_interval,
+            body,
+            planned,
+        ),
+    );
+    let units = || {
+        planned
+            .iter()
+            .enumerate()
+            .map(|(i, m)| (i, if m.state.is_ok() { 1.0 } else { 0.05 }))
+    };
+    crate::shard::RunInfo {
+        version: 2,
+        command: "ensemble".into(),
+        shards,
+        points: planned.len(),
+        spec_hash: crate::shard::hash_text(&canonical),
+        canonical,
+        spec: text.to_string(),
+        cuts: crate::shard::cut_units(units, planned.len(), shards),
+        tables: vec![name.to_string()],
+        side_files: vec![],
+    }
+}
+
+/// The members' `L` samples read back from an ensemble table (for the overlay figure of
+/// a merged run): the number of members with status `ok` and, for each in order, its
+/// label and `(l_a, l_b, l_c)` samples.
+#[cfg(feature = "parquet")]
+#[allow(clippy::type_complexity)]
+pub fn read_overlay(path: &Path) -> Result<(usize, Vec<(String, Vec<[f64; 3]>)>)> {
+    use arrow_array::cast::AsArray;
+    use arrow_array::types::{Float64Type, Int64Type};
+    use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
+    let f = std::fs::File::open(path)
+        .map_err(|e| SweepError::io(format!("cannot open '{}'", path.display()), e))?;
+    let reader = ParquetRecordBatchReaderBuilder::try_new(f)?
+        .with_batch_size(65_536)
+        .build()?;
+    let mut out: Vec<(i64, String, Vec<[f64; 3]>)> = vec![];
+    let mut ok = 0;
+    let missing = |c: &str| SweepError::Internal(format!("the ensemble table has no column {c}"));
+    for batch in reader {
+        let batch = batch?;
+        let col = |c: &str| batch.column_by_name(c).ok_or_else(|| missing(c));
+        let traj = col("trajectory")?.as_primitive::<Int64Type>().clone();
+        let label = col("label")?.as_string::<i32>().clone();
+        let status = col("status")?.as_string::<i32>().clone();
+        let l: Vec<_> = ["l_a", "l_b", "l_c"]
+            .iter()
+            .map(|c| col(c).map(|a| a.as_primitive::<Float64Type>().clone()))
+            .collect::<Result<_>>()?;
+        for r in 0..batch.num_rows() {
+            if status.value(r) != "ok" {
+                continue;
+            }
+            let t = traj.value(r);
+            if out.last().is_none_or(|m| m.0 != t) {
+                ok += 1;
+                out.push((t, label.value(r).to_string(), vec![]));
+            }
+            let x = [l[0].value(r), l[1].value(r), l[2].value(r)];
+            out.last_mut().expect("pushed").2.push(x);
+        }
+    }
+    Ok((ok, out.into_iter().map(|m| (m.1, m.2)).collect()))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

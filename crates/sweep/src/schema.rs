@@ -379,6 +379,12 @@ pub fn pure_table(rows: &[PureResult]) -> Table {
 }
 /// The long table: one row per sample of every member (one row for a failed member).
 pub fn ensemble_table(body: &Body, results: &[MemberResult]) -> Table {
+    ensemble_table_from(body, results, 0)
+}
+
+/// [`ensemble_table`] of the members `first ..` of an ensemble (a shard's: their
+/// `trajectory` column is their index in the whole ensemble).
+pub fn ensemble_table_from(body: &Body, results: &[MemberResult], first: usize) -> Table {
     let mut traj = Vec::new();
     let mut label = Vec::new();
     let mut status = Vec::new();
@@ -390,7 +396,7 @@ pub fn ensemble_table(body: &Body, results: &[MemberResult]) -> Table {
             None => vec![(None, None)],
         };
         for (t, x) in rows {
-            traj.push(n as i64);
+            traj.push((first + n) as i64);
             label.push(r.label.clone());
             status.push(if r.error.is_none() { "ok" } else { "failed" }.to_string());
             error.push(r.error.clone());

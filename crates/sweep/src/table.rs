@@ -278,7 +278,7 @@ mod arrow {
 mod sink {
     use super::*;
     use arrow_array::{ArrayRef, RecordBatch};
-    use arrow_schema::Schema;
+    use arrow_schema::{DataType, Schema};
     use parquet::arrow::ArrowWriter;
     use parquet::arrow::arrow_writer::{
         ArrowColumnChunk, ArrowColumnWriter, ArrowRowGroupWriterFactory, compute_leaves,
@@ -328,24 +328,42 @@ mod sink {
         ) -> Result<Self> {
             // (the metadata goes into the file's key-value metadata, not the schema)
             let schema = Arc::new(Schema::new(first.arrow_fields()));
-            let mut kv: Vec<KeyValue> = metadata
+            let mut kv = metadata.to_vec();
+            kv.push(("units".to_string(), first.units_json()));
+            Self::create_parts(path, schema, &kv, parallel)
+        }
+
+        /// A sink with the Arrow `schema` and exactly the key-value metadata `metadata`
+        /// (e.g. a merge of tables this writer wrote, whose `units` entry is in
+        /// `metadata`); columns encoded in parallel.
+        pub fn create_arrow(
+            path: &Path,
+            schema: Arc<Schema>,
+            metadata: &[(String, String)],
+        ) -> Result<Self> {
+            Self::create_parts(path, schema, metadata, true)
+        }
+
+        fn create_parts(
+            path: &Path,
+            schema: Arc<Schema>,
+            metadata: &[(String, String)],
+            parallel: bool,
+        ) -> Result<Self> {
+            let kv: Vec<KeyValue> = metadata
                 .iter()
                 .map(|(k, v)| KeyValue::new(k.clone(), v.clone()))
                 .collect();
-            kv.push(KeyValue::new("units".to_string(), first.units_json()));
             // dictionary encoding only for the string columns (mode names, statuses):
             // for floats it costs hashing every value and rarely pays
             let mut builder = WriterProperties::builder()
                 .set_compression(Compression::ZSTD(ZstdLevel::try_new(3)?))
                 .set_dictionary_enabled(false)
                 .set_key_value_metadata(Some(kv));
-            for f in &first.fields {
-                if matches!(
-                    f.data,
-                    Column::Str(_) | Column::OptStr(_) | Column::Cat { .. }
-                ) {
+            for f in schema.fields() {
+                if matches!(f.data_type(), DataType::Utf8 | DataType::Dictionary(..)) {
                     builder = builder.set_column_dictionary_enabled(
-                        parquet::schema::types::ColumnPath::from(f.name.as_str()),
+                        parquet::schema::types::ColumnPath::from(f.name().as_str()),
                         true,
                     );
                 }

@@ -9,11 +9,15 @@ use crate::plot_trajectory::EnsembleFigure;
 use crate::progress::Bar;
 use crate::usage;
 use anyhow::Result;
-use kirchhoff_sweep::ensemble::{MemberResult, ensemble_metadata, parse_spec, plan, run_members};
+use kirchhoff_sweep::ensemble::{
+    EnsembleSpec, MemberResult, Planned, ensemble_metadata, parse_spec, plan, run_members,
+    shard_run_info,
+};
 use kirchhoff_sweep::evaluate::{check_threads, with_threads};
 use kirchhoff_sweep::output::OutputPlan;
 use kirchhoff_sweep::provenance::base_metadata;
-use kirchhoff_sweep::schema::ensemble_table;
+use kirchhoff_sweep::schema::{ensemble_table, ensemble_table_from};
+use kirchhoff_sweep::shard::{RunInfo, RunStatus, check_shard_count, parse_shards};
 use std::path::PathBuf;
 
 /// Arguments of `kirchhoff ensemble`.
@@ -30,6 +34,13 @@ pub struct Args {
     /// Figure format of the overlay plot: png, svg, or none.
     #[arg(long = "plot-format", default_value = "png")]
     pub plot_format: String,
+    /// Split the members into this many shards (a sharded run: `--out` becomes the run
+    /// folder; see `kirchhoff status` and `kirchhoff merge`, which draws the overlay).
+    #[arg(long, requires = "shard")]
+    pub shards: Option<usize>,
+    /// The shard(s) to compute: an index (0-based), a range A-B or a list like 0,3-5.
+    #[arg(long, requires = "shards")]
+    pub shard: Option<String>,
 }
 
 /// Runs `kirchhoff ensemble`.
@@ -64,6 +75,10 @@ pub fn run(args: Args) -> Result<()> {
         Some(n) => Some(outputs.file_in(&args.out, n, "--out")?),
         None => None,
     };
+    if let (Some(k), Some(sel)) = (args.shards, &args.shard) {
+        let info = shard_run_info(&text, &spec, &body, &planned, &name, k);
+        return run_shards(&args, &text, &spec, &body, &planned, info, sel);
+    }
     let table_path = args.out.join(format!("{name}.parquet"));
     let plot_path = plot_name.map(|n| args.out.join(n));
     let set = crate::args::open_outputs(outputs)?;
@@ -80,24 +95,18 @@ pub fn run(args: Args) -> Result<()> {
     set.write_table(h_table, &table, &meta)?;
     if let Some(h) = h_plot {
         let failed = results.iter().filter(|r| r.error.is_some()).count();
-        let fig = EnsembleFigure {
-            title: format!(
-                "{name}: {} trajectories in L space, t ≤ {}",
-                results.len() - failed,
-                spec.t_end
-            ),
-            members: results
-                .iter()
-                .filter_map(|r| {
-                    r.samples.as_ref().map(|(_, x)| {
-                        (
-                            r.label.clone(),
-                            x.iter().map(|x| [x[3], x[4], x[5]]).collect(),
-                        )
-                    })
+        let members = results
+            .iter()
+            .filter_map(|r| {
+                r.samples.as_ref().map(|(_, x)| {
+                    (
+                        r.label.clone(),
+                        x.iter().map(|x| [x[3], x[4], x[5]]).collect(),
+                    )
                 })
-                .collect(),
-        };
+            })
+            .collect();
+        let fig = figure(&name, results.len() - failed, spec.t_end, members);
         render(&set, h, (1400, 1400), &fig)?;
     }
     crate::args::commit_outputs(set)?;
@@ -132,5 +141,102 @@ pub fn run(args: Args) -> Result<()> {
     if let Some(pp) = plot_path {
         println!("wrote {}", pp.display());
     }
+    Ok(())
+}
+
+/// The overlay of the members in `L` space.
+fn figure(
+    name: &str,
+    ok: usize,
+    t_end: f64,
+    members: Vec<(String, Vec<[f64; 3]>)>,
+) -> EnsembleFigure {
+    EnsembleFigure {
+        title: format!("{name}: {ok} trajectories in L space, t ≤ {t_end}"),
+        members,
+    }
+}
+
+/// `--shards K --shard SEL`: the selected shards' members into the run folder `--out`.
+fn run_shards(
+    args: &Args,
+    text: &str,
+    spec: &EnsembleSpec,
+    body: &kirchhoff_dynamics::Body,
+    planned: &[Planned],
+    info: RunInfo,
+    sel: &str,
+) -> Result<()> {
+    check_shard_count(info.shards)?;
+    let selected = parse_shards(sel, info.shards)?;
+    crate::commands::shards::run_shards(&args.out, &info, &selected, |_, range, out| {
+        let first = range.start;
+        let results: Vec<MemberResult> = with_threads(args.threads.threads, || {
+            run_members(body, spec, &planned[range], &Bar::new())
+        })?;
+        crate::signals::check()?;
+        let mut meta = base_metadata();
+        meta.extend(out.meta.iter().cloned());
+        meta.extend(ensemble_metadata(&args.spec, text, spec, body, &results));
+        let table = ensemble_table_from(body, &results, first);
+        out.set.write_table(out.parts[0], &table, &meta)?;
+        let failed = results.iter().filter(|r| r.error.is_some()).count();
+        if failed > 0 {
+            eprintln!("warning: {failed} member(s) failed (see the status and error columns)");
+        }
+        Ok(())
+    })
+}
+
+/// `kirchhoff merge RUN` of a complete ensemble run: `NAME.parquet` (the shards' parts
+/// in order, the provenance's `members` list joined) and the overlay `NAME.png`, as an
+/// unsharded run writes them.
+pub fn merge(run: &std::path::Path, st: &RunStatus, out: &std::path::Path) -> Result<()> {
+    use kirchhoff_sweep::shard::{PART_FILE, merge_table, parquet_metadata, shard_dir};
+    let name = st.info.tables[0].clone();
+    let mut outputs = OutputPlan::new("merge");
+    let h_table = outputs.file_in(out, &format!("{name}.parquet"), "--out")?;
+    let h_plot = outputs.file_in(out, &format!("{name}.png"), "--out")?;
+    let set = crate::args::open_outputs(outputs)?;
+    // the members of every shard, in order (each part's provenance lists its own)
+    let mut members = vec![];
+    for i in 0..st.info.shards {
+        let kv = parquet_metadata(&shard_dir(run, &name, i).join(PART_FILE))?;
+        let list = kv.iter().find(|e| e.0 == "members").map(|e| e.1.as_str());
+        match list.map(serde_json::from_str::<Vec<serde_json::Value>>) {
+            Some(Ok(v)) => members.extend(v),
+            _ => {
+                return Err(usage(format!(
+                    "RUN: shard {i}'s table has no readable list of members"
+                )));
+            }
+        }
+    }
+    let mut meta: Vec<(String, String)> = base_metadata()
+        .into_iter()
+        .filter(|(k, _)| k == "created" || k == "command_line")
+        .collect();
+    meta.push(set.metadata());
+    meta.push((
+        "members".into(),
+        serde_json::Value::Array(members).to_string(),
+    ));
+    let rows = merge_table(run, st, &name, set.staged(h_table), &meta, &Bar::new())
+        .map_err(|e| set.write_error(h_table, e))?;
+    let t_end = parse_spec(&run.join(kirchhoff_sweep::shard::RUN_FILE), &st.info.spec)?.t_end;
+    let (ok, overlay) = kirchhoff_sweep::ensemble::read_overlay(set.staged(h_table))?;
+    render(
+        &set,
+        h_plot,
+        (1400, 1400),
+        &figure(&name, ok, t_end, overlay),
+    )?;
+    crate::args::commit_outputs(set)?;
+    println!(
+        "merged {} shards: wrote {rows} rows ({} members) to {}",
+        st.info.shards,
+        st.info.points,
+        out.join(format!("{name}.parquet")).display()
+    );
     Ok(())
 }

@@ -1,10 +1,12 @@
 //! `kirchhoff slurm SPEC --shards K`: writes a ready `sbatch` job array that runs the
-//! sweep's `K` shards (one per task) and a second script that merges them as a dependent
-//! job, and prints the commands that submit, watch and resubmit them.
+//! `K` shards (one per task) of a sweep, an atlas or an ensemble (the spec's kind: an
+//! `[atlas]` table makes an atlas, `t_end` or `[[member]]` an ensemble) and a second
+//! script that merges them as a dependent job, and prints the commands that submit,
+//! watch and resubmit them.
 //!
 //! The scripts hold absolute paths (the binary that wrote them, the spec, the run folder),
 //! so they can be submitted from anywhere. Each task `exec`s
-//! `kirchhoff sweep SPEC --out RUN --shards K --shard $SLURM_ARRAY_TASK_ID`, so that the
+//! `kirchhoff COMMAND SPEC --out RUN --shards K --shard $SLURM_ARRAY_TASK_ID`, so that the
 //! shard is the batch shell itself and receives the `USR1` that `--signal=B:USR1@120`
 //! sends before the time limit: it stops cleanly (staged files removed, exit 138) and
 //! `kirchhoff status` lists it. `--requeue` lets Slurm requeue a task after a node failure
@@ -12,6 +14,7 @@
 
 use crate::usage;
 use anyhow::Result;
+use kirchhoff_sweep::atlas::AtlasPlan;
 use kirchhoff_sweep::output::OutputPlan;
 use kirchhoff_sweep::plan::Plan;
 use kirchhoff_sweep::shard::{check_shard_count, read_run, spec_hash};
@@ -32,7 +35,7 @@ pub const MERGE_SCRIPT: &str = "merge.sbatch";
 /// Arguments of `kirchhoff slurm`.
 #[derive(clap::Args, Debug)]
 pub struct Args {
-    /// The sweep spec (TOML).
+    /// The spec (TOML) of a sweep, an atlas or an ensemble.
     pub spec: PathBuf,
     /// Number of shards, one task of the job array each (1 ..= 1001, Slurm's default
     /// MaxArraySize).
@@ -75,8 +78,12 @@ pub struct Job {
     pub dir: PathBuf,
     /// The number of shards (= array tasks).
     pub shards: usize,
-    /// The number of points of the sweep (for the header comment).
+    /// The subcommand each task runs (`sweep`, `atlas`, `ensemble`).
+    pub command: String,
+    /// The number of work items (for the header comment).
     pub points: usize,
+    /// What the items are (`points`, `bodies and traced families`, `members`).
+    pub items: String,
     /// `%N` of `--array`.
     pub parallelism: Option<usize>,
     /// `--time`, normalised to `[D-]HH:MM:SS`.
@@ -212,11 +219,13 @@ impl Job {
         let mut s = String::from("#!/bin/bash\n");
         s.push_str(&self.header());
         s.push_str(&format!(
-            "# The {} shards ({} points) of the sweep {} into the run folder {},\n\
+            "# The {} shards ({} {}) of the {} {} into the run folder {},\n\
              # one shard per task of a job array. Submit it with merge.sbatch (printed by\n\
              # `kirchhoff slurm`); `kirchhoff status RUN` lists what is missing.\n",
             self.shards,
             self.points,
+            self.items,
+            self.command,
             self.spec.display(),
             self.run.display()
         ));
@@ -236,9 +245,10 @@ impl Job {
             "\n# exec: the shard is the batch shell itself, so it receives the USR1 that Slurm\n\
              # sends {SIGNAL_LEAD} s before the time limit and stops cleanly (staged files removed,\n\
              # exit 138). A shard whose manifest verifies is skipped (requeue, resubmission).\n\
-             exec {} sweep {} --out {} --shards {} \\\n    \
+             exec {} {} {} --out {} --shards {} \\\n    \
              --shard \"$SLURM_ARRAY_TASK_ID\" --threads \"${{SLURM_CPUS_PER_TASK:-1}}\"\n",
             self.bin(),
+            self.command,
             Self::path(&self.spec),
             Self::path(&self.run),
             self.shards
@@ -319,6 +329,78 @@ fn check_name(arg: &str, s: &str, list: bool) -> Result<String> {
     }
 }
 
+/// What the spec is: its command, name, work items and run folder, and its spec hash.
+struct Target {
+    command: &'static str,
+    name: String,
+    items: usize,
+    unit: &'static str,
+    out_dir: PathBuf,
+    spec_hash: String,
+}
+
+/// Reads the spec as the command its kind names (see the module docs).
+fn target(args: &Args) -> Result<Target> {
+    let text = kirchhoff_sweep::spec::read_spec(&args.spec)?;
+    match kirchhoff_sweep::shard::spec_kind(&text) {
+        "atlas" => {
+            let spec = SpecFile::parse(&args.spec, text)?;
+            let plan = AtlasPlan::from_spec(&spec, args.out.clone())?;
+            let info = kirchhoff_sweep::atlas::shard::run_info(&plan, &spec.text, 1);
+            Ok(Target {
+                command: "atlas",
+                name: plan.template.name.clone(),
+                items: info.points,
+                unit: "bodies and traced families",
+                out_dir: plan.template.out_dir.clone(),
+                spec_hash: info.spec_hash,
+            })
+        }
+        "ensemble" => {
+            use kirchhoff_sweep::ensemble::{parse_spec, plan, shard_run_info};
+            let spec = parse_spec(&args.spec, &text)?;
+            spec.validate(&args.spec, &text)?;
+            let body = spec.body(&args.spec, &text)?;
+            let name = spec.output_name(&args.spec, &text)?;
+            let planned = plan(&args.spec, &text, &spec, &body)?;
+            let out_dir = args.out.clone().ok_or_else(|| {
+                usage("--out: an ensemble spec names no output folder: give the run folder")
+            })?;
+            let info = shard_run_info(&text, &spec, &body, &planned, &name, 1);
+            Ok(Target {
+                command: "ensemble",
+                name,
+                items: info.points,
+                unit: "members",
+                out_dir,
+                spec_hash: info.spec_hash,
+            })
+        }
+        _ => {
+            let spec_file = SpecFile::parse(&args.spec, text)?;
+            let plan = Plan::from_spec(&spec_file, args.out.clone())?;
+            if plan.point_count() == 0 {
+                return Err(spec_file
+                    .error_at(
+                        None,
+                        "modes",
+                        "no points: none of the modes exists for the body (an empty existence \
+                         range)",
+                    )
+                    .into());
+            }
+            Ok(Target {
+                command: "sweep",
+                name: plan.name.clone(),
+                items: plan.point_count(),
+                unit: "points",
+                out_dir: plan.out_dir.clone(),
+                spec_hash: spec_hash(&plan),
+            })
+        }
+    }
+}
+
 /// Validates the arguments into a [`Job`] and the script path, touching nothing.
 pub fn job(args: &Args) -> Result<(Job, PathBuf)> {
     if args.shards == 0 || args.shards > MAX_ARRAY {
@@ -365,17 +447,7 @@ pub fn job(args: &Args) -> Result<(Job, PathBuf)> {
         None => None,
         Some(p) => Some(check_name("--partition", p, true)?),
     };
-    let spec_file = SpecFile::read(&args.spec)?;
-    let plan = Plan::from_spec(&spec_file, args.out.clone())?;
-    if plan.point_count() == 0 {
-        return Err(spec_file
-            .error_at(
-                None,
-                "modes",
-                "no points: none of the modes exists for the body (an empty existence range)",
-            )
-            .into());
-    }
+    let target = target(args)?;
     let spec = std::fs::canonicalize(&args.spec).map_err(|e| {
         usage(format!(
             "SPEC: cannot resolve '{}': {}",
@@ -389,7 +461,7 @@ pub fn job(args: &Args) -> Result<(Job, PathBuf)> {
     } else {
         "the spec's output.dir"
     };
-    let run = absolute(&plan.out_dir, out_arg)?;
+    let run = absolute(&target.out_dir, out_arg)?;
     path_text(&run, out_arg)?;
     if run.exists() && !run.is_dir() {
         return Err(usage(format!(
@@ -398,7 +470,7 @@ pub fn job(args: &Args) -> Result<(Job, PathBuf)> {
         )));
     }
     if let Some(have) = read_run(&run)? {
-        let hash = spec_hash(&plan);
+        let hash = target.spec_hash.clone();
         if have.spec_hash != hash {
             return Err(usage(format!(
                 "{out_arg}: '{}' holds a run of a different spec (hash {} there, {} here): \
@@ -449,7 +521,7 @@ pub fn job(args: &Args) -> Result<(Job, PathBuf)> {
     let binary = std::env::current_exe()
         .map_err(|e| anyhow::anyhow!("cannot find the kirchhoff binary's path: {e}"))?;
     path_text(&binary, "the kirchhoff binary")?;
-    let name: String = plan
+    let name: String = target
         .name
         .chars()
         .map(|c| {
@@ -468,7 +540,9 @@ pub fn job(args: &Args) -> Result<(Job, PathBuf)> {
         run,
         dir,
         shards: args.shards,
-        points: plan.point_count(),
+        command: target.command.into(),
+        points: target.items,
+        items: target.unit.into(),
         parallelism: args.array_parallelism,
         time,
         partition,
@@ -489,10 +563,12 @@ pub fn run(args: Args) -> Result<()> {
     set.write_file(hm, job.merge_sbatch().as_bytes())?;
     crate::args::commit_outputs(set)?;
     println!(
-        "wrote {} (a job array of {} shards of {} points{}) and {}",
+        "wrote {} (a job array of {} shards of the {} {} {}{}) and {}",
         script.display(),
         job.shards,
+        job.command,
         job.points,
+        job.items,
         job.parallelism
             .map(|n| format!(", {n} at a time"))
             .unwrap_or_default(),
@@ -516,7 +592,9 @@ mod tests {
             run: "/scratch/u/atlas".into(),
             dir: "/scratch/u/atlas/slurm".into(),
             shards: 64,
+            command: "sweep".into(),
             points: 1_000_000,
+            items: "points".into(),
             parallelism: Some(8),
             time: Some("02:00:00".into()),
             partition: Some("short".into()),

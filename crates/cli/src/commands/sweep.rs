@@ -8,8 +8,7 @@ use kirchhoff_sweep::pipeline::{run_sweep, run_sweep_range};
 use kirchhoff_sweep::plan::Plan;
 use kirchhoff_sweep::provenance::plan_metadata;
 use kirchhoff_sweep::shard::{
-    PART_FILE, RunInfo, SHARD_MANIFEST, ShardManifest, ShardState, canonical, check_shard_count,
-    parse_shards, partition, sha256_file, shard_dir, slurm_ids, spec_hash, verify_shard,
+    RunInfo, canonical, check_shard_count, parse_shards, partition, spec_hash,
 };
 use kirchhoff_sweep::spec::SpecFile;
 use std::path::PathBuf;
@@ -82,9 +81,8 @@ pub fn run(args: Args) -> Result<()> {
 fn run_shards(args: &Args, spec: &SpecFile, plan: &Plan, k: usize, sel: &str) -> Result<()> {
     check_shard_count(k)?;
     let selected = parse_shards(sel, k)?;
-    let run = &plan.out_dir;
     let info = RunInfo {
-        version: 1,
+        version: 2,
         command: "sweep".into(),
         shards: k,
         points: plan.point_count(),
@@ -97,102 +95,22 @@ fn run_shards(args: &Args, spec: &SpecFile, plan: &Plan, k: usize, sel: &str) ->
             c.push(plan.point_count());
             c
         },
+        tables: vec![kirchhoff_sweep::shard::TABLE.into()],
+        side_files: vec![],
     };
-    if run.exists() && !run.is_dir() {
-        return Err(crate::usage(format!(
-            "--out: '{}' is a file, not a folder",
-            run.display()
-        )));
-    }
-    // the run description first: a different spec is refused before any work
-    let info = kirchhoff_sweep::shard::claim_run(run, &info)?;
-    let mut busy = vec![];
-    for &i in &selected {
-        if let ShardState::Done(m) = verify_shard(run, i, &info) {
-            println!(
-                "shard {i} of {k}: already done ({} rows, checksum verified): nothing to do",
-                m.rows
-            );
-            continue;
-        }
-        let started = std::time::Instant::now();
-        let dir = shard_dir(run, i);
-        let mut outputs = OutputPlan::new("sweep").without_manifest();
-        let h = outputs.file_in(&dir, PART_FILE, "--out")?;
-        let hm = outputs.file_in(&dir, SHARD_MANIFEST, "--out")?;
-        let set = match crate::args::open_outputs(outputs) {
-            Ok(s) => s,
-            Err(e) => match e.downcast_ref::<kirchhoff_sweep::SweepError>() {
-                // another task is computing it: go on with the others
-                Some(kirchhoff_sweep::SweepError::Busy { holder, .. }) => {
-                    println!("shard {i} of {k}: being computed by {holder}: skipped");
-                    busy.push(i);
-                    continue;
-                }
-                _ => return Err(e),
-            },
-        };
-        // it may have been committed between the check above and the lock
-        if let ShardState::Done(m) = verify_shard(run, i, &info) {
-            println!(
-                "shard {i} of {k}: already done ({} rows): nothing to do",
-                m.rows
-            );
-            continue;
-        }
-        let range = info.range(i);
+    crate::commands::shards::run_shards(&plan.out_dir, &info, &selected, |_, range, out| {
         let mut meta = plan_metadata(spec, plan);
-        meta.push(set.metadata());
-        meta.push(("shard".into(), i.to_string()));
-        meta.push(("shards".into(), k.to_string()));
-        meta.push((
-            "shard_points".into(),
-            format!("{}..{}", range.start, range.end),
-        ));
-        let n = run_sweep_range(
+        meta.extend(out.meta.iter().cloned());
+        let h = out.parts[0];
+        run_sweep_range(
             plan,
-            range.clone(),
-            set.staged(h),
+            range,
+            out.set.staged(h),
             &meta,
             args.threads.threads,
             &Bar::new(),
         )
-        .map_err(|e| set.write_error(h, e))?;
-        let manifest = ShardManifest {
-            version: 1,
-            spec_hash: info.spec_hash.clone(),
-            shard: i,
-            shards: k,
-            start: range.start,
-            end: range.end,
-            rows: n,
-            sha256: sha256_file(set.staged(h)).map_err(|e| {
-                kirchhoff_sweep::SweepError::io(format!("cannot read '{}'", dir.display()), e)
-            })?,
-            seconds: started.elapsed().as_secs_f64(),
-            finished: kirchhoff_sweep::provenance::now_rfc3339(),
-            host: kirchhoff_sweep::provenance::hostname(),
-            slurm: slurm_ids(),
-        };
-        set.write_file(hm, serde_json::to_string_pretty(&manifest)?.as_bytes())?;
-        crate::args::commit_outputs(set)?;
-        println!(
-            "shard {i} of {k}: wrote {n} rows (points {}..{}) to {} in {:.2} s",
-            range.start,
-            range.end,
-            dir.display(),
-            started.elapsed().as_secs_f64()
-        );
-    }
-    if !busy.is_empty() {
-        return Err(kirchhoff_sweep::SweepError::Busy {
-            dir: run.clone(),
-            holder: format!(
-                "shards {} were being computed by other runs",
-                kirchhoff_sweep::shard::array_syntax(&busy)
-            ),
-        }
-        .into());
-    }
-    Ok(())
+        .map_err(|e| out.set.write_error(h, e))?;
+        Ok(())
+    })
 }

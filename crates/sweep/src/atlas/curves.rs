@@ -149,13 +149,83 @@ pub fn curves_table(all: &[(String, FamilyCurves)]) -> Table {
     t
 }
 
+/// What the figures and the report need of a family's traced curves (kept in a shard's
+/// summary, so that the merge draws them as an unsharded run does).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct TracedFamily {
+    /// The family's name.
+    pub name: String,
+    /// Per curve: mode, level, points `(p, r)`.
+    pub curves: Vec<(String, f64, Vec<(f64, f64)>)>,
+    /// The events, as the rows of `atlas-events`.
+    pub events: Vec<TracedEvent>,
+    /// The continuation's notes.
+    pub notes: Vec<String>,
+    /// The continuation's warnings.
+    pub warnings: Vec<String>,
+}
+
+/// One codimension-2 event (a row of `atlas-events`).
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct TracedEvent {
+    /// The kind (`existence`, `transition`, …).
+    pub kind: String,
+    /// The family parameter.
+    pub p: f64,
+    /// `r`, when the event has one.
+    pub r: Option<f64>,
+    /// Curve ids, comma separated.
+    pub curves: String,
+    /// Modes, comma separated.
+    pub modes: String,
+    /// Detail.
+    pub detail: String,
+}
+
+impl TracedFamily {
+    /// The figure's and report's view of family `name`'s traced curves.
+    pub fn new(name: &str, fc: &FamilyCurves) -> Self {
+        let join = |v: Vec<String>| v.join(",");
+        TracedFamily {
+            name: name.to_string(),
+            curves: fc
+                .curves
+                .iter()
+                .map(|c| {
+                    let pts = c.points.iter().map(|q| (q.p, q.r)).collect();
+                    (c.mode_name.to_string(), c.level, pts)
+                })
+                .collect(),
+            events: fc
+                .events
+                .iter()
+                .map(|e| TracedEvent {
+                    kind: e.kind.as_str().to_string(),
+                    p: e.p,
+                    r: e.r,
+                    curves: join(e.curves.iter().map(|c| c.to_string()).collect()),
+                    modes: join(e.modes.iter().map(|m| m.to_string()).collect()),
+                    detail: e.detail.clone(),
+                })
+                .collect(),
+            notes: fc.notes.clone(),
+            warnings: fc.warnings.clone(),
+        }
+    }
+}
+
 /// The codimension-2 events of every family (`atlas-events.parquet`).
 pub fn events_table(all: &[(String, FamilyCurves)]) -> Table {
-    let rows: Vec<(&str, &continuation::Event)> = all
+    let traced: Vec<TracedFamily> = all.iter().map(|(n, fc)| TracedFamily::new(n, fc)).collect();
+    traced_events_table(&traced)
+}
+
+/// [`events_table`] from the families' [`TracedFamily`] views.
+pub fn traced_events_table(all: &[TracedFamily]) -> Table {
+    let rows: Vec<(&str, &TracedEvent)> = all
         .iter()
-        .flat_map(|(name, fc)| fc.events.iter().map(move |e| (name.as_str(), e)))
+        .flat_map(|f| f.events.iter().map(move |e| (f.name.as_str(), e)))
         .collect();
-    let join = |v: Vec<String>| v.join(",");
     let mut t = Table::default();
     t.push(
         "family",
@@ -165,7 +235,7 @@ pub fn events_table(all: &[(String, FamilyCurves)]) -> Table {
     t.push(
         "kind",
         "existence | transition | window_closing | pinch | mode_crossing | spheroid_limit",
-        Column::Str(rows.iter().map(|r| r.1.kind.as_str().to_string()).collect()),
+        Column::Str(rows.iter().map(|r| r.1.kind.clone()).collect()),
     );
     t.push(
         "p",
@@ -180,20 +250,12 @@ pub fn events_table(all: &[(String, FamilyCurves)]) -> Table {
     t.push(
         "curves",
         "ids in atlas-curves, comma separated",
-        Column::Str(
-            rows.iter()
-                .map(|r| join(r.1.curves.iter().map(|c| c.to_string()).collect()))
-                .collect(),
-        ),
+        Column::Str(rows.iter().map(|r| r.1.curves.clone()).collect()),
     );
     t.push(
         "modes",
         "comma separated",
-        Column::Str(
-            rows.iter()
-                .map(|r| join(r.1.modes.iter().map(|m| m.to_string()).collect()))
-                .collect(),
-        ),
+        Column::Str(rows.iter().map(|r| r.1.modes.clone()).collect()),
     );
     t.push(
         "detail",

@@ -8,6 +8,7 @@
 //! - [`tables`]: `atlas-bodies`, `atlas-zones`, `atlas-boundaries`;
 //! - [`curves`]: boundary curves through a family's stations by continuation
 //!   ([`crate::continuation`]), `atlas-curves` and `atlas-events`;
+//! - [`shard`]: the work items of a sharded atlas (blocks of bodies, traced families);
 //! - [`classes`]: zone sequences, their canonical form under relabelling of the axes,
 //!   and structure classes.
 //!
@@ -25,6 +26,7 @@ pub mod bodies;
 pub mod classes;
 pub mod curves;
 pub mod run;
+pub mod shard;
 pub mod spec;
 pub mod tables;
 

@@ -30,7 +30,7 @@ impl Progress for Quiet<'_> {
 }
 
 /// What the figures and the report need of one body (kept for every body: small).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct BodySummary {
     /// Index in the atlas.
     pub index: usize,
@@ -57,7 +57,7 @@ pub struct BodySummary {
 }
 
 /// What a run computed, beside its tables.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct AtlasSummary {
     /// Every body, in index order.
     pub bodies: Vec<BodySummary>,
@@ -74,6 +74,19 @@ pub struct AtlasSummary {
 }
 
 impl AtlasSummary {
+    /// Appends the summary of the next bodies (a later shard): the same as if they had
+    /// been computed by this run.
+    pub fn extend(&mut self, other: AtlasSummary) {
+        self.bodies.extend(other.bodies);
+        for (id, c) in other.classes {
+            self.classes.entry(id).or_insert(c);
+        }
+        self.failed += other.failed;
+        self.warnings.extend(other.warnings);
+        self.zone_rows += other.zone_rows;
+        self.boundary_rows += other.boundary_rows;
+    }
+
     fn add(&mut self, out: &[BodyOutcome]) {
         for o in out {
             let class = o.class();

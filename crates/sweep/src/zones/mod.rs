@@ -27,7 +27,7 @@ use numbering::number_zones;
 use rayon::prelude::*;
 
 /// What a boundary is.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
 pub enum BoundaryKind {
     /// An end of a mode's existence range (`2M_i`, `2M_k`) that is not a transition.
     Existence,

@@ -1,36 +1,55 @@
-//! Sharded runs: a sweep's points split into `K` shards that run anywhere (a Slurm job
-//! array, several workstations, one after the other), each resumable, merged into exactly
-//! the table an unsharded run writes.
+//! Sharded runs: the work items of a sweep (points), an atlas (bodies, then one item per
+//! family whose boundary curves are traced) or an ensemble (members) split into `K`
+//! shards that run anywhere (a Slurm job array, several workstations, one after the
+//! other), each resumable, merged into exactly the tables an unsharded run writes.
 //!
-//! **Partition.** Shard `i` of `K` is a contiguous range of point indices, cut so that
-//! every shard has about the same *estimated* cost ([`estimated_cost`]: points near the
-//! ends of an existence range, where the period diverges, cost more). The cut depends only
-//! on the plan, never on the thread count or the machine.
+//! **Partition.** Shard `i` of `K` is a contiguous range of items, cut between work
+//! units ([`cut_units`]) so that every shard has about the same *estimated* cost (sweep:
+//! [`estimated_cost`], points near the ends of an existence range cost more; atlas: a
+//! block of `atlas::run::BLOCK` bodies is one unit, never split, and a traced family one
+//! more; ensemble: one unit per member). The cuts depend only on the plan, never on the
+//! thread count or the machine, and are written once into `run.json`.
 //!
-//! **Layout of a run folder** (Hive-style, read directly by DuckDB
+//! **Layout of a run folder** (Hive-style, one folder per table, read directly by DuckDB
 //! `read_parquet('RUN/stability/*/*.parquet', hive_partitioning = true)`, polars
 //! `scan_parquet` with the same glob, and `pyarrow.dataset.dataset('RUN/stability',
 //! partitioning = 'hive')`):
 //!
 //! ```text
-//! RUN/run.json                           the spec, its hash and K (written once)
-//! RUN/stability/shard=0003/part.parquet  shard 3's rows (index order)
-//! RUN/stability/shard=0003/_shard.json   shard 3's manifest (a leading `_`: not data,
-//!                                        skipped by dataset readers)
+//! RUN/run.json                             the command, spec, its hash, K, the cuts,
+//!                                          the tables (written once)
+//! RUN/TABLE/shard=0003/part.parquet        shard 3's rows of TABLE (index order), for
+//!                                          every table of the run
+//! RUN/TABLE0/shard=0003/_shard.json        shard 3's manifest, in its folder of the first
+//!                                          table (a leading `_`: not data, skipped by
+//!                                          dataset readers), beside its side files
 //! ```
 //!
-//! A shard's manifest records the spec hash, the shard index and point range, the rows,
-//! the SHA-256 of its Parquet file, timings, the host and the Slurm job and array ids
-//! when present. A shard is *done* only when its manifest verifies (same spec hash, the
+//! A shard's manifest records the spec hash, the shard index and item range, the rows
+//! and SHA-256 of each of its files, timings, the host and the Slurm job and array ids
+//! when present. A shard is *done* only when its manifest verifies (same spec hash, every
 //! file's checksum and row count); the files of a shard are committed together by
-//! [`crate::output`] (staged, then renamed), so a shard killed at any moment is either
-//! done or not there.
+//! [`crate::output`] (staged, marked, then renamed folder by folder, the manifest's
+//! folder last), so a shard killed at any moment is either done or not there.
 
 use crate::error::{Result, SweepError, usage};
 use crate::plan::{Plan, Point};
 use sha2::{Digest, Sha256};
 use std::ops::Range;
-use std::path::{Path, PathBuf};
+use std::path::Path;
+
+#[cfg(feature = "parquet")]
+mod merge;
+mod verify;
+
+#[cfg(feature = "parquet")]
+pub use merge::{merge_sweep, merge_table, read_side_files};
+pub use verify::{
+    RunStatus, ShardFile, ShardManifest, ShardState, manifest_dir, part_key, shard_dir,
+    shard_folder, side_key, status, verify_shard,
+};
+#[cfg(feature = "parquet")]
+pub use verify::{parquet_metadata, parquet_rows};
 
 /// The table folder of a sharded sweep.
 pub const TABLE: &str = "stability";
@@ -108,31 +127,49 @@ pub fn estimated_cost(plan: &Plan, p: &Point) -> f64 {
 /// points: memory stays flat). A shard may be empty when there are fewer points than
 /// shards.
 pub fn partition(plan: &Plan, shards: usize) -> Vec<Range<usize>> {
-    let n = plan.point_count();
-    let cost_of =
-        |chunk: &[Point]| -> Vec<f64> { chunk.iter().map(|p| estimated_cost(plan, p)).collect() };
-    let total: f64 = plan
-        .point_chunks(65_536)
-        .map(|c| cost_of(&c).iter().sum::<f64>())
-        .sum();
-    // cut before the first point whose cumulative cost reaches total·i/K
+    let units = || {
+        plan.point_chunks(65_536).flat_map(|chunk| {
+            chunk
+                .iter()
+                .map(|p| (p.index, estimated_cost(plan, p)))
+                .collect::<Vec<_>>()
+        })
+    };
+    ranges(&cut_units(units, plan.point_count(), shards))
+}
+
+/// Cuts a sequence of work units into `shards` contiguous shards of about equal cost.
+/// `units()` yields each unit as `(its first item, its cost)`, items in increasing
+/// order (a unit is one item, or a block that must stay whole); `end` is one past the
+/// last item. A cut falls before the first unit whose cumulative cost reaches
+/// `total·i/K`, so every shard's cost is within one unit's cost of the mean. Returns the
+/// `K + 1` cuts (items); shards at the end may be empty.
+pub fn cut_units<I: Iterator<Item = (usize, f64)>>(
+    units: impl Fn() -> I,
+    end: usize,
+    shards: usize,
+) -> Vec<usize> {
+    let total: f64 = units().map(|u| u.1).sum();
     let mut cuts = Vec::with_capacity(shards + 1);
     cuts.push(0);
     let mut acc = 0.0;
     let mut next = 1;
-    for chunk in plan.point_chunks(65_536) {
-        for (p, c) in chunk.iter().zip(cost_of(&chunk)) {
-            while next < shards && acc >= total * next as f64 / shards as f64 {
-                cuts.push(p.index);
-                next += 1;
-            }
-            acc += c;
+    for (start, c) in units() {
+        while next < shards && acc >= total * next as f64 / shards as f64 {
+            cuts.push(start);
+            next += 1;
         }
+        acc += c;
     }
     while cuts.len() < shards {
-        cuts.push(n);
+        cuts.push(end);
     }
-    cuts.push(n);
+    cuts.push(end);
+    cuts
+}
+
+/// The ranges between consecutive cuts.
+pub fn ranges(cuts: &[usize]) -> Vec<Range<usize>> {
     cuts.windows(2).map(|w| w[0]..w[1]).collect()
 }
 
@@ -185,9 +222,27 @@ pub fn canonical(plan: &Plan) -> String {
     .to_string()
 }
 
-/// The spec hash: SHA-256 of [`canonical`].
+/// The spec hash of a sweep: SHA-256 of [`canonical`].
 pub fn spec_hash(plan: &Plan) -> String {
-    hex(&Sha256::digest(canonical(plan).as_bytes()))
+    hash_text(&canonical(plan))
+}
+
+/// The SHA-256 of a canonical form, in hex (the spec hash of a run).
+pub fn hash_text(canonical: &str) -> String {
+    hex(&Sha256::digest(canonical.as_bytes()))
+}
+
+/// A canonical form made of a value's `Debug` text (exact: floats print so that they
+/// read back to the same bits), with the tool version and git commit: for plans whose
+/// every number is in their fields (the atlas, the ensemble).
+pub fn canonical_debug(command: &str, value: &impl std::fmt::Debug) -> String {
+    serde_json::json!({
+        "tool_version": crate::provenance::VERSION,
+        "git_commit": crate::provenance::GIT_COMMIT,
+        "command": command,
+        "plan": format!("{value:?}"),
+    })
+    .to_string()
 }
 
 /// What `RUN/run.json` holds.
@@ -195,11 +250,12 @@ pub fn spec_hash(plan: &Plan) -> String {
 pub struct RunInfo {
     /// Format version (1).
     pub version: u32,
-    /// The subcommand (`sweep`).
+    /// The subcommand (`sweep`, `atlas`, `ensemble`).
     pub command: String,
     /// The number of shards.
     pub shards: usize,
-    /// The number of points.
+    /// The number of work items (sweep: points; atlas: bodies, then one per traced
+    /// family; ensemble: members).
     pub points: usize,
     /// [`spec_hash`].
     pub spec_hash: String,
@@ -207,10 +263,22 @@ pub struct RunInfo {
     pub canonical: String,
     /// The spec's text as given.
     pub spec: String,
-    /// The shards' point ranges: shard `i` is `cuts[i]..cuts[i + 1]` (`K + 1` entries),
+    /// The shards' item ranges: shard `i` is `cuts[i]..cuts[i + 1]` (`K + 1` entries),
     /// written once with the run, so that every shard, on any machine, uses the same
     /// cuts.
     pub cuts: Vec<usize>,
+    /// The tables, one Hive-style folder each (`TABLE/shard=NNNN/part.parquet`); the
+    /// first table's shard folders also hold the manifests and side files.
+    #[serde(default = "default_tables")]
+    pub tables: Vec<String>,
+    /// Files besides the tables that every shard writes into its manifest's folder
+    /// (names starting with `_`, which dataset readers skip).
+    #[serde(default)]
+    pub side_files: Vec<String>,
+}
+
+fn default_tables() -> Vec<String> {
+    vec![TABLE.to_string()]
 }
 
 impl RunInfo {
@@ -228,125 +296,12 @@ impl RunInfo {
     }
 }
 
-/// A shard's manifest (`_shard.json`).
-#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct ShardManifest {
-    /// Format version (1).
-    pub version: u32,
-    /// [`spec_hash`] of the run.
-    pub spec_hash: String,
-    /// This shard's index.
-    pub shard: usize,
-    /// The number of shards.
-    pub shards: usize,
-    /// The first point index.
-    pub start: usize,
-    /// One past the last point index.
-    pub end: usize,
-    /// Rows in the Parquet file.
-    pub rows: usize,
-    /// SHA-256 of the Parquet file.
-    pub sha256: String,
-    /// Wall time of the evaluation and writing, seconds.
-    pub seconds: f64,
-    /// When it finished (UTC).
-    pub finished: String,
-    /// Host.
-    pub host: String,
-    /// `SLURM_JOB_ID`, `SLURM_ARRAY_JOB_ID`, `SLURM_ARRAY_TASK_ID` when set.
-    pub slurm: std::collections::BTreeMap<String, String>,
-}
-
-/// The folder of shard `i`.
-pub fn shard_dir(run: &Path, i: usize) -> PathBuf {
-    run.join(TABLE).join(format!("shard={i:04}"))
-}
-
 /// The Slurm variables of this process.
 pub fn slurm_ids() -> std::collections::BTreeMap<String, String> {
     ["SLURM_JOB_ID", "SLURM_ARRAY_JOB_ID", "SLURM_ARRAY_TASK_ID"]
         .iter()
         .filter_map(|k| std::env::var(k).ok().map(|v| (k.to_string(), v)))
         .collect()
-}
-
-/// The state of one shard.
-#[derive(Clone, Debug, PartialEq)]
-pub enum ShardState {
-    /// Its manifest verifies.
-    Done(ShardManifest),
-    /// Nothing committed.
-    Missing,
-    /// Something is there that does not verify (the reason).
-    Inconsistent(String),
-}
-
-/// Checks shard `i` of the run `info`: manifest present, same spec hash, the point range
-/// of the run's cuts, the Parquet file's SHA-256 and row count as recorded.
-pub fn verify_shard(run: &Path, i: usize, info: &RunInfo) -> ShardState {
-    let hash = info.spec_hash.as_str();
-    let dir = shard_dir(run, i);
-    let text = match std::fs::read_to_string(dir.join(SHARD_MANIFEST)) {
-        Ok(t) => t,
-        Err(_) => {
-            return if dir.join(PART_FILE).exists() {
-                ShardState::Inconsistent("a table without its manifest".into())
-            } else {
-                ShardState::Missing
-            };
-        }
-    };
-    let m: ShardManifest = match serde_json::from_str(&text) {
-        Ok(m) => m,
-        Err(e) => return ShardState::Inconsistent(format!("unreadable manifest ({e})")),
-    };
-    if m.spec_hash != hash {
-        return ShardState::Inconsistent("computed from a different spec".into());
-    }
-    if m.shard != i {
-        return ShardState::Inconsistent(format!("the manifest is shard {}'s", m.shard));
-    }
-    if m.shards != info.shards || (m.start..m.end) != info.range(i) {
-        return ShardState::Inconsistent(format!(
-            "points {}..{} of {} shards, the run's shard {i} is {:?} of {}",
-            m.start,
-            m.end,
-            m.shards,
-            info.range(i),
-            info.shards
-        ));
-    }
-    match sha256_file(&dir.join(PART_FILE)) {
-        Ok(s) if s == m.sha256 => {}
-        Ok(_) => return ShardState::Inconsistent("the table's checksum does not match".into()),
-        Err(e) => {
-            return ShardState::Inconsistent(format!(
-                "the table cannot be read ({})",
-                crate::error::os_message(&e)
-            ));
-        }
-    }
-    #[cfg(feature = "parquet")]
-    {
-        match parquet_rows(&dir.join(PART_FILE)) {
-            Ok(n) if n == m.rows && n == m.end - m.start => {}
-            Ok(n) => {
-                return ShardState::Inconsistent(format!("{n} rows, the manifest says {}", m.rows));
-            }
-            Err(e) => return ShardState::Inconsistent(format!("unreadable table ({e})")),
-        }
-    }
-    ShardState::Done(m)
-}
-
-/// Rows of a Parquet file (from its footer).
-#[cfg(feature = "parquet")]
-pub fn parquet_rows(path: &Path) -> Result<usize> {
-    use parquet::file::reader::{FileReader, SerializedFileReader};
-    let f = std::fs::File::open(path)
-        .map_err(|e| SweepError::io(format!("cannot open '{}'", path.display()), e))?;
-    let r = SerializedFileReader::new(f)?;
-    Ok(r.metadata().file_metadata().num_rows() as usize)
 }
 
 /// Reads `RUN/run.json`, if there is one.
@@ -437,155 +392,25 @@ pub fn claim_run(run: &Path, info: &RunInfo) -> Result<RunInfo> {
 
 /// Key-value metadata keys of a shard's table that a merged table does not carry (they
 /// differ from shard to shard, or are rewritten by the writer).
-pub const SHARD_KEYS: [&str; 8] = [
+pub const SHARD_KEYS: [&str; 7] = [
     "shard",
     "shards",
     "shard_points",
     "run_id",
     "created",
     "command_line",
-    "units",
     "ARROW:schema",
 ];
 
-/// The key-value metadata of a Parquet file.
-#[cfg(feature = "parquet")]
-pub fn parquet_metadata(path: &Path) -> Result<Vec<(String, String)>> {
-    use parquet::file::reader::{FileReader, SerializedFileReader};
-    let f = std::fs::File::open(path)
-        .map_err(|e| SweepError::io(format!("cannot open '{}'", path.display()), e))?;
-    let r = SerializedFileReader::new(f)?;
-    Ok(r.metadata()
-        .file_metadata()
-        .key_value_metadata()
-        .map(|kv| {
-            kv.iter()
-                .map(|k| (k.key.clone(), k.value.clone().unwrap_or_default()))
-                .collect()
-        })
-        .unwrap_or_default())
-}
-
-/// What `status` finds in a run folder.
-#[derive(Clone, Debug)]
-pub struct RunStatus {
-    /// The run.
-    pub info: RunInfo,
-    /// Per shard, in index order.
-    pub shards: Vec<ShardState>,
-}
-
-impl RunStatus {
-    /// Indices of the shards in state `pick`.
-    pub fn indices(&self, pick: impl Fn(&ShardState) -> bool) -> Vec<usize> {
-        (0..self.shards.len())
-            .filter(|&i| pick(&self.shards[i]))
-            .collect()
+/// The kind of a spec, by its top-level keys: `atlas` (an `[atlas]` table), `ensemble`
+/// (`t_end` or `[[member]]`), else `sweep` (text that is not TOML is a sweep's, whose
+/// reader reports the error).
+pub fn spec_kind(text: &str) -> &'static str {
+    match toml::from_str::<toml::Table>(text) {
+        Ok(t) if t.contains_key("atlas") => "atlas",
+        Ok(t) if t.contains_key("t_end") || t.contains_key("member") => "ensemble",
+        _ => "sweep",
     }
-
-    /// Refuses a run that is not complete, listing the shards that are not done.
-    pub fn check_complete(&self, run: &Path, arg: &str) -> Result<()> {
-        let missing = self.not_done();
-        if missing.is_empty() {
-            return Ok(());
-        }
-        Err(usage(format!(
-            "{arg}: the run in '{}' is not complete: shards {} of {} are not done (see \
-             `kirchhoff status`; resubmit them with --array={})",
-            run.display(),
-            array_syntax(&missing),
-            self.info.shards,
-            array_syntax(&missing)
-        )))
-    }
-
-    /// Indices of the shards that are not done.
-    pub fn not_done(&self) -> Vec<usize> {
-        self.indices(|s| !matches!(s, ShardState::Done(_)))
-    }
-}
-
-/// Verifies every shard of the run in `run` (`arg` names the folder in errors).
-pub fn status(run: &Path, arg: &str) -> Result<RunStatus> {
-    if !run.is_dir() {
-        return Err(usage(format!("{arg}: '{}' is not a folder", run.display())));
-    }
-    let info = read_run(run)?.ok_or_else(|| {
-        usage(format!(
-            "{arg}: '{}' is not a sharded run (no {RUN_FILE})",
-            run.display()
-        ))
-    })?;
-    if !info.cuts_are_valid() {
-        return Err(usage(format!(
-            "{arg}: '{}' has shard cuts that do not cover its {} points",
-            run.join(RUN_FILE).display(),
-            info.points
-        )));
-    }
-    let shards = (0..info.shards)
-        .map(|i| verify_shard(run, i, &info))
-        .collect();
-    Ok(RunStatus { info, shards })
-}
-
-/// Writes the single-machine stability table of a complete, verified run to `path` with
-/// the shards' provenance (the keys in [`SHARD_KEYS`] dropped) and `meta` added: the same
-/// rows in the same order with the same values as an unsharded run. Refuses an incomplete
-/// or inconsistent run, listing what is not done.
-#[cfg(feature = "parquet")]
-pub fn merge_sweep(
-    run: &Path,
-    arg: &str,
-    path: &Path,
-    meta: &[(String, String)],
-    progress: &dyn crate::Progress,
-) -> Result<usize> {
-    use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
-    let st = status(run, arg)?;
-    st.check_complete(run, arg)?;
-    let rows: usize = st
-        .shards
-        .iter()
-        .map(|s| match s {
-            ShardState::Done(m) => m.rows,
-            _ => 0,
-        })
-        .sum();
-    if rows != st.info.points {
-        return Err(SweepError::Internal(format!(
-            "the shards of '{}' hold {rows} rows for {} points",
-            run.display(),
-            st.info.points
-        )));
-    }
-    let mut kv: Vec<(String, String)> = parquet_metadata(&shard_dir(run, 0).join(PART_FILE))?
-        .into_iter()
-        .filter(|(k, _)| !SHARD_KEYS.contains(&k.as_str()))
-        .collect();
-    kv.extend(meta.iter().cloned());
-    kv.push((
-        "merged_from".into(),
-        format!("{} shards, spec hash {}", st.info.shards, st.info.spec_hash),
-    ));
-    let mut sink = crate::table::ParquetSink::create(path, &crate::schema::rows_table(&[]), &kv)?;
-    progress.begin(st.info.points as u64, "merge");
-    for i in 0..st.info.shards {
-        crate::progress::check(progress)?;
-        let part = shard_dir(run, i).join(PART_FILE);
-        let f = std::fs::File::open(&part)
-            .map_err(|e| SweepError::io(format!("cannot open '{}'", part.display()), e))?;
-        let reader = ParquetRecordBatchReaderBuilder::try_new(f)?
-            .with_batch_size(65_536)
-            .build()?;
-        for batch in reader {
-            let batch = batch?;
-            progress.advance(batch.num_rows() as u64);
-            sink.write_arrow(&batch)?;
-        }
-    }
-    progress.end();
-    sink.finish()
 }
 
 /// Slurm's `--array=` syntax for a sorted list of indices (`0-3,7,9-10`).
@@ -610,6 +435,7 @@ pub fn array_syntax(idx: &[usize]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use std::path::PathBuf;
 
     #[test]
     fn shard_lists_parse_and_are_checked() {
