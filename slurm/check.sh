@@ -215,8 +215,8 @@ say "submitted array job $jid ($SHARDS shards, $PARALLEL at a time) and merge jo
 # time limit as Slurm does it (the USR1 of --signal=B:USR1@120, sent here with
 # scancel --batch --signal=USR1; the shard stops cleanly, exit 138). A running shard is
 # caught while it computes (its staging folder exists, without a commit marker: its
-# signal handlers are installed and its commit has not begun; a shard of slurm/check.toml
-# computes for about a second) and frozen with SIGSTOP, so that it cannot finish in
+# signal handlers are installed and its commit has not begun; a shard of
+# slurm/atlas-check.toml computes for half a second to a second) and frozen with SIGSTOP, so that it cannot finish in
 # between. (A plain scancel is no such test: Slurm sends SIGCONT before
 # SIGTERM, and a shard near its end may finish and be rightly counted done.)
 HZ=$(getconf CLK_TCK)
