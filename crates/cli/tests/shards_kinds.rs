@@ -309,7 +309,7 @@ fn an_atlas_shard_killed_at_random_moments_is_never_counted_done_and_resumes() {
     let d = dir.path();
     std::fs::write(d.join("a.toml"), ATLAS).unwrap();
     ok(d, &["atlas", "a.toml", "--out", "un", "--no-plot"]);
-    kill_and_resume(d, "atlas", "a.toml", 3, "atlas-bodies", 0x5eed_a71a5);
+    kill_and_resume(d, "atlas", "a.toml", 3, "atlas-bodies", 0x0005_eeda_71a5);
     for t in ATLAS_TABLES {
         let f = format!("{t}.parquet");
         assert_same_data(
@@ -364,7 +364,7 @@ fn ensemble_shards_merge_into_exactly_the_unsharded_table() {
     assert_eq!(stderr(&o).lines().count(), 1, "{}", stderr(&o));
     assert!(stderr(&o).contains("different spec"), "{}", stderr(&o));
     // kills, then resume
-    kill_and_resume(d, "ensemble", "e.toml", 4, "ens", 0xe45e_b1e);
+    kill_and_resume(d, "ensemble", "e.toml", 4, "ens", 0x0e45_eb1e);
     assert_same_data(
         &read(&want),
         &read(&d.join("killed/merged/ens.parquet")),

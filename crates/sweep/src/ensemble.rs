@@ -646,12 +646,14 @@ pub fn shard_run_info(
     }
 }
 
+/// Per member: its label and `(l_a, l_b, l_c)` samples.
+pub type Overlay = Vec<(String, Vec<[f64; 3]>)>;
+
 /// The members' `L` samples read back from an ensemble table (for the overlay figure of
 /// a merged run): the number of members with status `ok` and, for each in order, its
 /// label and `(l_a, l_b, l_c)` samples.
 #[cfg(feature = "parquet")]
-#[allow(clippy::type_complexity)]
-pub fn read_overlay(path: &Path) -> Result<(usize, Vec<(String, Vec<[f64; 3]>)>)> {
+pub fn read_overlay(path: &Path) -> Result<(usize, Overlay)> {
     use arrow_array::cast::AsArray;
     use arrow_array::types::{Float64Type, Int64Type};
     use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;

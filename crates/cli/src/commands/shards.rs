@@ -79,7 +79,7 @@ pub fn status_run(args: StatusArgs) -> Result<()> {
     let todo = st.not_done();
     if todo.is_empty() {
         println!(
-            "complete: `kirchhoff merge {}` writes the table",
+            "complete: `kirchhoff merge {}` writes the merged outputs into RUN/merged",
             args.run.display()
         );
         Ok(())

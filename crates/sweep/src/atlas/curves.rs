@@ -149,6 +149,9 @@ pub fn curves_table(all: &[(String, FamilyCurves)]) -> Table {
     t
 }
 
+/// A traced curve as the figures draw it: mode, level, points `(p, r)`.
+pub type TracedCurve = (String, f64, Vec<(f64, f64)>);
+
 /// What the figures and the report need of a family's traced curves (kept in a shard's
 /// summary, so that the merge draws them as an unsharded run does).
 #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -156,7 +159,7 @@ pub struct TracedFamily {
     /// The family's name.
     pub name: String,
     /// Per curve: mode, level, points `(p, r)`.
-    pub curves: Vec<(String, f64, Vec<(f64, f64)>)>,
+    pub curves: Vec<TracedCurve>,
     /// The events, as the rows of `atlas-events`.
     pub events: Vec<TracedEvent>,
     /// The continuation's notes.
