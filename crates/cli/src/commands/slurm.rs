@@ -563,7 +563,7 @@ pub fn run(args: Args) -> Result<()> {
     set.write_file(hm, job.merge_sbatch().as_bytes())?;
     crate::args::commit_outputs(set)?;
     println!(
-        "wrote {} (a job array of {} shards of the {} {} {}{}) and {}",
+        "wrote {} (a job array of {} shards of the {} ({} {}){}) and {}",
         script.display(),
         job.shards,
         job.command,
