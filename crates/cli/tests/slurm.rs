@@ -264,3 +264,53 @@ fn bad_arguments_are_refused_in_one_line_with_nothing_written() {
     }
     assert!(!t.path().join("runa/slurm").exists());
 }
+
+#[test]
+fn the_scripts_of_an_atlas_and_an_ensemble_run_their_shards_and_merge() {
+    let t = TempDir::new("slurm-kinds");
+    std::fs::write(
+        t.path().join("a.toml"),
+        "name = \"tiny\"\nmodes = \"all\"\n[ratio]\nexistence = 30\nend_points = 12\n\
+         [atlas]\nb_over_a = { values = [0.5, 0.8] }\nc_over_b = { values = [0.5, 0.8] }\n\
+         [output]\ndir = \"out-atlas\"\n",
+    )
+    .unwrap();
+    std::fs::write(
+        t.path().join("e.toml"),
+        "name = \"ens\"\nt_end = 5.0\nsamples = 11\n[targets]\np_dot_p = 4.0\nenergy = 1.5\n\
+         l_dot_p = 0.0\n[[member]]\np = \"-?,0,0\"\nl = \"0,+?,0\"\nvary = \"l_c\"\n\
+         grid = { linspace = [0.1, 0.5, 3] }\n",
+    )
+    .unwrap();
+    // an ensemble names no run folder: --out is needed (one line, exit 2)
+    let o = run(t.path(), &["slurm", "e.toml", "--shards", "2"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).starts_with("error: --out: "), "{}", stderr(&o));
+    for (spec, out, cmd, merged) in [
+        ("a.toml", None, "atlas", "atlas-zones.parquet"),
+        ("e.toml", Some("out-ens"), "ensemble", "ens.parquet"),
+    ] {
+        let mut args = vec!["slurm", spec, "--shards", "2"];
+        if let Some(o) = out {
+            args.extend(["--out", o]);
+        }
+        let o = run(t.path(), &args);
+        assert!(o.status.success(), "{}", stderr(&o));
+        assert!(
+            stdout(&o).contains(&format!("shards of the {cmd} (")),
+            "{}",
+            stdout(&o)
+        );
+        let runp = t.path().join(out.unwrap_or("out-atlas"));
+        let script = runp.join("slurm/run.sbatch");
+        let text = std::fs::read_to_string(&script).unwrap();
+        assert!(text.contains(&format!("kirchhoff {cmd} ")), "{text}");
+        for i in 0..2 {
+            let o = task(&script, Some(i));
+            assert!(o.status.success(), "{cmd} {i}: {}", stderr(&o));
+        }
+        let o = task(&runp.join("slurm/merge.sbatch"), None);
+        assert!(o.status.success(), "{cmd}: {}", stderr(&o));
+        assert!(runp.join("merged").join(merged).is_file());
+    }
+}
