@@ -5,6 +5,8 @@
 //! - [`bodies`]: the checked plan and its bodies in a fixed order, made on demand;
 //! - [`run`]: the zone maps, bodies fanned across the cores in fixed blocks, the tables
 //!   streamed to Parquet;
+//! - [`memory`]: the same blocks handed to the caller instead of written (the Python
+//!   module's `atlas()`), and the families' curves as `kirchhoff atlas` traces them;
 //! - [`tables`]: `atlas-bodies`, `atlas-zones`, `atlas-boundaries`;
 //! - [`curves`]: boundary curves through a family's stations by continuation
 //!   ([`crate::continuation`]), `atlas-curves` and `atlas-events`;
@@ -24,11 +26,13 @@
 pub mod bodies;
 pub mod classes;
 pub mod curves;
+pub mod memory;
 pub mod run;
 pub mod spec;
 pub mod tables;
 
 pub use bodies::{AtlasBody, AtlasGrid, AtlasPlan};
+pub use memory::{atlas_blocks, atlas_curves, block_tables, for_each_block};
 #[cfg(feature = "parquet")]
 pub use run::run_atlas_range;
 pub use run::{AtlasPaths, AtlasSummary, BodySummary, compute_body};

@@ -11,7 +11,6 @@ use super::tables::{BodyOutcome, atlas_bodies_table, atlas_boundaries_table, atl
 use crate::error::{Result, SweepError};
 use crate::progress::Progress;
 use crate::zones::{BoundaryKind, zone_map_with};
-use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::ops::Range;
 
@@ -74,7 +73,7 @@ pub struct AtlasSummary {
 }
 
 impl AtlasSummary {
-    fn add(&mut self, out: &[BodyOutcome]) {
+    pub(crate) fn add(&mut self, out: &[BodyOutcome]) {
         for o in out {
             let class = o.class();
             if let Some((c, id)) = &class {
@@ -213,35 +212,10 @@ pub fn run_atlas_range(
             }
             Ok(summary)
         });
-        progress.begin(range.len() as u64, "bodies");
-        let mut result = Ok(());
-        let indices: Vec<usize> = range.collect();
-        for block in indices.chunks(BLOCK) {
-            let out: Result<Vec<BodyOutcome>> = block
-                .par_iter()
-                .map(|&i| {
-                    let o = compute_body(plan, i, progress);
-                    progress.advance(1);
-                    o
-                })
-                .collect();
-            match out {
-                Ok(out) if !progress.cancelled() => {
-                    if tx.send(out).is_err() {
-                        break; // the writer failed: its error is reported below
-                    }
-                }
-                Ok(_) => {
-                    result = Err(SweepError::Interrupted);
-                    break;
-                }
-                Err(e) => {
-                    result = Err(e);
-                    break;
-                }
-            }
-        }
-        progress.end();
+        // (the block loop is shared with the atlas in memory, super::memory)
+        let result = super::memory::for_each_block(plan, range, progress, |out| {
+            tx.send(out).is_ok() // false: the writer failed, its error is reported below
+        });
         drop(tx);
         let summary = writer
             .join()
