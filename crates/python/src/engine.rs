@@ -158,7 +158,7 @@ impl PySpec {
 }
 
 /// A spec argument: a `Spec`, a path (str or os.PathLike) or None for `default`.
-fn spec_arg(
+pub(crate) fn spec_arg(
     spec: Option<&Bound<'_, PyAny>>,
     default: impl FnOnce() -> PyResult<SpecFile>,
 ) -> PyResult<SpecFile> {

@@ -8,6 +8,8 @@
 //!   schema).
 //! - [`engine`]: `Spec`, `zones`, `sweep`; every long call runs off the interpreter's
 //!   lock and stops between batches on Ctrl-C.
+//! - [`atlas`]: `Atlas` and `atlas`, the stability atlas of `kirchhoff atlas` in memory
+//!   (its five tables), off the interpreter's lock and interruptible between blocks.
 //! - [`trajectory`]: `trajectory` (the table of `kirchhoff trajectory`) and `lyapunov`
 //!   (`kirchhoff lyapunov --json`, with the running estimate as a table).
 //! - [`ic`]: `solve_ic`, initial conditions on the constraint manifold (`kirchhoff ic`).
@@ -23,6 +25,7 @@
 
 use pyo3::prelude::*;
 
+pub mod atlas;
 pub mod body;
 pub mod engine;
 pub mod ensemble;
@@ -48,6 +51,8 @@ fn _kirchhoff(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(floquet::_time_floquet, m)?)?;
     m.add_function(wrap_pyfunction!(engine::zones, m)?)?;
     m.add_function(wrap_pyfunction!(engine::sweep, m)?)?;
+    m.add_class::<atlas::PyAtlas>()?;
+    m.add_function(wrap_pyfunction!(atlas::atlas, m)?)?;
     m.add_class::<trajectory::PyLyapunovResult>()?;
     m.add_class::<ensemble::PyEnsembleSpec>()?;
     m.add_function(wrap_pyfunction!(trajectory::trajectory, m)?)?;

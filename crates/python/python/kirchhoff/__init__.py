@@ -15,6 +15,8 @@ also carry ``r / M_s`` as ``r_over_ms``.) The equations are ``Ṗ = P × Ω``,
 >>> zm = kirchhoff.zones()                        # the paper's eleven-zone diagram
 >>> pl.DataFrame(zm.zones).filter(~pl.col("fine_window"))
 >>> kirchhoff.floquet(kirchhoff.Body(), "T_c", 3.9231).stability
+>>> at = kirchhoff.atlas("tests/browser/atlas.toml")  # every body's zones (kirchhoff atlas)
+>>> pl.DataFrame(at.bodies).group_by("class").len()
 >>> t = kirchhoff.trajectory(kirchhoff.Body(), figure="tcflipreg", t_end=500.0)
 >>> kirchhoff.lyapunov(kirchhoff.Body(), figure="tcflipchao", t_end=1000.0).lambda_max
 
@@ -24,6 +26,7 @@ Tables (``Table``) leave through the Arrow PyCapsule interface: ``pyarrow.table(
 
 from kirchhoff._kirchhoff import (
     GIT_COMMIT,
+    Atlas,
     Body,
     EnsembleSpec,
     FloquetResult,
@@ -32,6 +35,7 @@ from kirchhoff._kirchhoff import (
     Table,
     ZoneMap,
     __version__,
+    atlas,
     ensemble,
     floquet,
     floquet_many,
@@ -44,6 +48,7 @@ from kirchhoff._kirchhoff import (
 
 __all__ = [
     "GIT_COMMIT",
+    "Atlas",
     "Body",
     "EnsembleSpec",
     "FloquetResult",
@@ -52,6 +57,7 @@ __all__ = [
     "Table",
     "ZoneMap",
     "__version__",
+    "atlas",
     "ensemble",
     "floquet",
     "floquet_many",

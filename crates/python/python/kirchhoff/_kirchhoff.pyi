@@ -19,6 +19,8 @@ __all__ = [
     "_time_floquet",
     "zones",
     "sweep",
+    "Atlas",
+    "atlas",
     "LyapunovResult",
     "EnsembleSpec",
     "trajectory",
@@ -189,6 +191,31 @@ def zones(
 
 def sweep(spec: Spec | str | os.PathLike[str], threads: int = 0) -> Table:
     """The Floquet sweep of ``kirchhoff sweep``: every body, mode and ratio of the spec."""
+
+@final
+class Atlas:
+    """A stability atlas: the five tables of ``kirchhoff atlas`` (``atlas-*.parquet``)."""
+
+    @property
+    def bodies(self) -> Table: ...
+    @property
+    def zones(self) -> Table: ...
+    @property
+    def boundaries(self) -> Table: ...
+    @property
+    def curves(self) -> Table: ...
+    @property
+    def events(self) -> Table: ...
+    @property
+    def classes(self) -> dict[str, str]: ...
+    @property
+    def warnings(self) -> list[str]: ...
+    @property
+    def notes(self) -> list[str]: ...
+
+def atlas(spec: Spec | str | os.PathLike[str], threads: int = 0, curves: bool = True) -> Atlas:
+    """The stability atlas of ``kirchhoff atlas``: every body's zone diagram (``r = P·P/E``)
+    and the families' boundary curves; the tables bitwise those of the command line."""
 
 @final
 class LyapunovResult:
