@@ -5,7 +5,8 @@ a copy.
 
     make python && .venv/bin/python examples/python/atlas_polars.py [SPEC]
 
-SPEC defaults to a 12 × 12 shape grid (a minute or so on two cores);
+SPEC defaults to a 12 × 12 shape grid and a 5-station density family (149 bodies, a
+few seconds of CPU);
 ``sweeps/atlas.toml`` is the full atlas of ``make atlas`` (48 × 48, tens of minutes).
 """
 
@@ -49,11 +50,11 @@ classes = (
         b_over_a=pl.format("{}–{}", pl.col("b_over_a").min().round(2), pl.col("b_over_a").max().round(2)),
         c_over_b=pl.format("{}–{}", pl.col("c_over_b").min().round(2), pl.col("c_over_b").max().round(2)),
     )
-    .sort("bodies", descending=True)
+    .sort(["bodies", "class"], descending=[True, False])
 )
 with pl.Config(tbl_rows=-1, fmt_str_lengths=120, tbl_hide_dataframe_shape=True):
-    print(f"{grid.height} shapes at rho_s/rho_f = 1, {classes.height} structure classes:")
-    print(classes.select("class", "bodies", "n_zones", "b_over_a", "c_over_b", "canonical_sequence"))
+    print(f"{grid.height} shapes, {classes.height} structure classes; the 10 most frequent:")
+    print(classes.head(10).select("class", "bodies", "n_zones", "b_over_a", "c_over_b", "canonical_sequence"))
 
     # the number of zones over the shape grid (rows: b/a, columns: c/b)
     print("zones per body (rows b/a, columns c/b):")
