@@ -91,6 +91,19 @@ fn integrate_ode_solvers(body: &Body, x0: State, t_end: f64, rtol: f64) -> (Stat
     )
 }
 
+/// Building an ellipsoid body: Lamb's α, β, γ (three Carlson `R_D`) and the three cross
+/// integrals `J` of the fluid inertia.
+fn body_build(c: &mut Criterion) {
+    let mut g = c.benchmark_group("body");
+    g.measurement_time(Duration::from_secs(3))
+        .warm_up_time(Duration::from_secs(1))
+        .sample_size(20);
+    g.bench_function("ellipsoid", |b| {
+        b.iter(|| Body::ellipsoid(black_box(kirchhoff_dynamics::Ellipsoid::PAPER)))
+    });
+    g.finish();
+}
+
 fn rhs(c: &mut Criterion) {
     let diag = Body::paper();
     let general = general_body();
@@ -195,5 +208,5 @@ fn chaotic(c: &mut Criterion) {
     compare(c, "chaotic", name, &b, TCFLIPCHAO, t_end, 1e-12, None);
 }
 
-criterion_group!(benches, rhs, planar_period, chaotic);
+criterion_group!(benches, body_build, rhs, planar_period, chaotic);
 criterion_main!(benches);

@@ -10,8 +10,11 @@
 //! spheroid. Writing `γ − β = (b²−c²) J_bc` with
 //! `J_bc = abc ∫₀^∞ dλ / ((b²+λ)(c²+λ)Δ)` removes the cancellation:
 //! `I_fluid,a = (4π/15) ρ_f abc (b²−c²)² J_bc / (2 − (b²+c²) J_bc)`, finite (and zero) for
-//! `b = c`. `J` is computed by double-exponential quadrature; the tests check it against
-//! the Carlson form where that does not cancel.
+//! `b = c`; its denominator is evaluated as `α + 2K`, `K = abc ∫ λ dλ/((b²+λ)(c²+λ)Δ)`,
+//! which does not cancel for a thin disk. `J` is a difference of two Carlson `R_D` divided by `b² − c²`, computed by a
+//! duplication recurrence that never forms the difference (`cross_carlson`); the tests
+//! check it against the difference where that does not cancel and against an exp-sinh
+//! quadrature everywhere.
 
 use crate::DynamicsError;
 
@@ -85,26 +88,6 @@ fn check_positive(name: &'static str, value: f64) -> Result<(), DynamicsError> {
     }
 }
 
-/// `∫₀^∞ f(λ) dλ` by the exp-sinh rule `λ = exp(π/2 · sinh t)`, step `h = 1/64`.
-/// The integrands here are smooth, positive and decay like `λ^{-5/2}` or faster, for
-/// which the rule converges to rounding error (tested against Carlson's `R_D`).
-fn exp_sinh_quadrature(f: impl Fn(f64) -> f64, scale: f64) -> f64 {
-    let h = 1.0 / 64.0;
-    let half_pi = std::f64::consts::FRAC_PI_2;
-    let mut sum = 0.0;
-    let n = (5.0 / h) as i32;
-    for j in -n..=n {
-        let t = j as f64 * h;
-        let lam = scale * (half_pi * t.sinh()).exp();
-        let w = half_pi * t.cosh() * lam;
-        let term = f(lam) * w;
-        if term.is_finite() {
-            sum += term;
-        }
-    }
-    sum * h
-}
-
 /// Lamb's `α, β, γ` for semiaxes `a, b, c` (Carlson form, `α + β + γ = 2`). Each semiaxis
 /// must be a number in `[1e-30, 1e30]`, as in [`Body::ellipsoid`].
 pub fn lamb_coefficients(a: f64, b: f64, c: f64) -> Result<Vec3, DynamicsError> {
@@ -130,11 +113,51 @@ pub fn lamb_coefficients(a: f64, b: f64, c: f64) -> Result<Vec3, DynamicsError> 
 
 /// `J_yz = abc ∫₀^∞ dλ / ((y+λ)(z+λ)Δ)` for squared semiaxes `x2, y2, z2` (see module docs).
 fn lamb_cross_integral(abc: f64, x2: f64, y2: f64, z2: f64) -> f64 {
-    let scale = (x2 * y2 * z2).cbrt();
-    abc * exp_sinh_quadrature(
-        |l| 1.0 / ((y2 + l) * (z2 + l) * ((x2 + l) * (y2 + l) * (z2 + l)).sqrt()),
-        scale,
-    )
+    // J_yz = abc ∫ (x+t)^{-1/2} (y+t)^{-3/2} (z+t)^{-3/2} dt = ⅔ abc E(x, y, z)
+    2.0 / 3.0 * abc * cross_carlson(x2, y2, z2)
+}
+
+/// `E(x, y, z) = (R_D(x, z, y) − R_D(x, y, z)) / (z − y) = (3/2) ∫₀^∞ dt /
+/// (√(x+t) (y+t)^{3/2} (z+t)^{3/2})`, without the cancellation of the difference.
+///
+/// Carlson's duplication `R_D(x, y, z) = ¼ R_D(x', y', z') + 3 / (√z (z + λ))`, with
+/// `λ = √x√y + √y√z + √z√x` and `x' = (x + λ)/4` (and `y'`, `z'`), uses one `λ` for both
+/// orderings `R_D(x, y, z)` and `R_D(x, z, y)`, and `z' − y' = (z − y)/4`. Subtracting and
+/// dividing by `z − y`,
+///
+/// `E(x, y, z) = E(x', y', z') / 16 + 3 T`, where
+/// `T = (1/(√y (y+λ)) − 1/(√z (z+λ))) / (z − y)
+///    = (y + √y√z + z + λ) / ((√y + √z) √y √z (y+λ)(z+λ))`
+///
+/// (factor `√z(z+λ) − √y(y+λ) = (√z − √y)(y + √y√z + z + λ)` and
+/// `√z − √y = (z − y)/(√z + √y)`): a sum of positive terms, finite for `y = z`. The
+/// arguments converge to a common value `A` (their spread shrinks by 4 per step) while
+/// the remainder's weight falls by 16; the remainder is `E ≈ (3/5) A^{-5/2}` with the
+/// exponent-weighted mean `A = (x + 3y + 3z)/7`, exact to first order in the spread.
+/// Stops when the weighted remainder is below `1e-17` of the sum and the spread below
+/// `1e-4` (then the remainder's own error is below `1e-8` of it): about 15 steps of three
+/// square roots each, against a 641-point quadrature before.
+fn cross_carlson(mut x: f64, mut y: f64, mut z: f64) -> f64 {
+    let mut sum = 0.0;
+    let mut weight = 1.0;
+    for _ in 0..200 {
+        let (sx, sy, sz) = (x.sqrt(), y.sqrt(), z.sqrt());
+        let lam = sx * sy + sy * sz + sz * sx;
+        let t = (y + sy * sz + z + lam) / ((sy + sz) * sy * sz) / ((y + lam) * (z + lam));
+        sum += weight * 3.0 * t;
+        x = 0.25 * (x + lam);
+        y = 0.25 * (y + lam);
+        z = 0.25 * (z + lam);
+        weight /= 16.0;
+        let a = (x + 3.0 * y + 3.0 * z) / 7.0;
+        let tail = weight * 0.6 / (a * a * a.sqrt());
+        let spread = (x.max(y).max(z) - x.min(y).min(z)) / a;
+        if tail <= 1e-17 * sum && spread <= 1e-4 {
+            return sum + tail;
+        }
+    }
+    let a = (x + 3.0 * y + 3.0 * z) / 7.0;
+    sum + weight * 0.6 / (a * a * a.sqrt())
 }
 
 impl Body {
@@ -163,7 +186,13 @@ impl Body {
             let solid = e.rho_s * vol / 5.0 * (y2 + z2);
             let j = lamb_cross_integral(abc, x2, y2, z2);
             let d = y2 - z2;
-            let fluid = e.rho_f * vol / 5.0 * d * d * j / (2.0 - (y2 + z2) * j);
+            // 2 − (y²+z²) J = α_x + 2K with K = abc ∫ λ dλ / ((y²+λ)(z²+λ)Δ) > 0 (from
+            // α+β+γ = 2 and (y²+z²) = (y²+λ) + (z²+λ) − 2λ), and K = β_y − z² J for
+            // z ≤ y (else γ_z − y² J), a difference that cannot cancel much; the direct
+            // form cancels for a thin disk rotating about a diameter (2 − … ∝ c/a)
+            let (by, gz) = (abg[(n + 1) % 3], abg[(n + 2) % 3]);
+            let k = if z2 <= y2 { by - z2 * j } else { gz - y2 * j };
+            let fluid = e.rho_f * vol / 5.0 * d * d * j / (abg[n] + 2.0 * k);
             inertia[n][n] = solid + fluid;
         }
         let mut body = Self::from_tensors(m, inertia, [[0.0; 3]; 3])?;
@@ -497,14 +526,107 @@ mod tests {
         assert_close(abg.iter().sum::<f64>(), 2.0, 1e-14, 0.0);
     }
 
+    /// `∫₀^∞ f(λ) dλ` by the exp-sinh rule `λ = s·exp(π/2 · sinh t)`, step `h = 1/64`,
+    /// `|t| ≤ 5` (641 points): the former production algorithm, kept as the independent
+    /// reference. The integrands are smooth, positive and decay like `λ^{-7/2}`.
+    fn exp_sinh_quadrature(f: impl Fn(f64) -> f64, scale: f64) -> f64 {
+        let h = 1.0 / 64.0;
+        let half_pi = std::f64::consts::FRAC_PI_2;
+        let mut sum = 0.0;
+        let n = (5.0 / h) as i32;
+        for j in -n..=n {
+            let t = j as f64 * h;
+            let lam = scale * (half_pi * t.sinh()).exp();
+            let term = f(lam) * half_pi * t.cosh() * lam;
+            if term.is_finite() {
+                sum += term;
+            }
+        }
+        sum * h
+    }
+
+    /// `J_yz / abc` by quadrature.
+    fn cross_quadrature(x2: f64, y2: f64, z2: f64) -> f64 {
+        exp_sinh_quadrature(
+            |l| 1.0 / ((y2 + l) * (z2 + l) * ((x2 + l) * (y2 + l) * (z2 + l)).sqrt()),
+            (x2 * y2 * z2).cbrt(),
+        )
+    }
+
+    /// Shapes from needles to disks, near-spheroids of both kinds, and spheroids exactly.
+    fn shapes() -> Vec<(f64, f64, f64)> {
+        let mut v = vec![(1.0, 0.8, 0.6), (3.0, 1.0, 0.2), (1.0, 2.0, 5.0), (1.0, 1.0, 1.0)];
+        for &s in &[1e-3, 0.01, 0.1, 0.5, 0.9, 1.0, 1.1, 2.0, 10.0, 100.0, 1e3] {
+            for &d in &[0.0, 1e-12, 1e-8, 1e-5, 1e-3, 0.1, 0.5] {
+                // axis x with the two others y, z = s·(1, 1 + d): every aspect ratio
+                v.push((1.0, s, s * (1.0 + d)));
+                v.push((s * (1.0 + d), 1.0, s));
+            }
+        }
+        v
+    }
+
+    #[test]
+    fn analytic_cross_integral_matches_quadrature() {
+        // against the exp-sinh quadrature at every shape, all three axes: the integrand
+        // is positive (condition 1), the quadrature's sum of 641 positive terms is
+        // accurate to a few 1e-16; 1e-14 is ≈ 45 ulps.
+        let mut worst = 0.0f64;
+        for (a, b, c) in shapes() {
+            let sq = [a * a, b * b, c * c];
+            for n in 0..3 {
+                let (x2, y2, z2) = (sq[n], sq[(n + 1) % 3], sq[(n + 2) % 3]);
+                let fast = cross_carlson(x2, y2, z2) * 2.0 / 3.0;
+                let reference = cross_quadrature(x2, y2, z2);
+                let rel = (fast - reference).abs() / reference;
+                worst = worst.max(rel);
+                assert!(rel <= 1e-14, "({a}, {b}, {c}) axis {n}: {fast:e} vs {reference:e}");
+            }
+        }
+        eprintln!("worst relative difference to the quadrature: {worst:e}");
+    }
+
     #[test]
     fn analytic_cross_integral_matches_carlson() {
-        // J_bc (b² − c²) = γ − β where the difference does not cancel badly.
-        for &(a, b, c) in &[(1.0, 0.8, 0.6), (3.0, 1.0, 0.2), (1.0, 2.0, 5.0)] {
-            let abg = lamb_coefficients(a, b, c).unwrap();
-            let (a2, b2, c2) = (a * a, b * b, c * c);
-            let j = lamb_cross_integral(a * b * c, a2, b2, c2);
-            assert_close(j * (b2 - c2), abg[2] - abg[1], 1e-13, 0.0);
+        // J_yz (y − z) = γ − β ... as a difference of R_D; the difference has the condition
+        // number κ = (R_D(x,z,y) + R_D(x,y,z)) / |R_D(x,z,y) − R_D(x,y,z)|: agree to 8 ulps·κ.
+        let eps = f64::EPSILON;
+        for (a, b, c) in shapes() {
+            let sq = [a * a, b * b, c * c];
+            for n in 0..3 {
+                let (x2, y2, z2) = (sq[n], sq[(n + 1) % 3], sq[(n + 2) % 3]);
+                if y2 == z2 {
+                    continue;
+                }
+                let d1 = ellip::elliprd(x2, z2, y2).unwrap();
+                let d2 = ellip::elliprd(x2, y2, z2).unwrap();
+                let kappa = (d1 + d2) / (d1 - d2).abs();
+                let diff = (d1 - d2) / (z2 - y2);
+                let fast = cross_carlson(x2, y2, z2);
+                let rel = (fast - diff).abs() / fast;
+                assert!(rel <= 8.0 * eps * kappa, "({a}, {b}, {c}) axis {n}: {rel:e}, κ {kappa:e}");
+            }
+        }
+        // and, through Body, γ − β = (b² − c²) J_bc at the paper's body
+        let abg = lamb_coefficients(1.0, 0.8, 0.6).unwrap();
+        let j = lamb_cross_integral(0.48, 1.0, 0.64, 0.36);
+        assert_close(j * (0.64 - 0.36), abg[2] - abg[1], 1e-14, 0.0);
+    }
+
+    #[test]
+    fn analytic_cross_integral_at_equal_arguments() {
+        // x = y = z = A: E = (3/2)∫ (A+t)^{-7/2} dt = (3/5) A^{-5/2}
+        for &a in &[1e-20, 0.3, 1.0, 7.0, 1e20] {
+            assert_close(cross_carlson(a, a, a), 0.6 / (a * a * a.sqrt()), 1e-15, 0.0);
+        }
+        // y = z ≠ x: R_C(x, y) = ½∫ (x+t)^{-1/2} (y+t)^{-1} dt gives
+        // ∂²R_C/∂y² = ∫ (x+t)^{-1/2} (y+t)^{-3} dt, so E = (3/2) ∂²R_C/∂y²; central
+        // differences with h = 1e-3 y are good to ≈ 1e-6 (truncation), 1e-5 asserted
+        for &(x, y) in &[(0.36f64, 1.0f64), (4.0, 1.0), (1e-6, 1.0), (1e4, 1.0)] {
+            let rc = |y: f64| ellip::elliprc(x, y).unwrap();
+            let h = 1e-3 * y;
+            let second = (rc(y + h) - 2.0 * rc(y) + rc(y - h)) / (h * h);
+            assert_close(cross_carlson(x, y, y), 1.5 * second, 1e-5, 0.0);
         }
     }
 
