@@ -555,7 +555,12 @@ mod tests {
 
     /// Shapes from needles to disks, near-spheroids of both kinds, and spheroids exactly.
     fn shapes() -> Vec<(f64, f64, f64)> {
-        let mut v = vec![(1.0, 0.8, 0.6), (3.0, 1.0, 0.2), (1.0, 2.0, 5.0), (1.0, 1.0, 1.0)];
+        let mut v = vec![
+            (1.0, 0.8, 0.6),
+            (3.0, 1.0, 0.2),
+            (1.0, 2.0, 5.0),
+            (1.0, 1.0, 1.0),
+        ];
         for &s in &[1e-3, 0.01, 0.1, 0.5, 0.9, 1.0, 1.1, 2.0, 10.0, 100.0, 1e3] {
             for &d in &[0.0, 1e-12, 1e-8, 1e-5, 1e-3, 0.1, 0.5] {
                 // axis x with the two others y, z = s·(1, 1 + d): every aspect ratio
@@ -580,7 +585,10 @@ mod tests {
                 let reference = cross_quadrature(x2, y2, z2);
                 let rel = (fast - reference).abs() / reference;
                 worst = worst.max(rel);
-                assert!(rel <= 1e-14, "({a}, {b}, {c}) axis {n}: {fast:e} vs {reference:e}");
+                assert!(
+                    rel <= 1e-14,
+                    "({a}, {b}, {c}) axis {n}: {fast:e} vs {reference:e}"
+                );
             }
         }
         eprintln!("worst relative difference to the quadrature: {worst:e}");
@@ -604,7 +612,10 @@ mod tests {
                 let diff = (d1 - d2) / (z2 - y2);
                 let fast = cross_carlson(x2, y2, z2);
                 let rel = (fast - diff).abs() / fast;
-                assert!(rel <= 8.0 * eps * kappa, "({a}, {b}, {c}) axis {n}: {rel:e}, κ {kappa:e}");
+                assert!(
+                    rel <= 8.0 * eps * kappa,
+                    "({a}, {b}, {c}) axis {n}: {rel:e}, κ {kappa:e}"
+                );
             }
         }
         // and, through Body, γ − β = (b² − c²) J_bc at the paper's body

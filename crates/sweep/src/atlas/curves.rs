@@ -138,8 +138,13 @@ pub fn curves_table(all: &[(String, FamilyCurves)]) -> Table {
     );
     t.push(
         "residual_r",
-        "|g| / |dg/dr|: distance in r to the root at this p",
-        Column::F64(rows.iter().map(|r| r.2.residual_r).collect()),
+        "|g| / |dg/dr|: distance in r to the root at this p (null at a turning point in \
+         p, where dg/dr = 0)",
+        Column::OptF64(
+            rows.iter()
+                .map(|r| Some(r.2.residual_r).filter(|v| v.is_finite()))
+                .collect(),
+        ),
     );
     t.push(
         "station",

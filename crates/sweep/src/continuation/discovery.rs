@@ -151,8 +151,8 @@ impl RangeMap {
 }
 
 /// `g = Tr C − level` of one mode on the unit square, at one Floquet tolerance, with the
-/// last few bodies kept (building an ellipsoid's body costs about as much as a Floquet
-/// evaluation, and the stencils revisit the same `P`).
+/// last few bodies kept (the stencils revisit the same `P`; building an ellipsoid's body
+/// is cheap now, a few µs, but a clone is cheaper still).
 pub struct ModeField<'a> {
     /// The family.
     pub family: &'a dyn BodyFamily,

@@ -9,7 +9,8 @@
 //! `1e-12` relative.
 
 use super::discovery::{ModeField, ParamMap};
-use super::trace::{Mark, MarkKind, Z, locate_fold, locate_pinch};
+use super::locate::{locate_fold, locate_pinch};
+use super::trace::{Mark, MarkKind, Z};
 use super::unit::segments_cross;
 use super::{BodyFamily, Curve, CurveEnd, CurveOptions, Event, EventKind};
 use crate::progress::{Progress, check};
@@ -25,6 +26,7 @@ pub type Found = (Vec<Event>, Vec<String>, Vec<String>);
 enum Job<'a> {
     Mark(&'a Curve, Mark),
     Pair(&'a Curve, &'a Curve),
+    Limits(&'a Curve),
 }
 
 /// All events of the curves (see the module docs), sorted by kind, `p`, `r`.
@@ -81,6 +83,7 @@ pub fn find_events(
             }
         }
     }
+    jobs.extend(curves.iter().map(Job::Limits));
     for (i, a) in curves.iter().enumerate() {
         for b in &curves[i + 1..] {
             if a.mode != b.mode && overlap(a, b) {
@@ -108,6 +111,7 @@ pub fn find_events(
             let out = match job {
                 Job::Mark(c, m) => mark_event(family, c, *m, opts),
                 Job::Pair(a, b) => crossings(family, a, b, opts),
+                Job::Limits(c) => super::limits::limit_crossings(family, modes, c, opts),
             };
             progress.advance(1);
             out
@@ -115,10 +119,18 @@ pub fn find_events(
         .collect();
     progress.end();
     check(progress)?;
+    let mut unlocated: Vec<String> = vec![];
     for (e, w) in found {
         events.extend(e);
-        warnings.extend(w);
+        for w in w {
+            if w.ends_with(UNLOCATED) {
+                unlocated.push(w);
+            } else {
+                warnings.push(w);
+            }
+        }
     }
+    warnings.extend(summarize_unlocated(&unlocated));
     events.extend(limits(family, modes, curves));
     events.sort_by(|a, b| {
         a.kind
@@ -127,7 +139,103 @@ pub fn find_events(
             .then(a.r.unwrap_or(0.0).total_cmp(&b.r.unwrap_or(0.0)))
             .then(a.curves.cmp(&b.curves))
     });
+    let (events, merged) = dedup(events, DEDUP_TOL);
+    if merged > 0 {
+        notes.push(format!(
+            "{merged} events found more than once (the same point from several marks or \
+             curves, within {DEDUP_TOL:e} relative in p and r) were merged"
+        ));
+    }
     Ok((events, warnings, notes))
+}
+
+/// Events of one kind closer than this (relative, in `p` and in `r`) are one event:
+/// well above their location accuracy (1e-8 absolute at `r ≈ 1`, from the h/h-2 check)
+/// and far below the spacing of distinct events.
+pub const DEDUP_TOL: f64 = 1e-7;
+
+/// Merges events of the same kind at the same point (to `tol` relative in `p` and `r`):
+/// the first is kept, with the union of the curves and modes. `events` must be sorted by
+/// kind, then `p`. Returns the events and how many were merged away.
+pub fn dedup(events: Vec<Event>, tol: f64) -> (Vec<Event>, usize) {
+    let mut out: Vec<Event> = vec![];
+    let mut merged = 0;
+    for e in events {
+        let same = out
+            .iter_mut()
+            .rev()
+            .take_while(|o| o.kind == e.kind)
+            .find(|o| {
+                (o.p - e.p).abs() <= tol * o.p.abs().max(e.p.abs()).max(1e-300)
+                    && match (o.r, e.r) {
+                        (Some(a), Some(b)) => {
+                            (a - b).abs() <= tol * a.abs().max(b.abs()).max(1e-300)
+                        }
+                        (None, None) => true,
+                        _ => false,
+                    }
+            });
+        match same {
+            Some(o) => {
+                for c in &e.curves {
+                    if !o.curves.contains(c) {
+                        o.curves.push(*c);
+                    }
+                }
+                for m in &e.modes {
+                    if !o.modes.contains(m) {
+                        o.modes.push(m);
+                    }
+                }
+                merged += 1;
+            }
+            None => out.push(e),
+        }
+    }
+    (out, merged)
+}
+
+/// The tail of a warning for a mark (turning point, pinch) that was not located.
+const UNLOCATED: &str = " not located";
+
+/// One warning per curve and kind for the marks not located (`"{what} near p = …, r = …
+/// not located"`), with their number and the ranges of `p` and `r`.
+fn summarize_unlocated(warnings: &[String]) -> Vec<String> {
+    let mut groups: Vec<(String, Vec<(f64, f64)>)> = vec![];
+    for w in warnings {
+        let Some((what, at)) = w.split_once(" near p = ") else {
+            continue;
+        };
+        let at = at.trim_end_matches(UNLOCATED);
+        let Some((p, r)) = at.split_once(", r = ") else {
+            continue;
+        };
+        let (Ok(p), Ok(r)) = (p.parse::<f64>(), r.parse::<f64>()) else {
+            continue;
+        };
+        match groups.iter_mut().find(|g| g.0 == what) {
+            Some(g) => g.1.push((p, r)),
+            None => groups.push((what.to_string(), vec![(p, r)])),
+        }
+    }
+    groups
+        .into_iter()
+        .map(|(what, at)| {
+            let fold = |f: fn(&(f64, f64)) -> f64| {
+                at.iter()
+                    .map(f)
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
+                        (l.min(v), h.max(v))
+                    })
+            };
+            let (pl, ph) = fold(|q| q.0);
+            let (rl, rh) = fold(|q| q.1);
+            format!(
+                "{what}: {} marks not located, p in [{pl}, {ph}], r in [{rl}, {rh}]",
+                at.len()
+            )
+        })
+        .collect()
 }
 
 fn bbox(c: &Curve) -> [f64; 4] {
@@ -164,10 +272,14 @@ fn mark_event(
         field.param.u(q.p),
         field.range.x(c.mode.existence(&body), q.r),
     ];
-    let h = 1e-4;
+    // five-point stencils (module `locate`) at steps h and h/2 in the unit square
+    let h = match m.kind {
+        MarkKind::Pinch => 2e-3,
+        _ => 1e-3,
+    };
     let locate = |h: f64| match m.kind {
-        MarkKind::Pinch => locate_pinch(&f, z0, h, 1e-11),
-        _ => locate_fold(&f, z0, 0, h, 1e-11),
+        MarkKind::Pinch => locate_pinch(&f, z0, h, 1e-13),
+        _ => locate_fold(&f, z0, h, 1e-13),
     };
     let (kind, what) = match m.kind {
         MarkKind::Pinch => (
@@ -179,11 +291,11 @@ fn mark_event(
             "turning point in p: two boundaries in r merge and the window closes",
         ),
     };
-    let (Some(a), Some(b)) = (locate(h), locate(2.0 * h)) else {
+    let (Some(a), Some(b)) = (locate(h), locate(0.5 * h)) else {
         return (
             vec![],
             vec![format!(
-                "{} Tr C = {}: {} near p = {}, r = {} not located",
+                "{} Tr C = {}: {} near p = {}, r = {}{UNLOCATED}",
                 c.mode_name,
                 c.level,
                 kind.as_str(),
@@ -192,7 +304,7 @@ fn mark_event(
             )],
         );
     };
-    let (Some((p, r, _)), Some((pb, rb, _))) = (field.physical(a), field.physical(b)) else {
+    let (Some((p, r, _)), Some((pb, rb, _))) = (field.physical(b), field.physical(a)) else {
         return (vec![], vec![]);
     };
     let (dp, dr) = ((p - pb).abs(), (r - rb).abs());
@@ -214,7 +326,8 @@ fn mark_event(
         curves: vec![c.id],
         modes: vec![c.mode_name],
         detail: format!(
-            "{} Tr C = {}: {what}; steps h and 2h agree to {dp:.1e} in p, {dr:.1e} in r",
+            "{} Tr C = {}: {what}; five-point stencils of steps h and h/2 agree to {dp:.1e} \
+             in p, {dr:.1e} in r",
             c.mode_name, c.level
         ),
     };
@@ -295,6 +408,7 @@ fn crossings(
     let zb: Vec<Z> = b.points.iter().map(|q| [param.u(q.p), q.r]).collect();
     let mut events: Vec<Event> = vec![];
     let mut warnings = vec![];
+    let mut failed: Vec<(f64, f64)> = vec![];
     for wa in za.windows(2) {
         for wb in zb.windows(2) {
             let Some(t) = segments_cross(wa[0], wa[1], wb[0], wb[1]) else {
@@ -331,14 +445,27 @@ fn crossings(
                         });
                     }
                 }
-                None => warnings.push(format!(
-                    "crossing of {} and {} near p = {}, r = {r} not located",
-                    a.mode_name,
-                    b.mode_name,
-                    param.p(u)
-                )),
+                None => failed.push((param.p(u), r)),
             }
         }
+    }
+    // one warning per pair: where two curves run along each other (both ending at a
+    // shared end, or hugging r -> 0) the polylines cross many times
+    if let Some(&(p0, r0)) = failed.first() {
+        let (pl, ph, rl, rh) = failed
+            .iter()
+            .fold((p0, p0, r0, r0), |(pl, ph, rl, rh), &(p, r)| {
+                (pl.min(p), ph.max(p), rl.min(r), rh.max(r))
+            });
+        warnings.push(format!(
+            "crossing of {} Tr C = {} and {} Tr C = {} not located by Newton at {} \
+             candidate points, p in [{pl}, {ph}], r in [{rl}, {rh}]",
+            a.mode_name,
+            a.level,
+            b.mode_name,
+            b.level,
+            failed.len()
+        ));
     }
     (events, warnings)
 }

@@ -24,40 +24,6 @@ pub trait BodyFamily: Sync {
     }
 }
 
-/// The fluid parts of an ellipsoid's `M` and `I` and its volume, which a density family
-/// keeps: computed once per shape (building an ellipsoid's body costs about 250 µs, a
-/// hundred Floquet evaluations), with the same floating-point operations as
-/// [`Body::ellipsoid`], so that the bodies are bitwise the same (tested).
-type FluidParts = ([f64; 3], [f64; 3], f64);
-
-fn fluid_parts(e: &Ellipsoid) -> Result<FluidParts, DynamicsError> {
-    static CACHE: std::sync::Mutex<Vec<([u64; 4], FluidParts)>> = std::sync::Mutex::new(Vec::new());
-    let key = [e.a, e.b, e.c, e.rho_f].map(f64::to_bits);
-    if let Some((_, v)) = CACHE
-        .lock()
-        .unwrap_or_else(|p| p.into_inner())
-        .iter()
-        .find(|(k, _)| *k == key)
-    {
-        return Ok(*v);
-    }
-    // a negligible solid density: the inertia is the fluid's to the last bit (the solid
-    // part is below half an ulp of it; checked below, else the slow path is used)
-    let tiny = Body::ellipsoid(Ellipsoid { rho_s: 1e-30, ..*e })?;
-    let abg = tiny.lamb_abg().expect("an ellipsoid");
-    let abc = e.a * e.b * e.c;
-    let vol = 4.0 * std::f64::consts::PI / 3.0 * abc;
-    let m: [f64; 3] = std::array::from_fn(|n| e.rho_f * vol * abg[n] / (2.0 - abg[n]));
-    let i = tiny.i_diag();
-    let v = (m, i, vol);
-    let mut c = CACHE.lock().unwrap_or_else(|p| p.into_inner());
-    if c.len() > 64 {
-        c.clear();
-    }
-    c.push((key, v));
-    Ok(v)
-}
-
 /// A limit body just beyond one end of a family's traced range.
 #[derive(Clone, Debug, PartialEq)]
 pub struct EndLimit {
@@ -165,21 +131,9 @@ impl EllipsoidFamily {
 
 impl BodyFamily for EllipsoidFamily {
     fn body(&self, p: f64) -> Result<Body, DynamicsError> {
-        let e = self.ellipsoid(p);
-        if self.param != FamilyParam::DensityRatio || !(e.rho_s >= 1e-30 && e.rho_s <= 1e30) {
-            return Body::ellipsoid(e);
-        }
-        let (mf, fi, vol) = fluid_parts(&e)?;
-        let sq = [e.a * e.a, e.b * e.b, e.c * e.c];
-        let m: [f64; 3] = std::array::from_fn(|n| e.rho_s * vol + mf[n]);
-        let solid: [f64; 3] =
-            std::array::from_fn(|n| e.rho_s * vol / 5.0 * (sq[(n + 1) % 3] + sq[(n + 2) % 3]));
-        // the fluid part must dominate the tiny solid part of `fluid_parts` by 2^53
-        if (0..3).any(|n| !(fi[n] > 0.0) || solid[n] * 1e-30 / e.rho_s > fi[n] * 1e-17) {
-            return Body::ellipsoid(e);
-        }
-        let i: [f64; 3] = std::array::from_fn(|n| solid[n] + fi[n]);
-        Body::diagonal(m, i)
+        // about 4 µs (Carlson forms only), against 7 µs or more per Floquet evaluation:
+        // no caching needed
+        Body::ellipsoid(self.ellipsoid(p))
     }
 
     fn solid_mass(&self, p: f64) -> Option<f64> {
@@ -235,23 +189,6 @@ impl BodyFamily for EllipsoidFamily {
                 },
             ],
             FamilyParam::DensityRatio => [None, None],
-        }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn density_family_bodies_are_bitwise_those_of_the_ellipsoid() {
-        let f = EllipsoidFamily::default_density();
-        for p in [0.05, 0.3, 1.0, 1.0 + 1e-9, 7.3, 20.0] {
-            let fast = f.body(p).unwrap();
-            let slow = Body::ellipsoid(f.ellipsoid(p)).unwrap();
-            assert_eq!(fast.m(), slow.m(), "M at {p}");
-            assert_eq!(fast.i(), slow.i(), "I at {p}");
-            assert_eq!(f.solid_mass(p), slow.solid_mass());
         }
     }
 }

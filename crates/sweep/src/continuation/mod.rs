@@ -24,6 +24,8 @@
 pub mod discovery;
 pub mod events;
 pub mod family;
+mod limits;
+pub mod locate;
 pub mod trace;
 mod unit;
 
@@ -124,7 +126,8 @@ pub struct CurvePoint {
     /// `r / M_s` (`None` for a body without a solid mass).
     pub r_over_ms: Option<f64>,
     /// `|g| / |∂g/∂r|` at the boundary tolerance: the distance in `r` to the root at
-    /// this `p` (large only next to a turning point in `p`, where `∂g/∂r → 0`).
+    /// this `p` (large only next to a turning point in `p`, where `∂g/∂r → 0`; infinite
+    /// where `∂g/∂r` is exactly 0, written as null).
     pub residual_r: f64,
     /// Whether this is the crossing of a station `p = p_k`, root-found at fixed `p_k`.
     pub station: bool,
@@ -165,13 +168,16 @@ pub enum EventKind {
     Pinch,
     /// Boundaries of two different modes cross: the zone sequence changes.
     ModeCrossing,
+    /// A boundary crosses another mode's existence limit or transition `2M_n`: the zone
+    /// sequence changes.
+    LimitCrossing,
     /// A limit body (spheroid, disk) just beyond an end of the family.
     SpheroidLimit,
 }
 
 impl EventKind {
     /// `existence`, `transition`, `window_closing`, `pinch`, `mode_crossing`,
-    /// `spheroid_limit`.
+    /// `limit_crossing`, `spheroid_limit`.
     pub fn as_str(&self) -> &'static str {
         match self {
             EventKind::ExistenceLimit => "existence",
@@ -179,6 +185,7 @@ impl EventKind {
             EventKind::WindowClosing => "window_closing",
             EventKind::Pinch => "pinch",
             EventKind::ModeCrossing => "mode_crossing",
+            EventKind::LimitCrossing => "limit_crossing",
             EventKind::SpheroidLimit => "spheroid_limit",
         }
     }

@@ -439,88 +439,10 @@ pub fn arc_lengths(zs: &[Z]) -> Vec<f64> {
     out
 }
 
-/// The point where `∇g = 0` near `z` (a pinch), by Newton on the gradient with a
-/// central-difference Hessian of step `h`; `None` if it does not converge to `tol`.
-pub fn locate_pinch<F: Fn(Z) -> Option<f64>>(f: &F, z: Z, h: f64, tol: f64) -> Option<Z> {
-    let mut z = z;
-    for _ in 0..30 {
-        let gr = gradient(f, z, h)?;
-        let gp = gradient(f, [z[0] + h, z[1]], h)?;
-        let gm = gradient(f, [z[0] - h, z[1]], h)?;
-        let gx = gradient(f, [z[0], z[1] + h], h)?;
-        let gy = gradient(f, [z[0], z[1] - h], h)?;
-        let hpp = (gp[0] - gm[0]) / (2.0 * h);
-        let hxx = (gx[1] - gy[1]) / (2.0 * h);
-        let hpx = 0.5 * ((gp[1] - gm[1]) / (2.0 * h) + (gx[0] - gy[0]) / (2.0 * h));
-        let det = hpp * hxx - hpx * hpx;
-        if det == 0.0 || !det.is_finite() {
-            return None;
-        }
-        let d = [
-            -(hxx * gr[0] - hpx * gr[1]) / det,
-            -(hpp * gr[1] - hpx * gr[0]) / det,
-        ];
-        z = [z[0] + d[0], z[1] + d[1]];
-        if norm(d) <= tol {
-            return Some(z);
-        }
-    }
-    None
-}
-
-/// The turning point in `P` (`g = 0`, `∂g/∂X = 0`) near `z`, by Newton on
-/// `(g, ∂g/∂X)` with central differences of step `h`; `None` without convergence to `tol`.
-pub fn locate_fold<F: Fn(Z) -> Option<f64>>(
-    f: &F,
-    z: Z,
-    axis: usize,
-    h: f64,
-    tol: f64,
-) -> Option<Z> {
-    let other = 1 - axis;
-    let dx = |z: Z| -> Option<f64> {
-        let mut a = z;
-        let mut b = z;
-        a[other] += h;
-        b[other] -= h;
-        Some((f(a)? - f(b)?) / (2.0 * h))
-    };
-    let mut z = z;
-    for _ in 0..30 {
-        let g = f(z)?;
-        let gx = dx(z)?;
-        let grad = gradient(f, z, h)?;
-        let mut zp = z;
-        zp[axis] += h;
-        let mut zm = z;
-        zm[axis] -= h;
-        let mut zq = z;
-        zq[other] += h;
-        let mut zr = z;
-        zr[other] -= h;
-        let gx_axis = (dx(zp)? - dx(zm)?) / (2.0 * h);
-        let gx_other = (dx(zq)? - dx(zr)?) / (2.0 * h);
-        // Jacobian rows: [g_axis, g_other], [gx_axis, gx_other]
-        let (a11, a12) = (grad[axis], grad[other]);
-        let (a21, a22) = (gx_axis, gx_other);
-        let det = a11 * a22 - a12 * a21;
-        if det == 0.0 || !det.is_finite() {
-            return None;
-        }
-        let da = -(a22 * g - a12 * gx) / det;
-        let db = -(a11 * gx - a21 * g) / det;
-        z[axis] += da;
-        z[other] += db;
-        if da.hypot(db) <= tol {
-            return Some(z);
-        }
-    }
-    None
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::continuation::locate::{locate_fold, locate_pinch};
 
     fn circle(c: Z, r: f64) -> impl Fn(Z) -> Option<f64> {
         move |z: Z| Some((z[0] - c[0]).powi(2) + (z[1] - c[1]).powi(2) - r * r)
@@ -546,13 +468,13 @@ mod tests {
         let s = *arc_lengths(&zs).last().unwrap();
         let exact = 2.0 * std::f64::consts::PI * 0.3;
         assert!((s - exact).abs() <= 1e-3 * exact, "{s} vs {exact}");
-        // the fold in P at the leftmost point, located by Newton on (g, ∂g/∂X)
+        // the fold in P at the leftmost point, located as the extremum of P(X)
         let m = t
             .marks
             .iter()
             .find(|m| m.kind == MarkKind::FoldP && t.nodes[m.index].z[0] < 0.5)
             .unwrap();
-        let z = locate_fold(&f, t.nodes[m.index].z, 0, 1e-4, 1e-13).unwrap();
+        let z = locate_fold(&f, t.nodes[m.index].z, 1e-3, 1e-13).unwrap();
         assert!(
             (z[0] - 0.2).abs() <= 1e-12 && (z[1] - 0.4).abs() <= 1e-12,
             "{z:?}"
