@@ -2,13 +2,16 @@
 //! against `r = P·P/E`, each point coloured by its stability (elliptic green, hyperbolic
 //! red, flip-hyperbolic orange, parabolic black), the planar modes' branches as lines in
 //! their mode colour, and their stability boundaries (the zone boundaries, where the
-//! bridge families branch off) as vertical grey lines.
+//! bridge families branch off) as vertical grey lines; with the body's zone map, its zone
+//! boundaries as light vertical lines and the zone numbers along the top, as in the zone
+//! diagram ([`crate::zones_plot`]).
 
 use crate::plot::{FONT, Figure};
 use anyhow::{Result, anyhow};
 use kirchhoff_dynamics::Body;
 use kirchhoff_dynamics::planar::Mode;
 use kirchhoff_floquet::orbit::{DiagramFamily, EventKind, OrbitStability};
+use kirchhoff_sweep::zones::ZoneMap;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -16,12 +19,23 @@ use plotters::prelude::*;
 pub struct BranchFigure<'a> {
     families: &'a [DiagramFamily],
     body: &'a Body,
+    zones: Option<&'a ZoneMap>,
 }
 
 impl<'a> BranchFigure<'a> {
     /// A figure of `families` of `body`.
     pub fn new(families: &'a [DiagramFamily], body: &'a Body) -> Self {
-        Self { families, body }
+        Self {
+            families,
+            body,
+            zones: None,
+        }
+    }
+
+    /// With the zone boundaries and numbers of `map` (the zone map of the same body).
+    pub fn with_zones(mut self, map: &'a ZoneMap) -> Self {
+        self.zones = Some(map);
+        self
     }
 }
 
@@ -73,6 +87,27 @@ impl Figure for BranchFigure<'_> {
             .axis_desc_style((FONT, 18))
             .draw()
             .map_err(e)?;
+        if let Some(map) = self.zones {
+            let light = RGBColor(215, 215, 230);
+            for z in map.zones.iter().filter(|z| !z.window && z.r_lo < r_max) {
+                if z.r_lo > 0.0 {
+                    chart
+                        .draw_series(LineSeries::new(
+                            [(z.r_lo, 0.0), (z.r_lo, t_max)],
+                            light.stroke_width(1),
+                        ))
+                        .map_err(e)?;
+                }
+                let x = 0.5 * (z.r_lo + z.r_hi.min(r_max));
+                chart
+                    .draw_series(std::iter::once(Text::new(
+                        z.zone.clone(),
+                        (x, t_max * 0.985),
+                        (FONT, 15).into_font().color(&RGBColor(60, 60, 120)),
+                    )))
+                    .map_err(e)?;
+            }
+        }
         let grey = RGBColor(170, 170, 170);
         for (f, fam) in &ok {
             if f.parent.is_some() {

@@ -14,12 +14,14 @@ pub const FIGURE_SIZE: (u32, u32) = (1400, 800);
 /// The report of a zone map of `body`. `figure` is the rendered zone diagram, `None` with
 /// `--no-plot` (the report then says the figure was skipped). `meta` is the tables'
 /// provenance; its `spec` entry is shown as the spec text rather than among the keys.
+/// `orbits_report`: the folder has the report of `kirchhoff orbits`, which is linked.
 pub fn zones_report(
     map: &ZoneMap,
     body: &Body,
     spec: &SpecFile,
     meta: &[(String, String)],
     figure: Option<Svg>,
+    orbits_report: bool,
 ) -> Report {
     let ms = body.solid_mass();
     let name = meta
@@ -56,6 +58,13 @@ pub fn zones_report(
     summary.push('.');
     let s = report.section("Zone diagram");
     s.paragraph(&summary);
+    if orbits_report {
+        s.link(
+            "The periodic orbits of this body (kirchhoff orbits, same folder):",
+            crate::orbits_report::REPORT_FILE,
+            crate::orbits_report::REPORT_FILE,
+        );
+    }
     match figure {
         Some(svg) => {
             s.figure(

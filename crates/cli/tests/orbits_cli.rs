@@ -95,10 +95,110 @@ fn orbits_writes_the_families_and_events_of_the_zone_diagram() {
     assert!(m >= 6, "{m}");
     let svg = std::fs::read_to_string(d.path().join("dia/orbit-branches.svg")).unwrap();
     assert!(
-        svg.starts_with("<svg") && svg.contains("T_c"),
+        svg.starts_with("<svg") && svg.contains("T_c") && svg.trim_end().ends_with("</svg>"),
         "{}",
         &svg[..svg.len().min(200)]
     );
+    // the zone numbers of the zone map along the top (zones.parquet of `kirchhoff zones`
+    // numbers the paper body's zones 1 … 11)
+    for z in ["1", "2", "7", "11"] {
+        assert!(svg.contains(&format!(">{z}</text>")), "zone {z}");
+    }
+    // the L-space views: the orbit (black, 3 px) and three nearby trajectories
+    for (file, plane, zone) in [
+        ("orbit-zone2.svg", ("L_b", "L_c"), "Zone 2"),
+        ("orbit-zone7.svg", ("L_a", "L_b"), "Zone 7"),
+    ] {
+        let v = std::fs::read_to_string(d.path().join("dia").join(file)).unwrap();
+        assert!(
+            v.starts_with("<svg") && v.trim_end().ends_with("</svg>"),
+            "{file}"
+        );
+        assert!(v.contains(zone) && v.contains("periodic orbit"), "{file}");
+        assert!(v.contains(plane.0) && v.contains(plane.1), "{file}");
+        let black = v.matches("<polyline").count();
+        assert!(black >= 4, "{file}: {black} polylines");
+        assert!(
+            v.contains("stroke=\"#000000\" stroke-width=\"3\""),
+            "{file}: no orbit path"
+        );
+    }
+    let out_s = String::from_utf8_lossy(&out.stdout);
+    // the orbits drawn close when re-integrated (independent of the shooting): closure
+    // printed as `closure 1.2e-9`, required below 1e-6 (1e4 × the tolerance 1e-10)
+    for line in out_s.lines().filter(|l| l.starts_with("orbit-zone")) {
+        let c: f64 = line.rsplit(' ').next().unwrap().parse().unwrap();
+        assert!(c < 1e-6, "{line}");
+        assert!(line.contains("elliptic"), "{line}");
+    }
+    assert_eq!(
+        out_s
+            .lines()
+            .filter(|l| l.starts_with("orbit-zone"))
+            .count(),
+        2,
+        "{out_s}"
+    );
+    let html = std::fs::read_to_string(d.path().join("dia/orbits-report.html")).unwrap();
+    assert_eq!(html.matches("<figure").count(), 3);
+    for id in ["t-views", "t-families", "t-events"] {
+        assert!(html.contains(id), "{id}");
+    }
+    // no zones report in this folder: no link to it
+    assert!(!html.contains("href=\"report.html\""));
+}
+
+#[test]
+fn the_zones_report_links_to_the_orbits_report_of_its_folder() {
+    let d = TempDir::new("orbits-link");
+    let out = run(
+        d.path(),
+        &["orbits", "--out", "res", "--max-points", "20", "--no-plot"],
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(d.path().join("res/orbits-report.html").is_file());
+    assert!(!d.path().join("res/orbit-zone2.svg").exists());
+    let out = run(d.path(), &["zones", "--out", "res", "--no-plot"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let html = std::fs::read_to_string(d.path().join("res/report.html")).unwrap();
+    assert!(html.contains("<a href=\"orbits-report.html\">"), "no link");
+    // and a zones report alone has none
+    let out = run(d.path(), &["zones", "--out", "alone", "--no-plot"]);
+    assert!(out.status.success());
+    let html = std::fs::read_to_string(d.path().join("alone/report.html")).unwrap();
+    assert!(!html.contains("orbits-report.html"));
+}
+
+#[test]
+fn orbits_bad_input_is_one_line_and_writes_nothing() {
+    let d = TempDir::new("orbits-bad");
+    std::fs::write(
+        d.path().join("grid.toml"),
+        "name = \"g\"\nmodes = \"all\"\n[ratio]\nvalues = [1.0, 2.0]\n",
+    )
+    .unwrap();
+    for (args, arg) in [
+        (vec!["--segments", "0"], "--segments"),
+        (vec!["--edge", "0.7"], "edge"),
+        (vec!["grid.toml"], "existence"),
+    ] {
+        let mut a = vec!["orbits", "--out", "bad"];
+        a.extend(args);
+        let out = run(d.path(), &a);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{a:?}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{a:?}: {err}");
+        assert!(err.contains(arg), "{a:?}: {err}");
+        assert!(!d.path().join("bad").exists(), "{a:?}");
+    }
 }
 
 #[test]

@@ -1,9 +1,14 @@
 //! `kirchhoff orbit continue` (one family) and `kirchhoff orbits [SPEC]` (every branch
 //! switch along a body's zone diagram): the families as `orbits.parquet`, their events
-//! as `orbit-events.parquet`, the branch diagram as `orbit-branches.svg`
-//! (`kirchhoff_floquet::orbit::{continue_family, orbit_diagram}`).
+//! as `orbit-events.parquet`, the branch diagram as `orbit-branches.svg` (with the zone
+//! numbers of the body's zone map), the `L`-space views of the elliptic regions
+//! (`orbit-zone2.svg`, `orbit-zone7.svg`, [`crate::orbit_views`]) and
+//! `orbits-report.html` (`kirchhoff_floquet::orbit::{continue_family, orbit_diagram}`).
 
 use crate::commands::orbit::{explain, finite, guess_state, opts_error, section_of};
+use crate::html::Svg;
+use crate::orbit_views::VIEWS;
+use crate::orbits_report::{BRANCH_SIZE, REPORT_FILE, VIEW_SIZE, orbits_report};
 use crate::usage;
 use anyhow::Result;
 use kirchhoff_dynamics::Body;
@@ -16,10 +21,12 @@ use kirchhoff_floquet::orbit::{
 use kirchhoff_sweep::output::OutputPlan;
 use kirchhoff_sweep::paper;
 use kirchhoff_sweep::plan::Plan;
+use kirchhoff_sweep::provenance::plan_metadata;
 use kirchhoff_sweep::provenance::{base_metadata, body_json};
 use kirchhoff_sweep::schema::push_state_columns;
 use kirchhoff_sweep::spec::SpecFile;
 use kirchhoff_sweep::table::{Column, Table};
+use kirchhoff_sweep::zones::{check_zone_plan, zone_map};
 use serde_json::json;
 use std::path::PathBuf;
 
@@ -489,7 +496,8 @@ pub fn events_table(body: &Body, families: &[DiagramFamily]) -> Table {
 /// Arguments of `kirchhoff orbits`.
 #[derive(clap::Args, Debug)]
 pub struct OrbitsArgs {
-    /// The spec (TOML) whose body is used; default: the paper's diagram (sweeps/zones.toml).
+    /// The spec (TOML) whose body is used, and whose zone map (as `kirchhoff zones`
+    /// computes it) numbers the zones; default: the paper's diagram (sweeps/zones.toml).
     pub spec: Option<PathBuf>,
     /// Output folder (overrides `[output] dir`).
     #[arg(long)]
@@ -503,7 +511,7 @@ pub struct OrbitsArgs {
     /// The fraction of each existence range left out at each end, 0 < edge < 0.5.
     #[arg(long, default_value_t = 0.02, allow_hyphen_values = true)]
     pub edge: f64,
-    /// Skip the branch diagram (orbit-branches.svg).
+    /// Skip the figures (orbit-branches.svg, orbit-zone*.svg; the report is still written).
     #[arg(long)]
     pub no_plot: bool,
 }
@@ -527,6 +535,7 @@ pub fn orbits_cmd(a: OrbitsArgs) -> Result<()> {
             "SPEC: orbits needs a body with diagonal M, I and S = 0 (planar modes)",
         ));
     }
+    let rule = check_zone_plan(&spec, &plan)?;
     let opts = DiagramOptions {
         continuation: ContinuationOptions {
             max_points: a.max_points,
@@ -551,24 +560,73 @@ pub fn orbits_cmd(a: OrbitsArgs) -> Result<()> {
     let mut outputs = OutputPlan::new("orbits");
     let h_o = outputs.file_in(&plan.out_dir, "orbits.parquet", out_arg)?;
     let h_e = outputs.file_in(&plan.out_dir, "orbit-events.parquet", out_arg)?;
+    let h_report = outputs.file_in(&plan.out_dir, REPORT_FILE, out_arg)?;
     let h_fig = if a.no_plot {
         None
     } else {
-        Some(outputs.file_in(&plan.out_dir, "orbit-branches.svg", out_arg)?)
+        let views = VIEWS
+            .iter()
+            .map(|v| outputs.file_in(&plan.out_dir, v.file, out_arg))
+            .collect::<Result<Vec<_>, _>>()?;
+        Some((
+            outputs.file_in(&plan.out_dir, "orbit-branches.svg", out_arg)?,
+            views,
+        ))
     };
+    let map = zone_map(&plan, rule)?;
     let families = orbit_diagram(&body, &opts).map_err(opts_error)?;
     let report = json!({
         "families": families.iter().map(family_json).collect::<Vec<_>>(),
     });
     let set = crate::args::open_outputs(outputs)?;
-    let meta = metadata(&body, &set, &report);
+    let mut meta = metadata(&body, &set, &report);
+    meta.extend(
+        plan_metadata(&spec, &plan)
+            .into_iter()
+            .filter(|(k, _)| k == "spec" || k == "name"),
+    );
+    let events = events_table(&body, &families);
     set.write_table(h_o, &orbits_table(&body, &families), &meta)?;
-    set.write_table(h_e, &events_table(&body, &families), &meta)?;
-    if let Some(h) = h_fig {
-        let fig = crate::orbits_plot::BranchFigure::new(&families, &body);
-        crate::plot::render(&set, h, (1100, 750), &fig)?;
+    set.write_table(h_e, &events, &meta)?;
+    let (mut views, mut branch, mut view_svgs) = (Vec::new(), None, Vec::new());
+    if let Some((h, hv)) = h_fig {
+        let fig = crate::orbits_plot::BranchFigure::new(&families, &body).with_zones(&map);
+        crate::plot::render(&set, h, BRANCH_SIZE, &fig)?;
+        branch = Some(Svg::render(BRANCH_SIZE, &fig)?);
+        for (spec_v, h) in VIEWS.iter().zip(hv) {
+            let v = crate::orbit_views::compute(&body, &families, &map, *spec_v)?;
+            crate::plot::render(&set, h, VIEW_SIZE, &v)?;
+            view_svgs.push(Svg::render(VIEW_SIZE, &v)?);
+            views.push(v);
+        }
     }
+    let html = orbits_report(
+        &families,
+        &body,
+        &spec,
+        &meta,
+        &events,
+        &views,
+        branch,
+        view_svgs,
+        plan.out_dir.join("report.html").is_file(),
+    );
+    set.write_file(h_report, html.to_html().as_bytes())?;
     crate::args::commit_outputs(set)?;
+    for v in &views {
+        match &v.orbit {
+            Some(o) => println!(
+                "{}: {} at r = {:.10} (period {:.6}, {}), closure {:.1e}",
+                v.spec.file,
+                o.family,
+                o.point.r,
+                o.point.period,
+                o.point.multipliers.stability.as_str(),
+                o.closure
+            ),
+            None => println!("{}: no bridge family through r = {}", v.spec.file, v.spec.r),
+        }
+    }
     for f in &families {
         match &f.result {
             Ok(fam) => println!(

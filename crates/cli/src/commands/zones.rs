@@ -125,7 +125,8 @@ pub fn run(args: Args) -> Result<()> {
         }
         None => None,
     };
-    let report = zones_report(&map, body, &spec, &meta, inline);
+    let orbits = dir.join(crate::orbits_report::REPORT_FILE).is_file();
+    let report = zones_report(&map, body, &spec, &meta, inline, orbits);
     set.write_file(h_report, report.to_html().as_bytes())?;
     crate::args::commit_outputs(set)?;
     print_zones(&map, ms);

@@ -63,6 +63,16 @@ pub enum Block {
     KeyValues(Vec<(String, String)>),
     /// Warnings; an empty list is shown as "none".
     Warnings(Vec<String>),
+    /// A paragraph of text followed by a link to another file (a relative path, e.g. the
+    /// report of another command in the same folder).
+    Link {
+        /// The text before the link.
+        text: String,
+        /// The target (a relative path).
+        href: String,
+        /// The link's text.
+        label: String,
+    },
 }
 
 /// A section: a heading and its blocks, in order.
@@ -112,6 +122,16 @@ impl Section {
     /// Adds a list of warnings (shown as "none" when empty).
     pub fn warnings(&mut self, items: &[String]) -> &mut Self {
         self.blocks.push(Block::Warnings(items.to_vec()));
+        self
+    }
+
+    /// Adds a paragraph `text` followed by a link `label` to `href` (a relative path).
+    pub fn link(&mut self, text: &str, href: &str, label: &str) -> &mut Self {
+        self.blocks.push(Block::Link {
+            text: text.into(),
+            href: href.into(),
+            label: label.into(),
+        });
         self
     }
 
@@ -241,6 +261,15 @@ fn write_block(out: &mut String, b: &Block, figures: &mut usize) {
             out.push_str("<p>");
             push_text(out, t);
             out.push_str("</p>\n");
+        }
+        Block::Link { text, href, label } => {
+            out.push_str("<p>");
+            push_text(out, text);
+            out.push_str(" <a href=\"");
+            push_attr(out, href);
+            out.push_str("\">");
+            push_text(out, label);
+            out.push_str("</a></p>\n");
         }
         Block::Figure { svg, caption } => {
             *figures += 1;
