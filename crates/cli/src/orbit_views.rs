@@ -48,7 +48,7 @@ pub const VIEWS: [ViewSpec; 2] = [
 /// Nearby trajectories are integrated over this many periods.
 pub const PERIODS: f64 = 30.0;
 /// Relative sizes of the perturbations of `L` of the nearby trajectories.
-pub const PERTURBATIONS: [f64; 3] = [0.01, 0.025, 0.05];
+pub const PERTURBATIONS: [f64; 3] = [0.0025, 0.005, 0.01];
 /// Samples per period.
 const SAMPLES: usize = 200;
 
@@ -238,7 +238,7 @@ impl Figure for OrbitView {
             .draw()
             .map_err(e)?;
         for (k, (eps, r, c)) in self.nearby.iter().enumerate() {
-            let color = PALETTE[(k + 2) % PALETTE.len()];
+            let color = PALETTE[[2, 3, 5][k % 3]];
             chart
                 .draw_series(LineSeries::new(pts(c), color.stroke_width(1)))
                 .map_err(e)?

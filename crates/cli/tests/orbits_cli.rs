@@ -82,14 +82,14 @@ fn orbit_continue_at_a_boundary_follows_the_zone_two_family() {
 #[test]
 fn orbits_writes_the_families_and_events_of_the_zone_diagram() {
     let d = TempDir::new("orbits");
-    let out = run(d.path(), &["orbits", "--out", "dia", "--max-points", "60"]);
+    let out = run(d.path(), &["orbits", "--out", "dia"]);
     assert!(
         out.status.success(),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
     let (n, cols) = rows(&d.path().join("dia/orbits.parquet"));
-    assert!(n > 6 * 50, "{n}");
+    assert!(n > 6 * 100, "{n}");
     assert!(cols.iter().any(|c| c == "planar_amplitude"));
     let (m, _) = rows(&d.path().join("dia/orbit-events.parquet"));
     assert!(m >= 6, "{m}");
@@ -102,7 +102,10 @@ fn orbits_writes_the_families_and_events_of_the_zone_diagram() {
     // the zone numbers of the zone map along the top (zones.parquet of `kirchhoff zones`
     // numbers the paper body's zones 1 … 11)
     for z in ["1", "2", "7", "11"] {
-        assert!(svg.contains(&format!(">{z}</text>")), "zone {z}");
+        assert!(
+            svg.contains(&format!("fill=\"#3C3C78\">\n{z}\n</text>")),
+            "zone {z}"
+        );
     }
     // the L-space views: the orbit (black, 3 px) and three nearby trajectories
     for (file, plane, zone) in [
@@ -119,9 +122,15 @@ fn orbits_writes_the_families_and_events_of_the_zone_diagram() {
         let black = v.matches("<polyline").count();
         assert!(black >= 4, "{file}: {black} polylines");
         assert!(
-            v.contains("stroke=\"#000000\" stroke-width=\"3\""),
+            v.contains("stroke=\"#000000\" stroke-width=\"3\" points="),
             "{file}: no orbit path"
         );
+        for c in ["#96321E", "#5A82B4", "#C87828"] {
+            assert!(
+                v.contains(&format!("stroke=\"{c}\" stroke-width=\"1\" points=")),
+                "{file}: {c}"
+            );
+        }
     }
     let out_s = String::from_utf8_lossy(&out.stdout);
     // the orbits drawn close when re-integrated (independent of the shooting): closure
