@@ -115,6 +115,9 @@ BROWSER_OUT := $(TARGET)/browser-check
 browser-check: build $(VENV)/.stamp
 	@CHROMIUM=$$(bash tests/browser/chromium.sh) || exit $$?; export CHROMIUM; \
 	set -e; rm -rf $(BROWSER_OUT); \
+	$(BIN) orbits --out $(BROWSER_OUT) > /dev/null; \
+	$(VPY) tests/browser/check_report.py $(BROWSER_OUT)/orbits-report.html --figures 3 --tables 3 \
+		--rows t-events=$(BROWSER_OUT)/orbit-events.parquet; \
 	$(BIN) zones --out $(BROWSER_OUT) > /dev/null; \
 	$(VPY) tests/browser/check_report.py $(BROWSER_OUT)/report.html --figures 1 --tables 2 \
 		--rows t-zones=$(BROWSER_OUT)/zones.parquet \
