@@ -99,7 +99,7 @@ fn l_of(x: &State) -> [f64; 3] {
 }
 
 /// The bridge family's point nearest `r` among the families whose points span `r`.
-fn nearest<'a>(families: &'a [DiagramFamily], r: f64) -> Option<(&'a str, &'a FamilyPoint)> {
+fn nearest(families: &[DiagramFamily], r: f64) -> Option<(&str, &FamilyPoint)> {
     families
         .iter()
         .filter(|f| f.parent.is_some())
