@@ -113,3 +113,18 @@ fn key_values_embedded_as_json() {
     let v: serde_json::Value = serde_json::from_str(&html[start..end]).unwrap();
     assert_eq!(v[NASTY], NASTY);
 }
+
+#[test]
+fn a_link_is_escaped_and_relative() {
+    let mut r = Report::new("t");
+    r.section("s")
+        .link(NASTY, "other report.html?a=1&b=\"2\"", NASTY);
+    let html = r.to_html();
+    assert!(html.contains("<a href=\"other report.html?a=1&amp;b=&quot;2&quot;\">"));
+    assert!(!html.contains("<script>alert(1)"));
+    assert_eq!(
+        html.matches("<a href=").count(),
+        2,
+        "the nav entry and the link"
+    );
+}
