@@ -16,11 +16,19 @@ use crate::table::Table;
 use rayon::prelude::*;
 use std::ops::Range;
 
-/// Computes the bodies with indices in `range` in blocks of [`BLOCK`] (each block in
-/// parallel on the current thread pool) and hands every block, its bodies in index
-/// order, to `emit`, which returns `false` to stop the run early (with `Ok`: the caller
-/// knows why it stopped). Progress is one phase `bodies`; an interruption between or
-/// inside blocks ends the run with [`SweepError::Interrupted`] and no further block.
+/// Blocks computed in one parallel pass: the pool works through the bodies of this many
+/// blocks together, so that a slow body (a needle, near-separatrix windows) delays one
+/// pass of 256 bodies, not every block of 32 (the blocks stay the unit of order, output
+/// and sharding).
+const BLOCKS_PER_PASS: usize = 8;
+
+/// Computes the bodies with indices in `range` in blocks of [`BLOCK`] (several blocks in
+/// one parallel pass on the current thread pool) and hands every block, its bodies in
+/// index order, to `emit`, which returns `false` to stop the run early (with `Ok`: the
+/// caller knows why it stopped). Progress is one phase `bodies`; an interruption between
+/// or inside blocks ends the run with [`SweepError::Interrupted`] and no further block.
+/// A body's numbers depend on nothing but its index (no warm starts), so neither the
+/// pass nor the thread count changes them.
 pub fn for_each_block(
     plan: &AtlasPlan,
     range: Range<usize>,
@@ -30,8 +38,8 @@ pub fn for_each_block(
     progress.begin(range.len() as u64, "bodies");
     let mut result = Ok(());
     let indices: Vec<usize> = range.collect();
-    for block in indices.chunks(BLOCK) {
-        let out: Result<Vec<BodyOutcome>> = block
+    'passes: for pass in indices.chunks(BLOCK * BLOCKS_PER_PASS) {
+        let out: Result<Vec<BodyOutcome>> = pass
             .par_iter()
             .map(|&i| {
                 let o = compute_body(plan, i, progress);
@@ -40,9 +48,14 @@ pub fn for_each_block(
             })
             .collect();
         match out {
-            Ok(out) if !progress.cancelled() => {
-                if !emit(out) {
-                    break;
+            Ok(mut out) if !progress.cancelled() => {
+                // the pass's blocks, in order (the pass starts on a block boundary)
+                while !out.is_empty() {
+                    let rest = out.split_off(BLOCK.min(out.len()));
+                    if !emit(out) {
+                        break 'passes;
+                    }
+                    out = rest;
                 }
             }
             Ok(_) => {
