@@ -6,25 +6,11 @@
 mod common;
 
 use arrow_array::RecordBatch;
-use common::{BIN, TempDir, run};
+use common::{BIN, TempDir, assert_same_data, ok, run, stderr, stdout};
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 use std::path::Path;
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn ok(dir: &Path, args: &[&str]) -> String {
-    let o = run(dir, args);
-    assert!(o.status.success(), "{args:?}: {}", stderr(&o));
-    stdout(&o)
-}
 
 /// All rows of a Parquet file as one batch.
 fn read(path: &Path) -> RecordBatch {
@@ -82,20 +68,6 @@ fn concat(arrays: &[&dyn arrow_array::Array]) -> arrow_array::ArrayRef {
                 .collect::<BooleanArray>(),
         ),
         t => panic!("unexpected column type {t}"),
-    }
-}
-
-/// Data equality, NaN-aware bitwise for floats (the tables hold no NaN, but nulls).
-fn assert_same_data(a: &RecordBatch, b: &RecordBatch, what: &str) {
-    assert_eq!(a.schema().fields(), b.schema().fields(), "{what}: columns");
-    assert_eq!(a.num_rows(), b.num_rows(), "{what}: rows");
-    for c in 0..a.num_columns() {
-        assert_eq!(
-            a.column(c).to_data(),
-            b.column(c).to_data(),
-            "{what}: column {}",
-            a.schema().field(c).name()
-        );
     }
 }
 

@@ -7,25 +7,11 @@
 mod common;
 
 use arrow_array::RecordBatch;
-use common::{BIN, TempDir, run};
+use common::{BIN, TempDir, assert_same_data, ok, run, stderr, stdout};
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 use std::path::Path;
-use std::process::{Command, Output, Stdio};
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn ok(dir: &Path, args: &[&str]) -> String {
-    let o = run(dir, args);
-    assert!(o.status.success(), "{args:?}: {}", stderr(&o));
-    stdout(&o)
-}
 
 /// All rows of a Parquet file as one batch (the reader's batches span row groups).
 fn read(path: &Path) -> RecordBatch {
@@ -39,20 +25,6 @@ fn read(path: &Path) -> RecordBatch {
         .unwrap_or_else(|| RecordBatch::new_empty(schema));
     assert!(r.next().is_none(), "one batch");
     b
-}
-
-/// Data equality (columns, types, values, nulls), not metadata.
-fn assert_same_data(a: &RecordBatch, b: &RecordBatch, what: &str) {
-    assert_eq!(a.schema().fields(), b.schema().fields(), "{what}: columns");
-    assert_eq!(a.num_rows(), b.num_rows(), "{what}: rows");
-    for c in 0..a.num_columns() {
-        assert_eq!(
-            a.column(c).to_data(),
-            b.column(c).to_data(),
-            "{what}: column {}",
-            a.schema().field(c).name()
-        );
-    }
 }
 
 /// The key-value metadata of a Parquet file.

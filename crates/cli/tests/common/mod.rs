@@ -53,3 +53,35 @@ pub fn run(dir: &Path, args: &[&str]) -> Output {
         .output()
         .expect("the kirchhoff binary runs")
 }
+
+/// A process's standard error as text.
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// A process's standard output as text.
+pub fn stdout(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// Runs the binary in `dir` with `args`, asserts success and returns its standard output.
+pub fn ok(dir: &Path, args: &[&str]) -> String {
+    let o = run(dir, args);
+    assert!(o.status.success(), "{args:?}: {}", stderr(&o));
+    stdout(&o)
+}
+
+/// Data equality of two record batches (columns, types, values bitwise, nulls), not
+/// metadata.
+pub fn assert_same_data(a: &arrow_array::RecordBatch, b: &arrow_array::RecordBatch, what: &str) {
+    assert_eq!(a.schema().fields(), b.schema().fields(), "{what}: columns");
+    assert_eq!(a.num_rows(), b.num_rows(), "{what}: rows");
+    for c in 0..a.num_columns() {
+        assert_eq!(
+            a.column(c).to_data(),
+            b.column(c).to_data(),
+            "{what}: column {}",
+            a.schema().field(c).name()
+        );
+    }
+}

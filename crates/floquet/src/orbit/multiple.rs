@@ -7,6 +7,7 @@
 use super::flow::ode_options;
 use super::linalg::{max_norm, norm};
 use super::multipliers::gradients;
+use super::shoot::check_transversal;
 use super::system::{Eval, Layout, Targets, evaluate, solve_dense};
 use super::{OrbitError, OrbitGuess, OrbitOptions, PeriodicOrbit, Section, analyse, first_return};
 use super::{targets, validate_guess};
@@ -173,19 +174,7 @@ pub(crate) fn finish(
             ),
         });
     }
-    let f0 = body.rhs(&x0);
-    let transversality = section
-        .plane
-        .normal
-        .iter()
-        .zip(&f0)
-        .map(|(a, b)| a * b)
-        .sum::<f64>()
-        .abs()
-        / (norm(&section.plane.normal) * norm(&f0));
-    if !(transversality > 1e-6) {
-        return Err(OrbitError::NotTransversal(transversality));
-    }
+    let transversality = check_transversal(body, section, &x0)?;
     let grads = gradients(body, &x0);
     let unfolding = std::array::from_fn(|i| z[ti + 1 + i].abs() * norm(&grads[i]) / xs);
     let mono = ev.monodromy();

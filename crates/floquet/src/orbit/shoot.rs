@@ -107,6 +107,30 @@ pub fn first_return(
     Ok((found[0].1, found[needed - 1].0 - found[0].0, out.stats))
 }
 
+/// The orbit must cross the section at an angle: returns `|n·f(x₀)| / (|n| |f(x₀)|)`
+/// if it is above 1e-6.
+pub(super) fn check_transversal(
+    body: &Body,
+    section: &Section,
+    x0: &State,
+) -> Result<f64, OrbitError> {
+    let f0 = body.rhs(x0);
+    let transversality = section
+        .plane
+        .normal
+        .iter()
+        .zip(&f0)
+        .map(|(a, b)| a * b)
+        .sum::<f64>()
+        .abs()
+        / (norm(&section.plane.normal) * norm(&f0));
+    if transversality > 1e-6 {
+        Ok(transversality)
+    } else {
+        Err(OrbitError::NotTransversal(transversality))
+    }
+}
+
 fn check_section(section: &Section) -> Result<(), OrbitError> {
     let p = &section.plane;
     if !(p.normal.iter().all(|v| v.is_finite()) && p.offset.is_finite())
@@ -350,19 +374,7 @@ pub fn find_orbit(
             ),
         ));
     }
-    let f0 = body.rhs(&x0);
-    let transversality = section
-        .plane
-        .normal
-        .iter()
-        .zip(&f0)
-        .map(|(a, b)| a * b)
-        .sum::<f64>()
-        .abs()
-        / (norm(&section.plane.normal) * norm(&f0));
-    if !(transversality > 1e-6) {
-        return Err(OrbitError::NotTransversal(transversality));
-    }
+    let transversality = check_transversal(body, section, &x0)?;
     let grads = gradients(body, &x0);
     let unfolding = std::array::from_fn(|i| z[7 + i].abs() * norm(&grads[i]) / scales.x);
     let multipliers = analyse(body, &x0, &ev.mono, opts.rtol)?;
