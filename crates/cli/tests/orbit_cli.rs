@@ -2,7 +2,7 @@
 //! periodic orbit, and bad input refused with one line naming the argument (exit 2).
 
 mod common;
-use common::{TempDir, run};
+use common::{TempDir, run, usage_error};
 
 #[test]
 fn orbit_find_prints_the_orbit_and_writes_one_row() {
@@ -125,11 +125,7 @@ fn orbit_find_bad_input_is_one_line_naming_the_argument() {
     ] {
         let mut a = vec!["orbit", "find"];
         a.extend(args);
-        let out = run(d.path(), &a);
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{a:?}: {err}");
-        assert_eq!(err.trim_end().lines().count(), 1, "{a:?}: {err}");
-        assert!(err.contains(arg), "{a:?}: {err}");
+        let out = usage_error(d.path(), &a, arg);
         assert!(out.stdout.is_empty(), "{a:?}");
     }
     // no partial output for the failed run with --out

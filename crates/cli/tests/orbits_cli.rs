@@ -3,7 +3,7 @@
 //! input refused with one line naming the argument (exit 2, no partial output).
 
 mod common;
-use common::{TempDir, run};
+use common::{TempDir, run, usage_error};
 
 fn rows(path: &std::path::Path) -> (usize, Vec<String>) {
     let f = std::fs::File::open(path).unwrap();
@@ -201,11 +201,7 @@ fn orbits_bad_input_is_one_line_and_writes_nothing() {
     ] {
         let mut a = vec!["orbits", "--out", "bad"];
         a.extend(args);
-        let out = run(d.path(), &a);
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{a:?}: {err}");
-        assert_eq!(err.trim_end().lines().count(), 1, "{a:?}: {err}");
-        assert!(err.contains(arg), "{a:?}: {err}");
+        usage_error(d.path(), &a, arg);
         assert!(!d.path().join("bad").exists(), "{a:?}");
     }
 }
@@ -249,11 +245,7 @@ fn orbit_continue_bad_input_is_one_line_naming_the_argument() {
     ] {
         let mut a = vec!["orbit", "continue"];
         a.extend(args);
-        let out = run(d.path(), &a);
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{a:?}: {err}");
-        assert_eq!(err.trim_end().lines().count(), 1, "{a:?}: {err}");
-        assert!(err.contains(arg), "{a:?}: {err}");
+        let out = usage_error(d.path(), &a, arg);
         assert!(out.stdout.is_empty(), "{a:?}");
     }
     assert!(!d.path().join("x.parquet").exists());

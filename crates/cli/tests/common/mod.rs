@@ -85,3 +85,15 @@ pub fn assert_same_data(a: &arrow_array::RecordBatch, b: &arrow_array::RecordBat
         );
     }
 }
+
+/// Runs the binary in `dir` with `args` and asserts a usage error: exit code 2 and one
+/// line on standard error that contains `arg` (the argument or key it names); returns
+/// the run for further checks.
+pub fn usage_error(dir: &Path, args: &[&str], arg: &str) -> Output {
+    let out = run(dir, args);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
+    assert!(err.contains(arg), "{args:?}: {err}");
+    out
+}
