@@ -38,6 +38,11 @@ pub struct TraceOptions {
     /// `g` (e.g. the resolution of `r` in floating point, next to an end): converged.
     /// The points written out are corrected again at fixed `P`.
     pub noise: f64,
+    /// A step whose gradient points against the last node's (`∇g·∇g_prev < 0`) is taken
+    /// only at this step or below: a larger one has landed on a neighbouring level curve
+    /// (the other side of a thin window), which would read as a pinch; a true pinch is
+    /// passed at this step.
+    pub pinch_h: f64,
 }
 
 impl Default for TraceOptions {
@@ -52,6 +57,7 @@ impl Default for TraceOptions {
             max_turn: 0.2,
             max_iter: 8,
             noise: 1e-6,
+            pinch_h: 1e-5,
         }
     }
 }
@@ -309,8 +315,24 @@ fn branch<F: Fn(Z) -> Option<f64>>(
             h *= 0.5;
             continue;
         };
-        if dot(n.t, cur.t).clamp(-1.0, 1.0).acos() > opts.max_turn {
+        if dot(n.grad, cur.grad) < 0.0 && h > opts.pinch_h {
+            why = format!("gradient reversed at step {h:.3e} (a neighbouring curve)");
+            h *= 0.5;
+            continue;
+        }
+        let turn = dot(n.t, cur.t).clamp(-1.0, 1.0).acos();
+        if turn > opts.max_turn {
             why = format!("tangent turned too fast at step {h:.3e}");
+            h *= 0.5;
+            continue;
+        }
+        // on the same curve the corrector moves the predictor by about h·turn/2 (the
+        // chord's sagitta); much further, with the tangent hardly turned, it has landed on
+        // a neighbouring level curve (windows accumulating near a transition, closer than
+        // the predictor's error): with alternating gradients that reads as a pinch
+        let moved = norm([z[0] - pred[0], z[1] - pred[1]]);
+        if moved > (0.05 + turn) * h + opts.noise {
+            why = format!("corrector landed on a neighbouring curve at step {h:.3e}");
             h *= 0.5;
             continue;
         }
@@ -528,6 +550,30 @@ mod tests {
         }
         // both lobes were traced
         assert!(t.nodes.iter().any(|n| n.z[0] < 0.2) && t.nodes.iter().any(|n| n.z[0] > 0.8));
+    }
+
+    #[test]
+    fn closely_spaced_boundaries_are_not_confused_for_a_pinch() {
+        // zeros of sin(K(X − s(P))) every π/K ≈ 1.8e-3 in X (windows accumulating), with
+        // gradients alternating in sign: a predictor error above half the spacing lands on
+        // a neighbour (read as a pinch when its gradient points the other way)
+        let s = |p: f64| 0.5 + 0.3 * (2.0 * std::f64::consts::PI * p).sin();
+        let k = 1700.0;
+        let f = move |z: Z| Some((k * (z[1] - s(z[0]))).sin());
+        let t = trace(&f, [0.0, 0.5], &TraceOptions::default()).unwrap();
+        assert_eq!(
+            (t.start.clone(), t.end.clone()),
+            (Stop::Edge(Side::PLo), Stop::Edge(Side::PHi))
+        );
+        assert!(
+            !t.marks.iter().any(|m| m.kind == MarkKind::Pinch),
+            "{:?}",
+            t.marks
+        );
+        for n in &t.nodes {
+            let d = (n.z[1] - s(n.z[0])).abs();
+            assert!(d <= 1e-9, "on a neighbour at {:?} ({d:e})", n.z);
+        }
     }
 
     #[test]
