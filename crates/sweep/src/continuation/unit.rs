@@ -295,19 +295,26 @@ fn station_point(field: &ModeField<'_>, z: Z, p: f64, opts: &CurveOptions) -> Op
     let range = field.mode.existence(&body);
     let r0 = field.range.r(range, z[1]).0;
     let g = |r: f64| trace_minus(&body, field.mode, r, field.level, &field.opts).ok();
-    // a bracket a few hundred times the Newton residual wide, inside the range
+    // a bracket a few hundred times the Newton residual wide, inside the range; widened
+    // tenfold up to four times where the traced point sits on the corrector's noise floor
+    // (next to an end, where the updates stall) and the root is outside it
     let room = 0.25 * (r0 - range.0).min(range.1 - r0);
-    let h = (1e-9 * r0.max(range.1 - range.0)).min(room);
-    let c = find_crossing(
-        &body,
-        field.mode,
-        field.level,
-        r0 - h,
-        r0 + h,
-        opts.boundary_r_tol,
-        &field.opts,
-    )
-    .ok();
+    let h0 = (1e-9 * r0.max(range.1 - range.0)).min(room);
+    let c = [1.0, 10.0, 100.0, 1e3, 1e4]
+        .into_iter()
+        .map(|k| (k * h0).min(room))
+        .find_map(|h| {
+            find_crossing(
+                &body,
+                field.mode,
+                field.level,
+                r0 - h,
+                r0 + h,
+                opts.boundary_r_tol,
+                &field.opts,
+            )
+            .ok()
+        });
     let r = c.map_or(r0, |c| c.ratio);
     // ∂g/∂r by central differences at a step ε^(1/3) relative to the room to the ends
     let hr = 6e-6 * r.min(room.max(1e-300));
