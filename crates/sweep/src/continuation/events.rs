@@ -120,7 +120,9 @@ pub fn find_events(
     progress.end();
     check(progress)?;
     let mut unlocated: Vec<String> = vec![];
-    for (e, w) in found {
+    let (touches, touch_warnings) = super::touch::limit_touches(family, modes, curves, opts);
+    events.extend(touches);
+    for (e, w) in found.into_iter().chain([(vec![], touch_warnings)]) {
         events.extend(e);
         for w in w {
             if w.ends_with(UNLOCATED) {
@@ -130,7 +132,19 @@ pub fn find_events(
             }
         }
     }
-    warnings.extend(summarize_unlocated(&unlocated));
+    let (points, plain) = parse_unlocated(unlocated);
+    warnings.extend(plain);
+    let (near, far) = near_limit_events(family, &events, points);
+    if !near.is_empty() {
+        notes.push(format!(
+            "{} turning points, pinches and crossings marked within 1e-4 (relative, in p) of \
+             a located existence-limit or limit-crossing event were not located separately: \
+             the curves crowd into the limit there ({})",
+            near.len(),
+            summarize_unlocated(&near).join("; ")
+        ));
+    }
+    warnings.extend(summarize_unlocated(&far));
     events.extend(limits(family, modes, curves));
     events.sort_by(|a, b| {
         a.kind
@@ -195,27 +209,59 @@ pub fn dedup(events: Vec<Event>, tol: f64) -> (Vec<Event>, usize) {
     (out, merged)
 }
 
-/// The tail of a warning for a mark (turning point, pinch) that was not located.
-const UNLOCATED: &str = " not located";
+/// The tail of a warning for a mark (turning point, pinch) or a crossing candidate that
+/// was not located: `"{what} near p = …, r = …{UNLOCATED}"`.
+pub(super) const UNLOCATED: &str = " not located";
 
-/// One warning per curve and kind for the marks not located (`"{what} near p = …, r = …
-/// not located"`), with their number and the ranges of `p` and `r`.
-fn summarize_unlocated(warnings: &[String]) -> Vec<String> {
-    let mut groups: Vec<(String, Vec<(f64, f64)>)> = vec![];
+/// `(what, p, r)` of each unlocated warning, and the warnings without a point (kept
+/// as they are).
+fn parse_unlocated(warnings: Vec<String>) -> (Vec<(String, f64, f64)>, Vec<String>) {
+    let parse = |w: &str| -> Option<(String, f64, f64)> {
+        let (what, at) = w.split_once(" near p = ")?;
+        let (p, r) = at.trim_end_matches(UNLOCATED).split_once(", r = ")?;
+        Some((what.to_string(), p.parse().ok()?, r.parse().ok()?))
+    };
+    let mut points = vec![];
+    let mut other = vec![];
     for w in warnings {
-        let Some((what, at)) = w.split_once(" near p = ") else {
-            continue;
-        };
-        let at = at.trim_end_matches(UNLOCATED);
-        let Some((p, r)) = at.split_once(", r = ") else {
-            continue;
-        };
-        let (Ok(p), Ok(r)) = (p.parse::<f64>(), r.parse::<f64>()) else {
-            continue;
-        };
-        match groups.iter_mut().find(|g| g.0 == what) {
-            Some(g) => g.1.push((p, r)),
-            None => groups.push((what.to_string(), vec![(p, r)])),
+        match parse(&w) {
+            Some(q) => points.push(q),
+            None => other.push(w),
+        }
+    }
+    (points, other)
+}
+
+/// The unlocated points within `1e-4` of the family's span in `p` and `1e-3` relative in
+/// `r` of a located existence-limit or limit-crossing event, and the others.
+type Unlocated = Vec<(String, f64, f64)>;
+fn near_limit_events(
+    family: &dyn BodyFamily,
+    events: &[Event],
+    points: Unlocated,
+) -> (Unlocated, Unlocated) {
+    let (lo, hi) = family.range();
+    let span = hi - lo;
+    let anchors: Vec<(f64, f64)> = events
+        .iter()
+        .filter(|e| matches!(e.kind, EventKind::ExistenceLimit | EventKind::LimitCrossing))
+        .filter_map(|e| Some((e.p, e.r?)))
+        .collect();
+    points.into_iter().partition(|(_, p, r)| {
+        anchors
+            .iter()
+            .any(|&(pe, re)| (p - pe).abs() <= 1e-4 * span && (r - re).abs() <= 1e-3 * re.abs())
+    })
+}
+
+/// One line per kind and curve (or pair) for the unlocated points, with their number and
+/// the ranges of `p` and `r`.
+fn summarize_unlocated(points: &[(String, f64, f64)]) -> Vec<String> {
+    let mut groups: Vec<(String, Vec<(f64, f64)>)> = vec![];
+    for (what, p, r) in points {
+        match groups.iter_mut().find(|g| &g.0 == what) {
+            Some(g) => g.1.push((*p, *r)),
+            None => groups.push((what.clone(), vec![(*p, *r)])),
         }
     }
     groups
@@ -231,7 +277,7 @@ fn summarize_unlocated(warnings: &[String]) -> Vec<String> {
             let (pl, ph) = fold(|q| q.0);
             let (rl, rh) = fold(|q| q.1);
             format!(
-                "{what}: {} marks not located, p in [{pl}, {ph}], r in [{rl}, {rh}]",
+                "{what}: {} points not located, p in [{pl}, {ph}], r in [{rl}, {rh}]",
                 at.len()
             )
         })
@@ -449,22 +495,12 @@ fn crossings(
             }
         }
     }
-    // one warning per pair: where two curves run along each other (both ending at a
-    // shared end, or hugging r -> 0) the polylines cross many times
-    if let Some(&(p0, r0)) = failed.first() {
-        let (pl, ph, rl, rh) = failed
-            .iter()
-            .fold((p0, p0, r0, r0), |(pl, ph, rl, rh), &(p, r)| {
-                (pl.min(p), ph.max(p), rl.min(r), rh.max(r))
-            });
+    // one line per pair (summarized by the caller): where two curves run along each other
+    // (both ending at a shared end, or hugging r -> 0) the polylines cross many times
+    for (p, r) in failed {
         warnings.push(format!(
-            "crossing of {} Tr C = {} and {} Tr C = {} not located by Newton at {} \
-             candidate points, p in [{pl}, {ph}], r in [{rl}, {rh}]",
-            a.mode_name,
-            a.level,
-            b.mode_name,
-            b.level,
-            failed.len()
+            "crossing of {} Tr C = {} and {} Tr C = {} near p = {p}, r = {r}{UNLOCATED}",
+            a.mode_name, a.level, b.mode_name, b.level
         ));
     }
     (events, warnings)
