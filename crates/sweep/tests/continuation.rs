@@ -212,3 +212,112 @@ fn one_and_two_threads_give_identical_curves() {
     let (a, b) = (run(1), run(2));
     assert_eq!(format!("{a:?}"), format!("{b:?}"));
 }
+
+/// Golden-section minimum of `f` on `[a, b]`.
+fn golden_min(f: impl Fn(f64) -> f64, a: f64, b: f64) -> (f64, f64) {
+    let q = 0.5 * (5f64.sqrt() - 1.0);
+    let (mut a, mut b) = (a, b);
+    for _ in 0..300 {
+        let (c, d) = (b - q * (b - a), a + q * (b - a));
+        if f(c) < f(d) {
+            b = d;
+        } else {
+            a = c;
+        }
+        if b - a <= 1e-15 * a.abs().max(1e-300) {
+            break;
+        }
+    }
+    let x = 0.5 * (a + b);
+    (x, f(x))
+}
+
+#[test]
+fn window_closings_agree_with_nested_one_dimensional_searches() {
+    // a real family (c, the paper's a and b, near the disk end) whose T_b and F_bc
+    // windows close at turning points in p of their boundaries. Independent check, by
+    // nested 1-D searches in place of the continuation's 2-D stencils (module `locate`):
+    // at fixed p the extremum of g in r (golden section), then the root in p of that
+    // extremum (secant, bracketed); the fold is where both vanish
+    let family = EllipsoidFamily {
+        lo: 0.02,
+        hi: 0.06,
+        ..EllipsoidFamily::default_c()
+    };
+    let opts = CurveOptions {
+        discovery_p: 12,
+        discovery_r: 200,
+        end_points: 100,
+        end_min: 1e-8,
+        ..CurveOptions::default()
+    };
+    let modes = [Mode::ALL[1], Mode::ALL[3]];
+    let res = trace_family(&family, &modes, &[], &opts, &Silent).unwrap();
+    let folds: Vec<_> = res
+        .events
+        .iter()
+        .filter(|e| e.kind == EventKind::WindowClosing)
+        .collect();
+    assert!(folds.len() >= 2, "{:#?}", res.events);
+    let fo = FloquetOptions::with_rtol(1e-13);
+    for e in folds {
+        let (pe, re) = (e.p, e.r.unwrap());
+        let c = &res.curves[e.curves[0]];
+        let g = |p: f64, r: f64| {
+            let body = family.body(p).unwrap();
+            evaluate(&body, c.mode, r, 1.0, &fo).unwrap().trace - c.level
+        };
+        // the extremum's kind from g_rr at the event, and its flatness
+        let hr = 1e-3 * re;
+        let grr = (g(pe, re + hr) - 2.0 * g(pe, re) + g(pe, re - hr)) / (hr * hr);
+        let s = grr.signum();
+        let (lo, hi) = c.mode.existence(&family.body(pe).unwrap());
+        let w = (2e-2 * re).min(0.5 * (re - lo)).min(0.5 * (hi - re));
+        let ext = |p: f64| golden_min(|r| s * g(p, r), re - w, re + w);
+        let gext = |p: f64| s * ext(p).1;
+        // bracket the root of the extremum in p, then secant with bisection
+        let span = family.hi - family.lo;
+        let mut d = 1e-9 * span;
+        let (mut a, mut b) = (pe - d, pe + d);
+        while gext(a).signum() == gext(b).signum() {
+            d *= 4.0;
+            assert!(
+                d < 1e-3 * span,
+                "no sign change of the extremum near p = {pe}"
+            );
+            (a, b) = (pe - d, pe + d);
+        }
+        let (mut fa, mut fb) = (gext(a), gext(b));
+        for _ in 0..100 {
+            let m = (a * fb - b * fa) / (fb - fa);
+            let m = if m > a.min(b) && m < a.max(b) {
+                m
+            } else {
+                0.5 * (a + b)
+            };
+            let fm = gext(m);
+            if fm.signum() == fa.signum() {
+                (a, fa) = (m, fm);
+            } else {
+                (b, fb) = (m, fm);
+            }
+            if (b - a).abs() <= 1e-15 {
+                break;
+            }
+        }
+        let p_ind = 0.5 * (a + b);
+        let r_ind = ext(p_ind).0;
+        // r at a fold is as good as the flatness of g in r allows: |g_rr|·δr²/2 = noise
+        let r_floor = (2.0 * 1e-12 / grr.abs()).sqrt();
+        eprintln!(
+            "{} Tr C = {}: event p = {pe}, r = {re}; nested p = {p_ind}, r = {r_ind}; g_rr = \
+             {grr:.3e}, r resolvable to {r_floor:.1e}",
+            c.mode_name, c.level
+        );
+        assert!((p_ind - pe).abs() <= 1e-8, "p: event {pe}, nested {p_ind}");
+        assert!(
+            (r_ind - re).abs() <= 1e-8f64.max(r_floor),
+            "r: event {re}, nested {r_ind}"
+        );
+    }
+}
