@@ -15,7 +15,7 @@ PEERDEPS := numpy==2.4.6 scipy==1.17.1 jax==0.10.2 jaxlib==0.10.2 diffrax==0.7.2
 
 ATLAS   ?= sweeps/atlas.toml
 
-.PHONY: all build zones atlas test lint fmt doc bench compare pycheck python pytest clean
+.PHONY: all build zones atlas atlas-check test lint fmt doc bench compare pycheck python pytest clean
 
 all: build
 
@@ -29,6 +29,11 @@ zones: build
 ## The stability atlas over shape and density (sweeps/atlas.toml) into results/atlas.
 atlas: build
 	$(BIN) atlas $(ATLAS)
+
+## Issue 12's acceptance on the full run (after make atlas): every zone-finder boundary of
+## every family station lies on a traced curve to 1e-9 in r.
+atlas-check: $(VENV)/.stamp
+	$(VPY) tests/atlas_stations.py results/atlas
 
 ## Gates and every test (what CI runs).
 test:
