@@ -321,3 +321,48 @@ fn window_closings_agree_with_nested_one_dimensional_searches() {
         );
     }
 }
+
+#[test]
+fn flutter_modes_touch_their_shared_limit_at_the_same_point() {
+    // along b (a = 1, c = 0.6), Tr C of F_bc and of F_ac at their shared end 2M_c touches 3
+    // near b = 0.87441 (found in the default atlas: the curves of both modes crowd into the
+    // limit there). Two different variational systems with the same limit motion: located
+    // separately, the two touches must agree; and Tr C at the edge is below the touch
+    // threshold there and clearly below 3 at 1e-4 on either side (a touch, not a crossing)
+    let family = EllipsoidFamily {
+        lo: 0.86,
+        hi: 0.89,
+        ..EllipsoidFamily::default_b()
+    };
+    let opts = CurveOptions::default();
+    let body = family.body(0.87).unwrap();
+    let modes: Vec<Mode> = Mode::ALL
+        .into_iter()
+        .filter(|m| ["F_bc", "F_ac"].contains(&m.label(&body)))
+        .collect();
+    assert_eq!(modes.len(), 2);
+    let (events, warnings) =
+        kirchhoff_sweep::continuation::touch::limit_touches(&family, &modes, &[], &opts);
+    assert!(warnings.is_empty(), "{warnings:#?}");
+    let at_3: Vec<_> = events
+        .iter()
+        .filter(|e| e.detail.contains("touches 3") && (e.p - 0.87441).abs() < 1e-4)
+        .collect();
+    assert_eq!(at_3.len(), 2, "{events:#?}");
+    assert_ne!(at_3[0].modes, at_3[1].modes);
+    let (p1, p2) = (at_3[0].p, at_3[1].p);
+    eprintln!("F touches: {p1} and {p2} (difference {:.1e})", (p1 - p2).abs());
+    assert!((p1 - p2).abs() <= 1e-9, "{p1} vs {p2}");
+    let fo = FloquetOptions::with_rtol(1e-13);
+    for &m in &modes {
+        let edge = |p: f64| {
+            let b = family.body(p).unwrap();
+            let hi = m.existence(&b).1;
+            evaluate(&b, m, hi * (1.0 - opts.end_min), 1.0, &fo).unwrap().trace - 3.0
+        };
+        assert!(edge(p1).abs() <= 1e-11, "{:e}", edge(p1));
+        for d in [-1e-4, 1e-4] {
+            assert!(edge(p1 + d) < -1e-9, "{m:?} at p* {d:+e}: {:e}", edge(p1 + d));
+        }
+    }
+}

@@ -26,7 +26,7 @@ pub mod events;
 pub mod family;
 mod limits;
 pub mod locate;
-mod touch;
+pub mod touch;
 pub mod trace;
 mod unit;
 
