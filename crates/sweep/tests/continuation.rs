@@ -351,18 +351,28 @@ fn flutter_modes_touch_their_shared_limit_at_the_same_point() {
     assert_eq!(at_3.len(), 2, "{events:#?}");
     assert_ne!(at_3[0].modes, at_3[1].modes);
     let (p1, p2) = (at_3[0].p, at_3[1].p);
-    eprintln!("F touches: {p1} and {p2} (difference {:.1e})", (p1 - p2).abs());
+    eprintln!(
+        "F touches: {p1} and {p2} (difference {:.1e})",
+        (p1 - p2).abs()
+    );
     assert!((p1 - p2).abs() <= 1e-9, "{p1} vs {p2}");
     let fo = FloquetOptions::with_rtol(1e-13);
     for &m in &modes {
         let edge = |p: f64| {
             let b = family.body(p).unwrap();
             let hi = m.existence(&b).1;
-            evaluate(&b, m, hi * (1.0 - opts.end_min), 1.0, &fo).unwrap().trace - 3.0
+            evaluate(&b, m, hi * (1.0 - opts.end_min), 1.0, &fo)
+                .unwrap()
+                .trace
+                - 3.0
         };
         assert!(edge(p1).abs() <= 1e-11, "{:e}", edge(p1));
         for d in [-1e-4, 1e-4] {
-            assert!(edge(p1 + d) < -1e-9, "{m:?} at p* {d:+e}: {:e}", edge(p1 + d));
+            assert!(
+                edge(p1 + d) < -1e-9,
+                "{m:?} at p* {d:+e}: {:e}",
+                edge(p1 + d)
+            );
         }
     }
 }

@@ -99,6 +99,8 @@ pub enum Stop {
     Lost(String),
     /// `max_steps` accepted steps.
     MaxSteps,
+    /// It ran into a curve the caller already has ([`trace_until`]'s check).
+    Joined,
 }
 
 /// Something met between two consecutive nodes `index − 1` and `index`.
@@ -278,6 +280,7 @@ fn branch<F: Fn(Z) -> Option<f64>>(
     start: Node,
     opts: &TraceOptions,
     closable: bool,
+    stop: &dyn Fn(&Node, &Node) -> bool,
 ) -> (Vec<Node>, Stop) {
     let mut nodes = vec![start];
     let mut h = opts.h0;
@@ -359,6 +362,9 @@ fn branch<F: Fn(Z) -> Option<f64>>(
                 .and_then(|(z, g)| node(f, z, g, along, opts.fd_h))
             {
                 Some(e) => {
+                    if stop(&cur, &e) {
+                        return (nodes, Stop::Joined);
+                    }
                     nodes.push(e);
                     return (nodes, Stop::Edge(side));
                 }
@@ -368,6 +374,9 @@ fn branch<F: Fn(Z) -> Option<f64>>(
                     continue;
                 }
             }
+        }
+        if stop(&cur, &n) {
+            return (nodes, Stop::Joined);
         }
         arc += seg;
         nodes.push(n);
@@ -383,9 +392,27 @@ pub fn trace<F: Fn(Z) -> Option<f64>>(
     seed: Z,
     opts: &TraceOptions,
 ) -> Result<Traced, String> {
+    trace_until(f, seed, opts, &|_, _| false)
+}
+
+/// What [`trace_until`] returns when its check stopped it.
+pub const JOINED: &str = "ran into a curve already traced";
+
+/// [`trace`], checking every accepted chord (`from`, `to`) with `stop`: when it says the
+/// chord lies on a curve the caller already has, the trace ends with the error
+/// [`JOINED`] (the rest would be that curve again).
+pub fn trace_until<F: Fn(Z) -> Option<f64>>(
+    f: &F,
+    seed: Z,
+    opts: &TraceOptions,
+    stop: &dyn Fn(&Node, &Node) -> bool,
+) -> Result<Traced, String> {
     let g0 = f(seed).ok_or("g failed at the seed")?;
     let n0 = node(f, seed, g0, [1.0, 0.0], opts.fd_h).ok_or("no gradient at the seed")?;
-    let (fwd, end) = branch(f, n0, opts, true);
+    let (fwd, end) = branch(f, n0, opts, true, stop);
+    if end == Stop::Joined {
+        return Err(JOINED.into());
+    }
     let (nodes, start, closed) = if end == Stop::Closed {
         (fwd, Stop::Closed, true)
     } else {
@@ -393,7 +420,10 @@ pub fn trace<F: Fn(Z) -> Option<f64>>(
             t: [-n0.t[0], -n0.t[1]],
             ..n0
         };
-        let (bwd, start) = branch(f, back, opts, false);
+        let (bwd, start) = branch(f, back, opts, false, stop);
+        if start == Stop::Joined {
+            return Err(JOINED.into());
+        }
         let mut nodes: Vec<Node> = bwd
             .into_iter()
             .skip(1)
@@ -501,6 +531,23 @@ mod tests {
             (z[0] - 0.2).abs() <= 1e-12 && (z[1] - 0.4).abs() <= 1e-12,
             "{z:?}"
         );
+    }
+
+    #[test]
+    fn a_trace_stops_where_the_check_says_the_curve_is_known() {
+        let f = circle([0.5, 0.4], 0.3);
+        let seed = [0.8, 0.4];
+        // the upper half (X > 0.6) counts as traced already: the forward branch runs into it
+        let stop = |a: &Node, b: &Node| a.z[1].max(b.z[1]) > 0.6;
+        assert_eq!(
+            trace_until(&f, seed, &TraceOptions::default(), &stop).unwrap_err(),
+            JOINED
+        );
+        // a check that never fires traces the whole circle, as `trace`
+        let never = |_: &Node, _: &Node| false;
+        let t = trace_until(&f, seed, &TraceOptions::default(), &never).unwrap();
+        assert_eq!(t, trace(&f, seed, &TraceOptions::default()).unwrap());
+        assert!(t.closed);
     }
 
     #[test]

@@ -3,7 +3,9 @@
 //! added.
 
 use super::discovery::{Column, ModeField, Seed, brackets};
-use super::trace::{Mark, Node, Side, Stop, Traced, Z, correct, cross_line, marks, trace};
+use super::trace::{
+    JOINED, Mark, Node, Side, Stop, Traced, Z, correct, cross_line, marks, trace_until,
+};
 use super::{BodyFamily, Curve, CurveEnd, CurveOptions, CurvePoint, is_transition_end};
 use crate::progress::Progress;
 use kirchhoff_dynamics::planar::Mode;
@@ -187,6 +189,50 @@ fn row_seeds(
     seeds
 }
 
+/// The crossing of column `P = c` by the chord `a → b`: Newton from the chord, else
+/// Brent in `r` over the chord's span in `X`.
+fn chord_crossing(
+    field: &ModeField<'_>,
+    a: &Node,
+    b: &Node,
+    c: f64,
+    opts: &CurveOptions,
+) -> Option<(Z, f64)> {
+    let f = |z: Z| field.g(z);
+    cross_line(&f, a, b, 0, c, &opts.step).or_else(|| {
+        let s = (c - a.z[0]) / (b.z[0] - a.z[0]);
+        let x0 = a.z[1] + s * (b.z[1] - a.z[1]);
+        let w = (b.z[1] - a.z[1]).abs() + 1e-6;
+        let x = column_root(field, c, x0 - w, x0 + w, opts).ok()?;
+        Some(([c, x], field.g([c, x])?))
+    })
+}
+
+/// Whether the chord `a → b` crosses a column where an already traced curve crosses it
+/// (to [`SAME`]): then the trace is that curve again, and [`column_crossings`] would make
+/// it a duplicate; stopping here saves tracing the rest.
+fn joins(
+    field: &ModeField<'_>,
+    a: &Node,
+    b: &Node,
+    cols: &[f64],
+    traced: &[TracedCurve],
+    opts: &CurveOptions,
+) -> bool {
+    let (lo, hi) = (a.z[0].min(b.z[0]), a.z[0].max(b.z[0]));
+    let hit = |j: usize, x: f64| {
+        traced
+            .iter()
+            .any(|(_, cr)| cr.iter().any(|o| o.0 == j && (o.2[1] - x).abs() <= SAME))
+    };
+    cols.iter().enumerate().any(|(j, &c)| {
+        (c == b.z[0] && hit(j, b.z[1]))
+            || (c > lo
+                && c < hi
+                && chord_crossing(field, a, b, c, opts).is_some_and(|(z, _)| hit(j, z[1])))
+    })
+}
+
 /// Exact crossings of the columns by a traced curve: `(column, node pair index, z, g)`,
 /// the pair index `i` meaning between nodes `i − 1` and `i` (`0`: at node 0).
 fn column_crossings(
@@ -195,7 +241,6 @@ fn column_crossings(
     cols: &[f64],
     opts: &CurveOptions,
 ) -> Vec<(usize, usize, Z, f64)> {
-    let f = |z: Z| field.g(z);
     let n = if t.closed {
         t.nodes.len() - 1
     } else {
@@ -210,18 +255,11 @@ fn column_crossings(
             let nb = &t.nodes[i + 1];
             let (lo, hi) = (nd.z[0].min(nb.z[0]), nd.z[0].max(nb.z[0]));
             for (j, &c) in cols.iter().enumerate() {
-                if c > lo && c < hi {
-                    // Newton from the chord, else Brent in r over the chord's span in X
-                    let found = cross_line(&f, nd, nb, 0, c, &opts.step).or_else(|| {
-                        let s = (c - nd.z[0]) / (nb.z[0] - nd.z[0]);
-                        let x0 = nd.z[1] + s * (nb.z[1] - nd.z[1]);
-                        let w = (nb.z[1] - nd.z[1]).abs() + 1e-6;
-                        let x = column_root(field, c, x0 - w, x0 + w, opts).ok()?;
-                        Some(([c, x], field.g([c, x])?))
-                    });
-                    if let Some((z, g)) = found {
-                        out.push((j, i + 1, z, g));
-                    }
+                if c > lo
+                    && c < hi
+                    && let Some((z, g)) = chord_crossing(field, nd, nb, c, opts)
+                {
+                    out.push((j, i + 1, z, g));
                 }
             }
         }
@@ -238,6 +276,7 @@ fn curve_end(mode: Mode, stop: &Stop) -> CurveEnd {
         Stop::Closed => CurveEnd::Closed,
         Stop::Lost(why) => CurveEnd::Lost(why.clone()),
         Stop::MaxSteps => CurveEnd::MaxSteps,
+        Stop::Joined => CurveEnd::Lost(JOINED.into()),
     }
 }
 
@@ -441,7 +480,8 @@ pub fn trace_unit(
         })
     };
     let run = |seed: &Seed, traced: &mut Vec<TracedCurve>, warnings: &mut Vec<String>| {
-        let res = trace(&f, seed.z, &opts.step);
+        let stop = |a: &Node, b: &Node| joins(&field, a, b, cols, traced, opts);
+        let res = trace_until(&f, seed.z, &opts.step, &stop);
         match res {
             Ok(mut t) => {
                 orient(&mut t);
@@ -458,6 +498,8 @@ pub fn trace_unit(
                     traced.push((t, cr));
                 }
             }
+            // the seed lies on a curve already traced (found on the way)
+            Err(e) if e == JOINED => {}
             Err(e) => warnings.push(format!(
                 "level {level}: seed at p = {}, X = {} not traced: {e}",
                 field.param.p(seed.z[0]),
