@@ -391,6 +391,9 @@ pub fn trace_family(
     })
 }
 
+/// Points per `evaluate_batch` call of a discovery column.
+const DISCOVERY_CHUNK: usize = 64;
+
 /// `Tr C` and its uncertainty at the grid nodes of one column (NaN where it fails).
 fn discovery_column(
     family: &dyn BodyFamily,
@@ -411,8 +414,12 @@ fn discovery_column(
     let ratios: Vec<f64> = (0..n)
         .map(|k| range.r((lo, hi), k as f64 * range.step()).0)
         .collect();
-    evaluate_batch(&body, mode, &ratios, 1.0, fopts)
-        .into_iter()
+    // in chunks: a batch's working memory grows with its points' periods (long next to
+    // the ends), and a column of 801 of them peaked at 250 MB; results are those of one
+    // call (`evaluate_batch` equals `evaluate` point by point)
+    ratios
+        .chunks(DISCOVERY_CHUNK)
+        .flat_map(|c| evaluate_batch(&body, mode, c, 1.0, fopts))
         .map(|res| match res {
             Ok(f) if f.log_scale == 0.0 => (f.trace, f.trace_tolerance),
             // beyond the f64 range: far from both levels, with its sign
