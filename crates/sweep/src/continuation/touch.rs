@@ -17,6 +17,7 @@
 //! `δ/2`; their difference is the reported accuracy.
 
 use super::discovery::ModeField;
+use super::unit::golden;
 use super::{BodyFamily, Curve, CurveOptions, Event, EventKind, is_transition_end};
 use kirchhoff_dynamics::planar::Mode;
 use rayon::prelude::*;
@@ -26,33 +27,6 @@ use rayon::prelude::*;
 pub const TOUCH_G: f64 = 1e-9;
 
 const SAMPLES: usize = 65;
-
-/// Golden-section minimum of `f` on `[a, b]`.
-fn golden_min(f: &dyn Fn(f64) -> Option<f64>, a: f64, b: f64) -> Option<(f64, f64)> {
-    let q = 0.5 * (5f64.sqrt() - 1.0);
-    let (mut a, mut b) = (a, b);
-    let (mut c, mut d) = (b - q * (b - a), a + q * (b - a));
-    let (mut fc, mut fd) = (f(c)?, f(d)?);
-    for _ in 0..100 {
-        if (b - a).abs() <= 1e-14 {
-            break;
-        }
-        if fc < fd {
-            b = d;
-            d = c;
-            fd = fc;
-            c = b - q * (b - a);
-            fc = f(c)?;
-        } else {
-            a = c;
-            c = d;
-            fc = fd;
-            d = a + q * (b - a);
-            fd = f(d)?;
-        }
-    }
-    Some(if fc < fd { (c, fc) } else { (d, fd) })
-}
 
 /// The root near `u0` of the cubic through `φ(u0 + k·δ)`, `k = −2, −1, 1, 2`, with
 /// `φ = sign(k)·√|h|`.
@@ -118,8 +92,7 @@ fn touches_of(
         if a.signum() != b.signum() || b.signum() != c.signum() || b.abs() > a.abs().min(c.abs()) {
             continue;
         }
-        let abs_h = |u: f64| h(u).map(f64::abs);
-        let Some((ug, hg)) = golden_min(&abs_h, us[j - 1], us[j + 1]) else {
+        let Some((ug, hg)) = golden(|u| h(u).map(f64::abs), us[j - 1], us[j + 1], false) else {
             continue;
         };
         if hg > TOUCH_G {

@@ -26,7 +26,12 @@ pub struct UnitCurves {
 const SAME: f64 = 1e-7;
 
 /// Golden-section search for the extreme of `h` on `[a, b]` (the maximum if `max`).
-fn golden(h: impl Fn(f64) -> Option<f64>, a: f64, b: f64, max: bool) -> Option<(f64, f64)> {
+pub(super) fn golden(
+    h: impl Fn(f64) -> Option<f64>,
+    a: f64,
+    b: f64,
+    max: bool,
+) -> Option<(f64, f64)> {
     let sgn = if max { -1.0 } else { 1.0 };
     let f = |x: f64| h(x).map(|v| sgn * v);
     let q = 0.5 * (5f64.sqrt() - 1.0);
