@@ -137,8 +137,8 @@ pub fn find_events(
     let (near, far) = near_limit_events(family, &events, points);
     if !near.is_empty() {
         notes.push(format!(
-            "{} turning points, pinches and crossings marked within 1e-4 (relative, in p) of \
-             a located existence-limit or limit-crossing event were not located separately: \
+            "{} turning points, pinches and crossings marked within 1e-4 of the range in p \
+             of a located existence-limit or limit-crossing event were not located separately: \
              the curves crowd into the limit there ({})",
             near.len(),
             summarize_unlocated(&near).join("; ")
@@ -232,9 +232,11 @@ fn parse_unlocated(warnings: Vec<String>) -> (Vec<(String, f64, f64)>, Vec<Strin
     (points, other)
 }
 
+/// Unlocated points: `(what, p, r)`.
+type Unlocated = Vec<(String, f64, f64)>;
+
 /// The unlocated points within `1e-4` of the family's span in `p` and `1e-3` relative in
 /// `r` of a located existence-limit or limit-crossing event, and the others.
-type Unlocated = Vec<(String, f64, f64)>;
 fn near_limit_events(
     family: &dyn BodyFamily,
     events: &[Event],
