@@ -11,6 +11,12 @@
 //! sign of `det[∇g; t]`: that is the pinch test. `g` may be evaluated slightly outside the
 //! square (the stencils and predictors overshoot); a branch ends on the square's edge,
 //! located exactly, or when it comes back to its start.
+//!
+//! A step is also refused when the corrector lands on a neighbouring level curve (level
+//! curves closer than the predictor's error, as where windows accumulate next to a
+//! transition): its gradient points against the last node's while the step is above
+//! [`TraceOptions::pinch_h`], or it moved much further than the tangent's turn explains.
+//! [`trace_until`] stops a trace where the caller's check says the curve is already known.
 
 /// A point `(P, X)` of the unit square.
 pub type Z = [f64; 2];
