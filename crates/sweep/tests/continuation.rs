@@ -326,9 +326,10 @@ fn window_closings_agree_with_nested_one_dimensional_searches() {
 fn flutter_modes_touch_their_shared_limit_at_the_same_point() {
     // along b (a = 1, c = 0.6), Tr C of F_bc and of F_ac at their shared end 2M_c touches 3
     // near b = 0.87441 (found in the default atlas: the curves of both modes crowd into the
-    // limit there). Two different variational systems with the same limit motion: located
-    // separately, the two touches must agree; and Tr C at the edge is below the touch
-    // threshold there and clearly below 3 at 1e-4 on either side (a touch, not a crossing)
+    // limit there). Located separately for each mode, the two touches agree (the same limit
+    // motion: a consistency check, not an independent one); the independent check is a
+    // least-squares cubic through Tr C − 3 itself, whose extremum must be the touch; and
+    // Tr C at the edge is clearly below 3 at 1e-4 on either side (a touch, not a crossing)
     let family = EllipsoidFamily {
         lo: 0.86,
         hi: 0.89,
@@ -367,6 +368,40 @@ fn flutter_modes_touch_their_shared_limit_at_the_same_point() {
                 - 3.0
         };
         assert!(edge(p1).abs() <= 1e-11, "{:e}", edge(p1));
+        // independently of the V of sqrt|h|: the extremum of a least-squares cubic
+        // through h itself at p1 ± k·25e-6, k = 1 … 4
+        let xs: Vec<f64> = (1..=4)
+            .flat_map(|k| [-1.0, 1.0].map(|s| s * k as f64 * 25e-6))
+            .collect();
+        let mut n = [[0.0f64; 5]; 4];
+        for &x in &xs {
+            let y = edge(p1 + x);
+            let pw = [1.0, x, x * x, x * x * x];
+            for i in 0..4 {
+                for j in 0..4 {
+                    n[i][j] += pw[i] * pw[j];
+                }
+                n[i][4] += pw[i] * y;
+            }
+        }
+        for i in 0..4 {
+            for r in i + 1..4 {
+                let f = n[r][i] / n[i][i];
+                for j in i..5 {
+                    n[r][j] -= f * n[i][j];
+                }
+            }
+        }
+        let mut c = [0.0; 4];
+        for i in (0..4).rev() {
+            c[i] = (n[i][4] - (i + 1..4).map(|j| n[i][j] * c[j]).sum::<f64>()) / n[i][i];
+        }
+        let mut x = -c[1] / (2.0 * c[2]);
+        for _ in 0..20 {
+            x -= (c[1] + 2.0 * c[2] * x + 3.0 * c[3] * x * x) / (2.0 * c[2] + 6.0 * c[3] * x);
+        }
+        eprintln!("{m:?}: extremum of the cubic at p1 {x:+e}");
+        assert!(x.abs() <= 1e-8, "cubic fit: p* = p1 {x:+e}");
         for d in [-1e-4, 1e-4] {
             assert!(
                 edge(p1 + d) < -1e-9,

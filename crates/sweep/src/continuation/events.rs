@@ -137,8 +137,9 @@ pub fn find_events(
     let (near, far) = near_limit_events(family, &events, points);
     if !near.is_empty() {
         notes.push(format!(
-            "{} turning points, pinches and crossings marked within 1e-4 of the range in p \
-             of a located existence-limit or limit-crossing event were not located separately: \
+            "{} turning points, pinches and crossings marked within 1e-4 (of the range in p, \
+             relative in r) of a located existence-limit or limit-crossing event of their \
+             modes were not located separately: \
              the curves crowd into the limit there ({})",
             near.len(),
             summarize_unlocated(&near).join("; ")
@@ -235,8 +236,9 @@ fn parse_unlocated(warnings: Vec<String>) -> (Vec<(String, f64, f64)>, Vec<Strin
 /// Unlocated points: `(what, p, r)`.
 type Unlocated = Vec<(String, f64, f64)>;
 
-/// The unlocated points within `1e-4` of the family's span in `p` and `1e-3` relative in
-/// `r` of a located existence-limit or limit-crossing event, and the others.
+/// The unlocated points within `1e-4` of the family's span in `p` and `1e-4` relative in
+/// `r` of a located existence-limit or limit-crossing event of one of their modes, and
+/// the others.
 fn near_limit_events(
     family: &dyn BodyFamily,
     events: &[Event],
@@ -244,15 +246,18 @@ fn near_limit_events(
 ) -> (Unlocated, Unlocated) {
     let (lo, hi) = family.range();
     let span = hi - lo;
-    let anchors: Vec<(f64, f64)> = events
+    let anchors: Vec<(f64, f64, &[&str])> = events
         .iter()
         .filter(|e| matches!(e.kind, EventKind::ExistenceLimit | EventKind::LimitCrossing))
-        .filter_map(|e| Some((e.p, e.r?)))
+        .filter_map(|e| Some((e.p, e.r?, e.modes.as_slice())))
         .collect();
-    points.into_iter().partition(|(_, p, r)| {
-        anchors
-            .iter()
-            .any(|&(pe, re)| (p - pe).abs() <= 1e-4 * span && (r - re).abs() <= 1e-3 * re.abs())
+    // near in p and r, and of a mode of the event (`what` names the point's modes)
+    points.into_iter().partition(|(what, p, r)| {
+        anchors.iter().any(|&(pe, re, modes)| {
+            (p - pe).abs() <= 1e-4 * span
+                && (r - re).abs() <= 1e-4 * re.abs()
+                && modes.iter().any(|m| what.contains(&format!("{m} ")))
+        })
     })
 }
 

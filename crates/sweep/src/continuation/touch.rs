@@ -11,10 +11,11 @@
 //!
 //! `h(P) = g(P, X_edge)` is sampled at 65 points in `P`; a local minimum of `|h|` without
 //! a sign change is refined by golden section, and taken as a touch when `|h| ≤`
-//! [`TOUCH_G`] there. At a touch `h ≈ −s·k(P − P*)²` (the multipliers of the limit meet at
-//! the level's double root and part again), so `φ = ±√|h|` is analytic through `P*` with
-//! a simple root: a cubic through `φ` at `P* ± δ, ± 2δ` gives `P*`, done with `δ` and
-//! `δ/2`; their difference is the reported accuracy.
+//! [`TOUCH_G`] there and `h` keeps its sign on both sides. At a touch `h ≈ −s·k(P − P*)²`
+//! (the multipliers of the limit meet at the level's double root and part again), so
+//! `φ = ±√|h|` is analytic through `P*` with a simple root: a cubic through `φ` at
+//! `P* ± δ, ± 2δ` gives `P*`, done with `δ` and `δ/2` (`δ` where `|h| ≈ 1e-8`, from the
+//! samples' curvature); their difference is the reported accuracy.
 
 use super::discovery::ModeField;
 use super::unit::golden;
@@ -98,14 +99,23 @@ fn touches_of(
         if hg > TOUCH_G {
             continue;
         }
+        // a touch keeps its sign on both sides; two close simple roots (a thin window of
+        // the edge) do not: those are curve ends at the limit, traced as such
+        let side = |d: f64| h(ug + d).is_some_and(|v| v == 0.0 || v.signum() == b.signum());
+        if !(side(-1e-7) && side(1e-7)) {
+            continue;
+        }
+        // widths where |h| ≈ 1e-8 (well above the trace's noise, close enough for the
+        // cubic), from the curvature of the samples, in [1e-6, 1e-3] of the unit square
+        let k = a.abs().min(c.abs()) / (us[1] - us[0]).powi(2);
+        let d = (1e-8 / k).sqrt().clamp(1e-6, 1e-3);
         let root = |d: f64| v_root(&h, ug, d);
-        let (Some(u1), Some(u2)) = (root(1e-4), root(5e-5)) else {
+        let (Some(u1), Some(u2)) = (root(d), root(0.5 * d)) else {
             let name = field.body(ug).map_or("?", |b| mode.label(&b));
             warnings.push(format!(
-                "{name} Tr C = {level} touching its limit near p = {}, r = {}{}",
+                "{name} Tr C = {level} touching its limit near p = {}, r = {}: not located",
                 field.param.p(ug),
                 field.physical([ug, xe]).map_or(f64::NAN, |z| z.1),
-                super::events::UNLOCATED
             ));
             continue;
         };
