@@ -230,10 +230,21 @@ fn joins(
             .iter()
             .any(|(_, cr)| cr.iter().any(|o| o.0 == j && (o.2[1] - x).abs() <= SAME))
     };
+    // the crossing lies within the chord's span in X widened by this (both ways of
+    // `chord_crossing` search no further): without a traced crossing there, it cannot hit
+    let dx = (b.z[1] - a.z[1]).abs();
+    let w = dx + (b.z[0] - a.z[0]).hypot(dx) + 1e-6 + SAME;
+    let (xl, xh) = (a.z[1].min(b.z[1]) - w, a.z[1].max(b.z[1]) + w);
+    let near = |j: usize| {
+        traced
+            .iter()
+            .any(|(_, cr)| cr.iter().any(|o| o.0 == j && o.2[1] >= xl && o.2[1] <= xh))
+    };
     cols.iter().enumerate().any(|(j, &c)| {
         (c == b.z[0] && hit(j, b.z[1]))
             || (c > lo
                 && c < hi
+                && near(j)
                 && chord_crossing(field, a, b, c, opts).is_some_and(|(z, _)| hit(j, z[1])))
     })
 }
