@@ -20,6 +20,19 @@ pub struct Crossing {
     pub evaluations: u32,
 }
 
+impl Crossing {
+    /// The crossing at Brent's `root` of `Tr C − level`, its evaluations counting the two
+    /// at the bracket's ends (as [`find_crossing`] evaluates them before the search).
+    pub fn from_root(root: kirchhoff_dynamics::roots::Root, level: f64) -> Self {
+        Self {
+            ratio: root.x,
+            level,
+            bracket: root.bracket,
+            evaluations: root.evaluations + 2,
+        }
+    }
+}
+
 /// `Tr C − level` at `r` (energy 1: `Tr C` is scale invariant, DESIGN.md §1).
 pub fn trace_minus(
     body: &Body,
@@ -80,12 +93,7 @@ pub fn find_crossing(
         });
     }
     let root = kirchhoff_dynamics::roots::brent(f, lo, fa, hi, fb, r_tol)?;
-    Ok(Crossing {
-        ratio: root.x,
-        level,
-        bracket: root.bracket,
-        evaluations: root.evaluations + 2,
-    })
+    Ok(Crossing::from_root(root, level))
 }
 
 #[cfg(test)]

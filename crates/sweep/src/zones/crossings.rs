@@ -96,7 +96,7 @@ pub(super) fn find_crossings(
         } else if let Search::Running(b) = s
             && let BrentStep::Done(root) = b.step()
         {
-            end(s, Ok(crossing(root, level)));
+            end(s, Ok(Crossing::from_root(root, level)));
         }
     }
     loop {
@@ -132,7 +132,7 @@ pub(super) fn find_crossings(
                 Ok(fx) => {
                     b.tell(fx);
                     if let BrentStep::Done(root) = b.step() {
-                        end(s, Ok(crossing(root, level)));
+                        end(s, Ok(Crossing::from_root(root, level)));
                     }
                 }
             }
@@ -178,16 +178,6 @@ pub(super) fn find_extremes(
         }
     }
     results.into_iter().map(Option::flatten).collect()
-}
-
-/// A crossing from its root (the two end evaluations counted, as `find_crossing` does).
-fn crossing(root: kirchhoff_dynamics::roots::Root, level: f64) -> Crossing {
-    Crossing {
-        ratio: root.x,
-        level,
-        bracket: root.bracket,
-        evaluations: root.evaluations + 2,
-    }
 }
 
 #[cfg(test)]
