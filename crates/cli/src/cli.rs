@@ -13,6 +13,12 @@ use std::process::ExitCode;
 #[derive(Parser, Debug)]
 #[command(name = "kirchhoff", version, about, long_about = None)]
 pub struct Cli {
+    /// The batched Floquet kernel (`avx2-fma`, `avx512`, `avx2`, `portable`, …; those this
+    /// CPU can serve with the rounding of one-by-one evaluation). Default: the fastest,
+    /// timed on this CPU at the first batched call; also `KIRCHHOFF_KERNEL`. Changes the
+    /// speed only, never a number.
+    #[arg(long, global = true, value_name = "NAME")]
+    pub kernel: Option<String>,
     /// What to do.
     #[command(subcommand)]
     pub command: Command,
@@ -76,6 +82,10 @@ pub fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
+    if let Err(e) = kirchhoff_sweep::kernel::configure(cli.kernel.as_deref()) {
+        report::print(&anyhow::Error::new(e));
+        return ExitCode::from(2);
+    }
     let result = match cli.command {
         Command::Body(a) => commands::body::run(a),
         Command::Integrate(a) => commands::integrate::run(a),

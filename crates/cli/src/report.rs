@@ -22,6 +22,8 @@ use kirchhoff_sweep::error::escape;
 pub fn flag(name: &str) -> String {
     match name {
         "spec" => "SPEC".to_string(),
+        // an environment variable (e.g. `KIRCHHOFF_KERNEL`) is named as it is
+        n if n.bytes().all(|b| b.is_ascii_uppercase() || b == b'_') => n.to_string(),
         n => format!("--{}", n.replace('_', "-")),
     }
 }

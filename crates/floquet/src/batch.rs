@@ -13,7 +13,8 @@
 //! [`Arith`] ([`Plain`] `a·b + c` or [`Fused`] `mul_add`), and compiled into one entry point
 //! per [`Kernel`]: `#[target_feature(enable = "avx2,fma")]` (4 lanes),
 //! `"avx512f,avx2,fma"` (8 lanes), `"avx2"` without FMA, and the target's baseline
-//! (portable: any CPU). [`Kernel::best`] picks one at run time. The fused kernels round
+//! (portable: any CPU). [`chosen_kernel`](crate::chosen_kernel) picks one at run time by
+//! timing the candidates on this CPU (`planner.rs`). The fused kernels round
 //! like [`evaluate`] does where the CPU has FMA ([`fused_rounding`](crate::fused_rounding));
 //! the plain ones as it does where it has not. So on any machine `evaluate_many` and
 //! `evaluate` are bitwise equal, and a point's result does not depend on the other points
@@ -98,8 +99,11 @@ impl Kernel {
         }
     }
 
-    /// The fastest kernel this CPU runs whose rounding is that of
-    /// [`evaluate`](crate::evaluate) here ([`fused_rounding`](crate::fused_rounding)).
+    /// The widest kernel this CPU runs whose rounding is that of
+    /// [`evaluate`](crate::evaluate) here ([`fused_rounding`](crate::fused_rounding)), by
+    /// CPU flags alone. Not necessarily the fastest (on AVX-512 CPUs the 8-lane kernel
+    /// measured 2× slower than the 4-lane one): the batched calls use
+    /// [`chosen_kernel`](crate::chosen_kernel), chosen by measurement.
     pub fn best() -> Kernel {
         if crate::fused_rounding() {
             [Kernel::Avx512, Kernel::Avx2Fma]
@@ -111,6 +115,11 @@ impl Kernel {
         } else {
             Kernel::Portable
         }
+    }
+
+    /// The kernel of a [`name`](Kernel::name), if it is one.
+    pub fn from_name(name: &str) -> Option<Kernel> {
+        Kernel::ALL.into_iter().find(|k| k.name() == name)
     }
 
     /// A short name (`portable`, `portable-fused`, `avx2`, `avx2-fma`, `avx512`).
@@ -242,7 +251,7 @@ pub fn evaluate_batch(
         .iter()
         .map(|&ratio| BatchPoint { body, mode, ratio })
         .collect();
-    many(&points, energy, opts, Kernel::best(), true).0
+    many(&points, energy, opts, crate::chosen_kernel().kernel, true).0
 }
 
 /// [`evaluate`](crate::evaluate) at every point (any bodies and modes, one energy),
@@ -279,7 +288,7 @@ pub fn evaluate_many(
     energy: f64,
     opts: &FloquetOptions,
 ) -> Vec<Result<FloquetResult, FloquetError>> {
-    many(points, energy, opts, Kernel::best(), true).0
+    many(points, energy, opts, crate::chosen_kernel().kernel, true).0
 }
 
 /// [`evaluate_many`] on the portable kernel ([`Kernel::Portable`]: baseline vector width,
@@ -333,7 +342,7 @@ struct Prepared {
 
 /// The work of [`evaluate_many`] on `kernel` (available: checked by the callers), the
 /// longest points first or in input order.
-fn many(
+pub(crate) fn many(
     points: &[BatchPoint<'_>],
     energy: f64,
     opts: &FloquetOptions,

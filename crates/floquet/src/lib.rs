@@ -28,8 +28,8 @@
 //! # Many points at once
 //! [`evaluate_many`] (any bodies and modes) and [`evaluate_batch`] (one body and mode)
 //! integrate points side by side in SIMD lanes ([`kirchhoff_dynamics::ode::Lanes`]; the
-//! [`Kernel`] chosen at run time: AVX-512 with 8 lanes, AVX2 with FMA, AVX2, or the
-//! portable baseline). Every lane repeats the operations of [`evaluate`] for its point,
+//! [`Kernel`] chosen at run time by timing the candidates this CPU runs: AVX-512 with 8
+//! lanes, AVX2 with FMA, AVX2, or the portable baseline; [`chosen_kernel`]). Every lane repeats the operations of [`evaluate`] for its point,
 //! with the same rounding (fused where the CPU has FMA), so the results are bitwise the
 //! same; the sweeps use it.
 //!
@@ -48,6 +48,7 @@ mod mat3;
 mod monodromy;
 mod options;
 pub mod orbit;
+mod planner;
 pub mod pure;
 mod result;
 mod symmetry;
@@ -61,5 +62,9 @@ pub use classify::{Stability, TRACE_TOL_FACTOR, multipliers_from_trace};
 pub use error::FloquetError;
 pub use monodromy::{evaluate, evaluate_rounded, fused_rounding, monodromy};
 pub use options::FloquetOptions;
+pub use planner::{
+    CALIBRATION_POINTS, CALIBRATION_ROUNDS, KernelChoice, KernelError, KernelSource, KernelTiming,
+    calibrate, candidate_names, candidates, chosen_kernel, parse_kernel, set_kernel, time_kernels,
+};
 pub use result::FloquetResult;
 pub use variational::OutOfPlane;

@@ -15,6 +15,7 @@
 //! - [`ic`]: `solve_ic`, initial conditions on the constraint manifold (`kirchhoff ic`).
 //! - [`ensemble`]: `EnsembleSpec` and `ensemble`, families of trajectories on the rayon
 //!   pool (`kirchhoff ensemble`).
+//! - [`kernel`]: `kernel` and `set_kernel`, the batched Floquet kernel of the process.
 //! - [`table`]: `Table`, record batches handed over through the Arrow PyCapsule
 //!   interface (`__arrow_c_stream__`) without a copy.
 //! - [`errors`]: the library's one-line messages as `ValueError`, `RuntimeError` and
@@ -32,6 +33,7 @@ pub mod ensemble;
 pub mod errors;
 pub mod floquet;
 pub mod ic;
+pub mod kernel;
 pub mod table;
 pub mod trajectory;
 
@@ -59,5 +61,9 @@ fn _kirchhoff(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(trajectory::lyapunov, m)?)?;
     m.add_function(wrap_pyfunction!(ic::solve_ic, m)?)?;
     m.add_function(wrap_pyfunction!(ensemble::ensemble, m)?)?;
+    m.add_function(wrap_pyfunction!(kernel::kernel, m)?)?;
+    m.add_function(wrap_pyfunction!(kernel::set_kernel, m)?)?;
+    // `KIRCHHOFF_KERNEL` as for the command line: a bad name fails the import, naming it
+    kirchhoff_sweep::kernel::configure(None).map_err(errors::sweep_error)?;
     Ok(())
 }

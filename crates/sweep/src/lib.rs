@@ -16,6 +16,7 @@
 //!   `parquet`, on by default) and the tables as Arrow record batches (feature `arrow`,
 //!   part of `parquet`); [`provenance`] the metadata every table carries.
 //! - [`paper`]: the paper's caption initial conditions and the default zone spec.
+//! - [`kernel`]: the batched Floquet kernel, chosen by measurement or named by the user.
 //! - [`progress`]: progress reported to the caller; warnings come back as data
 //!   ([`zones::Warning`]). The library prints nothing.
 //!
@@ -33,6 +34,7 @@ pub mod ensemble;
 pub mod error;
 pub mod evaluate;
 pub mod ic;
+pub mod kernel;
 pub mod limits;
 pub mod output;
 pub mod paper;

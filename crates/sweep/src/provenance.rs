@@ -35,15 +35,18 @@ pub fn now_rfc3339() -> String {
     )
 }
 
-/// The common provenance keys: tool, version, git commit, creation time, command line.
+/// The common provenance keys: tool, version, git commit, creation time, command line,
+/// and the batched kernel with how it was chosen ([`crate::kernel::provenance_entries`]).
 pub fn base_metadata() -> Vec<(String, String)> {
-    vec![
+    let mut meta = vec![
         ("tool".into(), "kirchhoff".into()),
         ("tool_version".into(), VERSION.into()),
         ("git_commit".into(), GIT_COMMIT.into()),
         ("created".into(), now_rfc3339()),
         ("command_line".into(), command_line()),
-    ]
+    ];
+    meta.extend(crate::kernel::provenance_entries());
+    meta
 }
 
 /// The command line, space-separated (lossy: a non-UTF-8 argument is recorded, not a

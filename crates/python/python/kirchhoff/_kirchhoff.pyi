@@ -181,6 +181,15 @@ def floquet_many(
     threads (0 = all cores): a table of the ``stability.parquet`` schema, one row per point
     (``status = "absent"`` outside the mode's existence range)."""
 
+def kernel() -> dict[str, Any]:
+    """The batched Floquet kernel in use: ``name`` (``"avx2-fma"``, ``"avx512"``, …),
+    ``choice`` (``"measured"``, ``"override"`` or ``"only"``), ``candidates`` (the kernels
+    this CPU can serve) and ``timings`` (``{name: ns per point}`` of the calibration)."""
+
+def set_kernel(name: str) -> None:
+    """Fixes the batched Floquet kernel by name before the first batched call (the
+    numbers never depend on it; ``ValueError`` names the kernels this CPU can serve)."""
+
 def zones(
     spec: Spec | str | os.PathLike[str] | None = None,
     threads: int = 0,
