@@ -363,3 +363,226 @@ fn corpus_is_refused() {
         assert_eq!(check(&args), Ok(2), "{v:?}");
     }
 }
+
+/// What the output-hazard fuzzer puts where kirchhoff keeps a file of its own.
+const HAZARDS: &[&str] = &[
+    "symlink",
+    "dangling",
+    "hardlink",
+    "fifo",
+    "folder",
+    "read-only",
+];
+
+/// Every entry below `dir`: path → bytes (files), link target (links), or its kind.
+fn contents(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut out = vec![];
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            let rel = p.strip_prefix(dir).unwrap().display().to_string();
+            let t = std::fs::symlink_metadata(&p).unwrap().file_type();
+            let v = if t.is_symlink() {
+                std::fs::read_link(&p).unwrap().into_os_string().into_vec()
+            } else if t.is_dir() {
+                stack.push(p);
+                b"<folder>".to_vec()
+            } else if t.is_file() {
+                std::fs::read(&p).unwrap()
+            } else {
+                b"<special>".to_vec()
+            };
+            out.push((rel, v));
+        }
+    }
+    out.sort();
+    out
+}
+
+/// Runs `args` in `dir` (bounded: a fifo must never block a run), and checks the
+/// contract of a refused unsafe output folder: exit 2, one line `error: …` naming
+/// `named`, and nothing changed anywhere in `dir` (the victims outside the output
+/// folder included).
+fn check_refused(dir: &Path, args: &[&str], named: &[&str]) -> Result<(), String> {
+    let before = contents(dir);
+    let mut child = Command::new(BIN)
+        .args(args)
+        .current_dir(dir)
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let deadline = Instant::now() + Duration::from_secs(30);
+    while child.try_wait().unwrap().is_none() {
+        if Instant::now() > deadline {
+            let _ = child.kill();
+            let _ = child.wait();
+            return Err("hung (killed after 30 s)".into());
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    let o = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&o.stderr).into_owned();
+    if o.status.code() != Some(2) {
+        return Err(format!("exit {:?}: {stderr:?}", o.status.code()));
+    }
+    if stderr.lines().count() != 1 || !stderr.starts_with("error: ") {
+        return Err(format!("exit 2 without one line `error: …`: {stderr:?}"));
+    }
+    if let Some(n) = named.iter().find(|n| !stderr.contains(*n)) {
+        return Err(format!("the refusal does not name {n}: {stderr:?}"));
+    }
+    let after = contents(dir);
+    if after != before {
+        let changed: Vec<&String> = after
+            .iter()
+            .filter(|e| !before.contains(e))
+            .chain(before.iter().filter(|e| !after.contains(e)))
+            .map(|e| &e.0)
+            .collect();
+        return Err(format!("the folder changed: {changed:?}; {stderr:?}"));
+    }
+    Ok(())
+}
+
+/// One seeded case of the output-hazard fuzzer: a command (sweep, zones, ensemble), an
+/// output folder spelled one of several ways, with or without a previous run, and a
+/// hazard at the lock or the manifest, or the spec itself where an output goes.
+fn hazard_case(rng: &mut Rng) -> Result<String, String> {
+    let dir = TempDir::new("fuzz-hazard");
+    let d = dir.path();
+    for (name, text) in SPECS {
+        std::fs::write(d.join(name), text).unwrap();
+    }
+    std::fs::create_dir(d.join("sub")).unwrap();
+    let (cmd, spec, output) = [
+        ("sweep", "sweep.toml", "stability.parquet"),
+        ("zones", "zones.toml", "zones.parquet"),
+        ("ensemble", "ensemble.toml", "ens.parquet"),
+    ][rng.below(3)];
+    let spelled = rng.pick(&["out", "./out", "out/", "sub/../out"]);
+    let mut args: Vec<String> = [cmd, spec, "--out", spelled]
+        .iter()
+        .map(|s| s.to_string())
+        .collect();
+    if cmd == "zones" {
+        args.push("--no-plot".into());
+    }
+    let previous = rng.below(2) == 0;
+    if previous {
+        let o = Command::new(BIN)
+            .args(&args)
+            .current_dir(d)
+            .output()
+            .unwrap();
+        if !o.status.success() {
+            return Err(format!("{args:?}: {}", String::from_utf8_lossy(&o.stderr)));
+        }
+    } else {
+        std::fs::create_dir(d.join("out")).unwrap();
+    }
+    let out = d.join("out");
+    let victim = d.join("victim");
+    std::fs::write(&victim, b"precious").unwrap();
+    let case = rng.below(3);
+    let desc;
+    let named: Vec<String>;
+    if case == 2 {
+        // the spec where an output goes: the same file by a hard link, or the spec read
+        // from the output folder under the output's name
+        let spec_text = std::fs::read(d.join(spec)).unwrap();
+        let _ = std::fs::remove_file(out.join(output));
+        if rng.below(2) == 0 {
+            std::fs::hard_link(d.join(spec), out.join(output)).unwrap();
+            desc = format!("{args:?} with {output} a hard link of the spec");
+        } else {
+            std::fs::write(out.join(output), &spec_text).unwrap();
+            let spec_path = format!("{spelled}/{output}").replace("//", "/");
+            desc = format!("{cmd} {spec_path} (the spec named like its output)");
+            args[1] = spec_path;
+        }
+        named = vec!["--out".into(), output.into(), "spec".into()];
+    } else {
+        let file = [".kirchhoff.lock", "kirchhoff-manifest.json"][case];
+        let hazard = rng.pick(HAZARDS);
+        let hazard = if hazard == "read-only" && file == ".kirchhoff.lock" {
+            "fifo"
+        } else {
+            hazard
+        };
+        let at = out.join(file);
+        let _ = std::fs::remove_file(&at);
+        let word = match hazard {
+            "symlink" => {
+                std::os::unix::fs::symlink(&victim, &at).unwrap();
+                "symbolic link"
+            }
+            "dangling" => {
+                std::os::unix::fs::symlink(d.join("absent"), &at).unwrap();
+                "symbolic link"
+            }
+            "hardlink" => {
+                std::fs::hard_link(&victim, &at).unwrap();
+                "hard links"
+            }
+            "fifo" => {
+                let s = Command::new("mkfifo").arg(&at).status().unwrap();
+                assert!(s.success());
+                "fifo"
+            }
+            "folder" => {
+                std::fs::create_dir(&at).unwrap();
+                "folder"
+            }
+            _ => {
+                std::fs::write(&at, b"{}").unwrap();
+                let mut p = std::fs::metadata(&at).unwrap().permissions();
+                std::os::unix::fs::PermissionsExt::set_mode(&mut p, 0o444);
+                std::fs::set_permissions(&at, p).unwrap();
+                "read-only"
+            }
+        };
+        desc = format!("{args:?} with a {hazard} at {file} (previous run: {previous})");
+        named = vec!["--out".into(), file.into(), word.into()];
+    }
+    let named: Vec<&str> = named.iter().map(String::as_str).collect();
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    check_refused(d, &args, &named).map_err(|e| format!("{desc}: {e}"))?;
+    if d.join("absent").exists() {
+        return Err(format!(
+            "{desc}: a file was created at a dangling link's target"
+        ));
+    }
+    Ok(desc)
+}
+
+#[test]
+fn fuzz_output_hazards_at_the_lock_the_manifest_and_the_spec() {
+    let runs = env_or("FUZZ_HAZARD_RUNS", 48) as usize;
+    let mut rng = Rng(env_or("FUZZ_SEED", 0x6b69_7263_6868_6f66) ^ 0x0075_7473_6166_65);
+    let cases: Vec<u64> = (0..runs).map(|_| rng.next()).collect();
+    let next = AtomicUsize::new(0);
+    let failures = Mutex::new(vec![]);
+    std::thread::scope(|s| {
+        for _ in 0..2 {
+            s.spawn(|| {
+                loop {
+                    let k = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(&seed) = cases.get(k) else { break };
+                    if let Err(e) = hazard_case(&mut Rng(seed)) {
+                        failures.lock().unwrap().push(e);
+                    }
+                }
+            });
+        }
+    });
+    let failures = failures.into_inner().unwrap();
+    assert!(
+        failures.is_empty(),
+        "{} of {runs} hazards broke the contract:\n{}",
+        failures.len(),
+        failures.join("\n")
+    );
+}

@@ -270,8 +270,10 @@ impl From<KeyError> for SweepError {
 }
 
 /// The text of the spec file at `path`; a file that cannot be read (missing, a folder,
-/// not UTF-8) is a bad value of the argument `spec`.
+/// not UTF-8) is a bad value of the argument `spec`. The file is recorded as an input of
+/// this process: an output that would replace it is refused ([`crate::output::note_input`]).
 pub fn read_spec(path: &Path) -> Result<String, SweepError> {
+    crate::output::note_input(path, "the spec file");
     std::fs::read_to_string(path).map_err(|e| {
         crate::error::argument("spec", format!("cannot read '{}': {e}", path.display()))
     })

@@ -97,12 +97,11 @@ pub fn merge_run(args: MergeArgs) -> Result<()> {
     // refuse an incomplete run before creating anything
     let st = status(&args.run, "RUN")?;
     st.check_complete(&args.run, "RUN")?;
-    // not inside the shards' datasets, where it would be read as one more shard
+    // not inside the shards' datasets (nor the dataset folder itself), where it would be
+    // read as one more partition and break the Hive layout
     for table in &st.info.tables {
-        if let (Ok(o), Ok(d)) = (
-            std::fs::canonicalize(out.parent().unwrap_or(&out)),
-            std::fs::canonicalize(args.run.join(table)),
-        ) && o.starts_with(&d)
+        if let (Some(o), Ok(d)) = (resolved(&out), std::fs::canonicalize(args.run.join(table)))
+            && o.starts_with(&d)
         {
             return Err(crate::usage(format!(
                 "--out: '{}' is inside the shards' dataset '{}': choose a folder outside it",
@@ -141,6 +140,23 @@ pub fn merge_run(args: MergeArgs) -> Result<()> {
     Ok(())
 }
 
+/// `path` with its nearest existing ancestor resolved (symbolic links, `..`), the rest
+/// appended as given: where a folder that may not exist yet would be.
+fn resolved(path: &std::path::Path) -> Option<PathBuf> {
+    let mut rest = vec![];
+    let mut cur = path.to_path_buf();
+    loop {
+        if let Ok(c) = std::fs::canonicalize(&cur) {
+            return Some(rest.iter().rev().fold(c, |p: PathBuf, n| p.join(n)));
+        }
+        rest.push(cur.file_name()?.to_os_string());
+        cur = match cur.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+    }
+}
+
 /// What a shard's computation writes: the staged files of one shard.
 pub struct ShardOutputs<'a> {
     /// The open output set (the shard's folders, locked and staged).
@@ -167,11 +183,6 @@ pub fn run_shards(
     selected: &[usize],
     mut compute: impl FnMut(usize, std::ops::Range<usize>, &ShardOutputs) -> Result<()>,
 ) -> Result<()> {
-    use kirchhoff_sweep::SweepError;
-    use kirchhoff_sweep::shard::{
-        PART_FILE, SHARD_MANIFEST, ShardFile, ShardManifest, part_key, shard_dir, side_key,
-        verify_shard,
-    };
     if run.exists() && !run.is_dir() {
         return Err(crate::usage(format!(
             "--out: '{}' is a file, not a folder",
@@ -179,7 +190,32 @@ pub fn run_shards(
         )));
     }
     // the run description first: a different spec is refused before any work
-    let info = kirchhoff_sweep::shard::claim_run(run, wanted)?;
+    let claim = kirchhoff_sweep::shard::claim_run(run, wanted)?;
+    let mut wrote = false;
+    let result = compute_shards(run, &claim.info, selected, &mut wrote, &mut compute);
+    if result.is_err() && !wrote {
+        // a task that wrote no shard leaves no run description it made (a full disk on
+        // the first shard, a failed computation, an interruption)
+        claim.undo(run);
+    }
+    result
+}
+
+/// The loop of [`run_shards`] over the selected shards; `wrote` is set once a shard is
+/// committed or found done.
+fn compute_shards(
+    run: &std::path::Path,
+    info: &kirchhoff_sweep::shard::RunInfo,
+    selected: &[usize],
+    wrote: &mut bool,
+    compute: &mut impl FnMut(usize, std::ops::Range<usize>, &ShardOutputs) -> Result<()>,
+) -> Result<()> {
+    use kirchhoff_sweep::SweepError;
+    use kirchhoff_sweep::shard::{
+        PART_FILE, SHARD_MANIFEST, ShardFile, ShardManifest, part_key, shard_dir, side_key,
+        verify_shard,
+    };
+    let info = info.clone();
     let k = info.shards;
     let mut busy = vec![];
     for &i in selected {
@@ -188,6 +224,7 @@ pub fn run_shards(
                 "shard {i} of {k}: already done ({} rows, checksums verified): nothing to do",
                 m.rows
             );
+            *wrote = true;
             continue;
         }
         let started = std::time::Instant::now();
@@ -205,6 +242,8 @@ pub fn run_shards(
             .map(|s| outputs.file_in(&mdir, s, "--out"))
             .collect::<Result<_, _>>()?;
         let hm = outputs.file_in(&mdir, SHARD_MANIFEST, "--out")?;
+        // the manifest is renamed last: a shard is done or absent, never half there
+        outputs.seal(hm);
         let set = match crate::args::open_outputs(outputs) {
             Ok(s) => s,
             Err(e) => match e.downcast_ref::<SweepError>() {
@@ -224,7 +263,15 @@ pub fn run_shards(
                 "shard {i} of {k}: already done ({} rows): nothing to do",
                 m.rows
             );
+            *wrote = true;
             continue;
+        }
+        // the manifest of an inconsistent earlier attempt goes first: until the new one is
+        // renamed into place (after every other file of the shard), the shard is absent
+        let old = mdir.join(SHARD_MANIFEST);
+        if std::fs::symlink_metadata(&old).is_ok() {
+            std::fs::remove_file(&old)
+                .map_err(|e| SweepError::io(format!("cannot remove '{}'", old.display()), e))?;
         }
         let range = info.range(i);
         let out = ShardOutputs {
@@ -284,6 +331,7 @@ pub fn run_shards(
         };
         set.write_file(hm, serde_json::to_string_pretty(&manifest)?.as_bytes())?;
         crate::args::commit_outputs(set)?;
+        *wrote = true;
         println!(
             "shard {i} of {k}: wrote {rows} rows (items {}..{}) to {} in {:.2} s",
             range.start,

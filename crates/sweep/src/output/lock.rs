@@ -26,19 +26,28 @@ impl DirLock {
     pub(super) fn acquire(dir: &Path, arg: &str, command: &str) -> Result<Self> {
         let path = dir.join(LOCK_FILE);
         for _ in 0..8 {
-            let mut file = OpenOptions::new()
-                .read(true)
-                .write(true)
-                .create(true)
-                .truncate(false)
-                .open(&path)
-                .map_err(|e| {
-                    usage(format!(
+            // never through a link out of the folder, never blocking on a fifo, never a
+            // file that has another name elsewhere (its content would be overwritten)
+            let mut opts = OpenOptions::new();
+            opts.read(true).write(true).create(true).truncate(false);
+            let mut file = match open_regular(&path, &mut opts, true) {
+                Ok(f) => f,
+                Err(Refused::Unsafe(kind)) => {
+                    return Err(usage(format!(
+                        "{arg}: '{}' is a {kind}, where kirchhoff keeps the folder's lock: \
+                         kirchhoff opens only regular files with one name in an output folder; \
+                         remove it or choose another folder",
+                        path.display()
+                    )));
+                }
+                Err(Refused::Io(e)) => {
+                    return Err(usage(format!(
                         "{arg}: folder '{}' is not writable ({})",
                         dir.display(),
                         crate::error::os_message(&e)
-                    ))
-                })?;
+                    )));
+                }
+            };
             match file.try_lock() {
                 Ok(()) => {}
                 Err(fs::TryLockError::WouldBlock) => {
@@ -63,7 +72,7 @@ impl DirLock {
             }
             // the holder before us may have removed the file after we opened it: then
             // our lock is on a deleted file and we try again
-            let same = match (file.metadata(), fs::metadata(&path)) {
+            let same = match (file.metadata(), fs::symlink_metadata(&path)) {
                 (Ok(a), Ok(b)) => dev_ino(&a) == dev_ino(&b),
                 _ => false,
             };

@@ -39,11 +39,37 @@ pub struct Manifest {
 }
 
 impl Manifest {
-    /// Reads the manifest of `dir` (empty if there is none or it cannot be parsed).
+    /// Reads the manifest of `dir` (empty if there is none, it cannot be parsed, or it is
+    /// not a regular file: a link or a fifo there is never followed or waited on).
     pub fn read(dir: &Path) -> Manifest {
-        fs::read_to_string(dir.join(MANIFEST_FILE))
+        read_text(&dir.join(MANIFEST_FILE))
             .ok()
             .and_then(|s| serde_json::from_str(&s).ok())
             .unwrap_or_default()
     }
+}
+
+/// Refuses an output folder `dir` (named by `arg`) whose manifest kirchhoff could not
+/// replace safely: anything there but a writable regular file with one name (a folder,
+/// a symbolic link, a fifo, a device, a hard link, a read-only file the user protected).
+pub(super) fn check_manifest(dir: &Path, arg: &str) -> Result<()> {
+    let path = dir.join(MANIFEST_FILE);
+    if let Some(kind) = unsafe_entry(&path, true) {
+        return Err(usage(format!(
+            "{arg}: '{}' is a {kind}, where kirchhoff keeps the folder's manifest: kirchhoff \
+             replaces only a regular file with one name there; remove it or choose another \
+             folder",
+            path.display()
+        )));
+    }
+    if let Ok(m) = fs::symlink_metadata(&path)
+        && read_only(&m)
+    {
+        return Err(usage(format!(
+            "{arg}: '{}' (the folder's manifest) is read-only: kirchhoff updates it with every \
+             run; make it writable or choose another folder",
+            path.display()
+        )));
+    }
+    Ok(())
 }

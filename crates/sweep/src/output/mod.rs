@@ -4,27 +4,36 @@
 //! [`OutputPlan::file_in`]); each path is checked then, on the resolved file: an existing
 //! symbolic link, fifo, device, socket, folder or read-only file is refused rather than
 //! replaced, and two outputs that are the same file (compared by device and inode, so
-//! `x.png` and `./x.png` or a hard link are caught) are refused. Nothing is created by a
-//! refusal.
+//! `x.png` and `./x.png` or a hard link are caught) are refused, and so is an output
+//! that is an input of the run ([`note_input`]: the spec file, recorded when it is read).
+//! Nothing is created by a refusal.
 //!
 //! [`OutputPlan::open`] then, for each destination folder, takes the folder's run lock
 //! (`.kirchhoff.lock`, an advisory `flock` held for the whole run: a second run into the
 //! same folder is refused with [`SweepError::Busy`] naming the holder's pid, host, start
 //! time and command; a lock left by a killed run is released by the kernel and only
 //! reported), clears the debris of runs that died (their staging folders and temporary
-//! files), and makes a hidden staging folder `.kirchhoff-stage-PID-N` beside the outputs.
+//! files), refuses a manifest it could not replace (anything but a writable regular file
+//! with one name), and makes a hidden staging folder `.kirchhoff-stage-PID-N` beside the
+//! outputs. kirchhoff's own files in an output folder (the lock, the manifest, a shard's
+//! files) are opened only if they are regular files ([`open_for_reading`]: `O_NOFOLLOW |
+//! O_NONBLOCK`, then the type and link count checked on the open descriptor), so a link
+//! never leads a write out of the folder and a fifo never blocks a run.
 //! The run writes its files into the staging folder ([`OutputSet::staged`]).
 //!
-//! [`OutputSet::commit`] makes the staged files durable (`fsync`), updates the folder's
-//! manifest `kirchhoff-manifest.json` (which files belong to which run: the run id,
-//! command, command line, time, and every file's size), marks the staging folder complete
-//! (a `COMMIT` marker), renames every file into place (the manifest last) and removes the
-//! staging folder. A run that fails or is interrupted before the commit leaves the
-//! previous outputs untouched and its staging folder is removed; a run killed during the
-//! commit (between the marker and the last rename) is completed by the next run into the
-//! folder, which replays the marked staging folder before anything else. Each folder's
-//! set is all-or-nothing; outputs spread over several folders are committed folder by
-//! folder.
+//! [`OutputSet::commit`] makes the staged files durable (`fsync`), checks every
+//! destination and manifest again (what appeared there during the run stops the commit
+//! before anything moves), updates the folder's manifest `kirchhoff-manifest.json` (which
+//! files belong to which run: the run id, command, command line, time, and every file's
+//! size), marks the staging folder complete (a `COMMIT` marker naming the set's seal, see
+//! [`OutputPlan::seal`]), renames every file into place (the seal, then the manifest
+//! last; each replaced file is kept as a hard link in the stage until the end) and
+//! removes the staging folder. A rename that fails undoes the ones before it (in every
+//! folder of the set), so a failed commit leaves the previous outputs and no stage. A run
+//! that fails or is interrupted before the commit leaves the previous outputs untouched
+//! and its staging folder is removed; a run killed during the commit (between the marker
+//! and the last rename) is completed by the next run into the folder, which replays the
+//! marked staging folder before anything else.
 
 use crate::error::{Result, SweepError, usage};
 use std::collections::BTreeMap;
@@ -52,8 +61,10 @@ mod paths;
 mod recover;
 
 use lock::DirLock;
+use manifest::check_manifest;
 pub use manifest::{Manifest, ManifestFile, ManifestRun};
 use paths::*;
+pub use paths::{open_for_reading, read_text};
 use recover::*;
 
 static SEQ: AtomicU64 = AtomicU64::new(0);
@@ -71,6 +82,55 @@ struct Registered {
 
 fn open_sets() -> std::sync::MutexGuard<'static, Vec<Registered>> {
     OPEN.lock().unwrap_or_else(|p| p.into_inner())
+}
+
+/// The files this process reads as inputs (see [`note_input`]).
+static INPUTS: Mutex<Vec<Input>> = Mutex::new(Vec::new());
+
+/// A file read as an input: its (device, inode), its path and what it is, for messages.
+struct Input {
+    id: (u64, u64),
+    path: PathBuf,
+    what: String,
+}
+
+/// Records that this process reads the file `path` as an input (`what` says which, for
+/// messages: "the spec"). An output that is the same file, by device and inode (so
+/// `x`, `./x`, `sub/../x`, a hard link and the target of a symbolic link compare
+/// equal), is refused when it is declared or, for inputs read later, when the plan is
+/// opened: before any work, and before the input could be replaced.
+pub fn note_input(path: &Path, what: &str) {
+    if let Ok(m) = fs::metadata(path) {
+        INPUTS
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .push(Input {
+                id: dev_ino(&m),
+                path: path.to_path_buf(),
+                what: what.to_string(),
+            });
+    }
+}
+
+/// Refuses the output `path` (named by `arg`) if it is a file this process reads.
+fn check_not_input(path: &Path, arg: &str) -> Result<()> {
+    let Ok(m) = fs::symlink_metadata(path) else {
+        return Ok(());
+    };
+    let id = dev_ino(&m);
+    let inputs = INPUTS.lock().unwrap_or_else(|p| p.into_inner());
+    // (the input's path must still be that file: an inode freed and reused since is not it)
+    let same = |i: &&Input| i.id == id && fs::metadata(&i.path).is_ok_and(|m| dev_ino(&m) == id);
+    match inputs.iter().find(same) {
+        Some(i) => Err(usage(format!(
+            "{arg}: the output '{}' is {} this run reads ('{}'): writing it would replace \
+             the input; choose another output path or folder",
+            path.display(),
+            i.what,
+            i.path.display()
+        ))),
+        None => Ok(()),
+    }
 }
 
 /// What [`abandon_all`] found.
@@ -114,6 +174,8 @@ struct Target {
     name: OsString,
     /// The argument or spec key that named it (for messages).
     arg: String,
+    /// Whether it is the file renamed last (see [`OutputPlan::seal`]).
+    seal: bool,
     /// Whether the folder may be created by [`OutputPlan::open`].
     create_dir: bool,
     /// The identity of the file: (device, inode) of its folder and its name.
@@ -145,6 +207,16 @@ impl OutputPlan {
     pub fn without_manifest(mut self) -> Self {
         self.manifest = false;
         self
+    }
+
+    /// Makes the declared file `handle` the one that seals the set: at the commit it is
+    /// renamed after every other file of every folder (its folder is committed last), also
+    /// when the next run completes the commit of a killed one. A reader that finds it
+    /// therefore finds every other file of the set in place (a shard's `_shard.json`).
+    pub fn seal(&mut self, handle: usize) {
+        for (i, t) in self.targets.iter_mut().enumerate() {
+            t.seal = i == handle;
+        }
     }
 
     /// Declares the output file `path`, named by the argument `arg` in messages; its
@@ -208,6 +280,7 @@ impl OutputPlan {
                     )));
                 }
                 inode = Some(dev_ino(&m));
+                check_not_input(path, arg)?;
             }
             Ok(m) if m.is_dir() => {
                 return Err(usage(format!(
@@ -248,6 +321,7 @@ impl OutputPlan {
             dir,
             name,
             arg: arg.to_string(),
+            seal: false,
             create_dir,
             key,
             inode,
@@ -259,6 +333,10 @@ impl OutputPlan {
     /// dead runs left, and makes the staging folders. On any failure, everything made
     /// here is removed again.
     pub fn open(self) -> Result<OutputSet> {
+        // inputs read after the declaration (nothing is created yet)
+        for t in &self.targets {
+            check_not_input(&t.path, &t.arg)?;
+        }
         let run_id = format!(
             "{}-{}-{}",
             crate::provenance::now_rfc3339(),
@@ -283,6 +361,7 @@ impl OutputPlan {
                         t.create_dir,
                         &t.arg,
                         &self.command,
+                        self.manifest,
                     )?;
                     set.notes.extend(d.notes.iter().cloned());
                     set.dirs.push(d);
@@ -295,6 +374,7 @@ impl OutputPlan {
                 staged,
                 name: t.name.clone(),
                 dir: di,
+                seal: t.seal,
             });
         }
         Ok(set)
@@ -308,6 +388,7 @@ struct Staged {
     staged: PathBuf,
     name: OsString,
     dir: usize,
+    seal: bool,
 }
 
 /// An output folder taken by this run: its lock and staging folder.
@@ -318,6 +399,8 @@ struct FolderStage {
     keep: bool,
     key: FolderKey,
     dir: PathBuf,
+    /// The argument that named the folder (for messages).
+    arg: String,
     stage: PathBuf,
     /// The topmost folder this run created (removed again if nothing is committed).
     created: Option<PathBuf>,
@@ -326,7 +409,14 @@ struct FolderStage {
 }
 
 impl FolderStage {
-    fn open(dir: &Path, key: FolderKey, create: bool, arg: &str, command: &str) -> Result<Self> {
+    fn open(
+        dir: &Path,
+        key: FolderKey,
+        create: bool,
+        arg: &str,
+        command: &str,
+        manifest: bool,
+    ) -> Result<Self> {
         let mut created = None;
         if create && !dir.exists() {
             // the topmost missing ancestor, removed again on failure
@@ -352,6 +442,7 @@ impl FolderStage {
             keep: false,
             key,
             dir: dir.to_path_buf(),
+            arg: arg.to_string(),
             stage: PathBuf::new(),
             created,
             lock: None,
@@ -366,6 +457,10 @@ impl FolderStage {
         }
         me.lock = Some(lock);
         me.notes.extend(recover(dir)?);
+        // a manifest that could not be replaced is refused before any work
+        if manifest {
+            check_manifest(dir, arg)?;
+        }
         let stage = dir.join(format!(
             "{STAGE_PREFIX}{}-{}",
             std::process::id(),
@@ -497,7 +592,10 @@ impl OutputSet {
     }
 
     /// Commits every declared file: all of them must have been written. See the module
-    /// docs for the sequence.
+    /// docs for the sequence. All-or-nothing: a destination or manifest that cannot be
+    /// replaced is found before anything moves, and a rename that fails anyway undoes
+    /// the renames before it (the previous files are restored from hard links kept in
+    /// the staging folder); either way the previous outputs stay and no stage is left.
     pub fn commit(mut self) -> Result<()> {
         let manifest = self.manifest;
         let mut registry = open_sets();
@@ -513,6 +611,25 @@ impl OutputSet {
                 path: t.path.clone(),
                 reason: crate::error::os_message(&e),
             })?;
+        }
+        // nothing moves unless everything can: what appeared at a destination during the
+        // run (a folder, a link, a fifo) or a manifest that cannot be replaced stops the
+        // commit here, before the first rename
+        for t in &self.targets {
+            if let Some(kind) = unsafe_entry(&t.path, false) {
+                return Err(SweepError::Output {
+                    path: t.path.clone(),
+                    reason: format!(
+                        "a {kind} is there now, which kirchhoff does not replace; nothing of \
+                         this run was written"
+                    ),
+                });
+            }
+        }
+        if manifest {
+            for d in &self.dirs {
+                check_manifest(&d.dir, &d.arg)?;
+            }
         }
         let committed = crate::provenance::now_rfc3339();
         let command_line = crate::provenance::command_line();
@@ -562,33 +679,66 @@ impl OutputSet {
                 .map_err(|e| SweepError::Internal(format!("manifest: {e}")))?;
             write_synced(&d.stage.join(MANIFEST_FILE), text.as_bytes(), &d.dir)?;
         }
+        // the folders in order, the one of the sealing file last
+        let seal_dir = self.targets.iter().find(|t| t.seal).map(|t| t.dir);
+        let mut order: Vec<usize> = (0..self.dirs.len()).collect();
+        order.sort_by_key(|&i| Some(i) == seal_dir);
         // every folder's staging is complete before anything moves (`self`, a parameter,
-        // is dropped after `registry`: its Drop takes the registry's mutex again)
-        for d in &mut self.dirs {
-            write_synced(&d.stage.join(COMMIT_MARKER), b"", &d.dir)?;
+        // is dropped after `registry`: its Drop takes the registry's mutex again); the
+        // marker names the sealing file, renamed last also by a replay
+        for (di, d) in self.dirs.iter_mut().enumerate() {
+            let seal = self
+                .targets
+                .iter()
+                .find(|t| t.seal && t.dir == di)
+                .map(|t| t.name.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            write_synced(&d.stage.join(COMMIT_MARKER), seal.as_bytes(), &d.dir)?;
             sync_dir(&d.stage)?;
             d.keep = true;
         }
-        for d in &mut self.dirs {
-            match move_into_place(&d.stage, &d.dir) {
-                Ok(_) => {
-                    // moved: the (empty) stage may go
-                    d.keep = false;
-                    for r in registry.iter_mut().filter(|r| r.stage == d.stage) {
-                        r.committed = true;
+        let mut journal = vec![];
+        let mut failed = None;
+        for &di in &order {
+            let d = &self.dirs[di];
+            if let Err(e) = move_into_place(&d.stage, &d.dir, Some(&mut journal)) {
+                failed = Some((di, e));
+                break;
+            }
+        }
+        if let Some((di, e)) = failed {
+            let stage = self.dirs[di].stage.clone();
+            return match roll_back(&journal) {
+                Ok(()) => {
+                    // as before the commit: the stages go (Drop), the previous files stay
+                    for d in &mut self.dirs {
+                        let _ = fs::remove_file(d.stage.join(COMMIT_MARKER));
+                        d.keep = false;
                     }
-                }
-                Err(e) => {
-                    // half moved: the marked stage stays for the next run to complete
-                    return Err(SweepError::Output {
-                        path: d.dir.clone(),
+                    Err(SweepError::Output {
+                        path: self.dirs[di].dir.clone(),
                         reason: format!(
-                            "{e}; the rest of this run's outputs are kept in '{}' and the next \
-                             run into the folder completes the commit",
-                            d.stage.display()
+                            "{e}; the files renamed before it were restored: nothing of this \
+                             run was written"
                         ),
-                    });
+                    })
                 }
+                Err(why) => Err(SweepError::Output {
+                    path: self.dirs[di].dir.clone(),
+                    reason: format!(
+                        "{e}, and undoing the renames before it failed ({why}); the rest of \
+                         this run's outputs are kept in '{}' and the next run into the folder \
+                         completes the commit",
+                        stage.display()
+                    ),
+                }),
+            };
+        }
+        for d in &mut self.dirs {
+            // moved: the (empty) stage and its backups may go
+            d.keep = false;
+            for r in registry.iter_mut().filter(|r| r.stage == d.stage) {
+                r.committed = true;
             }
         }
         drop(registry);
@@ -772,7 +922,11 @@ mod tests {
 
     #[test]
     fn a_commit_that_fails_half_way_is_kept_and_completed_by_the_next_run() {
+        // (issue 27, item 2: this test asserted that a folder appearing at a destination
+        // during the run left half the outputs renamed and a marked stage for the next
+        // run; the commit now finds it before the first rename and moves nothing)
         let d = temp("halfway");
+        fs::write(d.join("a.txt"), b"old a").unwrap();
         let mut plan = OutputPlan::new("test");
         let a = plan.file(&d.join("a.txt"), "--out").unwrap();
         let b = plan.file(&d.join("b.txt"), "--plot").unwrap();
@@ -783,25 +937,114 @@ mod tests {
         fs::create_dir(d.join("b.txt")).unwrap();
         fs::write(d.join("b.txt/x"), b"x").unwrap();
         let e = set.commit().unwrap_err().to_string();
-        assert!(e.contains("completes the commit"), "{e}");
-        let stages: Vec<String> = names(&d)
-            .into_iter()
-            .filter(|n| n.starts_with(STAGE_PREFIX))
-            .collect();
-        assert_eq!(stages.len(), 1, "the marked stage is kept");
-        // cleared, the next run completes it before anything else
-        fs::remove_dir_all(d.join("b.txt")).unwrap();
-        let mut plan = OutputPlan::new("test");
-        plan.file(&d.join("c.txt"), "--out").unwrap();
-        let next = plan.open().unwrap();
         assert!(
-            next.notes()[0].starts_with("completed the commit"),
-            "{:?}",
-            next.notes()
+            e.contains("b.txt") && e.contains("a folder is there now"),
+            "{e}"
         );
-        drop(next);
-        assert_eq!(names(&d), ["a.txt", "b.txt", MANIFEST_FILE]);
-        assert_eq!(fs::read(d.join("b.txt")).unwrap(), b"new b");
+        assert_eq!(names(&d), ["a.txt", "b.txt"], "no stage, no manifest");
+        assert_eq!(fs::read(d.join("a.txt")).unwrap(), b"old a");
+        fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[test]
+    fn fault_a_rename_that_fails_half_way_is_undone() {
+        // two folders, an old file in each; the third of five renames fails
+        let d = temp("rollback");
+        fs::create_dir(d.join("x")).unwrap();
+        fs::write(d.join("a.txt"), b"old a").unwrap();
+        fs::write(d.join("x/c.txt"), b"old c").unwrap();
+        let mut plan = OutputPlan::new("first");
+        let a0 = plan.file(&d.join("a.txt"), "--out").unwrap();
+        plan.file(&d.join("x/c.txt"), "--plot").unwrap();
+        let set = plan.open().unwrap();
+        set.write_file(a0, b"first a").unwrap();
+        set.write_file(1, b"first c").unwrap();
+        set.commit().unwrap();
+        let before_top = fs::read(d.join(MANIFEST_FILE)).unwrap();
+        let before_x = fs::read(d.join("x").join(MANIFEST_FILE)).unwrap();
+        for fail_at in 0..5 {
+            let mut plan = OutputPlan::new("second");
+            let a = plan.file(&d.join("a.txt"), "--out").unwrap();
+            let b = plan.file(&d.join("b.txt"), "--out").unwrap();
+            let c = plan.file(&d.join("x/c.txt"), "--plot").unwrap();
+            let set = plan.open().unwrap();
+            set.write_file(a, b"new a").unwrap();
+            set.write_file(b, b"new b").unwrap();
+            set.write_file(c, b"new c").unwrap();
+            RENAMES_BEFORE_FAILURE.with(|r| r.set(fail_at));
+            let e = set.commit().unwrap_err().to_string();
+            RENAMES_BEFORE_FAILURE.with(|r| r.set(usize::MAX));
+            assert!(e.contains("were restored"), "{fail_at}: {e}");
+            assert_eq!(names(&d), ["a.txt", MANIFEST_FILE, "x"], "{fail_at}");
+            assert_eq!(names(&d.join("x")), ["c.txt", MANIFEST_FILE], "{fail_at}");
+            assert_eq!(fs::read(d.join("a.txt")).unwrap(), b"first a");
+            assert_eq!(fs::read(d.join("x/c.txt")).unwrap(), b"first c");
+            assert_eq!(fs::read(d.join(MANIFEST_FILE)).unwrap(), before_top);
+            assert_eq!(fs::read(d.join("x").join(MANIFEST_FILE)).unwrap(), before_x);
+        }
+        fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[test]
+    fn invariant_the_seal_is_renamed_last_also_by_a_replay() {
+        let d = temp("seal");
+        let mut plan = OutputPlan::new("test").without_manifest();
+        let hs: Vec<usize> = ["a", "_seal", "b", "c"]
+            .iter()
+            .map(|n| plan.file(&d.join(n), "--out").unwrap())
+            .collect();
+        plan.seal(hs[1]);
+        let set = plan.open().unwrap();
+        for &h in &hs {
+            set.write_file(h, b"x").unwrap();
+        }
+        // the commit stops after 3 renames: the seal is not among them
+        RENAMES_BEFORE_FAILURE.with(|r| r.set(3));
+        let _ = set.commit().unwrap_err();
+        RENAMES_BEFORE_FAILURE.with(|r| r.set(usize::MAX));
+        assert_eq!(names(&d), Vec::<String>::new(), "undone");
+        // a replay of a marked stage naming its seal
+        let stage = d.join(format!("{STAGE_PREFIX}999997-0"));
+        fs::create_dir(&stage).unwrap();
+        for n in ["a", "_seal", "b", "c"] {
+            fs::write(stage.join(n), n).unwrap();
+        }
+        fs::write(stage.join(COMMIT_MARKER), b"_seal").unwrap();
+        RENAMES_BEFORE_FAILURE.with(|r| r.set(3));
+        assert!(move_into_place(&stage, &d, None).is_err());
+        RENAMES_BEFORE_FAILURE.with(|r| r.set(usize::MAX));
+        assert_eq!(
+            names(&d),
+            [stage.file_name().unwrap().to_str().unwrap(), "a", "b", "c"]
+        );
+        fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[test]
+    fn fault_an_output_that_is_an_input_is_refused_before_anything_is_made() {
+        let d = temp("input");
+        fs::write(d.join("stability.parquet"), b"name = 'x'").unwrap();
+        note_input(&d.join("stability.parquet"), "the spec file");
+        let mut plan = OutputPlan::new("test");
+        let e = plan
+            .file_in(&d.join("."), "stability.parquet", "--out")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.starts_with("--out: ") && e.contains("the spec file"),
+            "{e}"
+        );
+        // an output declared before the input is read (here through a hard link of
+        // it): refused when the plan is opened, before anything is made
+        fs::write(d.join("other.toml"), b"").unwrap();
+        fs::hard_link(d.join("other.toml"), d.join("alias.toml")).unwrap();
+        let mut plan = OutputPlan::new("test");
+        plan.file(&d.join("result.parquet"), "--out").unwrap();
+        plan.file(&d.join("other.toml"), "--plot").unwrap();
+        note_input(&d.join("alias.toml"), "the spec file");
+        let e = plan.open().unwrap_err().to_string();
+        assert!(e.starts_with("--plot: ") && e.contains("alias.toml"), "{e}");
+        assert_eq!(names(&d), ["alias.toml", "other.toml", "stability.parquet"]);
         fs::remove_dir_all(&d).unwrap();
     }
 

@@ -17,7 +17,7 @@ pub(super) fn recover(dir: &Path) -> Result<Vec<String>> {
         let is_dir = entry.file_type().is_ok_and(|t| t.is_dir());
         if s.starts_with(STAGE_PREFIX) && is_dir {
             if path.join(COMMIT_MARKER).exists() {
-                let n = move_into_place(&path, dir)?;
+                let n = move_into_place(&path, dir, None)?;
                 notes.push(format!(
                     "completed the commit of {n} file(s) in '{}' that a killed run had begun",
                     dir.display()
@@ -76,9 +76,48 @@ pub(super) fn legacy_temp_pid(name: &str) -> Option<u32> {
     None
 }
 
-/// Renames every file of the staging folder `stage` into `dir`, the manifest last;
-/// returns the number of files moved.
-pub(super) fn move_into_place(stage: &Path, dir: &Path) -> Result<usize> {
+/// One rename of a commit, for [`roll_back`]: the destination, where the file renamed
+/// there came from, and the hard link that keeps the file it replaced (`None`: there
+/// was none; `Some(Err)`: there was one but it could not be kept).
+pub(super) struct Moved {
+    to: PathBuf,
+    from: PathBuf,
+    previous: Option<std::result::Result<PathBuf, String>>,
+}
+
+/// Prefix, inside a staging folder, of the hard links that keep the files a commit
+/// replaces until it has finished.
+const PREVIOUS_PREFIX: &str = ".kirchhoff-previous-";
+
+#[cfg(test)]
+thread_local! {
+    /// Tests: the number of renames that succeed before one fails.
+    pub(super) static RENAMES_BEFORE_FAILURE: std::cell::Cell<usize> =
+        const { std::cell::Cell::new(usize::MAX) };
+}
+
+fn rename(from: &Path, to: &Path) -> std::io::Result<()> {
+    #[cfg(test)]
+    {
+        let left = RENAMES_BEFORE_FAILURE.with(|c| c.get());
+        if left == 0 {
+            return Err(std::io::Error::other("simulated failure"));
+        }
+        RENAMES_BEFORE_FAILURE.with(|c| c.set(left.saturating_sub(1)));
+    }
+    fs::rename(from, to)
+}
+
+/// Renames every file of the staging folder `stage` into `dir`: the file its commit
+/// marker names (the set's seal) after the others, the manifest last; returns the number
+/// of files moved. With a `journal`, each rename is recorded there, and a file it
+/// replaces is kept as a hard link in the stage first, so that [`roll_back`] can undo it.
+pub(super) fn move_into_place(
+    stage: &Path,
+    dir: &Path,
+    mut journal: Option<&mut Vec<Moved>>,
+) -> Result<usize> {
+    let seal = read_text(&stage.join(COMMIT_MARKER)).unwrap_or_default();
     let mut names: Vec<OsString> = fs::read_dir(stage)
         .map_err(|e| SweepError::io(format!("cannot list '{}'", stage.display()), e))?
         .flatten()
@@ -88,17 +127,65 @@ pub(super) fn move_into_place(stage: &Path, dir: &Path) -> Result<usize> {
             !s.starts_with(".kirchhoff")
         })
         .collect();
-    // the manifest last: it describes files that are then all in place
-    names.sort_by_key(|n| n == MANIFEST_FILE);
-    for n in &names {
+    // the seal, then the manifest last: each describes files that are then all in place
+    names.sort_by_key(|n| {
+        let sealed = !seal.is_empty() && n.as_os_str() == std::ffi::OsStr::new(&seal);
+        (n == MANIFEST_FILE, sealed)
+    });
+    for (k, n) in names.iter().enumerate() {
         let to = dir.join(n);
-        fs::rename(stage.join(n), &to).map_err(|e| SweepError::Output {
-            path: to.clone(),
-            reason: crate::error::os_message(&e),
-        })?;
+        let from = stage.join(n);
+        if let Some(j) = journal.as_deref_mut() {
+            let previous = fs::symlink_metadata(&to).ok().map(|_| {
+                let keep = stage.join(format!("{PREVIOUS_PREFIX}{k}"));
+                fs::hard_link(&to, &keep)
+                    .map(|()| keep)
+                    .map_err(|e| crate::error::os_message(&e))
+            });
+            rename(&from, &to).map_err(|e| SweepError::Output {
+                path: to.clone(),
+                reason: crate::error::os_message(&e),
+            })?;
+            j.push(Moved { to, from, previous });
+        } else {
+            rename(&from, &to).map_err(|e| SweepError::Output {
+                path: to.clone(),
+                reason: crate::error::os_message(&e),
+            })?;
+        }
     }
     sync_dir(dir)?;
     Ok(names.len())
+}
+
+/// Undoes the renames of `journal`, last first: the file each replaced (kept as a hard
+/// link) goes back into place, and a new file where there was none goes back into its
+/// stage. Returns what could not be undone.
+pub(super) fn roll_back(journal: &[Moved]) -> std::result::Result<(), String> {
+    let mut failures = vec![];
+    for m in journal.iter().rev() {
+        let undone = match &m.previous {
+            None => fs::rename(&m.to, &m.from).map_err(|e| crate::error::os_message(&e)),
+            Some(Ok(keep)) => fs::rename(keep, &m.to).map_err(|e| crate::error::os_message(&e)),
+            Some(Err(why)) => Err(format!("the file it replaced could not be kept ({why})")),
+        };
+        if let Err(why) = undone {
+            failures.push(format!("'{}': {why}", m.to.display()));
+        }
+    }
+    for m in journal {
+        if let Some(p) = m.from.parent() {
+            let _ = sync_dir(p);
+        }
+        if let Some(p) = m.to.parent() {
+            let _ = sync_dir(p);
+        }
+    }
+    if failures.is_empty() {
+        Ok(())
+    } else {
+        Err(failures.join("; "))
+    }
 }
 
 pub(super) fn sync_dir(dir: &Path) -> Result<()> {

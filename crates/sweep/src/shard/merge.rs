@@ -35,7 +35,7 @@ pub fn merge_table(
         .unwrap_or(0);
     let open = |i: usize| {
         let p = part(i);
-        let f = std::fs::File::open(&p)
+        let f = crate::output::open_for_reading(&p)
             .map_err(|e| SweepError::io(format!("cannot open '{}'", p.display()), e))?;
         Ok::<_, SweepError>(ParquetRecordBatchReaderBuilder::try_new(f)?)
     };
@@ -83,7 +83,7 @@ pub fn read_side_files(run: &Path, st: &RunStatus, name: &str) -> Result<Vec<Str
     (0..st.info.shards)
         .map(|i| {
             let p = manifest_dir(run, &st.info, i).join(name);
-            std::fs::read_to_string(&p)
+            crate::output::read_text(&p)
                 .map_err(|e| SweepError::io(format!("cannot read '{}'", p.display()), e))
         })
         .collect()

@@ -28,9 +28,13 @@
 //! A shard's manifest records the spec hash, the shard index and item range, the rows
 //! and SHA-256 of each of its files, timings, the host and the Slurm job and array ids
 //! when present. A shard is *done* only when its manifest verifies (same spec hash, every
-//! file's checksum and row count); the files of a shard are committed together by
-//! [`crate::output`] (staged, marked, then renamed folder by folder, the manifest's
-//! folder last), so a shard killed at any moment is either done or not there.
+//! file's checksum and row count, checked against the Parquet footers, and the rows it
+//! states for the shard, for every kind of run); the files of a shard are committed
+//! together by [`crate::output`] (staged, marked, then renamed folder by folder, the
+//! manifest's folder last and the manifest itself, the set's seal, after every other
+//! file), so a shard killed at any moment is either done or not there (parts without a
+//! manifest are a commit that the next task into the folder completes, or that a rerun
+//! replaces). A task that writes no shard removes the `run.json` it made ([`Claim`]).
 
 use crate::error::{Result, SweepError, usage};
 use crate::plan::{Plan, Point};
@@ -176,7 +180,7 @@ pub fn ranges(cuts: &[usize]) -> Vec<Range<usize>> {
 /// The SHA-256 of a file, in hex.
 pub fn sha256_file(path: &Path) -> std::io::Result<String> {
     use std::io::Read;
-    let mut f = std::fs::File::open(path)?;
+    let mut f = crate::output::open_for_reading(path)?;
     let mut h = Sha256::new();
     let mut buf = vec![0u8; 1 << 20];
     loop {
@@ -306,7 +310,7 @@ pub fn slurm_ids() -> std::collections::BTreeMap<String, String> {
 
 /// Reads `RUN/run.json`, if there is one.
 pub fn read_run(run: &Path) -> Result<Option<RunInfo>> {
-    match std::fs::read_to_string(run.join(RUN_FILE)) {
+    match crate::output::read_text(&run.join(RUN_FILE)) {
         Ok(t) => serde_json::from_str(&t).map(Some).map_err(|e| {
             usage(format!(
                 "'{}' is not a run description of kirchhoff ({e})",
@@ -321,11 +325,64 @@ pub fn read_run(run: &Path) -> Result<Option<RunInfo>> {
     }
 }
 
+/// What [`claim_run`] found or made in a run folder.
+#[derive(Clone, Debug)]
+pub struct Claim {
+    /// The run as recorded, whose cuts every shard uses.
+    pub info: RunInfo,
+    /// (device, inode) of the `run.json` this claim wrote (`None`: another was there).
+    wrote: Option<(u64, u64)>,
+    /// Whether this claim created the run folder.
+    made_dir: bool,
+}
+
+impl Claim {
+    /// Undoes what the claim made, for a task that then wrote no shard (a full disk, an
+    /// interruption, a failed computation): removes `run.json` if it is still the one
+    /// this claim wrote and no shard of any task has begun in the run folder (every
+    /// table folder absent or empty), then the run folder if the claim created it and it
+    /// is empty. A run folder is thus never left holding a description and nothing else
+    /// by the task that made it.
+    pub fn undo(&self, run: &Path) {
+        let Some(wrote) = self.wrote else { return };
+        let path = run.join(RUN_FILE);
+        let ours = std::fs::symlink_metadata(&path).is_ok_and(|m| dev_ino(&m) == wrote);
+        let begun = self
+            .info
+            .tables
+            .iter()
+            .any(|t| std::fs::read_dir(run.join(t)).is_ok_and(|mut d| d.next().is_some()));
+        if !ours || begun {
+            return;
+        }
+        let _ = std::fs::remove_file(&path);
+        for t in &self.info.tables {
+            let _ = std::fs::remove_dir(run.join(t));
+        }
+        if self.made_dir {
+            let _ = std::fs::remove_dir(run);
+        }
+    }
+}
+
+#[cfg(unix)]
+fn dev_ino(m: &std::fs::Metadata) -> (u64, u64) {
+    use std::os::unix::fs::MetadataExt;
+    (m.dev(), m.ino())
+}
+
+#[cfg(not(unix))]
+fn dev_ino(_m: &std::fs::Metadata) -> (u64, u64) {
+    (0, 0)
+}
+
 /// Makes sure `RUN/run.json` describes `info`: writes it if missing (atomically, without
 /// replacing one a concurrent shard wrote first), refuses a different spec or shard count.
 /// Returns the run as recorded, whose cuts every shard uses (the first writer's, even if
-/// this machine would cut differently).
-pub fn claim_run(run: &Path, info: &RunInfo) -> Result<RunInfo> {
+/// this machine would cut differently), and what was made ([`Claim::undo`] removes it
+/// again when no shard could be written).
+pub fn claim_run(run: &Path, info: &RunInfo) -> Result<Claim> {
+    let made_dir = !run.exists();
     std::fs::create_dir_all(run).map_err(|e| {
         usage(format!(
             "--out: cannot create folder '{}': {}",
@@ -333,8 +390,13 @@ pub fn claim_run(run: &Path, info: &RunInfo) -> Result<RunInfo> {
             crate::error::os_message(&e)
         ))
     })?;
+    let mut claim = Claim {
+        info: info.clone(),
+        wrote: None,
+        made_dir,
+    };
     let path = run.join(RUN_FILE);
-    if !path.exists() {
+    if std::fs::symlink_metadata(&path).is_err() {
         // unique across hosts and pid namespaces (shards of a job array start together)
         let nanos = std::time::SystemTime::now()
             .duration_since(std::time::UNIX_EPOCH)
@@ -348,46 +410,91 @@ pub fn claim_run(run: &Path, info: &RunInfo) -> Result<RunInfo> {
         ));
         let text = serde_json::to_string_pretty(info)
             .map_err(|e| SweepError::Internal(format!("run.json: {e}")))?;
-        std::fs::write(&tmp, text)
-            .map_err(|e| SweepError::io(format!("cannot write in '{}'", run.display()), e))?;
+        let written = std::fs::write(&tmp, text).and_then(|()| {
+            std::fs::File::open(&tmp)?.sync_all()?;
+            std::fs::symlink_metadata(&tmp).map(|m| dev_ino(&m))
+        });
+        let id = match written {
+            Ok(id) => id,
+            Err(e) => {
+                // (a full disk: neither the temporary file nor the folder stays)
+                let _ = std::fs::remove_file(&tmp);
+                claim.undo(run);
+                if made_dir {
+                    let _ = std::fs::remove_dir(run);
+                }
+                return Err(SweepError::Output {
+                    path,
+                    reason: crate::error::os_message(&e),
+                });
+            }
+        };
         // a hard link never replaces: if another shard was first, its file stays
         let linked = std::fs::hard_link(&tmp, &path);
         let _ = std::fs::remove_file(&tmp);
-        if let Err(e) = linked
-            && e.kind() != std::io::ErrorKind::AlreadyExists
-        {
-            return Err(SweepError::io(
-                format!("cannot write '{}'", path.display()),
-                e,
-            ));
+        match linked {
+            Ok(()) => claim.wrote = Some(id),
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {}
+            Err(e) => {
+                if made_dir {
+                    let _ = std::fs::remove_dir(run);
+                }
+                return Err(SweepError::io(
+                    format!("cannot write '{}'", path.display()),
+                    e,
+                ));
+            }
         }
     }
-    let have = read_run(run)?
-        .ok_or_else(|| SweepError::Internal(format!("'{}' vanished", path.display())))?;
+    let fail = |claim: &Claim, e: SweepError| {
+        claim.undo(run);
+        Err(e)
+    };
+    let have = match read_run(run) {
+        Ok(Some(h)) => h,
+        Ok(None) => {
+            return Err(SweepError::Internal(format!(
+                "'{}' vanished",
+                path.display()
+            )));
+        }
+        Err(e) => return fail(&claim, e),
+    };
     if have.spec_hash != info.spec_hash {
-        return Err(usage(format!(
-            "--out: '{}' holds a run of a different spec (hash {} there, {} here): use another folder",
-            run.display(),
-            &have.spec_hash[..12.min(have.spec_hash.len())],
-            &info.spec_hash[..12]
-        )));
+        return fail(
+            &claim,
+            usage(format!(
+                "--out: '{}' holds a run of a different spec (hash {} there, {} here): use \
+                 another folder",
+                run.display(),
+                &have.spec_hash[..12.min(have.spec_hash.len())],
+                &info.spec_hash[..12]
+            )),
+        );
     }
     if have.shards != info.shards {
-        return Err(usage(format!(
-            "--shards: '{}' is a run of {} shards, not {}",
-            run.display(),
-            have.shards,
-            info.shards
-        )));
+        return fail(
+            &claim,
+            usage(format!(
+                "--shards: '{}' is a run of {} shards, not {}",
+                run.display(),
+                have.shards,
+                info.shards
+            )),
+        );
     }
     if !have.cuts_are_valid() {
-        return Err(usage(format!(
-            "--out: '{}' has shard cuts that do not cover its {} points",
-            path.display(),
-            have.points
-        )));
+        return fail(
+            &claim,
+            usage(format!(
+                "--out: '{}' has shard cuts that do not cover its {} points",
+                path.display(),
+                have.points
+            )),
+        );
     }
-    Ok(have)
+    claim.info = have;
+    Ok(claim)
 }
 
 /// Key-value metadata keys of a shard's table that a merged table does not carry (they

@@ -86,18 +86,18 @@ pub enum ShardState {
 /// (Parquet) row count as recorded.
 pub fn verify_shard(run: &Path, i: usize, info: &RunInfo) -> ShardState {
     let dir = manifest_dir(run, info, i);
-    let text = match std::fs::read_to_string(dir.join(SHARD_MANIFEST)) {
+    // the manifest is the shard's seal, renamed after all its other files: without it,
+    // parts in place are what a commit killed half-way (or a failed one) left, and the
+    // shard is simply not there yet (its rerun replaces them, or the next task into the
+    // folder completes the commit)
+    let text = match crate::output::read_text(&dir.join(SHARD_MANIFEST)) {
         Ok(t) => t,
-        Err(_) => {
-            let any = info
-                .tables
-                .iter()
-                .any(|t| shard_dir(run, t, i).join(PART_FILE).exists());
-            return if any {
-                ShardState::Inconsistent("a table without its manifest".into())
-            } else {
-                ShardState::Missing
-            };
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return ShardState::Missing,
+        Err(e) => {
+            return ShardState::Inconsistent(format!(
+                "its manifest cannot be read ({})",
+                crate::error::os_message(&e)
+            ));
         }
     };
     let m: ShardManifest = match serde_json::from_str(&text) {
@@ -157,6 +157,20 @@ pub fn verify_shard(run: &Path, i: usize, info: &RunInfo) -> ShardState {
             }
         }
     }
+    // the rows the manifest states for the shard are its first table's, whose count was
+    // just checked against the Parquet footer (for every kind of run)
+    let first = m
+        .files
+        .get(&part_key(&info.tables[0], i))
+        .and_then(|f| f.rows);
+    if first != Some(m.rows) {
+        return ShardState::Inconsistent(format!(
+            "the manifest says {} rows, its part of '{}' has {}",
+            m.rows,
+            info.tables[0],
+            first.map_or("no row count".to_string(), |n| n.to_string())
+        ));
+    }
     if info.command == "sweep" && m.rows != m.end - m.start {
         return ShardState::Inconsistent(format!(
             "{} rows for the {} points {}..{}",
@@ -173,7 +187,7 @@ pub fn verify_shard(run: &Path, i: usize, info: &RunInfo) -> ShardState {
 #[cfg(feature = "parquet")]
 pub fn parquet_rows(path: &Path) -> Result<usize> {
     use parquet::file::reader::{FileReader, SerializedFileReader};
-    let f = std::fs::File::open(path)
+    let f = crate::output::open_for_reading(path)
         .map_err(|e| SweepError::io(format!("cannot open '{}'", path.display()), e))?;
     let r = SerializedFileReader::new(f)?;
     Ok(r.metadata().file_metadata().num_rows() as usize)
@@ -183,7 +197,7 @@ pub fn parquet_rows(path: &Path) -> Result<usize> {
 #[cfg(feature = "parquet")]
 pub fn parquet_metadata(path: &Path) -> Result<Vec<(String, String)>> {
     use parquet::file::reader::{FileReader, SerializedFileReader};
-    let f = std::fs::File::open(path)
+    let f = crate::output::open_for_reading(path)
         .map_err(|e| SweepError::io(format!("cannot open '{}'", path.display()), e))?;
     let r = SerializedFileReader::new(f)?;
     Ok(r.metadata()
