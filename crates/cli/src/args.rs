@@ -63,7 +63,30 @@ impl BodyArgs {
             rho_s: self.rho_s,
             rho_f: self.rho_f,
         })
-        .map_err(|e| usage(e.to_string()))
+        .map_err(|e| usage(self.body_error(&e)))
+    }
+
+    /// A refused body as one line naming its flags: a parameter out of range names its
+    /// flag; a body whose tensors cannot be formed (an aspect ratio beyond what `f64`
+    /// holds) names the semiaxes with their values.
+    fn body_error(&self, e: &kirchhoff_dynamics::DynamicsError) -> String {
+        use kirchhoff_dynamics::DynamicsError;
+        match e {
+            DynamicsError::InvalidParameter { name, .. }
+                if ["a", "b", "c", "rho_s", "rho_f"].contains(name) =>
+            {
+                format!("--{}: {e}", name.replace('_', "-"))
+            }
+            e => format!(
+                "--a, --b, --c: the ellipsoid a = {}, b = {}, c = {} (rho_s = {}, rho_f = {}) \
+                 makes no body: {e}",
+                Num(self.a),
+                Num(self.b),
+                Num(self.c),
+                Num(self.rho_s),
+                Num(self.rho_f)
+            ),
+        }
     }
 }
 
@@ -115,6 +138,36 @@ pub fn commit_outputs(set: OutputSet) -> Result<()> {
 #[derive(clap::Args, Clone, Copy, Debug)]
 pub struct ThreadsArg {
     /// Worker threads (0 = all cores).
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, allow_hyphen_values = true, value_parser = count::<usize>)]
     pub threads: usize,
+}
+
+/// The integer types of count arguments, with their largest value (for the message).
+pub trait CountType: TryFrom<u64> + Clone + Send + Sync + 'static {
+    /// The largest value.
+    const MAX: u64;
+}
+
+impl CountType for usize {
+    const MAX: u64 = usize::MAX as u64;
+}
+
+impl CountType for u32 {
+    const MAX: u64 = u32::MAX as u64;
+}
+
+/// Parses a count argument (a non-negative integer) for clap: the message says what the
+/// argument takes (clap puts the argument's name before it), where clap's own parser
+/// says "invalid digit found in string", and a negative value is not mistaken for an
+/// unknown flag (the count arguments take hyphen values to reach this check).
+pub fn count<T: CountType>(s: &str) -> Result<T, String> {
+    let too_large = || format!("too large: takes a non-negative integer ≤ {}", T::MAX);
+    if s.is_empty() || !s.bytes().all(|b| b.is_ascii_digit()) {
+        return Err("takes a non-negative integer (0, 1, 2, …)".to_string());
+    }
+    let v: u64 = s.parse().map_err(|_| too_large())?;
+    if v > T::MAX {
+        return Err(too_large());
+    }
+    T::try_from(v).map_err(|_| too_large())
 }

@@ -93,13 +93,60 @@ impl<'de> Deserialize<'de> for Dim {
 }
 
 /// `modes = "all"` or a list of names.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
-#[serde(untagged)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum Modes {
     /// `"all"`.
     All(String),
     /// Names such as `T_a`, `F_bc`.
     List(Vec<String>),
+}
+
+/// What `modes` allows, as its errors say it.
+const MODES_ALLOWED: &str = "\"all\" or a list of mode names such as [\"T_a\", \"F_bc\"]";
+
+impl<'de> Deserialize<'de> for Modes {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = Modes;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str(MODES_ALLOWED)
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<Modes, E> {
+                Ok(Modes::All(v.to_string()))
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> Result<Modes, A::Error> {
+                let mut names = vec![];
+                while let Some(n) = seq.next_element::<ModeName>()? {
+                    names.push(n.0);
+                }
+                Ok(Modes::List(names))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// One name of a `modes` list (its error says what a list holds).
+struct ModeName(String);
+
+impl<'de> Deserialize<'de> for ModeName {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl serde::de::Visitor<'_> for V {
+            type Value = ModeName;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a mode name such as \"T_a\" or \"F_bc\"")
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<ModeName, E> {
+                Ok(ModeName(v.to_string()))
+            }
+        }
+        d.deserialize_str(V)
+    }
 }
 
 impl Default for Modes {
@@ -269,11 +316,32 @@ impl From<KeyError> for SweepError {
     }
 }
 
-/// The text of the spec file at `path`; a file that cannot be read (missing, a folder,
-/// not UTF-8) is a bad value of the argument `spec`.
+/// The text of the spec file at `path`; a file that cannot be read (missing, a folder)
+/// is a bad value of the argument `spec`; a file that is not UTF-8 is a spec error at the
+/// line and column of its first invalid byte.
 pub fn read_spec(path: &Path) -> Result<String, SweepError> {
-    std::fs::read_to_string(path).map_err(|e| {
+    let bytes = std::fs::read(path).map_err(|e| {
         crate::error::argument("spec", format!("cannot read '{}': {e}", path.display()))
+    })?;
+    spec_text(path, bytes)
+}
+
+/// Spec bytes as text; an error at the first byte that is not UTF-8.
+pub fn spec_text(path: &Path, bytes: Vec<u8>) -> Result<String, SweepError> {
+    String::from_utf8(bytes).map_err(|e| {
+        let at = e.utf8_error().valid_up_to();
+        let bytes = e.as_bytes();
+        // the valid prefix is text: its lines and columns locate the bad byte
+        let prefix = std::str::from_utf8(&bytes[..at]).unwrap_or_default();
+        SweepError::spec(
+            path,
+            line_col(prefix, at),
+            key_at(prefix, at),
+            format!(
+                "byte 0x{:02x} is not UTF-8: a spec is UTF-8 text (TOML)",
+                bytes[at]
+            ),
+        )
     })
 }
 
@@ -413,7 +481,7 @@ pub fn parse_toml<T: serde::de::DeserializeOwned>(
     text: &str,
 ) -> Result<T, SweepError> {
     toml::from_str::<T>(text).map_err(|e| {
-        let msg = e.message().replace('\n', " ");
+        let msg = plain_message(&e.message().replace('\n', " "));
         let ((line, column), key) = match e.span() {
             Some(s) => (
                 line_col(text, s.start),
@@ -423,6 +491,71 @@ pub fn parse_toml<T: serde::de::DeserializeOwned>(
         };
         SweepError::spec(path, (line, column), key, msg.trim())
     })
+}
+
+/// The tables of the specs, as their errors name them instead of serde's `struct X`.
+const TABLES: &[(&str, &str)] = &[
+    ("Spec", "a spec (TOML tables and keys)"),
+    (
+        "BodySpec",
+        "a table [body] (a, b, c, rho_s, rho_f, or m and i)",
+    ),
+    (
+        "RatioSpec",
+        "a table [ratio] (linspace, logspace, values or existence; end_points, end_min)",
+    ),
+    (
+        "TolSpec",
+        "a table [tolerances] (rtol, boundary_rtol, boundary_r_tol)",
+    ),
+    ("OutputSpec", "a table [output] (dir)"),
+    ("ZonesSpec", "a table [zones] (min_width or min_width_rel)"),
+    ("GridSpec", "a table with linspace, logspace or values"),
+    (
+        "AtlasSpec",
+        "a table [atlas] (b_over_a, c_over_b, density_ratio, tensors, families)",
+    ),
+    (
+        "TensorSpec",
+        "a table [atlas.tensors] (m_a, m_b, m_c, i_a, i_b, i_c)",
+    ),
+    (
+        "FamilySpec",
+        "a table [atlas.families.NAME] (param, linspace, logspace or values, curves, \
+         discovery_p)",
+    ),
+    ("EnsembleSpec", "an ensemble spec (TOML tables and keys)"),
+    (
+        "MemberSpec",
+        "a table [[member]] (label, p, l, p_dir, l_dir, targets, vary, grid)",
+    ),
+    (
+        "TargetSpec",
+        "a table of targets (p_dot_p, energy, l_dot_p)",
+    ),
+];
+
+/// A serde message without serde's internals: `struct FamilySpec` becomes what the
+/// table is and holds (see [`TABLES`]), an unknown struct name `a table`.
+pub fn plain_message(msg: &str) -> String {
+    let mut out = String::with_capacity(msg.len());
+    let mut rest = msg;
+    while let Some(k) = rest.find("struct ") {
+        out.push_str(&rest[..k]);
+        let after = &rest[k + "struct ".len()..];
+        let end = after
+            .find(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
+            .unwrap_or(after.len());
+        let name = &after[..end];
+        match TABLES.iter().find(|(n, _)| *n == name) {
+            Some((_, shown)) => out.push_str(shown),
+            None if !name.is_empty() => out.push_str("a table"),
+            None => out.push_str("struct "),
+        }
+        rest = &after[end..];
+    }
+    out.push_str(rest);
+    out
 }
 
 /// The first `[body]` key given as a grid (for error messages), `a` if none.

@@ -29,16 +29,16 @@ pub struct Args {
     /// Worker threads.
     #[command(flatten)]
     pub threads: crate::args::ThreadsArg,
-    /// Skip the figures.
-    #[arg(long)]
+    /// Skip the figures (not with --shards: `kirchhoff merge` writes the figures).
+    #[arg(long, conflicts_with = "shards")]
     pub no_plot: bool,
     /// Split the atlas into this many shards (a sharded run: the output folder becomes
     /// the run folder; see `kirchhoff status` and `kirchhoff merge`, which writes the
     /// figures and the report).
-    #[arg(long, requires = "shard")]
+    #[arg(long, requires = "shard", allow_hyphen_values = true, value_parser = crate::args::count::<usize>)]
     pub shards: Option<usize>,
     /// The shard(s) to compute: an index (0-based), a range A-B or a list like 0,3-5.
-    #[arg(long, requires = "shards")]
+    #[arg(long, requires = "shards", allow_hyphen_values = true)]
     pub shard: Option<String>,
 }
 

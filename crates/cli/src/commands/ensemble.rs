@@ -31,15 +31,16 @@ pub struct Args {
     /// Worker threads.
     #[command(flatten)]
     pub threads: crate::args::ThreadsArg,
-    /// Figure format of the overlay plot: png, svg, or none.
-    #[arg(long = "plot-format", default_value = "png")]
+    /// Figure format of the overlay plot: png, svg, or none (not with --shards:
+    /// `kirchhoff merge` draws the overlay).
+    #[arg(long = "plot-format", default_value = "png", conflicts_with = "shards")]
     pub plot_format: String,
     /// Split the members into this many shards (a sharded run: `--out` becomes the run
     /// folder; see `kirchhoff status` and `kirchhoff merge`, which draws the overlay).
-    #[arg(long, requires = "shard")]
+    #[arg(long, requires = "shard", allow_hyphen_values = true, value_parser = crate::args::count::<usize>)]
     pub shards: Option<usize>,
     /// The shard(s) to compute: an index (0-based), a range A-B or a list like 0,3-5.
-    #[arg(long, requires = "shards")]
+    #[arg(long, requires = "shards", allow_hyphen_values = true)]
     pub shard: Option<String>,
 }
 

@@ -36,8 +36,8 @@ pub fn solve(body: &Body, problem: &IcProblem) -> Result<Vec<IcSolution>> {
             IcError::NoSolution { target, .. } | IcError::Inconsistent { target, .. } => {
                 target_flag(*target)
             }
-            IcError::SignExcluded { .. } => "--p/--l",
-            _ => "ic",
+            IcError::SignExcluded { .. } | IcError::Unsupported(_) => "--p, --l",
+            _ => "--p, --l, --pp, --energy, --lp",
         };
         usage(format!("{flag}: {e}"))
     })

@@ -28,7 +28,7 @@ pub struct Args {
     #[arg(long, default_value_t = 1e-10, allow_hyphen_values = true)]
     pub rtol: f64,
     /// Number of equally spaced output samples including t = 0 and t_end (≥ 2).
-    #[arg(long, default_value_t = 1001, allow_hyphen_values = true)]
+    #[arg(long, default_value_t = 1001, allow_hyphen_values = true, value_parser = crate::args::count::<usize>)]
     pub samples: usize,
     /// Output Parquet file.
     #[arg(long)]

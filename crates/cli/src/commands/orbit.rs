@@ -58,7 +58,7 @@ pub struct FindArgs {
     #[arg(long, allow_hyphen_values = true)]
     pub period: Option<f64>,
     /// Returns to the section per period (≥ 1).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_hyphen_values = true, value_parser = crate::args::count::<u32>)]
     pub returns: u32,
     /// Target P·P (default: that of the guess).
     #[arg(long = "pp", allow_hyphen_values = true)]
@@ -73,7 +73,7 @@ pub struct FindArgs {
     #[arg(long, default_value_t = 1e-12, allow_hyphen_values = true)]
     pub rtol: f64,
     /// Newton iterations at most (≥ 1).
-    #[arg(long = "max-iterations", default_value_t = 30)]
+    #[arg(long = "max-iterations", default_value_t = 30, allow_hyphen_values = true, value_parser = crate::args::count::<u32>)]
     pub max_iterations: u32,
     /// A one-row Parquet table of the orbit.
     #[arg(long)]
@@ -134,15 +134,21 @@ pub fn finite(arg: &str, v: Option<f64>, positive: bool) -> Result<Option<f64>> 
     }
 }
 
-/// The orbit error as one line naming the argument it is about (all are usage errors:
-/// a guess that does not converge, a section that is not crossed, options out of range).
+/// The orbit error as one line naming the argument it is about. Bad input is a usage
+/// error (exit code 2): options out of range, a section the guess does not cross or
+/// crosses tangentially, a degenerate guess (a rest point). A numerical failure is not
+/// bad input (exit code 1): Newton that does not converge, a monodromy that overflows,
+/// an integration that fails; the line says where the search started.
 pub fn explain(e: OrbitError, guess_arg: &str) -> anyhow::Error {
     match e {
-        OrbitError::InvalidInput { name, reason } => usage(format!("--{name}: {reason}")),
+        OrbitError::InvalidInput { name, reason } => {
+            usage(format!("--{}: {reason}", name.replace('_', "-")))
+        }
         e @ (OrbitError::NoReturn { .. } | OrbitError::NotTransversal(_)) => {
             usage(format!("--section: {e}"))
         }
-        e => usage(format!("{guess_arg}: no periodic orbit found: {e}")),
+        e @ OrbitError::Degenerate(_) => usage(format!("{guess_arg}: {e}")),
+        e => anyhow::anyhow!("no periodic orbit found (starting from {guess_arg}): {e}"),
     }
 }
 
@@ -152,7 +158,7 @@ pub fn opts_error(e: OrbitError) -> anyhow::Error {
         OrbitError::InvalidInput { name, reason } => {
             usage(format!("--{}: {reason}", name.replace('_', "-")))
         }
-        e => usage(e.to_string()),
+        e => anyhow::Error::new(e),
     }
 }
 

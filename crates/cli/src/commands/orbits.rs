@@ -5,6 +5,7 @@
 //! (`orbit-zone2.svg`, `orbit-zone7.svg`, [`crate::orbit_views`]) and
 //! `orbits-report.html` (`kirchhoff_floquet::orbit::{continue_family, orbit_diagram}`).
 
+use crate::args::positive;
 use crate::commands::orbit::{explain, finite, guess_state, opts_error, section_of};
 use crate::html::Svg;
 use crate::orbit_views::VIEWS;
@@ -18,6 +19,7 @@ use kirchhoff_floquet::orbit::{
     OrbitFamily, OrbitGuess, OrbitOptions, StopReason, continue_family, find_orbit_multiple,
     orbit_diagram,
 };
+use kirchhoff_sweep::error::Num;
 use kirchhoff_sweep::output::OutputPlan;
 use kirchhoff_sweep::paper;
 use kirchhoff_sweep::plan::Plan;
@@ -30,11 +32,14 @@ use kirchhoff_sweep::zones::{check_zone_plan, zone_map};
 use serde_json::json;
 use std::path::PathBuf;
 
+/// The default initial arclength step of `orbit continue`.
+const DS: f64 = 0.02;
+
 /// Arguments of `kirchhoff orbit continue`.
 #[derive(clap::Args, Debug)]
 pub struct ContinueArgs {
     /// Start on this planar mode (T_a … F_ac), at --r (default: 2% into its range).
-    #[arg(long = "from-mode", conflicts_with_all = ["p", "l", "preset"])]
+    #[arg(long = "from-mode", conflicts_with_all = ["p", "l", "preset", "section", "direction"])]
     pub from_mode: Option<String>,
     /// With --from-mode: switch to the family that branches off the mode at its stability
     /// boundary (branch point or period doubling) nearest this r (within 0.01).
@@ -45,7 +50,7 @@ pub struct ContinueArgs {
     )]
     pub at_boundary: Option<f64>,
     /// With --from-mode (and no --at-boundary): the starting r.
-    #[arg(long, allow_hyphen_values = true)]
+    #[arg(long, allow_hyphen_values = true, conflicts_with = "at_boundary")]
     pub r: Option<f64>,
     /// Guessed linear momentum Pa,Pb,Pc of an orbit to start from (with --l, --section).
     #[arg(long, allow_hyphen_values = true, conflicts_with = "preset")]
@@ -63,20 +68,20 @@ pub struct ContinueArgs {
     #[arg(long, default_value = "rising")]
     pub direction: String,
     /// Continue towards larger r (up), smaller (down) or both (default: both from an
-    /// orbit, up from a mode).
-    #[arg(long)]
+    /// orbit, up from a mode; a family switched at a boundary is continued away from it).
+    #[arg(long, conflicts_with = "at_boundary")]
     pub towards: Option<String>,
     /// Shooting segments per period (1 ≤ segments ≤ 200).
-    #[arg(long, default_value_t = 8)]
+    #[arg(long, default_value_t = 8, allow_hyphen_values = true, value_parser = crate::args::count::<usize>)]
     pub segments: usize,
     /// Initial arclength step.
-    #[arg(long, default_value_t = 0.02, allow_hyphen_values = true)]
+    #[arg(long, default_value_t = DS, allow_hyphen_values = true)]
     pub ds: f64,
     /// Largest arclength step.
     #[arg(long = "ds-max", default_value_t = 0.1, allow_hyphen_values = true)]
     pub ds_max: f64,
     /// Points per direction at most (≥ 2).
-    #[arg(long = "max-points", default_value_t = 300)]
+    #[arg(long = "max-points", default_value_t = 300, allow_hyphen_values = true, value_parser = crate::args::count::<usize>)]
     pub max_points: usize,
     /// Stop below this r.
     #[arg(long = "r-min", default_value_t = 0.0, allow_hyphen_values = true)]
@@ -98,7 +103,64 @@ pub struct ContinueArgs {
     pub body: crate::args::BodyArgs,
 }
 
+/// Checks the continuation's flags one by one, so that each refusal names the flag at
+/// fault (the options' own check names a pair: `ds_max` for a `--ds` above it, `r_range`
+/// for either end).
+fn check_continue_flags(a: &ContinueArgs) -> Result<()> {
+    positive("--ds", a.ds)?;
+    positive("--ds-max", a.ds_max)?;
+    if a.ds > a.ds_max {
+        // blame the one the user changed (a --ds-max below the default --ds, or a --ds
+        // above --ds-max)
+        return Err(usage(if a.ds == DS {
+            format!(
+                "--ds-max: {} is smaller than --ds = {} (allowed ds ≤ ds-max)",
+                Num(a.ds_max),
+                Num(a.ds)
+            )
+        } else {
+            format!(
+                "--ds: {} is larger than --ds-max = {} (allowed 0 < ds ≤ ds-max)",
+                Num(a.ds),
+                Num(a.ds_max)
+            )
+        }));
+    }
+    if !(a.r_min.is_finite() && a.r_min >= 0.0) {
+        return Err(usage(format!(
+            "--r-min: must be a finite number ≥ 0, got {}",
+            Num(a.r_min)
+        )));
+    }
+    if !(a.r_max.is_finite() && a.r_max > a.r_min) {
+        return Err(usage(format!(
+            "--r-max: must be a finite number above --r-min = {}, got {}",
+            Num(a.r_min),
+            Num(a.r_max)
+        )));
+    }
+    if a.max_points < 2 {
+        return Err(usage(format!(
+            "--max-points: {} (allowed ≥ 2)",
+            a.max_points
+        )));
+    }
+    check_segments(a.segments)
+}
+
+/// Checks `--segments` (shooting segments per period).
+fn check_segments(segments: usize) -> Result<()> {
+    if (1..=200).contains(&segments) {
+        Ok(())
+    } else {
+        Err(usage(format!(
+            "--segments: {segments} (allowed 1 ≤ segments ≤ 200)"
+        )))
+    }
+}
+
 fn cont_opts(a: &ContinueArgs) -> Result<ContinuationOptions> {
+    check_continue_flags(a)?;
     let o = ContinuationOptions {
         orbit: OrbitOptions {
             rtol: a.rtol,
@@ -118,6 +180,12 @@ fn cont_opts(a: &ContinueArgs) -> Result<ContinuationOptions> {
 
 /// Runs `kirchhoff orbit continue`.
 pub fn continue_cmd(a: ContinueArgs) -> Result<()> {
+    if a.r.is_some() && a.from_mode.is_none() {
+        return Err(usage(
+            "--r: the starting r of a planar mode: give --from-mode (an orbit from a guess \
+             starts at its own r)",
+        ));
+    }
     let body = a.body.body()?;
     let opts = cont_opts(&a)?;
     let towards: Vec<f64> = match (a.towards.as_deref(), a.from_mode.is_some()) {
@@ -503,10 +571,10 @@ pub struct OrbitsArgs {
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Shooting segments per period of the planar families.
-    #[arg(long, default_value_t = 4)]
+    #[arg(long, default_value_t = 4, allow_hyphen_values = true, value_parser = crate::args::count::<usize>)]
     pub segments: usize,
     /// Points per family at most (≥ 2).
-    #[arg(long = "max-points", default_value_t = 400)]
+    #[arg(long = "max-points", default_value_t = 400, allow_hyphen_values = true, value_parser = crate::args::count::<usize>)]
     pub max_points: usize,
     /// The fraction of each existence range left out at each end, 0 < edge < 0.5.
     #[arg(long, default_value_t = 0.02, allow_hyphen_values = true)]
@@ -522,6 +590,7 @@ pub fn orbits_cmd(a: OrbitsArgs) -> Result<()> {
         Some(p) => SpecFile::read(p)?,
         None => paper::zones_spec(),
     };
+    crate::commands::sweep::refuse_atlas(&spec, "orbits")?;
     let plan = Plan::from_spec(&spec, a.out.clone())?;
     if plan.bodies.len() != 1 {
         return Err(usage(format!(
@@ -545,10 +614,11 @@ pub fn orbits_cmd(a: OrbitsArgs) -> Result<()> {
         edge: a.edge,
         ..DiagramOptions::default()
     };
-    if !(1..=200).contains(&a.segments) {
+    check_segments(a.segments)?;
+    if !(a.edge > 0.0 && a.edge < 0.5) {
         return Err(usage(format!(
-            "--segments: {} (allowed 1 ≤ segments ≤ 200)",
-            a.segments
+            "--edge: {} (allowed 0 < edge < 0.5)",
+            Num(a.edge)
         )));
     }
     opts.continuation.validate().map_err(opts_error)?;

@@ -90,8 +90,8 @@ pub struct Args {
     /// Scatter plot (.svg or .png).
     #[arg(long)]
     pub plot: Option<PathBuf>,
-    /// The two plotted coordinates X,Y (default: the other two components of the
-    /// plane's vector).
+    /// The two plotted coordinates X,Y of --plot (default: the other two components of
+    /// the plane's vector).
     #[arg(long)]
     pub axes: Option<String>,
     /// The ellipsoid (defaults: the paper's body).
@@ -101,6 +101,11 @@ pub struct Args {
 
 /// Runs `kirchhoff poincare`.
 pub fn run(args: Args) -> Result<()> {
+    if args.axes.is_some() && args.plot.is_none() {
+        return Err(usage(
+            "--axes: chooses the coordinates of the --plot figure: give --plot FILE.svg or .png",
+        ));
+    }
     let body = args.body.body()?;
     let (x0, preset) = args.ic.resolve()?;
     crate::commands::integrate::check_state(&body, &x0)?;

@@ -28,13 +28,13 @@ pub struct Args {
     #[arg(long)]
     pub out: Option<std::path::PathBuf>,
     /// Figure of max Re λ against L/P, like the paper's Fig. PmodeB (.svg or .png).
-    #[arg(long, requires = "range")]
+    #[arg(long)]
     pub plot: Option<std::path::PathBuf>,
     /// Linear momentum P (> 0); eigenvalues scale with it.
     #[arg(long, default_value_t = 1.0, allow_hyphen_values = true)]
     pub p: f64,
-    /// Print one JSON object.
-    #[arg(long)]
+    /// Print one JSON object (of one ratio; a --range writes a table).
+    #[arg(long, conflicts_with = "range")]
     pub json: bool,
     /// The ellipsoid (defaults: the paper's body).
     #[command(flatten)]
@@ -43,6 +43,21 @@ pub struct Args {
 
 /// Runs `kirchhoff pure`.
 pub fn run(args: Args) -> Result<()> {
+    // the table and the figure are those of a --range sweep: without one they would be
+    // accepted and never written
+    if args.range.is_none() {
+        for (flag, given) in [
+            ("--out", args.out.is_some()),
+            ("--plot", args.plot.is_some()),
+        ] {
+            if given {
+                return Err(usage(format!(
+                    "{flag}: writes the table or figure of a --range sweep: give --range \
+                     START,STOP,N (one --ratio prints its result)"
+                )));
+            }
+        }
+    }
     let body = args.body.body()?;
     if let Some(range) = &args.range {
         return run_range(&args, &body, range);
@@ -61,7 +76,7 @@ pub fn run(args: Args) -> Result<()> {
         )));
     }
     let p = positive("--p", args.p)?;
-    let r = analyse(&body, axis, ratio, p).map_err(|e| usage(e.to_string()))?;
+    let r = analyse(&body, axis, ratio, p).map_err(|e| usage(format!("--ratio, --p: {e}")))?;
     let crit = if axis == 0 {
         kirchhoff_dynamics::pure::paper_critical_ratio_sq(&body).map(f64::sqrt)
     } else {
@@ -136,16 +151,21 @@ fn run_range(args: &Args, body: &kirchhoff_dynamics::Body, range: &str) -> Resul
     )
     .map_err(|e| usage(format!("--range: {e}")))?;
     let p = positive("--p", args.p)?;
-    let out = args.out.clone().expect("clap: --range requires --out");
+    let out = args
+        .out
+        .clone()
+        .ok_or_else(|| usage("--out: missing (--range writes a table: give --out FILE.parquet)"))?;
     let outputs = crate::args::check_outputs("pure", &out, args.plot.as_deref())?;
-    let set = crate::args::open_outputs(outputs.plan)?;
     let mut rows = vec![];
     for &axis in &axes {
         for k in 0..n {
             let ratio = a + (b - a) * k as f64 / (n - 1) as f64;
-            rows.push(analyse(body, axis, ratio, p).map_err(|e| usage(e.to_string()))?);
+            rows.push(
+                analyse(body, axis, ratio, p).map_err(|e| usage(format!("--range, --p: {e}")))?,
+            );
         }
     }
+    let set = crate::args::open_outputs(outputs.plan)?;
     let t = kirchhoff_sweep::schema::pure_table(&rows);
     let mut meta = kirchhoff_sweep::provenance::base_metadata();
     meta.push(set.metadata());

@@ -17,7 +17,7 @@ use anyhow::Result;
 use kirchhoff_sweep::atlas::AtlasPlan;
 use kirchhoff_sweep::output::OutputPlan;
 use kirchhoff_sweep::plan::Plan;
-use kirchhoff_sweep::shard::{check_shard_count, read_run, spec_hash};
+use kirchhoff_sweep::shard::{read_run, spec_hash};
 use kirchhoff_sweep::spec::SpecFile;
 use std::path::{Path, PathBuf};
 
@@ -39,20 +39,20 @@ pub struct Args {
     pub spec: PathBuf,
     /// Number of shards, one task of the job array each (1 ..= 1001, Slurm's default
     /// MaxArraySize).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true, value_parser = crate::args::count::<usize>)]
     pub shards: usize,
     /// At most this many tasks running at once (`--array=0-(K-1)%N`; default: no limit).
-    #[arg(long = "array-parallelism")]
+    #[arg(long = "array-parallelism", allow_hyphen_values = true, value_parser = crate::args::count::<usize>)]
     pub array_parallelism: Option<usize>,
     /// Time limit of each task: [D-]HH:MM:SS, MM, MM:SS, D-HH or D-HH:MM, at least
     /// 00:05:00 (default: the partition's).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     pub time: Option<String>,
     /// The partition (default: the cluster's default partition).
     #[arg(long)]
     pub partition: Option<String>,
     /// Cores of each task, used by the shard's threads (`--threads $SLURM_CPUS_PER_TASK`).
-    #[arg(long = "cpus-per-task", default_value_t = 1)]
+    #[arg(long = "cpus-per-task", default_value_t = 1, allow_hyphen_values = true, value_parser = crate::args::count::<usize>)]
     pub cpus_per_task: usize,
     /// The run folder (default: the spec's output.dir).
     #[arg(long)]
@@ -401,10 +401,20 @@ fn target(args: &Args) -> Result<Target> {
     }
 }
 
+/// Where the scripts' place came from, for errors about it: `--script`, or the run folder
+/// they go under by default (`--out`, or the spec's `output.dir`).
+fn script_arg(args: &Args) -> &'static str {
+    match (&args.script, &args.out) {
+        (Some(_), _) => "--script",
+        (None, Some(_)) => "--out",
+        (None, None) => "the spec's output.dir",
+    }
+}
+
 /// Validates the arguments into a [`Job`] and the script path, touching nothing.
 pub fn job(args: &Args) -> Result<(Job, PathBuf)> {
     if args.shards == 0 || args.shards > MAX_ARRAY {
-        check_shard_count(args.shards)?;
+        // one limit, stated once: the job array's (below the limit of a sharded run)
         return Err(usage(format!(
             "--shards: {}: a job array has at most {MAX_ARRAY} tasks (Slurm's default \
              MaxArraySize), one shard each: allowed 1 ..= {MAX_ARRAY}",
@@ -489,32 +499,33 @@ pub fn job(args: &Args) -> Result<(Job, PathBuf)> {
             )));
         }
     }
+    let script_arg = script_arg(args);
     let script = match &args.script {
         Some(s) => absolute(s, "--script")?,
         None => run.join("slurm").join("run.sbatch"),
     };
-    let script_text = path_text(&script, "--script")?;
+    let script_text = path_text(&script, script_arg)?;
     let (dir, file) = match (script.parent(), script.file_name()) {
         (Some(d), Some(f)) if !script_text.ends_with('/') => (d.to_path_buf(), f),
         _ => {
             return Err(usage(format!(
-                "--script: '{script_text}' is not a file name"
+                "{script_arg}: '{script_text}' is not a file name"
             )));
         }
     };
     if file == MERGE_SCRIPT {
         return Err(usage(format!(
-            "--script: '{script_text}': {MERGE_SCRIPT} is the merge script's name, written \
+            "{script_arg}: '{script_text}': {MERGE_SCRIPT} is the merge script's name, written \
              beside it: choose another"
         )));
     }
-    let dir_text = path_text(&dir, "--script")?;
+    let dir_text = path_text(&dir, script_arg)?;
     if let Some(c) = dir_text
         .chars()
         .find(|c| c.is_whitespace() || "%'\"\\$`".contains(*c))
     {
         return Err(usage(format!(
-            "--script: the folder '{dir_text}' has {c:?}, which an #SBATCH --output line \
+            "{script_arg}: the folder '{dir_text}' has {c:?}, which an #SBATCH --output line \
              cannot hold (the logs go there): choose another folder"
         )));
     }
@@ -556,8 +567,8 @@ pub fn run(args: Args) -> Result<()> {
     let (job, script) = job(&args)?;
     let mut outputs = OutputPlan::new("slurm");
     let name = script.file_name().unwrap_or_default().to_string_lossy();
-    let hr = outputs.file_in(&job.dir, &name, "--script")?;
-    let hm = outputs.file_in(&job.dir, MERGE_SCRIPT, "--script")?;
+    let hr = outputs.file_in(&job.dir, &name, script_arg(&args))?;
+    let hm = outputs.file_in(&job.dir, MERGE_SCRIPT, script_arg(&args))?;
     let set = crate::args::open_outputs(outputs)?;
     set.write_file(hr, job.run_sbatch().as_bytes())?;
     set.write_file(hm, job.merge_sbatch().as_bytes())?;

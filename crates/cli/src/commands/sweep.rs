@@ -26,11 +26,29 @@ pub struct Args {
     pub threads: crate::args::ThreadsArg,
     /// Split the points into this many shards (a sharded run: the output folder becomes
     /// the run folder; see `kirchhoff status` and `kirchhoff merge`).
-    #[arg(long, requires = "shard")]
+    #[arg(long, requires = "shard", allow_hyphen_values = true, value_parser = crate::args::count::<usize>)]
     pub shards: Option<usize>,
     /// The shard(s) to compute: an index (0-based), a range A-B or a list like 0,3-5.
-    #[arg(long, requires = "shards")]
+    #[arg(long, requires = "shards", allow_hyphen_values = true)]
     pub shard: Option<String>,
+}
+
+/// Refuses an atlas's spec (one with an `[atlas]` table) for a command of one body,
+/// which would ignore the table.
+pub fn refuse_atlas(spec: &SpecFile, command: &str) -> Result<()> {
+    if spec.spec.atlas.is_some() {
+        return Err(spec
+            .error_at(
+                None,
+                "atlas",
+                format!(
+                    "an atlas's spec: `kirchhoff {command}` would ignore its [atlas] table \
+                     (run `kirchhoff atlas`, or remove the table)"
+                ),
+            )
+            .into());
+    }
+    Ok(())
 }
 
 /// Runs `kirchhoff sweep`.
@@ -38,6 +56,7 @@ pub fn run(args: Args) -> Result<()> {
     crate::signals::graceful();
     check_threads(args.threads.threads)?;
     let spec = SpecFile::read(&args.spec)?;
+    refuse_atlas(&spec, "sweep")?;
     let plan = Plan::from_spec(&spec, args.out.clone())?;
     if plan.point_count() == 0 {
         return Err(spec

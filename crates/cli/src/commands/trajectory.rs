@@ -118,8 +118,12 @@ pub struct Args {
     /// The initial condition.
     #[command(flatten)]
     pub ic: IcArgs,
-    /// Print the caption presets usable with --figure and exit.
-    #[arg(long = "list-figures")]
+    /// Print the caption presets usable with --figure and exit (alone: it computes
+    /// nothing).
+    #[arg(
+        long = "list-figures",
+        conflicts_with_all = ["p", "l", "figure", "t_end", "rtol", "samples", "body_frame", "out", "plot", "a", "b", "c", "rho_s", "rho_f"]
+    )]
     pub list_figures: bool,
     /// End time (> 0).
     #[arg(long = "t-end", allow_hyphen_values = true)]
@@ -128,7 +132,7 @@ pub struct Args {
     #[arg(long, default_value_t = 1e-12, allow_hyphen_values = true)]
     pub rtol: f64,
     /// Number of equally spaced output samples including t = 0 and t_end (≥ 2).
-    #[arg(long, default_value_t = 10001)]
+    #[arg(long, default_value_t = 10001, allow_hyphen_values = true, value_parser = crate::args::count::<usize>)]
     pub samples: usize,
     /// Also integrate the body's orientation (quaternion q_w..q_z) and its centre of
     /// mass x, y, z in the lab frame (body starts at the origin, axes along the lab's).

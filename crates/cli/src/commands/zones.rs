@@ -33,16 +33,18 @@ pub struct Args {
     pub no_plot: bool,
 }
 
-/// Prints the zone table.
+/// Prints the zone table (`r/M_s` is "n/a" for a body given by its tensors: it has no
+/// solid mass `M_s`).
 pub fn print_zones(map: &ZoneMap, ms: Option<f64>) {
     println!(
         "{:<6} {:>14} {:>14} {:>10} {:>10}  unstable (present)",
         "zone", "r_lo", "r_hi", "r_lo/M_s", "r_hi/M_s"
     );
+    let per_ms = |r: f64| ms.map_or("n/a".to_string(), |m| format!("{:.5}", r / m));
     for z in &map.zones {
-        let (a, b) = ms.map_or((f64::NAN, f64::NAN), |m| (z.r_lo / m, z.r_hi / m));
+        let (a, b) = (per_ms(z.r_lo), per_ms(z.r_hi));
         println!(
-            "{:<6} {:>14.10} {:>14.10} {:>10.5} {:>10.5}  {} ({})",
+            "{:<6} {:>14.10} {:>14.10} {:>10} {:>10}  {} ({})",
             z.zone,
             z.r_lo,
             z.r_hi,
@@ -66,6 +68,7 @@ pub fn run(args: Args) -> Result<()> {
         Some(p) => SpecFile::read(p)?,
         None => paper::zones_spec(),
     };
+    crate::commands::sweep::refuse_atlas(&spec, "zones")?;
     let plan = Plan::from_spec(&spec, args.out.clone())?;
     let min_width = check_zone_plan(&spec, &plan)?;
     let dir = &plan.out_dir;

@@ -220,6 +220,15 @@ impl AtlasPlan {
             rule,
         };
         // every family station and the grid's corners must make a body
+        if let AtlasGrid::Shape {
+            b_over_a,
+            c_over_b,
+            density_ratio,
+        } = &plan.grid
+        {
+            check_shape_corners(&plan.base, [b_over_a, c_over_b, density_ratio])
+                .map_err(|e| spec.locate(e))?;
+        }
         for f in &plan.families {
             for &p in &f.stations {
                 plan.family_ellipsoid(f.param, p).map_err(|e| {
@@ -344,6 +353,69 @@ impl AtlasPlan {
             ..self.template.clone()
         }
     }
+}
+
+/// Checks that the corners of a shape grid (the extremes of `b/a`, `c/b` and `ρs/ρf`,
+/// hence of every derived `b`, `c` and `ρs`) make bodies; an error names the key a
+/// derived value came from (`c = b·c_over_b` from `c_over_b`) with the values.
+fn check_shape_corners(base: &Ellipsoid, grid: [&Vec<f64>; 3]) -> Result<(), KeyError> {
+    let ends = |v: &Vec<f64>| {
+        let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
+        let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        [lo, hi]
+    };
+    let [bas, cbs, drs] = grid.map(ends);
+    for ba in bas {
+        for cb in cbs {
+            for dr in drs {
+                let b = base.a * ba;
+                let e = Ellipsoid {
+                    a: base.a,
+                    b,
+                    c: b * cb,
+                    rho_s: dr * base.rho_f,
+                    rho_f: base.rho_f,
+                };
+                let Err(err) = Body::ellipsoid(e) else {
+                    continue;
+                };
+                let n = crate::error::Num;
+                let (key, derived) = match &err {
+                    kirchhoff_dynamics::DynamicsError::InvalidParameter { name: "b", .. } => (
+                        "b_over_a",
+                        format!("b = a·b_over_a = {}·{} = {}", n(base.a), n(ba), n(e.b)),
+                    ),
+                    kirchhoff_dynamics::DynamicsError::InvalidParameter {
+                        name: "rho_s", ..
+                    } => (
+                        "density_ratio",
+                        format!(
+                            "rho_s = rho_f·density_ratio = {}·{} = {}",
+                            n(base.rho_f),
+                            n(dr),
+                            n(e.rho_s)
+                        ),
+                    ),
+                    _ => (
+                        "c_over_b",
+                        format!(
+                            "c = b·c_over_b = {}·{} = {} (b = a·b_over_a = {})",
+                            n(b),
+                            n(cb),
+                            n(e.c),
+                            n(b)
+                        ),
+                    ),
+                };
+                return Err(KeyError::new(
+                    Some("atlas"),
+                    key,
+                    format!("{derived} makes no body: {err}"),
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 fn base_ellipsoid(bs: &BodySpec) -> Ellipsoid {
