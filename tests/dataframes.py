@@ -55,7 +55,7 @@ EXPECTED = {
         "zone": pa.string(), "number": pa.int64(), "fine_window": pa.bool_(),
         "r_lo": pa.float64(), "r_hi": pa.float64(), "r_lo_over_ms": pa.float64(),
         "r_hi_over_ms": pa.float64(), "modes_present": pa.string(),
-        "modes_unstable": pa.string(),
+        "modes_unstable": pa.string(), "modes_unknown": pa.string(),
     },
     "atlas-bodies.parquet": {
         "body": pa.int64(), "set": pa.string(), "p": pa.float64(), "b_over_a": pa.float64(),
@@ -131,6 +131,10 @@ def main():
                        "WHERE NOT fine_window ORDER BY r_lo").fetchall()
         check(len(z) == 11, f"eleven zones, got {len(z)}")
         check(z[0] == ("1", "T_b"), f"zone 1 {z[0]}")
+        # every point of the paper's body evaluates: no mode's stability is unknown
+        u = duckdb.sql(f"SELECT count(*) FROM read_parquet('{d / 'zones.parquet'}') "
+                       "WHERE modes_unknown <> ''").fetchall()[0][0]
+        check(u == 0, f"zones with modes_unknown: {u}")
         check(rows["trajectory.parquet"] == 501, "trajectory rows")
         # the atlas: one row per body; the family's paper body has the eleven zones
         check(rows["atlas-bodies.parquet"] == 7, f"atlas bodies {rows['atlas-bodies.parquet']}")

@@ -28,13 +28,16 @@ pub fn atlas_report(
     let grid = summary.bodies.iter().filter(|b| b.set == "grid").count();
     let text = format!(
         "The zone diagram of the six planar modes for each of {n} bodies ({grid} on the grid, \
-         {} on {} families), each computed as kirchhoff zones does on that body alone; {} failed. \
-         {} structure classes (bodies with the same canonical zone sequence); {} zone rows and \
+         {} on {} families), each computed as kirchhoff zones does on that body alone; {} failed, \
+         {} partial (some mode's stability unknown: status = partial, no class; see the \
+         warnings). {} structure classes (bodies with the same canonical zone sequence); {} \
+         zone rows and \
          {} boundary rows in atlas-zones.parquet and atlas-boundaries.parquet. Base body: a, b, c \
          = {}, {}, {}; ρs = {}, ρf = {}.",
         n - grid,
         plan.families.len(),
         summary.failed,
+        summary.partial,
         summary.classes.len(),
         summary.zone_rows,
         summary.boundary_rows,
@@ -115,6 +118,20 @@ pub fn atlas_report(
         "n_windows",
         "",
         Column::OptI64(b.iter().map(|x| x.n_windows.map(|n| n as i64)).collect()),
+    );
+    bodies.push(
+        "status",
+        "ok | partial (stability unknown somewhere) | failed",
+        Column::Str(
+            b.iter()
+                .map(|x| match (x.n_zones, x.partial) {
+                    (None, _) => "failed",
+                    (Some(_), true) => "partial",
+                    (Some(_), false) => "ok",
+                })
+                .map(String::from)
+                .collect(),
+        ),
     );
     bodies.push(
         "class",

@@ -1,7 +1,9 @@
 //! The zone diagram figure, drawn like the paper's Fig. "bifurcation": the largest
 //! Floquet exponent `λ` against `r = P·P/E` for the six modes (tumbling in blues,
 //! fluttering in reds), zone boundaries as vertical lines with the zone numbers,
-//! tumble/flutter transitions dashed, and a second axis in `r/M_s`.
+//! tumble/flutter transitions dashed, and a second axis in `r/M_s`. Where a mode's
+//! stability is unknown (points failed) the zone is a hatched grey band naming the modes
+//! (`T_c?`), and the mode's curve is broken there.
 
 use crate::plot::{FONT, Figure};
 use anyhow::{Result, anyhow};
@@ -105,28 +107,89 @@ impl Figure for ZoneFigure<'_> {
                 ))
                 .map_err(e)?;
         }
-        // λ of each mode
+        // stretches where a mode's stability is unknown (points failed): grey bands,
+        // hatched, with the modes named at the foot
+        let unknown: Vec<_> = map.zones.iter().filter(|z| !z.unknown.is_empty()).collect();
+        let band = RGBColor(120, 120, 120);
+        for (k, z) in unknown.iter().enumerate() {
+            let series = chart
+                .draw_series(std::iter::once(Rectangle::new(
+                    [(z.r_lo, 0.0), (z.r_hi, lam_max)],
+                    band.mix(0.18).filled(),
+                )))
+                .map_err(e)?;
+            if k == 0 {
+                series
+                    .label("stability unknown (points failed)")
+                    .legend(move |(x, y)| {
+                        Rectangle::new([(x, y - 6), (x + 20, y + 6)], band.mix(0.35).filled())
+                    });
+            }
+            // hatching: parallel diagonals every r_max/100, clipped to the band
+            let (run, step) = (r_max / 20.0, r_max / 100.0);
+            let mut x0 = z.r_lo - run;
+            while x0 < z.r_hi {
+                let t0 = ((z.r_lo - x0) / run).max(0.0);
+                let t1 = ((z.r_hi - x0) / run).min(1.0);
+                if t1 > t0 {
+                    chart
+                        .draw_series(LineSeries::new(
+                            [(x0 + run * t0, lam_max * t0), (x0 + run * t1, lam_max * t1)],
+                            band.stroke_width(1),
+                        ))
+                        .map_err(e)?;
+                }
+                x0 += step;
+            }
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    format!("{}?", z.unknown.join("? ")),
+                    (z.r_lo, lam_max * 0.03),
+                    (FONT, 14).into_font().color(&BLACK),
+                )))
+                .map_err(e)?;
+        }
+        // λ of each mode, broken where points failed (no line across a failure)
         let mut modes: Vec<Mode> = map.samples.iter().map(|r| r.mode).collect();
         modes.sort();
         modes.dedup();
         for m in modes {
-            let mut pts: Vec<(f64, f64)> = map
-                .samples
-                .iter()
-                .filter(|r| r.mode == m && r.ok)
-                .filter_map(|r| {
-                    r.lambda
-                        .filter(|l| l.is_finite())
-                        .map(|l| (r.ratio, l.min(lam_max)))
-                })
-                .collect();
-            pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let mut rows: Vec<_> = map.samples.iter().filter(|r| r.mode == m).collect();
+            rows.sort_by(|a, b| a.ratio.total_cmp(&b.ratio));
             let c = crate::atlas_plot::mode_color(m.label(self.body));
-            chart
-                .draw_series(LineSeries::new(pts, c.stroke_width(2)))
-                .map_err(e)?
-                .label(m.name(self.body))
-                .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], c.stroke_width(2)));
+            let mut labelled = false;
+            for run in rows.split(|r| !r.ok) {
+                let pts: Vec<(f64, f64)> = run
+                    .iter()
+                    .filter_map(|r| {
+                        r.lambda
+                            .filter(|l| l.is_finite())
+                            .map(|l| (r.ratio, l.min(lam_max)))
+                    })
+                    .collect();
+                if pts.is_empty() {
+                    continue;
+                }
+                let series = chart
+                    .draw_series(LineSeries::new(pts, c.stroke_width(2)))
+                    .map_err(e)?;
+                if !labelled {
+                    labelled = true;
+                    series.label(m.name(self.body)).legend(move |(x, y)| {
+                        PathElement::new([(x, y), (x + 20, y)], c.stroke_width(2))
+                    });
+                }
+            }
+            if !labelled {
+                // (every point failed: the mode is still in the legend)
+                chart
+                    .draw_series(LineSeries::new(Vec::<(f64, f64)>::new(), c.stroke_width(2)))
+                    .map_err(e)?
+                    .label(m.name(self.body))
+                    .legend(move |(x, y)| {
+                        PathElement::new([(x, y), (x + 20, y)], c.stroke_width(2))
+                    });
+            }
         }
         chart
             .configure_series_labels()

@@ -56,6 +56,16 @@ pub fn zones_report(
         ));
     }
     summary.push('.');
+    if map.is_partial() {
+        let mut modes: Vec<&str> = map.zones.iter().flat_map(|z| z.unknown.clone()).collect();
+        modes.sort();
+        modes.dedup();
+        summary.push_str(&format!(
+            " Partial map: the stability of {} is unknown in places (points failed; the \
+             zones list them in modes_unknown, and the warnings below say where).",
+            modes.join(", ")
+        ));
+    }
     let s = report.section("Zone diagram");
     s.paragraph(&summary);
     if orbits_report {
@@ -72,7 +82,8 @@ pub fn zones_report(
                 "Largest Floquet exponent λ (E = 1) of the six planar modes against \
                  r = P·P/E (top axis r/M_s): tumbling modes in blues, flutter modes in reds; \
                  zone boundaries grey with the zone numbers, tumble/flutter transitions \
-                 dashed red. The same figure as zones.svg.",
+                 dashed red; hatched grey bands: a mode's stability unknown there (points \
+                 failed, see the warnings). The same figure as zones.svg.",
             );
         }
         None => {

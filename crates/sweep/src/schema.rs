@@ -252,6 +252,11 @@ pub fn zones_table(map: &ZoneMap, ms: Option<f64>) -> Table {
         "comma separated",
         Column::Str(z.iter().map(|x| x.unstable.join(",")).collect()),
     );
+    t.push(
+        "modes_unknown",
+        "comma separated: present, stability unknown (points failed)",
+        Column::Str(z.iter().map(|x| x.unknown.join(",")).collect()),
+    );
     t
 }
 

@@ -184,10 +184,11 @@ pub fn run(args: Args) -> Result<()> {
     crate::args::commit_outputs(set)?;
     let secs = started.elapsed().as_secs_f64();
     println!(
-        "{} bodies ({} failed) in {:.2} s ({:.1} ms per body): {} structure classes, {} zone \
+        "{} bodies ({} failed{}) in {:.2} s ({:.1} ms per body): {} structure classes, {} zone \
          rows, {} boundary rows; written to {}",
         summary.bodies.len(),
         summary.failed,
+        partial_text(summary.partial),
         secs,
         1e3 * secs / summary.bodies.len().max(1) as f64,
         summary.classes.len(),
@@ -464,5 +465,14 @@ fn draw(
             );
             Ok((caption, put(set, (svg, png), (1600, 1150), &fig)?))
         }
+    }
+}
+
+/// `, N partial` for the bodies whose stability is unknown somewhere (none: nothing).
+fn partial_text(n: usize) -> String {
+    if n == 0 {
+        String::new()
+    } else {
+        format!(", {n} partial: stability unknown somewhere, no class")
     }
 }

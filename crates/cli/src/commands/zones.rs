@@ -33,10 +33,26 @@ pub struct Args {
     pub no_plot: bool,
 }
 
-/// Prints the zone table.
+/// A zone's unstable modes, then those of unknown stability marked `?` (`none` if
+/// neither).
+fn unstable_text(z: &kirchhoff_sweep::zones::Zone) -> String {
+    let names: Vec<String> = z
+        .unstable
+        .iter()
+        .map(|s| s.to_string())
+        .chain(z.unknown.iter().map(|s| format!("{s}?")))
+        .collect();
+    if names.is_empty() {
+        "none".to_string()
+    } else {
+        names.join(" ")
+    }
+}
+
+/// Prints the zone table (`T_c?`: the stability of `T_c` is unknown there).
 pub fn print_zones(map: &ZoneMap, ms: Option<f64>) {
     println!(
-        "{:<6} {:>14} {:>14} {:>10} {:>10}  unstable (present)",
+        "{:<6} {:>14} {:>14} {:>10} {:>10}  unstable, unknown? (present)",
         "zone", "r_lo", "r_hi", "r_lo/M_s", "r_hi/M_s"
     );
     for z in &map.zones {
@@ -48,11 +64,7 @@ pub fn print_zones(map: &ZoneMap, ms: Option<f64>) {
             z.r_hi,
             a,
             b,
-            if z.unstable.is_empty() {
-                "none".to_string()
-            } else {
-                z.unstable.join(" ")
-            },
+            unstable_text(z),
             z.present.join(" ")
         );
     }

@@ -12,6 +12,11 @@
 //! (`T_a T_b T_c F_bc F_cb F_ac`): relabelled bodies share it. Bodies with the same
 //! canonical sequence share a **class**, an id derived from that text alone (so it is
 //! the same in any shard or run).
+//!
+//! A **partial** map (some mode's stability unknown somewhere: points failed,
+//! [`ZoneMap::is_partial`]) has no canonical sequence and no class: its zones are not
+//! known, so it is not counted with any class; its sequence marks the unknown modes with
+//! `?`, and the atlas gives the body `status = partial`.
 
 use crate::zones::ZoneMap;
 use kirchhoff_dynamics::Body;
@@ -28,12 +33,22 @@ fn set_text(names: &[String]) -> String {
     }
 }
 
-/// The body's sequence: its zones' unstable sets with its own mode names.
+/// The body's sequence: its zones' unstable sets with its own mode names; in a partial
+/// map, a mode whose stability is unknown in a zone follows with a `?` (`T_b T_c?`).
 pub fn sequence(map: &ZoneMap) -> String {
     map.zones
         .iter()
         .filter(|z| !z.window)
-        .map(|z| set_text(&z.unstable.iter().map(|s| s.to_string()).collect::<Vec<_>>()))
+        .map(|z| {
+            let unknown = z.unknown.iter().map(|s| format!("{s}?"));
+            set_text(
+                &z.unstable
+                    .iter()
+                    .map(|s| s.to_string())
+                    .chain(unknown)
+                    .collect::<Vec<_>>(),
+            )
+        })
         .collect::<Vec<_>>()
         .join(" | ")
 }

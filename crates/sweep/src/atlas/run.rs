@@ -47,8 +47,11 @@ pub struct BodySummary {
     pub n_zones: Option<usize>,
     /// Fine windows.
     pub n_windows: Option<usize>,
-    /// Structure class id.
+    /// Structure class id (`None`: failed or partial).
     pub class: Option<String>,
+    /// Whether the body's map is partial (some mode's stability unknown somewhere).
+    #[serde(default)]
+    pub partial: bool,
     /// Family bodies: their boundaries `(mode, kind, level, r)`; empty for grid bodies.
     pub boundaries: Vec<(String, BoundaryKind, Option<f64>, f64)>,
     /// Family bodies: their zones `(name, window, r_lo, r_hi, unstable)`.
@@ -64,6 +67,9 @@ pub struct AtlasSummary {
     pub classes: BTreeMap<String, String>,
     /// Bodies whose zone map failed.
     pub failed: usize,
+    /// Bodies whose zone map is partial (`status = partial`: no class).
+    #[serde(default)]
+    pub partial: usize,
     /// Warnings, `body N: …`.
     pub warnings: Vec<String>,
     /// Rows written to atlas-zones and atlas-boundaries.
@@ -81,6 +87,7 @@ impl AtlasSummary {
             self.classes.entry(id).or_insert(c);
         }
         self.failed += other.failed;
+        self.partial += other.partial;
         self.warnings.extend(other.warnings);
         self.zone_rows += other.zone_rows;
         self.boundary_rows += other.boundary_rows;
@@ -100,6 +107,7 @@ impl AtlasSummary {
                     for w in &m.warnings {
                         self.warnings.push(format!("body {}: {w}", o.body.index));
                     }
+                    self.partial += usize::from(m.is_partial());
                     let nz = m.zones.iter().filter(|z| !z.window).count();
                     (Some(nz), Some(m.zones.len() - nz))
                 }
@@ -137,6 +145,7 @@ impl AtlasSummary {
                 n_zones,
                 n_windows,
                 class: class.map(|c| c.1),
+                partial: o.map.as_ref().is_ok_and(|m| m.is_partial()),
                 boundaries,
                 zones,
             });

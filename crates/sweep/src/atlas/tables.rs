@@ -18,13 +18,24 @@ pub struct BodyOutcome {
 }
 
 impl BodyOutcome {
-    /// The canonical sequence and class id (`None` for a failed body).
+    /// The canonical sequence and class id (`None` for a failed body and for a partial
+    /// one, whose zones are not all known: [`ZoneMap::is_partial`]).
     pub fn class(&self) -> Option<(String, String)> {
-        self.map.as_ref().ok().map(|m| {
+        self.map.as_ref().ok().filter(|m| !m.is_partial()).map(|m| {
             let c = canonical_sequence(m, &self.body.point.body);
             let id = class_id(&c);
             (c, id)
         })
+    }
+
+    /// `ok`, `partial` (the map is [partial](ZoneMap::is_partial): some mode's stability
+    /// unknown somewhere, each place with a warning) or `failed` (no map).
+    pub fn status(&self) -> &'static str {
+        match &self.map {
+            Ok(m) if m.is_partial() => "partial",
+            Ok(_) => "ok",
+            Err(_) => "failed",
+        }
     }
 }
 
@@ -198,12 +209,8 @@ pub fn atlas_bodies_table(out: &[BodyOutcome]) -> Table {
     );
     t.push(
         "status",
-        "ok | failed",
-        Column::Str(
-            out.iter()
-                .map(|o| if o.map.is_ok() { "ok" } else { "failed" }.to_string())
-                .collect(),
-        ),
+        "ok | partial (some mode's stability unknown: see n_warnings) | failed",
+        Column::Str(out.iter().map(|o| o.status().to_string()).collect()),
     );
     t.push(
         "error",
@@ -231,7 +238,7 @@ pub fn atlas_bodies_table(out: &[BodyOutcome]) -> Table {
     t.push("n_warnings", "", count(&|m| m.warnings.len()));
     t.push(
         "sequence",
-        "unstable modes per zone, ' | ' between zones, '-' for none",
+        "unstable modes per zone, ' | ' between zones, '-' for none, 'T_c?' unknown",
         Column::OptStr(
             out.iter()
                 .map(|o| o.map.as_ref().ok().map(sequence))

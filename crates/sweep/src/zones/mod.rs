@@ -10,6 +10,13 @@
 //! character merged, are the numbered zones. A zone's range covers its windows, so the
 //! zones tile `(0, r_max)` and the windows are listed inside them. For the paper's body this gives its eleven
 //! zones with the characters of §3.3 and §5 (tested).
+//!
+//! A point that failed (`status = failed`, e.g. its work budget spent) never counts as
+//! stable: the stretch between the evaluated samples around it is unknown for its mode
+//! (no boundary is claimed inside; if the samples on either side differ in stability, a
+//! boundary lies in the stretch, its location unknown), and so is an interval whose
+//! character cannot be evaluated. The zones there list the mode in [`Zone::unknown`], each
+//! such stretch has a [`Warning::UnknownStability`], and the map [`ZoneMap::is_partial`].
 
 use crate::error::Num;
 use crate::evaluate::{Row, RowStatus};
@@ -17,6 +24,7 @@ use crate::evaluate::{Row, RowStatus};
 mod brackets;
 mod crossings;
 mod numbering;
+mod unknown;
 use crate::plan::{Plan, RatioGrid};
 use crate::progress::{Progress, Silent};
 use crate::spec::SpecFile;
@@ -88,6 +96,10 @@ pub struct Zone {
     pub present: Vec<&'static str>,
     /// Names of the modes that are unstable.
     pub unstable: Vec<&'static str>,
+    /// Names of the modes present whose stability is unknown here (points failed or
+    /// could not be evaluated: [`Warning::UnknownStability`]); they are in neither
+    /// `unstable` nor counted as stable.
+    pub unknown: Vec<&'static str>,
 }
 
 /// Something the zone finder noticed and did not act on.
@@ -107,6 +119,23 @@ pub enum Warning {
         /// Why root finding failed.
         reason: String,
     },
+    /// A mode's stability is unknown in `[lo, hi]`: points there failed (`status =
+    /// failed`, e.g. the work budget spent), or a root or window search there could not
+    /// evaluate its points. The zones inside list the mode in [`Zone::unknown`].
+    UnknownStability {
+        /// The mode's name.
+        mode: &'static str,
+        /// The stretch in `r`.
+        lo: f64,
+        /// The stretch in `r`.
+        hi: f64,
+        /// What failed there.
+        cause: String,
+        /// The levels of `Tr C` (3, −1) that the evaluated points at `lo` and `hi` lie on
+        /// opposite sides of: a stability boundary lies in `[lo, hi]`, its location
+        /// unknown.
+        hidden: Vec<f64>,
+    },
 }
 
 impl std::fmt::Display for Warning {
@@ -122,6 +151,26 @@ impl std::fmt::Display for Warning {
                 f,
                 "{mode}: no boundary Tr C = {level} confirmed in [{lo}, {hi}]: {reason}"
             ),
+            Warning::UnknownStability {
+                mode,
+                lo,
+                hi,
+                cause,
+                hidden,
+            } => {
+                write!(
+                    f,
+                    "{mode}: stability unknown for r in [{lo}, {hi}]: {cause}"
+                )?;
+                for level in hidden {
+                    write!(
+                        f,
+                        "; Tr C = {level} is crossed in it (a stability boundary, location \
+                         unknown)"
+                    )?;
+                }
+                Ok(())
+            }
         }
     }
 }
@@ -182,7 +231,9 @@ pub struct Sample {
     pub mode: Mode,
     /// `r = P·P/E`.
     pub ratio: f64,
-    /// Whether the point was evaluated ([`RowStatus::Ok`]).
+    /// Whether the point was evaluated ([`RowStatus::Ok`]). A zone map's points all lie
+    /// inside their mode's existence range, so a sample that is not `ok` failed: the
+    /// mode's stability is unknown around it ([`Warning::UnknownStability`]).
     pub ok: bool,
     /// `Tr C`.
     pub trace: Option<f64>,
@@ -216,6 +267,14 @@ pub struct ZoneMap {
     pub zones: Vec<Zone>,
     /// What was noticed and not acted on, in a fixed order.
     pub warnings: Vec<Warning>,
+}
+
+impl ZoneMap {
+    /// Whether the map is partial: some zone or window has a mode whose stability is
+    /// unknown ([`Zone::unknown`], each with a [`Warning::UnknownStability`]).
+    pub fn is_partial(&self) -> bool {
+        self.zones.iter().any(|z| !z.unknown.is_empty())
+    }
 }
 
 /// Checks that the zone map of `plan` fits the memory budget (every point's [`Sample`] is
@@ -333,15 +392,20 @@ pub fn zone_map_streaming(
     mut on_rows: impl FnMut(Vec<Row>) -> crate::Result<()> + Send,
 ) -> crate::Result<ZoneMap> {
     check_size(plan)?;
-    let bp = &plan.bodies[0];
-    let body = &bp.body;
     let mut samples: Vec<Sample> = Vec::with_capacity(plan.point_count());
+    // the first error of each mode's failed points, for the warnings
+    let mut errors: Vec<(Mode, String)> = vec![];
     progress.begin(plan.point_count() as u64, "sweep");
     let swept = crate::evaluate::evaluate_batches(
         plan,
         plan.point_chunks(crate::evaluate::BATCH),
         progress,
         |rows| {
+            for r in rows.iter().filter(|r| r.status == RowStatus::Failed) {
+                if !errors.iter().any(|(m, _)| *m == r.mode) {
+                    errors.push((r.mode, r.error.clone().unwrap_or_default()));
+                }
+            }
             samples.extend(rows.iter().map(Sample::from));
             on_rows(rows)
         },
@@ -349,35 +413,115 @@ pub fn zone_map_streaming(
     progress.end();
     swept?;
     crate::progress::check(progress)?;
+    analyse(plan, rule.into(), samples, &errors, progress)
+}
+
+/// The zone map of the plan's single body from its sweep's `samples` (one per point of
+/// the plan's grid, as [`zone_map_streaming`] collects them, in any order), e.g. read
+/// back from a `stability.parquet`: the boundaries located by root finding, the zones
+/// numbered. A sample that is not `ok` failed: its mode's stability is unknown around
+/// it ([`Warning::UnknownStability`]).
+pub fn zone_map_from_samples(
+    plan: &Plan,
+    rule: impl Into<WindowRule>,
+    samples: Vec<Sample>,
+    progress: &dyn Progress,
+) -> crate::Result<ZoneMap> {
+    check_size(plan)?;
+    analyse(plan, rule.into(), samples, &[], progress)
+}
+
+/// The zone finder proper, on the sweep's samples; `errors` holds the first error of
+/// each mode's failed samples (quoted in the warnings).
+fn analyse(
+    plan: &Plan,
+    rule: WindowRule,
+    samples: Vec<Sample>,
+    errors: &[(Mode, String)],
+    progress: &dyn Progress,
+) -> crate::Result<ZoneMap> {
+    let bp = &plan.bodies[0];
+    let body = &bp.body;
     let bopts = FloquetOptions::with_rtol(plan.boundary_rtol);
     // stability crossings per mode: sign changes between samples, and windows between
-    // samples found by extremum searches, all searches advancing together (batched)
+    // samples found by extremum searches, all searches advancing together (batched);
+    // only inside runs of evaluated samples: failed samples make unknown stretches
     type Brackets = Vec<(f64, f64, f64)>;
-    let per_mode: Vec<(Mode, Brackets, Vec<brackets::Candidate>)> = bp
+    type PerMode = (
+        Mode,
+        Brackets,
+        Vec<brackets::Candidate>,
+        Vec<unknown::Stretch>,
+    );
+    let per_mode: Vec<PerMode> = bp
         .modes
         .par_iter()
         .map(|&m| {
-            let mut mr: Vec<&Sample> = samples.iter().filter(|r| r.mode == m && r.ok).collect();
+            let mut mr: Vec<&Sample> = samples.iter().filter(|r| r.mode == m).collect();
             mr.sort_by(|a, b| a.ratio.total_cmp(&b.ratio));
-            let (signs, candidates) = brackets(&mr, &bopts);
-            (m, signs, candidates)
+            let stretches = unknown::failed_stretches(&mr, m.existence(body));
+            let (mut signs, mut candidates) = (vec![], vec![]);
+            for run in unknown::known_runs(&mr) {
+                let (s, c) = brackets(run, &bopts);
+                signs.extend(s);
+                candidates.extend(c);
+            }
+            (m, signs, candidates, stretches)
         })
         .collect();
+    let mut unknowns: Vec<(Mode, f64, f64)> = vec![];
+    let mut warnings = vec![];
+    for (m, _, _, stretches) in &per_mode {
+        let total = samples.iter().filter(|s| s.mode == *m).count();
+        let first = errors
+            .iter()
+            .find(|(e, _)| e == m)
+            .map_or(String::new(), |(_, e)| format!(" (the first: {e})"));
+        for s in stretches {
+            unknowns.push((*m, s.lo, s.hi));
+            warnings.push(Warning::UnknownStability {
+                mode: m.label(body),
+                lo: s.lo,
+                hi: s.hi,
+                cause: format!(
+                    "{} of the mode's {total} sweep points in it failed{first}",
+                    s.failed
+                ),
+                hidden: s.hidden.clone(),
+            });
+        }
+    }
     let searches: Vec<(Mode, brackets::Extreme)> = per_mode
         .iter()
-        .flat_map(|(m, _, cs)| cs.iter().map(move |c| (*m, c.search())))
+        .flat_map(|(m, _, cs, _)| cs.iter().map(move |c| (*m, c.search())))
         .collect();
     let mut extremes = crossings::find_extremes(body, searches, &bopts, progress).into_iter();
     crate::progress::check(progress)?;
-    let jobs: Vec<(Mode, f64, f64, f64)> = per_mode
-        .into_iter()
-        .flat_map(|(m, signs, cs)| {
-            let x: Vec<Option<(f64, f64)>> = extremes.by_ref().take(cs.len()).collect();
+    let mut jobs: Vec<(Mode, f64, f64, f64)> = vec![];
+    for (m, signs, cs, _) in per_mode {
+        let x: Vec<Option<(f64, f64)>> = extremes.by_ref().take(cs.len()).collect();
+        // a window search that could not evaluate its points cannot say whether a
+        // window opens between its samples: unknown there, not stable
+        for (c, _) in cs.iter().zip(&x).filter(|(_, x)| x.is_none()) {
+            unknowns.push((m, c.lo, c.hi));
+            warnings.push(Warning::UnknownStability {
+                mode: m.label(body),
+                lo: c.lo,
+                hi: c.hi,
+                cause: format!(
+                    "the search for a window of Tr C = {} between samples failed to evaluate \
+                     a point (at boundary_rtol = {})",
+                    c.level, plan.boundary_rtol
+                ),
+                hidden: vec![],
+            });
+        }
+        jobs.extend(
             finish_brackets(signs, &cs, &x)
                 .into_iter()
-                .map(move |(lo, hi, level)| (m, lo, hi, level))
-        })
-        .collect();
+                .map(move |(lo, hi, level)| (m, lo, hi, level)),
+        );
+    }
     progress.begin(jobs.len() as u64, "boundaries");
     let r_tol = plan.boundary_r_tol;
     let crossings = if r_tol >= 0.0 && r_tol.is_finite() {
@@ -390,23 +534,12 @@ pub fn zone_map_streaming(
         };
         vec![Some(Err(e)); jobs.len()]
     };
-    let found: Vec<Result<Boundary, Warning>> = jobs
-        .iter()
-        .zip(crossings)
-        .map(|(&(m, lo, hi, level), c)| {
-            // a bracket from the sweep (at rtol) that the tighter boundary tolerance does
-            // not confirm is reported, not dropped silently
-            let unconfirmed = |reason: String| Warning::UnconfirmedBracket {
-                mode: m.label(body),
-                level,
-                lo,
-                hi,
-                reason,
-            };
-            let c = c
-                .ok_or_else(|| unconfirmed("interrupted".into()))?
-                .map_err(|e| unconfirmed(e.to_string()))?;
-            Ok(Boundary {
+    progress.end();
+    crate::progress::check(progress)?;
+    let mut boundaries = vec![];
+    for (&(m, lo, hi, level), c) in jobs.iter().zip(crossings) {
+        match c {
+            Some(Ok(c)) => boundaries.push(Boundary {
                 mode: m,
                 mode_name: m.label(body),
                 r: c.ratio,
@@ -416,17 +549,37 @@ pub fn zone_map_streaming(
                 check_offset: None,
                 check_below: None,
                 check_above: None,
-            })
-        })
-        .collect();
-    progress.end();
-    crate::progress::check(progress)?;
-    let mut warnings = vec![];
-    let mut boundaries = vec![];
-    for f in found {
-        match f {
-            Ok(b) => boundaries.push(b),
-            Err(w) => warnings.push(w),
+            }),
+            // a bracket from the sweep (at rtol) that the tighter boundary tolerance
+            // does not confirm is reported, not dropped silently
+            Some(Err(e @ FloquetError::NoBracket { .. })) => {
+                warnings.push(Warning::UnconfirmedBracket {
+                    mode: m.label(body),
+                    level,
+                    lo,
+                    hi,
+                    reason: e.to_string(),
+                })
+            }
+            // a search that failed to evaluate a point: the boundary lies in the
+            // bracket, where exactly is unknown
+            Some(Err(e)) => {
+                unknowns.push((m, lo, hi));
+                warnings.push(Warning::UnknownStability {
+                    mode: m.label(body),
+                    lo,
+                    hi,
+                    cause: format!("root finding failed: {e}"),
+                    hidden: vec![level],
+                });
+            }
+            None => warnings.push(Warning::UnconfirmedBracket {
+                mode: m.label(body),
+                level,
+                lo,
+                hi,
+                reason: "interrupted".into(),
+            }),
         }
     }
     // independent check on both sides: h = 1e-8, or a quarter of the distance to the
@@ -487,7 +640,8 @@ pub fn zone_map_streaming(
         }
     }
     boundaries.sort_by(|a, b| a.r.total_cmp(&b.r).then(a.mode_name.cmp(b.mode_name)));
-    let zones = number_zones(plan, body, &bp.modes, &boundaries, rule.into());
+    let (zones, more) = number_zones(plan, body, &bp.modes, &boundaries, &unknowns, rule);
+    warnings.extend(more);
     Ok(ZoneMap {
         samples,
         boundaries,
