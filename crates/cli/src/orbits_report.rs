@@ -42,7 +42,7 @@ fn families_table(families: &[DiagramFamily]) -> Table {
                 stop.push(Some(e.to_string()));
             }
             Ok(fam) => {
-                status.push("ok".to_string());
+                status.push(f.status().as_str().to_string());
                 points.push(fam.points.len() as i64);
                 let mm = |v: &mut dyn Iterator<Item = f64>| {
                     v.fold((f64::INFINITY, f64::NEG_INFINITY), |a, x| {
@@ -251,11 +251,9 @@ pub fn orbits_report(
     );
     let warnings: Vec<String> = families
         .iter()
-        .filter_map(|f| {
-            f.result
-                .as_ref()
-                .err()
-                .map(|e| format!("{}: failed: {e}", f.name))
+        .filter_map(|f| match &f.result {
+            Err(e) => Some(format!("{}: failed: {e}", f.name)),
+            Ok(_) => f.limit(),
         })
         .collect();
     report.run_sections(

@@ -327,7 +327,7 @@ pub fn floquet_many(
         rtol,
         // (not used: no root finding here)
         boundary_rtol: rtol,
-        boundary_r_tol: 1e-11,
+        boundary_r_tol: kirchhoff_sweep::plan::RTol::BOUNDARY_DEFAULT,
         out_dir: PathBuf::new(),
     };
     let mut meta = base_metadata();

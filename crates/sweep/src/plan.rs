@@ -19,6 +19,55 @@ pub struct BodyPoint {
     pub modes: Vec<Mode>,
 }
 
+/// A tolerance in `r = P·P/E` (which has the units of a mass): absolute, as a spec's
+/// `boundary_r_tol` is, or relative to each body's `2·M_max` (the largest ratio of any
+/// motion, `E ≥ P·P/(2M_max)`), as the defaults are, so that scaling a body's densities
+/// or size scales the tolerance with its `r`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum RTol {
+    /// In `r`.
+    Absolute(f64),
+    /// Times `2·M_max` of each body.
+    Relative(f64),
+}
+
+impl RTol {
+    /// The default of `boundary_r_tol`: `1.4e-12 · 2M_max` (`1.01e-11` on the paper's
+    /// body, where `2M_max = 7.2118`: the former absolute default `1e-11`).
+    pub const BOUNDARY_DEFAULT: RTol = RTol::Relative(1.4e-12);
+
+    /// The tolerance in `r` for `body`.
+    pub fn at(&self, body: &Body) -> f64 {
+        match *self {
+            RTol::Absolute(v) => v,
+            RTol::Relative(f) => f * two_m_max(body),
+        }
+    }
+
+    /// The number given (absolute or relative).
+    pub fn value(&self) -> f64 {
+        match *self {
+            RTol::Absolute(v) | RTol::Relative(v) => v,
+        }
+    }
+}
+
+impl std::fmt::Display for RTol {
+    /// `1e-11` (absolute) or `1.4e-12*2M_max` (relative).
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            RTol::Absolute(v) => write!(f, "{v}"),
+            RTol::Relative(v) => write!(f, "{v}*2M_max"),
+        }
+    }
+}
+
+/// `2·M_max`: twice the largest diagonal entry of `M`, the largest ratio `r` of any motion
+/// of `body` (the scale of `r`).
+pub fn two_m_max(body: &Body) -> f64 {
+    2.0 * body.m_diag().into_iter().fold(0.0f64, f64::max)
+}
+
 /// How ratios are chosen.
 #[derive(Clone, Debug, PartialEq)]
 pub enum RatioGrid {
@@ -51,8 +100,9 @@ pub struct Plan {
     pub rtol: f64,
     /// Tolerance while root finding.
     pub boundary_rtol: f64,
-    /// Boundary location tolerance in `r`.
-    pub boundary_r_tol: f64,
+    /// Boundary location tolerance in `r`: a spec's `boundary_r_tol` (absolute), by
+    /// default [`RTol::BOUNDARY_DEFAULT`] (relative to each body's `2·M_max`).
+    pub boundary_r_tol: RTol,
     /// Output folder.
     pub out_dir: PathBuf,
 }
@@ -458,7 +508,10 @@ impl Plan {
         });
         let rtol = tolerance("rtol", t.rtol, 1e-10, 1e-14, 1e-3)?;
         let boundary_rtol = tolerance("boundary_rtol", t.boundary_rtol, 1e-13, 1e-14, 1e-3)?;
-        let boundary_r_tol = tolerance("boundary_r_tol", t.boundary_r_tol, 1e-11, 1e-15, 1e-1)?;
+        let boundary_r_tol = match t.boundary_r_tol {
+            Some(v) => RTol::Absolute(tolerance("boundary_r_tol", Some(v), v, 1e-15, 1e-1)?),
+            None => RTol::BOUNDARY_DEFAULT,
+        };
         let out_dir = out
             .or_else(|| s.output.as_ref().and_then(|o| o.dir.clone()))
             .unwrap_or_else(|| PathBuf::from("results"));

@@ -24,7 +24,8 @@
 //! [tolerances]
 //! rtol = 1e-10                       # Floquet integration
 //! boundary_rtol = 1e-13              # integration while root finding
-//! boundary_r_tol = 1e-11             # boundary location in r
+//! boundary_r_tol = 1e-11             # boundary location in r, absolute; by default
+//!                                    # 1.4e-12 × 2·M_max of each body (relative)
 //!
 //! [output]
 //! dir = "results"
@@ -154,7 +155,8 @@ pub struct TolSpec {
     pub rtol: Option<f64>,
     /// Integration tolerance while locating boundaries.
     pub boundary_rtol: Option<f64>,
-    /// Boundary location tolerance in `r`.
+    /// Boundary location tolerance in `r` (absolute; by default relative to each body's
+    /// `2·M_max`, [`RTol::BOUNDARY_DEFAULT`](crate::plan::RTol::BOUNDARY_DEFAULT)).
     pub boundary_r_tol: Option<f64>,
 }
 

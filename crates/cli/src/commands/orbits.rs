@@ -14,9 +14,9 @@ use anyhow::Result;
 use kirchhoff_dynamics::Body;
 use kirchhoff_dynamics::planar::Mode;
 use kirchhoff_floquet::orbit::{
-    ContinuationOptions, DiagramFamily, DiagramOptions, EventKind, FamilyStart, OrbitError,
-    OrbitFamily, OrbitGuess, OrbitOptions, StopReason, continue_family, find_orbit_multiple,
-    orbit_diagram,
+    BodyScales, ContinuationOptions, DiagramFamily, DiagramOptions, EventKind, FamilyStart,
+    OrbitError, OrbitFamily, OrbitGuess, OrbitOptions, Section, StopReason, continue_family,
+    find_orbit_multiple, orbit_diagram,
 };
 use kirchhoff_sweep::output::OutputPlan;
 use kirchhoff_sweep::paper;
@@ -37,7 +37,8 @@ pub struct ContinueArgs {
     #[arg(long = "from-mode", conflicts_with_all = ["p", "l", "preset"])]
     pub from_mode: Option<String>,
     /// With --from-mode: switch to the family that branches off the mode at its stability
-    /// boundary (branch point or period doubling) nearest this r (within 0.01).
+    /// boundary (branch point or period doubling) nearest this r (within 0.15 % of
+    /// 2·M_max, ±0.0108 on the paper's body).
     #[arg(
         long = "at-boundary",
         requires = "from_mode",
@@ -69,21 +70,24 @@ pub struct ContinueArgs {
     /// Shooting segments per period (1 ≤ segments ≤ 200).
     #[arg(long, default_value_t = 8)]
     pub segments: usize,
-    /// Initial arclength step.
+    /// Initial arclength step, relative: in the units of the body scaled to M_max = I_max
+    /// = 1 (r/M_max, P/√M_max, L/√I_max, periods/√I_max), on which the family is computed.
     #[arg(long, default_value_t = 0.02, allow_hyphen_values = true)]
     pub ds: f64,
-    /// Largest arclength step.
+    /// Largest arclength step (relative, as --ds).
     #[arg(long = "ds-max", default_value_t = 0.1, allow_hyphen_values = true)]
     pub ds_max: f64,
     /// Points per direction at most (≥ 2).
     #[arg(long = "max-points", default_value_t = 300)]
     pub max_points: usize,
-    /// Stop below this r.
-    #[arg(long = "r-min", default_value_t = 0.0, allow_hyphen_values = true)]
-    pub r_min: f64,
-    /// Stop above this r.
-    #[arg(long = "r-max", default_value_t = 10.0, allow_hyphen_values = true)]
-    pub r_max: f64,
+    /// Stop below this r (absolute; default 0: no bound). Leaving it is a limit
+    /// (status `limit`, a warning).
+    #[arg(long = "r-min", allow_hyphen_values = true)]
+    pub r_min: Option<f64>,
+    /// Stop above this r (absolute; default 2·M_max, the largest ratio of any motion: no
+    /// cap). Leaving it is a limit (status `limit`, a warning).
+    #[arg(long = "r-max", allow_hyphen_values = true)]
+    pub r_max: Option<f64>,
     /// Relative (and absolute) tolerance of the integrations, 1e-14 ≤ rtol ≤ 1e-6.
     #[arg(long, default_value_t = 1e-12, allow_hyphen_values = true)]
     pub rtol: f64,
@@ -98,7 +102,11 @@ pub struct ContinueArgs {
     pub body: crate::args::BodyArgs,
 }
 
-fn cont_opts(a: &ContinueArgs) -> Result<ContinuationOptions> {
+/// The continuation options in the units of the unit body of `scales` (`--r-min`,
+/// `--r-max` divided by `M_max`; the steps are relative already).
+fn cont_opts(a: &ContinueArgs, scales: &BodyScales) -> Result<ContinuationOptions> {
+    let r_min = a.r_min.unwrap_or(0.0);
+    let r_max = a.r_max.unwrap_or(2.0 * scales.mass);
     let o = ContinuationOptions {
         orbit: OrbitOptions {
             rtol: a.rtol,
@@ -108,18 +116,28 @@ fn cont_opts(a: &ContinueArgs) -> Result<ContinuationOptions> {
         ds_min: 1e-7f64.min(a.ds),
         ds_max: a.ds_max,
         max_points: a.max_points,
-        r_min: a.r_min,
-        r_max: a.r_max,
+        r_min,
+        r_max,
         ..ContinuationOptions::default()
     };
     o.validate().map_err(opts_error)?;
-    Ok(o)
+    Ok(ContinuationOptions {
+        r_min: r_min / scales.mass,
+        r_max: r_max / scales.mass,
+        ..o
+    })
 }
 
 /// Runs `kirchhoff orbit continue`.
+///
+/// The families are computed on the body's unit body ([`BodyScales`]) and mapped back,
+/// so the steps and tolerances are relative to the body's scales.
 pub fn continue_cmd(a: ContinueArgs) -> Result<()> {
     let body = a.body.body()?;
-    let opts = cont_opts(&a)?;
+    let scales = BodyScales::of(&body);
+    let unit = scales.unit_body(&body).map_err(opts_error)?;
+    let opts = cont_opts(&a, &scales)?;
+    let r_capped = a.r_min.is_some() || a.r_max.is_some();
     let towards: Vec<f64> = match (a.towards.as_deref(), a.from_mode.is_some()) {
         (Some("up"), _) | (None, true) => vec![1.0],
         (Some("down"), _) => vec![-1.0],
@@ -145,7 +163,9 @@ pub fn continue_cmd(a: ContinueArgs) -> Result<()> {
         if let Some(rb) = a.at_boundary {
             finite("--at-boundary", Some(rb), true)?;
             start_text = format!("{name} at its boundary near r = {rb}");
-            families.push(switch_at_boundary(&body, mode, rb, &opts, a.segments)?);
+            let mut f = switch_at_boundary(&unit, &scales, mode, rb, &opts, a.segments)?;
+            f.r_capped = r_capped;
+            families.push(f);
         } else {
             let r = finite("--r", a.r, true)?.unwrap_or(lo + 0.02 * (hi - lo));
             if !(r > lo && r < hi) {
@@ -155,11 +175,12 @@ pub fn continue_cmd(a: ContinueArgs) -> Result<()> {
             }
             start_text = format!("{name} at r = {r}");
             for d in &towards {
-                let fam = FamilyStart::planar(&body, mode, r, a.segments, *d, &opts)
+                let fam = FamilyStart::planar(&unit, mode, r / scales.mass, a.segments, *d, &opts)
                     .map_err(|e| explain(e, "--from-mode"))?;
                 families.push(named(
                     format!("{name}{}", suffix(*d, towards.len())),
-                    continue_family(&body, &fam, &opts),
+                    continue_family(&unit, &fam, &opts),
+                    r_capped,
                 ));
             }
         }
@@ -171,26 +192,39 @@ pub fn continue_cmd(a: ContinueArgs) -> Result<()> {
             ));
         };
         let section = section_of(sec, &a.direction)?;
-        let guess = OrbitGuess::state(x0);
+        let section = Section {
+            plane: scales.plane_to_unit(&section.plane),
+            ..section
+        };
+        let guess = OrbitGuess::state(scales.state_to_unit(&x0));
         let arg = if preset.is_some() {
             "--preset"
         } else {
             "--p, --l"
         };
-        let orbit = find_orbit_multiple(&body, &guess, &section, a.segments, &opts.orbit)
+        let orbit = find_orbit_multiple(&unit, &guess, &section, a.segments, &opts.orbit)
             .map_err(|e| explain(e, arg))?
             .orbit;
         let label = preset.unwrap_or_else(|| "guess".into());
-        start_text = format!("{label} (orbit of period {})", orbit.period);
+        start_text = format!("{label} (orbit of period {})", orbit.period * scales.time());
         for d in &towards {
-            let fam = FamilyStart::orbit(&body, &orbit, a.segments, *d, &opts)
+            let fam = FamilyStart::orbit(&unit, &orbit, a.segments, *d, &opts)
                 .map_err(|e| explain(e, arg))?;
             families.push(named(
                 format!("{label}{}", suffix(*d, towards.len())),
-                continue_family(&body, &fam, &opts),
+                continue_family(&unit, &fam, &opts),
+                r_capped,
             ));
         }
     }
+    let families: Vec<DiagramFamily> = families
+        .into_iter()
+        .map(|f| DiagramFamily {
+            result: f.result.map(|fam| scales.family_from_unit(fam)),
+            ..f
+        })
+        .collect();
+    warn_limits(&families);
     let report = json!({
         "start": start_text,
         "families": families.iter().map(family_json).collect::<Vec<_>>(),
@@ -218,32 +252,49 @@ fn suffix(d: f64, n: usize) -> &'static str {
     }
 }
 
-fn named(name: String, result: Result<OrbitFamily, OrbitError>) -> DiagramFamily {
+fn named(name: String, result: Result<OrbitFamily, OrbitError>, r_capped: bool) -> DiagramFamily {
     DiagramFamily {
         name,
         parent: None,
         result,
+        r_capped,
     }
 }
 
-/// The family branching off `mode` at its boundary nearest `rb`: the mode continued
-/// over `rb ± 0.01`, the event nearest `rb` located, the branch switched.
+/// Prints a warning for each family that stopped at a limit.
+fn warn_limits(families: &[DiagramFamily]) {
+    for f in families {
+        if let Some(w) = f.limit() {
+            eprintln!("warning: {w}");
+        }
+    }
+}
+
+/// The family branching off `mode` at its boundary nearest `rb`, computed on the unit
+/// body `unit` of `scales`: the mode continued over `rb ± 0.003·M_max` (0.15 % of
+/// 2·M_max), the event nearest `rb` located, the branch switched. The family is in the
+/// unit body's units (messages in the body's).
 fn switch_at_boundary(
-    body: &Body,
+    unit: &Body,
+    scales: &BodyScales,
     mode: Mode,
     rb: f64,
     opts: &ContinuationOptions,
     segments: usize,
 ) -> Result<DiagramFamily> {
-    let name = mode.name(body);
-    let (lo, hi) = mode.existence(body);
+    let name = mode.name(unit);
+    let (lo, hi) = mode.existence(unit);
+    let rb_unit = rb / scales.mass;
     let (a, b) = (
-        (rb - 0.01).max(lo + 1e-3 * (hi - lo)),
-        (rb + 0.01).min(hi - 1e-3 * (hi - lo)),
+        (rb_unit - 0.003).max(lo + 1e-3 * (hi - lo)),
+        (rb_unit + 0.003).min(hi - 1e-3 * (hi - lo)),
     );
+    let m = scales.mass;
     if !(a < b) {
         return Err(usage(format!(
-            "--at-boundary: {rb} is outside the range of {name} ({lo} < r < {hi})"
+            "--at-boundary: {rb} is outside the range of {name} ({} < r < {})",
+            lo * m,
+            hi * m
         )));
     }
     let o = ContinuationOptions {
@@ -253,26 +304,33 @@ fn switch_at_boundary(
         ds_max: opts.ds_max.min(0.005),
         ..*opts
     };
-    let start = FamilyStart::planar(body, mode, a, segments, 1.0, &o)
+    let start = FamilyStart::planar(unit, mode, a, segments, 1.0, &o)
         .map_err(|e| explain(e, "--from-mode"))?;
-    let planar = continue_family(body, &start, &o).map_err(|e| explain(e, "--from-mode"))?;
+    let planar = continue_family(unit, &start, &o).map_err(|e| explain(e, "--from-mode"))?;
     let Some(event) = planar
         .events
         .iter()
         .filter(|e| e.kind != EventKind::Fold)
-        .min_by(|x, y| (x.point.r - rb).abs().total_cmp(&(y.point.r - rb).abs()))
+        .min_by(|x, y| {
+            (x.point.r - rb_unit)
+                .abs()
+                .total_cmp(&(y.point.r - rb_unit).abs())
+        })
     else {
         return Err(usage(format!(
-            "--at-boundary: {name} has no branch point or period doubling in [{a}, {b}]"
+            "--at-boundary: {name} has no branch point or period doubling in [{}, {}]",
+            a * m,
+            b * m
         )));
     };
-    let child = format!("{name}/{}@{:.10}", event.kind.as_str(), event.point.r);
-    let result = FamilyStart::switch(body, &planar, event, 1.0, opts)
-        .and_then(|s| continue_family(body, &s, opts));
+    let child = format!("{name}/{}@{:.10}", event.kind.as_str(), event.point.r * m);
+    let result = FamilyStart::switch(unit, &planar, event, 1.0, opts)
+        .and_then(|s| continue_family(unit, &s, opts));
     Ok(DiagramFamily {
         name: child,
         parent: Some(name),
         result,
+        r_capped: false,
     })
 }
 
@@ -313,7 +371,8 @@ fn family_json(f: &DiagramFamily) -> serde_json::Value {
             json!({
                 "family": f.name,
                 "parent": f.parent,
-                "status": "ok",
+                "status": f.status().as_str(),
+                "limit": f.limit(),
                 "points": fam.points.len(),
                 "l_dot_p_over_p_sqrt_e": fam.c,
                 "r_range": [r0, r1],
@@ -575,6 +634,7 @@ pub fn orbits_cmd(a: OrbitsArgs) -> Result<()> {
     };
     let map = zone_map(&plan, rule)?;
     let families = orbit_diagram(&body, &opts).map_err(opts_error)?;
+    warn_limits(&families);
     let report = json!({
         "families": families.iter().map(family_json).collect::<Vec<_>>(),
     });

@@ -28,6 +28,12 @@ use kirchhoff_dynamics::trajectory::Plane;
 use kirchhoff_dynamics::{Body, State};
 
 /// Options of [`continue_family`].
+///
+/// Every length here (arclength steps, `r`, the period) is in the units of the body it is
+/// used with. The defaults are chosen for a unit body ([`BodyScales`](super::BodyScales):
+/// `M_max = I_max = 1`, where `r ≤ 2` and periods are `O(1)`), on which
+/// [`orbit_diagram`](super::orbit_diagram) and the CLI run every continuation, so that they
+/// are relative to the body's scales there.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ContinuationOptions {
     /// The integrations and Newton tolerances.
@@ -40,11 +46,13 @@ pub struct ContinuationOptions {
     pub ds_max: f64,
     /// Points at most (≥ 2). Default 200.
     pub max_points: usize,
-    /// Stop once `r` leaves `[r_min, r_max]`.
+    /// Stop once `r` leaves `[r_min, r_max]`. Default 0 (no bound: `r > 0`).
     pub r_min: f64,
-    /// See [`ContinuationOptions::r_min`].
+    /// See [`ContinuationOptions::r_min`]. Default `f64::MAX` (no cap: the ratio of any
+    /// motion is at most `2M_max`).
     pub r_max: f64,
-    /// Stop once the period (at `E = 1`) exceeds this. Default 200.
+    /// Stop once the period (at `E = 1`) exceeds this. Default 200 (about 40 periods of
+    /// the unit body's planar modes away from their separatrices).
     pub max_period: f64,
     /// Events are located to this arclength. Default 1e-12.
     pub locate_tol: f64,
@@ -62,8 +70,8 @@ impl Default for ContinuationOptions {
             ds_min: 1e-7,
             ds_max: 0.1,
             max_points: 200,
-            r_min: 1e-3,
-            r_max: 100.0,
+            r_min: 0.0,
+            r_max: f64::MAX,
             max_period: 200.0,
             locate_tol: 1e-12,
             corrector_iterations: 8,

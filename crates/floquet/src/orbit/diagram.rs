@@ -5,9 +5,18 @@
 //! leaves the range or fails. A family that ends at another mode's branch point is the
 //! one that would start there (the bifurcating branch is symmetric), so that branch
 //! point is not switched at again.
+//!
+//! # Scale-free
+//! Every family is computed on the body's unit body ([`BodyScales`], `M/M_max`,
+//! `I/I_max`) and mapped back, so every option below and every constant of
+//! [`ContinuationOptions`] (arclength steps, the period limit, the tolerances in `r`) is
+//! relative to the body's scales: scaling the densities or the size of the body (or
+//! relabelling its axes) scales every `r` by the same factor and changes nothing else.
+//! The switched families run up to the physical bound of the ratio, `r ≤ 2M_max`
+//! (`E ≥ P·P/(2M_max)`), unless [`DiagramOptions::switched_r_max`] caps them lower.
 
 use super::{
-    ContinuationOptions, EventKind, FamilyStart, OrbitError, OrbitFamily, StopReason,
+    BodyScales, ContinuationOptions, EventKind, FamilyStart, OrbitError, OrbitFamily, StopReason,
     continue_family,
 };
 use kirchhoff_dynamics::Body;
@@ -16,15 +25,20 @@ use kirchhoff_dynamics::planar::Mode;
 /// Options of [`orbit_diagram`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DiagramOptions {
-    /// The continuation of every family (its `r_min`, `r_max` are replaced by each
-    /// planar mode's range; the switched families use `[0, switched_r_max]`).
+    /// The continuation of every family, in the units of the body's unit body
+    /// ([`BodyScales`]: `r` in units of `M_max`, times in units of `√(I_max/E)`, the
+    /// arclength in those of the unit body's unknowns). Its `r_min`, `r_max` are replaced
+    /// by each planar mode's range; the switched families use
+    /// `[0, switched_r_max · 2M_max]`.
     pub continuation: ContinuationOptions,
     /// Shooting segments of the planar families (the switched ones inherit them).
     pub segments: usize,
     /// The fraction of each existence range left out at each end, in `(0, 0.5)`.
     /// Default 0.02.
     pub edge: f64,
-    /// `r_max` of the switched families. Default 10.
+    /// `r_max` of the switched families as a fraction of `2M_max`, the largest ratio of
+    /// any motion, in `(0, 1]`. Default 1 (no cap below the physical bound). A family
+    /// that leaves a lower cap stops at a limit ([`DiagramFamily::limit`]).
     pub switched_r_max: f64,
 }
 
@@ -37,7 +51,7 @@ impl Default for DiagramOptions {
             },
             segments: 4,
             edge: 0.02,
-            switched_r_max: 10.0,
+            switched_r_max: 1.0,
         }
     }
 }
@@ -52,6 +66,62 @@ pub struct DiagramFamily {
     pub parent: Option<String>,
     /// The family, or why it could not be computed (the error carries the residual).
     pub result: Result<OrbitFamily, OrbitError>,
+    /// Whether its `r` range was a cap (a user's `r_min`/`r_max`, a
+    /// [`DiagramOptions::switched_r_max`] below 1) rather than the family's own range (a
+    /// planar mode's existence range less the edges, or `[0, 2M_max]`): leaving a cap is
+    /// a limit, leaving its own range is its end.
+    pub r_capped: bool,
+}
+
+/// How a family of the diagram ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FamilyStatus {
+    /// It reached its end: it met a planar mode, or left its own `r` range.
+    Ok,
+    /// It stopped at a limit: the points budget, the period limit, an `r` cap, or a
+    /// corrector that failed down to the smallest step ([`DiagramFamily::limit`]).
+    Limit,
+    /// It could not start.
+    Failed,
+}
+
+impl FamilyStatus {
+    /// `ok`, `limit`, `failed` (the `status` of the families in the tables).
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Self::Ok => "ok",
+            Self::Limit => "limit",
+            Self::Failed => "failed",
+        }
+    }
+}
+
+impl DiagramFamily {
+    /// Why the family stopped short of its end, as one line (`None` when it reached it
+    /// or could not start).
+    pub fn limit(&self) -> Option<String> {
+        let fam = self.result.as_ref().ok()?;
+        let last = fam.points.last().map_or(f64::NAN, |p| p.r);
+        let what = match &fam.stop {
+            StopReason::MetPlanarMode(_) => return None,
+            StopReason::RangeLeft if !self.r_capped => return None,
+            s => s.describe(),
+        };
+        Some(format!(
+            "{}: stopped at a limit after {} point(s), at r = {last}: {what}",
+            self.name,
+            fam.points.len()
+        ))
+    }
+
+    /// How the family ended (see [`FamilyStatus`]).
+    pub fn status(&self) -> FamilyStatus {
+        match (&self.result, self.limit()) {
+            (Err(_), _) => FamilyStatus::Failed,
+            (Ok(_), Some(_)) => FamilyStatus::Limit,
+            (Ok(_), None) => FamilyStatus::Ok,
+        }
+    }
 }
 
 /// The families of the zone diagram of `body` (see the module docs).
@@ -62,11 +132,23 @@ pub fn orbit_diagram(body: &Body, opts: &DiagramOptions) -> Result<Vec<DiagramFa
             reason: format!("{} (allowed 0 < edge < 0.5)", opts.edge),
         });
     }
+    if !(opts.switched_r_max > 0.0 && opts.switched_r_max <= 1.0) {
+        return Err(OrbitError::InvalidInput {
+            name: "switched_r_max",
+            reason: format!(
+                "{} (allowed 0 < switched_r_max ≤ 1, a fraction of 2·M_max)",
+                opts.switched_r_max
+            ),
+        });
+    }
     opts.continuation.validate()?;
+    let scales = BodyScales::of(body);
+    let unit = scales.unit_body(body)?;
+    let back = |r: Result<OrbitFamily, OrbitError>| r.map(|f| scales.family_from_unit(f));
     let mut out = Vec::new();
     let mut planar = Vec::new();
     for mode in Mode::ALL {
-        let (lo, hi) = mode.existence(body);
+        let (lo, hi) = mode.existence(&unit);
         if !(hi > lo) {
             continue;
         }
@@ -76,20 +158,22 @@ pub fn orbit_diagram(body: &Body, opts: &DiagramOptions) -> Result<Vec<DiagramFa
             r_max: b,
             ..opts.continuation
         };
-        let fam = FamilyStart::planar(body, mode, a, opts.segments, 1.0, &c)
-            .and_then(|s| continue_family(body, &s, &c));
-        planar.push((mode.name(body), fam.clone().ok()));
+        let fam = FamilyStart::planar(&unit, mode, a, opts.segments, 1.0, &c)
+            .and_then(|s| continue_family(&unit, &s, &c));
+        planar.push((mode.name(&unit), fam.clone().ok()));
         out.push(DiagramFamily {
-            name: mode.name(body),
+            name: mode.name(&unit),
             parent: None,
-            result: fam,
+            result: back(fam),
+            r_capped: false,
         });
     }
-    // branch points already reached from the other side, as (mode, r)
+    // branch points already reached from the other side, as (mode, r) in units of M_max
     let mut reached: Vec<(String, f64)> = Vec::new();
+    // the largest ratio of any motion at E = 1 is 2M_max: 2 on the unit body
     let sw = ContinuationOptions {
         r_min: 0.0,
-        r_max: opts.switched_r_max,
+        r_max: 2.0 * opts.switched_r_max,
         ..opts.continuation
     };
     for (name, fam) in &planar {
@@ -104,9 +188,9 @@ pub fn orbit_diagram(body: &Body, opts: &DiagramOptions) -> Result<Vec<DiagramFa
             if seen && e.kind == EventKind::BranchPoint {
                 continue;
             }
-            let child = format!("{name}/{}@{:.10}", e.kind.as_str(), e.point.r);
-            let result = FamilyStart::switch(body, fam, e, 1.0, &sw)
-                .and_then(|s| continue_family(body, &s, &sw));
+            let child = format!("{name}/{}@{:.10}", e.kind.as_str(), e.point.r * scales.mass);
+            let result = FamilyStart::switch(&unit, fam, e, 1.0, &sw)
+                .and_then(|s| continue_family(&unit, &s, &sw));
             if let Ok(f) = &result
                 && let StopReason::MetPlanarMode(m) = &f.stop
                 && let Some(last) = f.events.last()
@@ -116,7 +200,8 @@ pub fn orbit_diagram(body: &Body, opts: &DiagramOptions) -> Result<Vec<DiagramFa
             out.push(DiagramFamily {
                 name: child,
                 parent: Some(name.clone()),
-                result,
+                result: back(result),
+                r_capped: opts.switched_r_max < 1.0,
             });
         }
     }

@@ -73,6 +73,8 @@
 //!   folds, branch points and period doublings ([`continue_family`]); starts from a
 //!   planar mode, an orbit, or a branch switch ([`FamilyStart`]).
 //! - `diagram.rs`: every branch switch along a body's zone diagram ([`orbit_diagram`]).
+//! - `scale.rs`: the body's scales and its unit body, on which the diagram's and the
+//!   CLI's continuations run so that they are scale-free ([`BodyScales`]).
 
 mod branch;
 mod continuation;
@@ -81,6 +83,7 @@ mod flow;
 mod linalg;
 mod multiple;
 mod multipliers;
+mod scale;
 mod shoot;
 mod system;
 
@@ -88,11 +91,12 @@ pub use continuation::{
     ContinuationOptions, EventKind, FamilyEvent, FamilyPoint, FamilyStart, NEAR_PLANAR,
     OrbitFamily, Planarity, StopReason, continue_family, planar_mode_at, planarity,
 };
-pub use diagram::{DiagramFamily, DiagramOptions, orbit_diagram};
+pub use diagram::{DiagramFamily, DiagramOptions, FamilyStatus, orbit_diagram};
 pub use flow::{Monodromy6, monodromy6};
 pub use linalg::Mat6;
 pub use multiple::{MultiOrbit, find_orbit_multiple};
 pub use multipliers::{OrbitMultipliers, OrbitStability, analyse};
+pub use scale::BodyScales;
 pub(crate) use shoot::validate_guess;
 pub use shoot::{OrbitGuess, PeriodicOrbit, find_orbit, first_return};
 

@@ -55,7 +55,12 @@ pub fn find_events(
             let what = if kind == EventKind::Transition {
                 "reaches the transition 2M_i (windows accumulate there: traced down to \
                  end_min and truncated)"
-            } else if q.r < 1e-3 * q.r.max(1.0) {
+            } else if family
+                .body(q.p)
+                .is_ok_and(|b| q.r < 1e-3 * crate::plan::two_m_max(&b))
+            {
+                // r → 0 (relative to the body's scale of r, 2·M_max: the other ends are
+                // at 2M_k, at least 2·M_min)
                 "reaches r -> 0 (the steady rotation)"
             } else {
                 "ends at the existence limit 2M_k"

@@ -32,6 +32,7 @@ mod unit;
 
 pub use family::{BodyFamily, EllipsoidFamily, EndLimit, FamilyParam};
 
+use crate::plan::RTol;
 use crate::progress::{Progress, check};
 use discovery::{Column, ParamMap, RangeMap};
 use kirchhoff_dynamics::planar::{Family, Mode};
@@ -55,10 +56,12 @@ pub struct CurveOptions {
     pub rtol: f64,
     /// Floquet tolerance of every root and traced point.
     pub boundary_rtol: f64,
-    /// Bracket of the root finder at seeds and stations, in `r` (as `boundary_r_tol`).
-    pub boundary_r_tol: f64,
-    /// Required accuracy in `r` of a written point (`|g|/|∂g/∂r|`).
-    pub r_tol: f64,
+    /// Bracket of the root finder at seeds and stations, in `r` (as `boundary_r_tol`;
+    /// by default relative to each body's `2·M_max`).
+    pub boundary_r_tol: RTol,
+    /// Required accuracy in `r` of a written point (`|g|/|∂g/∂r|`); by default
+    /// `1.4e-11 · 2M_max` of the point's body (`1.01e-10` on the paper's body).
+    pub r_tol: RTol,
     /// Step control of the continuation, in the unit square `(P, X)`.
     pub step: trace::TraceOptions,
 }
@@ -66,7 +69,7 @@ pub struct CurveOptions {
 impl Default for CurveOptions {
     /// The zone finder's defaults where they apply (`sweeps/zones.toml`: 400 uniform and
     /// 400 end points, `end_min = 1e-10`, `rtol = 1e-10`, `boundary_rtol = 1e-13`,
-    /// `boundary_r_tol = 1e-11`), 64 columns in `p`.
+    /// `boundary_r_tol` relative, [`RTol::BOUNDARY_DEFAULT`]), 64 columns in `p`.
     fn default() -> Self {
         Self {
             discovery_p: 64,
@@ -75,8 +78,8 @@ impl Default for CurveOptions {
             end_min: 1e-10,
             rtol: 1e-10,
             boundary_rtol: 1e-13,
-            boundary_r_tol: 1e-11,
-            r_tol: 1e-10,
+            boundary_r_tol: RTol::BOUNDARY_DEFAULT,
+            r_tol: RTol::Relative(1.4e-11),
             step: trace::TraceOptions::default(),
         }
     }
@@ -265,8 +268,8 @@ fn validate(family: &dyn BodyFamily, modes: &[Mode], opts: &CurveOptions) -> cra
         }
     }
     for (name, v) in [
-        ("r_tol", opts.r_tol),
-        ("boundary_r_tol", opts.boundary_r_tol),
+        ("r_tol", opts.r_tol.value()),
+        ("boundary_r_tol", opts.boundary_r_tol.value()),
     ] {
         if !(v > 0.0 && v.is_finite()) {
             return Err(bad(name, v, "must be a finite number > 0"));
@@ -483,11 +486,14 @@ fn notes(
     let beyond = curves
         .iter()
         .flat_map(|c| c.points.iter())
-        .filter(|q| !(q.residual_r <= opts.r_tol))
+        .filter(|q| {
+            let tol = family.body(q.p).map_or(f64::NAN, |b| opts.r_tol.at(&b));
+            !(q.residual_r <= tol)
+        })
         .count();
     if beyond > 0 {
         notes.push(format!(
-            "{beyond} traced points have |g|/|dg/dr| > r_tol = {:e} (next to turning points \
+            "{beyond} traced points have |g|/|dg/dr| > r_tol = {} (next to turning points \
              in p, where dg/dr -> 0; they are roots in the normal direction)",
             opts.r_tol
         ));

@@ -78,7 +78,7 @@ fn column_root(
         field.level,
         ra.min(rb),
         ra.max(rb),
-        opts.boundary_r_tol,
+        opts.boundary_r_tol.at(&body),
         &field.opts,
     )
     .map_err(|e| e.to_string())?;
@@ -320,7 +320,8 @@ fn point(field: &ModeField<'_>, n: &Node, opts: &CurveOptions) -> Option<(Z, Cur
     let mut z = n.z;
     let mut g = n.g;
     let gr = n.grad[1] / dr;
-    if (g / gr).abs() > 0.5 * opts.r_tol
+    let r_tol = field.body(n.z[0]).map_or(f64::NAN, |b| opts.r_tol.at(&b));
+    if (g / gr).abs() > 0.5 * r_tol
         && let Some((zc, gc, _)) = correct(&f, z, n.grad, [1.0, 0.0], z[0], &opts.step)
         && (gc / gr).abs() < (g / gr).abs()
     {
@@ -365,7 +366,7 @@ fn station_point(field: &ModeField<'_>, z: Z, p: f64, opts: &CurveOptions) -> Op
                 field.level,
                 r0 - h,
                 r0 + h,
-                opts.boundary_r_tol,
+                opts.boundary_r_tol.at(&body),
                 &field.opts,
             )
             .ok()

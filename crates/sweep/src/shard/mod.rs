@@ -217,7 +217,7 @@ pub fn canonical(plan: &Plan) -> String {
         "energy": plan.energy,
         "rtol": plan.rtol,
         "boundary_rtol": plan.boundary_rtol,
-        "boundary_r_tol": plan.boundary_r_tol,
+        "boundary_r_tol": plan.boundary_r_tol.to_string(),
     })
     .to_string()
 }

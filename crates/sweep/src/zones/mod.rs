@@ -379,7 +379,7 @@ pub fn zone_map_streaming(
         })
         .collect();
     progress.begin(jobs.len() as u64, "boundaries");
-    let r_tol = plan.boundary_r_tol;
+    let r_tol = plan.boundary_r_tol.at(body);
     let crossings = if r_tol >= 0.0 && r_tol.is_finite() {
         crossings::find_crossings(body, &jobs, r_tol, &bopts, progress)
     } else {
@@ -429,10 +429,12 @@ pub fn zone_map_streaming(
             Err(w) => warnings.push(w),
         }
     }
-    // independent check on both sides: h = 1e-8, or a quarter of the distance to the
-    // nearest other boundary of the same mode where windows are narrower, or half the
-    // distance to the nearer end of the mode's existence range (boundaries within 1e-8
-    // of a separatrix keep a check inside the range)
+    // independent check on both sides: h = 1.4e-9·2M_max (1.01e-8 on the paper's body:
+    // relative, so that it scales with r), or a quarter of the distance to the nearest
+    // other boundary of the same mode where windows are narrower, or half the distance
+    // to the nearer end of the mode's existence range (boundaries within h of a
+    // separatrix keep a check inside the range)
+    let h_max = 1.4e-9 * crate::plan::two_m_max(body);
     let offsets: Vec<f64> = boundaries
         .iter()
         .map(|b| {
@@ -443,7 +445,7 @@ pub fn zone_map_streaming(
                 .fold(f64::INFINITY, f64::min);
             let (lo, hi) = b.mode.existence(body);
             let to_end = (b.r - lo).min(hi - b.r);
-            1e-8f64.min(0.25 * nearest).min(0.5 * to_end)
+            h_max.min(0.25 * nearest).min(0.5 * to_end)
         })
         .collect();
     let sides: Vec<(Mode, f64, f64)> = boundaries
