@@ -148,11 +148,17 @@ impl Unknown {
         Self::magnitude(d, 3, "|L|")
     }
 
+    /// `d` is scaled by its largest component before it is normalised, so that the
+    /// squares neither overflow (`d = (1e160, 0, 0)`) nor underflow (`1e-170`); a zero or
+    /// non-finite `d` gives a non-finite direction, which [`solve_ic`](super::solve_ic)
+    /// rejects.
     fn magnitude(d: Vec3, offset: usize, name: &str) -> Self {
-        let n = (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt();
+        let big = d.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let u = d.map(|v| v / big);
+        let n = (u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt();
         let mut direction = [0.0; 6];
         for i in 0..3 {
-            direction[offset + i] = d[i] / n;
+            direction[offset + i] = u[i] / n;
         }
         Self {
             direction,

@@ -2,8 +2,7 @@
 //! quadratic polynomial in the unknowns, solved by single-unknown quadratics, linear
 //! elimination and linear systems in the squares of two unknowns.
 
-use super::ic_problem::{IcError, IcProblem, IcSolution, Sign, Target, Unknown};
-use super::norm6;
+use super::ic_problem::{IcError, IcProblem, IcSolution, Sign, Target, Targets, Unknown};
 use crate::body::{Body, State};
 
 /// Coefficients of one target along the current unknown directions:
@@ -47,15 +46,26 @@ fn quadratic(body: &Body, t: Target, x0: &State, dirs: &[State]) -> Quadratic {
         .collect();
     let s = form_scale(body, t);
     let tol_q = 1e-13 * s;
-    let tol_b = 1e-13 * s * norm6(x0);
+    let tol_b = 1e-13 * s * norm(x0);
     let dep = (0..n)
         .filter(|&k| b[k].abs() > tol_b || q[k].iter().any(|v| v.abs() > tol_q))
         .collect();
     Quadratic { c, b, q, dep }
 }
 
+/// A number for messages: 12 significant digits, in its shortest form, in scientific
+/// notation below `1e-4` and from `1e16` (as the command line's numbers), and `0` for
+/// either zero. Rounding to a fixed number of decimals printed `1e-50` as `-0`.
 fn fmt_num(v: f64) -> String {
-    format!("{}", (v * 1e12).round() / 1e12)
+    if v == 0.0 || !v.is_finite() {
+        return format!("{}", v + 0.0);
+    }
+    let r: f64 = format!("{v:.11e}").parse().unwrap_or(v);
+    if (1e-4..1e16).contains(&r.abs()) {
+        format!("{r}")
+    } else {
+        format!("{r:e}")
+    }
 }
 
 /// Real roots of `a u² + b u + c = 0`; `Ok(None)` if every `u` solves it.
@@ -111,12 +121,16 @@ fn target_scale(t: Target, x: &State) -> f64 {
     }
 }
 
+/// Solves the problem in units where it is of order one (see [`problem_unit`]): `eqs`
+/// are the scaled targets and `q_unit` the factor (the unit squared) that turns a scaled
+/// quadratic quantity back into the caller's, for the messages.
 fn solve_rec(
     body: &Body,
     x0: State,
     dirs: Vec<State>,
     names: Vec<String>,
     eqs: Vec<(Target, f64)>,
+    q_unit: f64,
     out: &mut Vec<State>,
 ) -> Result<(), IcError> {
     let quads: Vec<Quadratic> = eqs
@@ -129,8 +143,8 @@ fn solve_rec(
             if !consistent(*v, qd.c, target_scale(*t, &x0)) {
                 return Err(IcError::Inconsistent {
                     target: *t,
-                    value: *v,
-                    fixed: qd.c,
+                    value: *v * q_unit,
+                    fixed: qd.c * q_unit,
                 });
             }
         } else {
@@ -186,9 +200,10 @@ fn solve_rec(
             } else {
                 ("maximum", ">")
             };
+            let extreme = extreme * q_unit;
             return Err(IcError::NoSolution {
                 target: *t,
-                value: *v,
+                value: *v * q_unit,
                 reason: format!(
                     "varying {}, the given components reach a {word} {t} = {} ({t} {rel} {} is \
                      impossible)",
@@ -208,7 +223,15 @@ fn solve_rec(
             for j in 0..6 {
                 x[j] += u * e[j];
             }
-            solve_rec(body, x, dirs2.clone(), names2.clone(), others.clone(), out)?;
+            solve_rec(
+                body,
+                x,
+                dirs2.clone(),
+                names2.clone(),
+                others.clone(),
+                q_unit,
+                out,
+            )?;
         }
         return Ok(());
     }
@@ -241,7 +264,7 @@ fn solve_rec(
                 names2.push(names[k].clone());
             }
         }
-        return solve_rec(body, x, dirs2, names2, rest_eqs(i), out);
+        return solve_rec(body, x, dirs2, names2, rest_eqs(i), q_unit, out);
     }
     // (3) two targets quadratic in the squares of two unknowns only
     if n == 2 {
@@ -267,10 +290,11 @@ fn solve_rec(
                 if s < -tol {
                     return Err(IcError::NoSolution {
                         target: *t1,
-                        value: *v1,
+                        value: *v1 * q_unit,
                         reason: format!(
-                            "together with {t2} = {v2} it would need {name}² = {} < 0",
-                            fmt_num(s)
+                            "together with {t2} = {} it would need {name}² = {} < 0",
+                            fmt_num(*v2 * q_unit),
+                            fmt_num(s * q_unit)
                         ),
                     });
                 }
@@ -294,6 +318,44 @@ fn solve_rec(
          component",
         names.join(", ")
     )))
+}
+
+/// The largest `|v|`.
+fn max_abs(v: &[f64]) -> f64 {
+    v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
+}
+
+/// The Euclidean norm, scaled by the largest component first (no square over- or
+/// underflows); NaN if a component is (`max_abs` skips NaN, the quotients keep it).
+fn norm(v: &State) -> f64 {
+    let m = max_abs(v);
+    if m == 0.0 || m.is_infinite() {
+        return m;
+    }
+    m * v.iter().map(|x| (x / m) * (x / m)).sum::<f64>().sqrt()
+}
+
+/// The unit of length of the state in which a problem is of order one: the power of two
+/// nearest the largest of the fixed components, `√(P·P)`, `√|L·P|` and `√(E/k)` (`k`
+/// the largest entry of `K⁻¹`, so that `E = ½ xᵀK⁻¹x` is of order `k|x|²`), 1 if all are
+/// zero. Every target is a quadratic form in the state, so dividing the state by the
+/// unit and the targets by its square is the same problem; a power of two makes it
+/// exact. The solver's tolerances are relative to quantities of order one in these
+/// units, and no square over- or underflows for targets anywhere in `[1e-150, 1e150]`
+/// (an absolute `1e-300` and the squares of unscaled components broke down below
+/// `P·P ≈ 1e-100`).
+fn problem_unit(body: &Body, base: &State, targets: &Targets) -> f64 {
+    let mut s = max_abs(base);
+    let root = |v: Option<f64>| v.map_or(0.0, |v| v.abs().sqrt());
+    s = s.max(root(targets.p_dot_p)).max(root(targets.l_dot_p));
+    if let Some(e) = targets.energy {
+        s = s.max((e.abs() / energy_scale(body)).sqrt());
+    }
+    if !(s.is_finite() && s > 0.0) {
+        return 1.0;
+    }
+    let k = s.log2().round().clamp(-1000.0, 1000.0) as i32;
+    2f64.powi(k)
 }
 
 /// Solves an initial-condition problem exactly (see the module docs): every real
@@ -372,7 +434,7 @@ pub fn solve_ic(body: &Body, problem: &IcProblem) -> Result<Vec<IcSolution>, IcE
     };
     let mut base = problem.base;
     for (k, u) in problem.unknowns.iter().enumerate() {
-        let n = norm6(&u.direction);
+        let n = norm(&u.direction);
         if !(n.is_finite() && n > 0.0) {
             return bad(format!(
                 "unknown {}: direction {:?} is zero or not finite",
@@ -390,7 +452,7 @@ pub fn solve_ic(body: &Body, problem: &IcProblem) -> Result<Vec<IcSolution>, IcE
                 ));
             }
             let dot: f64 = (0..6).map(|j| u.direction[j] * other.direction[j]).sum();
-            if dot.abs() > 1e-12 * n * norm6(&other.direction) {
+            if dot.abs() > 1e-12 * n * norm(&other.direction) {
                 return bad(format!(
                     "unknowns {} and {} are not along orthogonal directions",
                     other.name, u.name
@@ -411,27 +473,45 @@ pub fn solve_ic(body: &Body, problem: &IcProblem) -> Result<Vec<IcSolution>, IcE
     }
     let dirs: Vec<State> = problem.unknowns.iter().map(|u| u.direction).collect();
     let names: Vec<String> = problem.unknowns.iter().map(|u| u.name.clone()).collect();
+    // in units where the problem is of order one (exact: a power of two)
+    let unit = problem_unit(body, &base, &problem.targets);
+    let q_unit = unit * unit;
+    let scaled_base = base.map(|v| v / unit);
+    let scaled_eqs: Vec<(Target, f64)> = problem
+        .targets
+        .list()
+        .into_iter()
+        .map(|(t, v)| (t, v / q_unit))
+        .collect();
     let mut states = Vec::new();
     solve_rec(
         body,
-        base,
+        scaled_base,
         dirs.clone(),
         names,
-        problem.targets.list(),
+        scaled_eqs,
+        q_unit,
         &mut states,
     )?;
+    for x in &mut states {
+        *x = x.map(|v| v * unit);
+    }
     let value_of = |x: &State, k: usize| -> f64 {
         let e = &dirs[k];
         (0..6).map(|j| (x[j] - base[j]) * e[j]).sum::<f64>() / e.iter().map(|v| v * v).sum::<f64>()
     };
-    // deduplicate (double roots), then filter by sign
+    // deduplicate (double roots), then filter by sign: two states are the same when
+    // their P agree to 1e-14 of |P| and their L to 1e-14 of |L| (relative to each
+    // vector: an absolute floor merged the roots P_a = ±1e-50 of P·P = 1e-100)
     let mut unique: Vec<State> = Vec::new();
     for x in states {
-        let s = norm6(&x).max(1.0);
-        if !unique
-            .iter()
-            .any(|y| (0..6).all(|j| (x[j] - y[j]).abs() <= 1e-14 * s))
-        {
+        let same = |y: &State| {
+            [0..3, 3..6].into_iter().all(|r| {
+                let s = max_abs(&x[r.clone()]).max(max_abs(&y[r.clone()]));
+                r.into_iter().all(|j| (x[j] - y[j]).abs() <= 1e-14 * s)
+            })
+        };
+        if !unique.iter().any(same) {
             unique.push(x);
         }
     }
@@ -465,7 +545,8 @@ pub fn solve_ic(body: &Body, problem: &IcProblem) -> Result<Vec<IcSolution>, IcE
             let inv = body.invariants(&x);
             IcSolution {
                 state: x,
-                values: (0..dirs.len()).map(|k| value_of(&x, k)).collect(),
+                // (+ 0.0: a zero root is printed as 0, not -0)
+                values: (0..dirs.len()).map(|k| value_of(&x, k) + 0.0).collect(),
                 invariants: inv,
                 residuals: problem
                     .targets
@@ -668,6 +749,49 @@ mod tests {
             solve_ic(&body, &p).unwrap_err(),
             IcError::Invalid(_)
         ));
+    }
+
+    #[test]
+    fn regress_messages_print_tiny_numbers_issue27() {
+        // rounding to 12 decimals printed 1e-50 as "0" and -1e-50 as "-0"
+        for (v, shown) in [
+            (-1e-50, "-1e-50"),
+            (1e-50, "1e-50"),
+            (0.0, "0"),
+            (-0.0, "0"),
+            (2.9133412345678912, "2.91334123457"),
+            (-21.12795, "-21.12795"),
+            (1.5e200, "1.5e200"),
+            (123456789.123456789, "123456789.123"),
+        ] {
+            assert_eq!(fmt_num(v), shown, "{v:e}");
+        }
+    }
+
+    #[test]
+    fn metamorphic_ic_scaled_by_powers_of_two_is_bitwise_the_same() {
+        // the solver works in units where the problem is of order one (a power of two,
+        // exact): the problem scaled by 2^k (state 2^k, targets 4^k) gives exactly 2^k
+        // times the solution, for P·P from 1e-240 to 1e240
+        let body = Body::paper();
+        let problem = |s: f64| IcProblem {
+            base: [0.0, 0.0, 0.0, 0.0, 0.0, 0.02 * s],
+            unknowns: vec![comp(1, Sign::Negative), comp(3, Sign::Positive)],
+            targets: Targets {
+                p_dot_p: Some(446.3902 * s * s),
+                energy: Some(85.6795 * s * s),
+                l_dot_p: Some(0.0),
+            },
+        };
+        let one = solve_ic(&body, &problem(1.0)).unwrap();
+        for k in (-400..=400).step_by(25) {
+            let s = 2f64.powi(k);
+            let sols = solve_ic(&body, &problem(s)).unwrap();
+            assert_eq!(sols.len(), 1, "2^{k}");
+            for j in 0..6 {
+                assert_eq!(sols[0].state[j], s * one[0].state[j], "2^{k} [{j}]");
+            }
+        }
     }
 
     #[test]
