@@ -246,16 +246,9 @@ fn switch_at_boundary(
             "--at-boundary: {rb} is outside the range of {name} ({lo} < r < {hi})"
         )));
     }
-    let o = ContinuationOptions {
-        r_min: a,
-        r_max: b,
-        ds: opts.ds.min(0.005),
-        ds_max: opts.ds_max.min(0.005),
-        ..*opts
-    };
-    let start = FamilyStart::planar(body, mode, a, segments, 1.0, &o)
+    // the scan finds the events whatever --max-points (the budget of the kept family)
+    let planar = kirchhoff_floquet::orbit::scan_planar(body, mode, a, b, segments, opts)
         .map_err(|e| explain(e, "--from-mode"))?;
-    let planar = continue_family(body, &start, &o).map_err(|e| explain(e, "--from-mode"))?;
     let Some(event) = planar
         .events
         .iter()

@@ -15,7 +15,9 @@
 use super::continuation::{Ctx, FamilyEvent, FamilyStart, OrbitFamily, phase_at};
 use super::multiple::segment_states;
 use super::system::{Layout, Targets, solve_dense};
-use super::{ContinuationOptions, EventKind, OrbitError, PeriodicOrbit};
+use super::{
+    ContinuationOptions, EventKind, OrbitError, PeriodicOrbit, StopReason, continue_family,
+};
 use kirchhoff_dynamics::Body;
 use kirchhoff_dynamics::planar::{Mode, PlanarOrbit};
 
@@ -182,4 +184,60 @@ fn check_segments(segments: usize) -> Result<(), OrbitError> {
         });
     }
     Ok(())
+}
+
+/// The points a [`scan_planar`] may take at most: a bound on its work, not a budget of
+/// kept points. Scanning a window of `r` with steps of at most a quarter of the window
+/// takes ≈ 6 points on the paper's body (`T_c` over `2.2705 ± 0.01`: 6 points); the
+/// bound allows the step to be halved down to `1/1000` of that everywhere.
+pub const SCAN_MAX_POINTS: usize = 4000;
+
+/// The planar mode `mode` continued over `r ∈ [r_lo, r_hi]` (`E = 1`, `segments`
+/// shooting segments) to find its events (branch points, period doublings): the scan
+/// behind starting a family at a mode's stability boundary.
+///
+/// Which events exist in the window does not depend on `opts.max_points` (the budget
+/// of the families that are kept): the scan uses [`SCAN_MAX_POINTS`] instead, and steps
+/// of at most `(r_hi − r_lo)/4` (and `opts.ds`, `opts.ds_max`). It ends when `r` leaves
+/// the window; a scan that ends otherwise before covering it (the corrector failed, or
+/// the bound was reached) is an error naming where it stopped, never "no event".
+pub fn scan_planar(
+    body: &Body,
+    mode: Mode,
+    r_lo: f64,
+    r_hi: f64,
+    segments: usize,
+    opts: &ContinuationOptions,
+) -> Result<OrbitFamily, OrbitError> {
+    if !(r_lo.is_finite() && r_hi.is_finite() && r_lo < r_hi) {
+        return Err(OrbitError::InvalidInput {
+            name: "r_range",
+            reason: format!("[{r_lo}, {r_hi}] (allowed r_lo < r_hi, finite)"),
+        });
+    }
+    let step = 0.25 * (r_hi - r_lo);
+    let o = ContinuationOptions {
+        r_min: r_lo,
+        r_max: r_hi,
+        ds: opts.ds.min(step),
+        ds_min: opts.ds_min.min(opts.ds.min(step)),
+        ds_max: opts.ds_max.min(step),
+        max_points: SCAN_MAX_POINTS,
+        // a planar family has no pitchfork with itself: cover the whole window
+        stop_at_planar: false,
+        ..*opts
+    };
+    let start = FamilyStart::planar(body, mode, r_lo, segments, 1.0, &o)?;
+    let family = continue_family(body, &start, &o)?;
+    match &family.stop {
+        StopReason::RangeLeft => Ok(family),
+        stop => Err(OrbitError::ScanIncomplete {
+            mode: mode.name(body),
+            r_lo,
+            r_hi,
+            r: family.points.last().map_or(r_lo, |p| p.r),
+            points: family.points.len(),
+            stop: stop.describe(),
+        }),
+    }
 }

@@ -84,6 +84,7 @@ mod multipliers;
 mod shoot;
 mod system;
 
+pub use branch::{SCAN_MAX_POINTS, scan_planar};
 pub use continuation::{
     ContinuationOptions, EventKind, FamilyEvent, FamilyPoint, FamilyStart, NEAR_PLANAR,
     OrbitFamily, Planarity, StopReason, continue_family, planar_mode_at, planarity,
@@ -250,6 +251,26 @@ pub enum OrbitError {
     /// (a rest point, `P = 0`, or `L ∥ P` with `f = 0`).
     #[error("degenerate orbit: {0}")]
     Degenerate(String),
+    /// A scan of a planar mode ([`scan_planar`]) stopped before the end of its window:
+    /// the events beyond are unknown.
+    #[error(
+        "the scan of {mode} over r in [{r_lo}, {r_hi}] stopped at r = {r} after {points} \
+         points ({stop}): its events beyond are unknown"
+    )]
+    ScanIncomplete {
+        /// The mode's name.
+        mode: String,
+        /// The window.
+        r_lo: f64,
+        /// See `r_lo`.
+        r_hi: f64,
+        /// Where it stopped.
+        r: f64,
+        /// The points computed.
+        points: usize,
+        /// Why it stopped.
+        stop: String,
+    },
 }
 
 /// The invariants as the ordered triple `(P·P, L·P, E)` used by the equations.
