@@ -6,6 +6,14 @@
 //! `α = abc ∫₀^∞ dλ / ((a²+λ) Δ) = ⅔ abc R_D(b², c², a²)` and cyclic, with
 //! `Δ = √((a²+λ)(b²+λ)(c²+λ))`; `α + β + γ = 2`.
 //!
+//! The added mass `ρ_f V α/(2 − α)` is evaluated as `ρ_f V α/(β + γ)`: for a thin disk
+//! moving broadside `α → 2` and `2 − α ∝ c/a` cancels completely (at `b = 1e-16` the
+//! disk's `M_b` came out 3.77 instead of 8/3); the sum of two positive terms does not.
+//! Each `R_D` keeps its relative accuracy at any ratio of its arguments (Carlson's
+//! duplication, rescaled into range by the `ellip` crate), so `α, β, γ` do too; the
+//! tests check every tensor entry against mpmath (160 digits) to 1e-12 relative for
+//! aspect ratios down to 1e-60 (`tests/extreme_aspect.rs`).
+//!
 //! The fluid moment of inertia `(b²−c²)²(γ−β) / (2(b²−c²) + (b²+c²)(β−γ))` is 0/0 for a
 //! spheroid. Writing `γ − β = (b²−c²) J_bc` with
 //! `J_bc = abc ∫₀^∞ dλ / ((b²+λ)(c²+λ)Δ)` removes the cancellation:
@@ -176,16 +184,23 @@ impl Body {
         let abg = lamb_coefficients(a, b, c)?;
         let mut m = [[0.0; 3]; 3];
         for n in 0..3 {
-            m[n][n] = e.rho_s * vol + e.rho_f * vol * abg[n] / (2.0 - abg[n]);
+            // 2 − α = β + γ (α + β + γ = 2): a sum of positive terms. The difference
+            // cancels for a thin disk moving broadside (α → 2, 2 − α ∝ c/a): at
+            // b = 1e-16 it kept no correct digit
+            let rest = abg[(n + 1) % 3] + abg[(n + 2) % 3];
+            m[n][n] = e.rho_s * vol + e.rho_f * vol * abg[n] / rest;
         }
         // (axis, the other two squared semiaxes y², z², and x² of the axis itself)
         let sq = [a2, b2, c2];
+        let e_axes = [a, b, c];
         let mut inertia = [[0.0; 3]; 3];
         for n in 0..3 {
             let (y2, z2, x2) = (sq[(n + 1) % 3], sq[(n + 2) % 3], sq[n]);
             let solid = e.rho_s * vol / 5.0 * (y2 + z2);
             let j = lamb_cross_integral(abc, x2, y2, z2);
-            let d = y2 - z2;
+            // (y − z)(y + z): relative accuracy of a few ulps also for y ≈ z
+            let (y, z) = (e_axes[(n + 1) % 3], e_axes[(n + 2) % 3]);
+            let d = (y - z) * (y + z);
             // 2 − (y²+z²) J = α_x + 2K with K = abc ∫ λ dλ / ((y²+λ)(z²+λ)Δ) > 0 (from
             // α+β+γ = 2 and (y²+z²) = (y²+λ) + (z²+λ) − 2λ), and K = β_y − z² J for
             // z ≤ y (else γ_z − y² J), a difference that cannot cancel much; the direct

@@ -39,7 +39,7 @@
 //!
 //! Tolerances. The closed forms and the crate's Carlson `R_D` (the `ellip` crate) are
 //! both accurate to a few ulps; the crate's rotational coefficient goes through a
-//! double-exponential quadrature of `J_yz`, converged to rounding error. The closed forms
+//! Carlson duplication for `J_yz` (`cross_carlson`), accurate to rounding error. The closed forms
 //! lose `~ε/e²` to cancellation for small `e`, so the comparisons use `e ≥ 0.3` at a
 //! relative `1e-12`, and the sphere limit is checked separately.
 
