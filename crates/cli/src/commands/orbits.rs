@@ -107,7 +107,6 @@ pub struct ContinueArgs {
     pub body: crate::args::BodyArgs,
 }
 
-<<<<<<< HEAD
 /// Checks the continuation's flags one by one, so that each refusal names the flag at
 /// fault (the options' own check names a pair: `ds_max` for a `--ds` above it, `r_range`
 /// for either end).
@@ -131,17 +130,20 @@ fn check_continue_flags(a: &ContinueArgs) -> Result<()> {
             )
         }));
     }
-    if !(a.r_min.is_finite() && a.r_min >= 0.0) {
+    let r_min = a.r_min.unwrap_or(0.0);
+    if !(r_min.is_finite() && r_min >= 0.0) {
         return Err(usage(format!(
             "--r-min: must be a finite number ≥ 0, got {}",
-            Num(a.r_min)
+            Num(r_min)
         )));
     }
-    if !(a.r_max.is_finite() && a.r_max > a.r_min) {
+    if let Some(r_max) = a.r_max
+        && !(r_max.is_finite() && r_max > r_min)
+    {
         return Err(usage(format!(
             "--r-max: must be a finite number above --r-min = {}, got {}",
-            Num(a.r_min),
-            Num(a.r_max)
+            Num(r_min),
+            Num(r_max)
         )));
     }
     if a.max_points < 2 {
@@ -164,15 +166,12 @@ fn check_segments(segments: usize) -> Result<()> {
     }
 }
 
-fn cont_opts(a: &ContinueArgs) -> Result<ContinuationOptions> {
-    check_continue_flags(a)?;
-=======
 /// The continuation options in the units of the unit body of `scales` (`--r-min`,
 /// `--r-max` divided by `M_max`; the steps are relative already).
 fn cont_opts(a: &ContinueArgs, scales: &BodyScales) -> Result<ContinuationOptions> {
+    check_continue_flags(a)?;
     let r_min = a.r_min.unwrap_or(0.0);
     let r_max = a.r_max.unwrap_or(2.0 * scales.mass);
->>>>>>> scale
     let o = ContinuationOptions {
         orbit: OrbitOptions {
             rtol: a.rtol,
@@ -369,16 +368,10 @@ fn switch_at_boundary(
             hi * m
         )));
     }
-    let o = ContinuationOptions {
-        r_min: a,
-        r_max: b,
-        ds: opts.ds.min(0.005),
-        ds_max: opts.ds_max.min(0.005),
-        ..*opts
-    };
-    let start = FamilyStart::planar(unit, mode, a, segments, 1.0, &o)
+    // the scan finds the events whatever --max-points (the budget of the kept family),
+    // on the unit body (the window [a, b] is in its units)
+    let planar = kirchhoff_floquet::orbit::scan_planar(unit, mode, a, b, segments, opts)
         .map_err(|e| explain(e, "--from-mode"))?;
-    let planar = continue_family(unit, &start, &o).map_err(|e| explain(e, "--from-mode"))?;
     let Some(event) = planar
         .events
         .iter()
