@@ -210,9 +210,9 @@ fn fault_a_spec_named_like_an_output_is_refused_before_any_work() {
 }
 
 /// A small atlas: 2 bodies (one block), 2 work items when sharded.
-const ATLAS: &str = "name = \"small\"\nmodes = [\"T_c\", \"F_cb\"]\n[body]\na = 1.0\nb = 0.8\n\
+const ATLAS: &str = "name = \"small\"\nmodes = \"all\"\n[body]\na = 1.0\nb = 0.8\n\
 c = 0.6\nrho_s = 1.0\nrho_f = 1.0\n[ratio]\nexistence = 8\nend_points = 2\n[atlas]\n\
-b_over_a = [0.6, 0.8]\nc_over_b = [0.7]\n";
+b_over_a = { values = [0.6, 0.8] }\nc_over_b = { values = [0.7] }\n";
 
 /// A small ensemble of two members.
 const ENSEMBLE: &str = "name = \"ens\"\nt_end = 5.0\nsamples = 51\n\
