@@ -561,7 +561,7 @@ fn hazard_case(rng: &mut Rng) -> Result<String, String> {
 #[test]
 fn fuzz_output_hazards_at_the_lock_the_manifest_and_the_spec() {
     let runs = env_or("FUZZ_HAZARD_RUNS", 48) as usize;
-    let mut rng = Rng(env_or("FUZZ_SEED", 0x6b69_7263_6868_6f66) ^ 0x0075_7473_6166_65);
+    let mut rng = Rng(env_or("FUZZ_SEED", 0x6b69_7263_6868_6f66) ^ 0x0000_7574_7361_6665);
     let cases: Vec<u64> = (0..runs).map(|_| rng.next()).collect();
     let next = AtomicUsize::new(0);
     let failures = Mutex::new(vec![]);
