@@ -68,11 +68,11 @@ fn fault_zones_with_failed_points_say_the_stability_is_unknown_and_warn() {
     let unstable = strings(&zones, "modes_unstable");
     let unknown = strings(&zones, "modes_unknown");
     let mut with_tc = 0;
-    for k in 0..present.len() {
-        let p = present[k].as_deref().unwrap();
-        let (u, q) = (
-            unstable[k].as_deref().unwrap(),
-            unknown[k].as_deref().unwrap(),
+    for (k, ((p, u), q)) in present.iter().zip(&unstable).zip(&unknown).enumerate() {
+        let (p, u, q) = (
+            p.as_deref().unwrap(),
+            u.as_deref().unwrap(),
+            q.as_deref().unwrap(),
         );
         for mode in ["T_c", "F_cb"] {
             let has = |s: &str| s.split(',').any(|m| m == mode);
