@@ -188,8 +188,8 @@ fn check_segments(segments: usize) -> Result<(), OrbitError> {
 
 /// The points a [`scan_planar`] may take at most: a bound on its work, not a budget of
 /// kept points. Scanning a window of `r` with steps of at most a quarter of the window
-/// takes ≈ 6 points on the paper's body (`T_c` over `2.2705 ± 0.01`: 6 points); the
-/// bound allows the step to be halved down to `1/1000` of that everywhere.
+/// takes a few points (`T_c` of the paper's body over `2.2705 ± 0.01`: 8 points, at
+/// `rtol = 1e-13`); the bound allows 500 times that.
 pub const SCAN_MAX_POINTS: usize = 4000;
 
 /// The planar mode `mode` continued over `r ∈ [r_lo, r_hi]` (`E = 1`, `segments`

@@ -330,3 +330,50 @@ fn the_doubled_system_is_solved_by_the_orbit_traversed_twice() {
         s * s - 2.0
     );
 }
+
+#[test]
+fn regress_scan_events_do_not_depend_on_max_points_issue27() {
+    // `orbit continue --from-mode T_c --at-boundary 2.2705 --max-points 4` found no
+    // branch point (the scan of T_c over 2.2705 ± 0.01 inherited the budget of the
+    // new family), with 5 it did. The scan's events for max_points 2 … 400 are the same
+    // (bitwise: the same computation), and the branch point is the zone boundary
+    // (`Tr C = 3` of the 3×3 Floquet trace, located independently) to the continuation's
+    // location tolerance.
+    let body = Body::paper();
+    let tc = Mode::parse("T_c", &body).unwrap();
+    let (a, b) = (2.2605, 2.2805);
+    let scan = |max_points: usize| {
+        let o = ContinuationOptions {
+            max_points,
+            ..opts()
+        };
+        scan_planar(&body, tc, a, b, 8, &o).unwrap()
+    };
+    let reference = scan(2);
+    eprintln!(
+        "scan of T_c over [{a}, {b}]: {} points",
+        reference.points.len()
+    );
+    assert!(reference.points.len() < SCAN_MAX_POINTS);
+    let bp: Vec<&FamilyEvent> = reference
+        .events
+        .iter()
+        .filter(|e| e.kind == EventKind::BranchPoint)
+        .collect();
+    assert_eq!(bp.len(), 1, "{:?}", reference.events);
+    let boundary = zone_boundaries(&body, tc, a, b);
+    assert_eq!(boundary.len(), 1, "{boundary:?}");
+    // 1e-9 in r: the event is located to 1e-12 in arclength, and Tr C to 1e-14
+    assert!(
+        (bp[0].point.r - boundary[0].0).abs() <= 1e-9,
+        "{} vs {:?}",
+        bp[0].point.r,
+        boundary
+    );
+    for n in [3, 4, 5, 50, 400] {
+        let other = scan(n);
+        let r: Vec<f64> = other.events.iter().map(|e| e.point.r).collect();
+        let r0: Vec<f64> = reference.events.iter().map(|e| e.point.r).collect();
+        assert_eq!(r, r0, "max_points {n}");
+    }
+}
