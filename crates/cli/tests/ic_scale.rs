@@ -18,8 +18,11 @@ fn ic(args: &[&str]) -> std::process::Output {
         .expect("the kirchhoff binary runs")
 }
 
-/// The solutions of a successful run, as (P, L) each.
-fn solutions(args: &[&str]) -> (Vec<([f64; 3], [f64; 3])>, Value) {
+/// A solution's `(P, L)`.
+type PL = ([f64; 3], [f64; 3]);
+
+/// The solutions of a successful run, and the report.
+fn solutions(args: &[&str]) -> (Vec<PL>, Value) {
     let o = ic(args);
     assert!(o.status.success(), "{args:?}: {}", stderr(&o));
     let v: Value = serde_json::from_slice(&o.stdout).unwrap();
