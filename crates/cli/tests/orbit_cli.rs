@@ -107,27 +107,35 @@ fn orbit_find_bad_input_is_one_line_naming_the_argument() {
             ],
             "--period",
         ),
-        (
-            vec![
-                "--p",
-                "0.6,1.4,1.2",
-                "--l",
-                "0.3,-0.2,0.5",
-                "--section",
-                "p_a=0",
-                "--max-iterations",
-                "2",
-                "--out",
-                "x.parquet",
-            ],
-            "--p, --l",
-        ),
     ] {
         let mut a = vec!["orbit", "find"];
         a.extend(args);
         let out = usage_error(d.path(), &a, arg);
         assert!(out.stdout.is_empty(), "{a:?}");
     }
+    // Newton that does not converge is a numerical failure, not bad input (issue 27,
+    // item 12: this case was a usage error, exit 2): exit 1, one line saying where the
+    // search started
+    let a = [
+        "orbit",
+        "find",
+        "--p",
+        "0.6,1.4,1.2",
+        "--l",
+        "0.3,-0.2,0.5",
+        "--section",
+        "p_a=0",
+        "--max-iterations",
+        "2",
+        "--out",
+        "x.parquet",
+    ];
+    let out = run(d.path(), &a);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+    assert!(err.contains("--p, --l"), "{err}");
+    assert!(out.stdout.is_empty());
     // no partial output for the failed run with --out
     assert!(!d.path().join("x.parquet").exists());
 }
