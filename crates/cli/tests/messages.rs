@@ -761,7 +761,7 @@ fn regress_flags_act_or_are_refused() {
     for cmd in ["sweep", "zones", "orbits"] {
         refused(
             &[cmd, "atlas.toml", "--out", "o"],
-            &["atlas.toml:1:1: key `atlas`"],
+            &["atlas.toml:4:1: key `atlas`"],
         );
     }
 }

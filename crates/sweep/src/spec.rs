@@ -400,8 +400,11 @@ fn find_key(text: &str, table: Option<&str>, key: &str) -> Option<usize> {
         let code = code_of(line);
         if code.starts_with('[') {
             let name = code.trim_matches(|c| c == '[' || c == ']').trim();
-            if dotted.as_deref() == Some(name) {
-                // the key given as a table of its own, `[body.a]`
+            let own_table = table.is_none()
+                && (name == key || name.strip_prefix(key).is_some_and(|r| r.starts_with('.')));
+            if dotted.as_deref() == Some(name) || own_table {
+                // the key given as a table of its own, `[body.a]` (or a top-level key
+                // that is a table, `[atlas]`, `[atlas.families.b]`)
                 return Some(offset + line.len() - line.trim_start().len());
             }
             current = Some(name);
@@ -646,6 +649,9 @@ mod tests {
         // a key of another table is not found in this one
         assert_eq!(at(Some("ratio"), "min_width"), "s.toml:1:1:");
         assert_eq!(at(None, "a"), "s.toml:1:1:");
+        // a top-level key that is a table: its header
+        assert_eq!(at(None, "zones"), "s.toml:8:1:");
+        assert_eq!(at(None, "zone"), "s.toml:1:1:");
         // dotted keys at the top level and sub-tables of the key
         let text = "body.b = 2\n[body.a]\nlinspace = [1.0, 2.0, 3]\n";
         let shown = locate(Path::new("s.toml"), text, Some("body"), "b", "x").to_string();
