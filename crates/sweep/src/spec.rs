@@ -539,7 +539,7 @@ const TABLES: &[(&str, &str)] = &[
 ];
 
 /// A serde message without serde's internals: `struct FamilySpec` becomes what the
-/// table is and holds (see [`TABLES`]), an unknown struct name `a table`.
+/// table is and holds (the list `TABLES`), an unknown struct name `a table`.
 pub fn plain_message(msg: &str) -> String {
     let mut out = String::with_capacity(msg.len());
     let mut rest = msg;
