@@ -17,11 +17,12 @@
 //!   `b`), `F_cb → F_ba`, `F_ac → F_cb`. A swap of two axes is a reflection: `P` permutes,
 //!   `L` (a pseudovector) permutes and changes sign.
 //!
-//! Scalings by powers of 2 at fixed `(P, L)` (density `× 2`, `× 0.5`, size `× 2`) change
-//! every product and quotient of the integrations by exact powers of 2, so where the
-//! integrator's error control is covariant too the results are bitwise equal (asserted
-//! where they are: say so in each test). Elsewhere they agree to `1e-9` relative (at
-//! integration tolerances of `1e-12`–`1e-13`: `≥ 1e3×` the tolerance).
+//! Scalings by powers of 2 change every product and quotient by exact powers of 2, but
+//! the integrator's error control (`atol = rtol`) is not covariant under scaling, so the
+//! results agree to `1e-9` relative, not bitwise (measured: about `1e-12`), at integration
+//! tolerances of `1e-12`–`1e-13`. Bitwise where the arithmetic is the same: `floquet`'s
+//! energy scaling (it computes at `E = 1` and scales by `1/√E = 1/2`), and the orbits' `r`
+//! under densities × 2 (the unit body is bitwise the same).
 
 mod common;
 use arrow_array::cast::AsArray;
@@ -717,9 +718,10 @@ fn series(path: &Path) -> Vec<Vec<f64>> {
 }
 
 /// `trajectory` (a regular orbit near `T_c`, 60 time units): densities × 2 and × 0.5 at
-/// the same `(P, L)` give the same states at times × s — bitwise (every right-hand side is
-/// scaled by an exact power of 2 and so are the steps); size × 2 with `L × 2` at times
-/// × 16, `(P, L) × 2` at times / 2, and relabelled axes (states permuted) agree to 1e-9.
+/// the same `(P, L)` give the same states at times × s, size × 2 with `L × 2` at times
+/// × 16, `(P, L) × 2` at times / 2, relabelled axes (states permuted) and a swap of two
+/// axes (`L` reversed) the same states, to 1e-9 (not bitwise: with `atol = rtol` the
+/// integrator's error control is not covariant under scaling; measured 2e-12 at × 2).
 #[test]
 fn metamorphic_trajectory_density_size_energy_and_relabelling() {
     let d = TempDir::new("meta-traj");
@@ -768,7 +770,7 @@ fn metamorphic_trajectory_density_size_energy_and_relabelling() {
             s * t_end,
             &body(a, b, c, s),
         ));
-        cmp(&v, s, [1.0; 6], ident, true, &format!("density {s}"));
+        cmp(&v, s, [1.0; 6], ident, false, &format!("density {s}"));
     }
     let v = series(&trajectory(
         d.path(),
@@ -858,10 +860,12 @@ fn lyapunov(dir: &Path, p: [f64; 3], l: [f64; 3], t_end: f64, dt: f64, b: &[Stri
 }
 
 /// `lyapunov` (the largest exponent, 1/time): densities × s with the run and interval ×
-/// s divide it by `s` — bitwise, as the trajectory; size × 2 by 16, `(P, L) × 2`
-/// multiplies it by 2, relabelling keeps it (to 1e-9 over a short run).
+/// s divide it by `s`, `(P, L) × 2` multiplies it by 2, relabelling keeps it (to 1e-9
+/// over a short run; measured 1.4e-14 at densities × 2). Size scaling is not a symmetry
+/// of the finite-time estimate: it maps `δL → kδL` but not `δP`, so the tangent vector's
+/// initial direction and its norm change; only the limit `t → ∞` is invariant.
 #[test]
-fn metamorphic_lyapunov_density_size_energy_and_relabelling() {
+fn metamorphic_lyapunov_density_energy_and_relabelling() {
     let d = TempDir::new("meta-lyap");
     let (a, b, c) = PAPER;
     let (p, l) = ([1.3, 0.2, 0.05], [0.01, 0.03, 0.8]);
@@ -869,17 +873,8 @@ fn metamorphic_lyapunov_density_size_energy_and_relabelling() {
     let base = lyapunov(d.path(), p, l, t_end, dt, &body(a, b, c, 1.0));
     for s in [2.0, 0.5] {
         let v = lyapunov(d.path(), p, l, s * t_end, s * dt, &body(a, b, c, s));
-        assert_eq!(v, base / s, "density {s}");
+        close(v, base / s, REL, &format!("density {s}"));
     }
-    let v = lyapunov(
-        d.path(),
-        p,
-        l.map(|x| 2.0 * x),
-        16.0 * t_end,
-        16.0 * dt,
-        &body(2.0 * a, 2.0 * b, 2.0 * c, 1.0),
-    );
-    close(v, base / 16.0, REL, "size 2");
     let v = lyapunov(
         d.path(),
         p.map(|x| 2.0 * x),

@@ -37,8 +37,8 @@ pub struct ContinueArgs {
     #[arg(long = "from-mode", conflicts_with_all = ["p", "l", "preset"])]
     pub from_mode: Option<String>,
     /// With --from-mode: switch to the family that branches off the mode at its stability
-    /// boundary (branch point or period doubling) nearest this r (within 0.15 % of
-    /// 2·M_max, ±0.0108 on the paper's body).
+    /// boundary (branch point or period doubling) nearest this r (within ±0.01 on the
+    /// paper's body, in proportion to M_max on others).
     #[arg(
         long = "at-boundary",
         requires = "from_mode",
@@ -70,8 +70,8 @@ pub struct ContinueArgs {
     /// Shooting segments per period (1 ≤ segments ≤ 200).
     #[arg(long, default_value_t = 8)]
     pub segments: usize,
-    /// Initial arclength step, relative: in the units of the body scaled to M_max = I_max
-    /// = 1 (r/M_max, P/√M_max, L/√I_max, periods/√I_max), on which the family is computed.
+    /// Initial arclength step, relative: in the units of the body scaled to the paper's
+    /// body's M_max and I_max, on which the family is computed.
     #[arg(long, default_value_t = 0.02, allow_hyphen_values = true)]
     pub ds: f64,
     /// Largest arclength step (relative, as --ds).
@@ -106,7 +106,7 @@ pub struct ContinueArgs {
 /// `--r-max` divided by `M_max`; the steps are relative already).
 fn cont_opts(a: &ContinueArgs, scales: &BodyScales) -> Result<ContinuationOptions> {
     let r_min = a.r_min.unwrap_or(0.0);
-    let r_max = a.r_max.unwrap_or(2.0 * scales.mass);
+    let r_max = a.r_max.unwrap_or(scales.two_m_max());
     let o = ContinuationOptions {
         orbit: OrbitOptions {
             rtol: a.rtol,
@@ -271,9 +271,9 @@ fn warn_limits(families: &[DiagramFamily]) {
 }
 
 /// The family branching off `mode` at its boundary nearest `rb`, computed on the unit
-/// body `unit` of `scales`: the mode continued over `rb ± 0.003·M_max` (0.15 % of
-/// 2·M_max), the event nearest `rb` located, the branch switched. The family is in the
-/// unit body's units (messages in the body's).
+/// body `unit` of `scales`: the mode continued over `rb ± 0.01` of the unit body (±0.01
+/// on the paper's body, in proportion to `M_max`), the event nearest `rb` located, the
+/// branch switched. The family is in the unit body's units (messages in the body's).
 fn switch_at_boundary(
     unit: &Body,
     scales: &BodyScales,
@@ -286,8 +286,8 @@ fn switch_at_boundary(
     let (lo, hi) = mode.existence(unit);
     let rb_unit = rb / scales.mass;
     let (a, b) = (
-        (rb_unit - 0.003).max(lo + 1e-3 * (hi - lo)),
-        (rb_unit + 0.003).min(hi - 1e-3 * (hi - lo)),
+        (rb_unit - 0.01).max(lo + 1e-3 * (hi - lo)),
+        (rb_unit + 0.01).min(hi - 1e-3 * (hi - lo)),
     );
     let m = scales.mass;
     if !(a < b) {

@@ -31,9 +31,9 @@ use kirchhoff_dynamics::{Body, State};
 ///
 /// Every length here (arclength steps, `r`, the period) is in the units of the body it is
 /// used with. The defaults are chosen for a unit body ([`BodyScales`](super::BodyScales):
-/// `M_max = I_max = 1`, where `r ≤ 2` and periods are `O(1)`), on which
-/// [`orbit_diagram`](super::orbit_diagram) and the CLI run every continuation, so that they
-/// are relative to the body's scales there.
+/// the body scaled to the paper's `M_max` and `I_max`, where `r ≤ 7.21` and periods at
+/// `E = 1` are `O(5)`), on which [`orbit_diagram`](super::orbit_diagram) and the CLI run
+/// every continuation, so that they are relative to the body's scales there.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ContinuationOptions {
     /// The integrations and Newton tolerances.
@@ -52,7 +52,7 @@ pub struct ContinuationOptions {
     /// motion is at most `2M_max`).
     pub r_max: f64,
     /// Stop once the period (at `E = 1`) exceeds this. Default 200 (about 40 periods of
-    /// the unit body's planar modes away from their separatrices).
+    /// the paper body's planar modes away from their separatrices).
     pub max_period: f64,
     /// Events are located to this arclength. Default 1e-12.
     pub locate_tol: f64,

@@ -7,8 +7,9 @@
 //! point is not switched at again.
 //!
 //! # Scale-free
-//! Every family is computed on the body's unit body ([`BodyScales`], `M/M_max`,
-//! `I/I_max`) and mapped back, so every option below and every constant of
+//! Every family is computed on the body's unit body ([`BodyScales`]: the body scaled to
+//! the paper's `M_max` and `I_max`) and mapped back, so every option below and every
+//! constant of
 //! [`ContinuationOptions`] (arclength steps, the period limit, the tolerances in `r`) is
 //! relative to the body's scales: scaling the densities or the size of the body (or
 //! relabelling its axes) scales every `r` by the same factor and changes nothing else.
@@ -26,8 +27,9 @@ use kirchhoff_dynamics::planar::Mode;
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DiagramOptions {
     /// The continuation of every family, in the units of the body's unit body
-    /// ([`BodyScales`]: `r` in units of `M_max`, times in units of `√(I_max/E)`, the
-    /// arclength in those of the unit body's unknowns). Its `r_min`, `r_max` are replaced
+    /// ([`BodyScales`]: `r` in units of `M_max/M_max°`, times in units of
+    /// `√(I_max/I_max°)`, the arclength in those of the unit body's unknowns, where `°` is
+    /// the paper's body). Its `r_min`, `r_max` are replaced
     /// by each planar mode's range; the switched families use
     /// `[0, switched_r_max · 2M_max]`.
     pub continuation: ContinuationOptions,
@@ -168,12 +170,12 @@ pub fn orbit_diagram(body: &Body, opts: &DiagramOptions) -> Result<Vec<DiagramFa
             r_capped: false,
         });
     }
-    // branch points already reached from the other side, as (mode, r) in units of M_max
+    // branch points already reached from the other side, as (mode, r) of the unit body
     let mut reached: Vec<(String, f64)> = Vec::new();
-    // the largest ratio of any motion at E = 1 is 2M_max: 2 on the unit body
+    // the largest ratio of any motion at E = 1 is 2M_max: 2M_max° on the unit body
     let sw = ContinuationOptions {
         r_min: 0.0,
-        r_max: 2.0 * opts.switched_r_max,
+        r_max: 2.0 * BodyScales::reference().0 * opts.switched_r_max,
         ..opts.continuation
     };
     for (name, fam) in &planar {

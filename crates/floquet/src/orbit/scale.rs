@@ -10,11 +10,14 @@
 //! `(k³, k⁵)` (DESIGN.md §9): both are cases of this one map.
 //!
 //! # The scales
-//! [`BodyScales::of`] takes `m = M_max`, `i = I_max`, the largest diagonal entries of
-//! `M` and `I` (invariant under relabelling the axes, and exactly doubled when the body's
-//! densities are: the unit body of `2ρ` is bitwise the unit body of `ρ`). The physical
-//! bound of the ratio is `r ≤ 2M_max` (`E ≥ P·P/(2M_max)`), so the unit body's `r` lies in
-//! `[0, 2]`.
+//! [`BodyScales::of`] takes `m = M_max / M_max°`, `i = I_max / I_max°`: the largest
+//! diagonal entries of `M` and `I` relative to those of the reference body, the paper's
+//! (`M_max° = 3.6059`, `I_max° = 0.6769`, [`BodyScales::REFERENCE`]). Both are invariant
+//! under relabelling the axes and exactly doubled when the body's densities are, so the
+//! unit body of `2ρ` is bitwise the unit body of `ρ`; the unit body of the paper's body is
+//! the paper's body itself (its factors are exactly 1), so the defaults tuned on it keep
+//! their results there. The unit body has the reference body's `M_max` and `I_max`; the
+//! physical bound of the ratio is `r ≤ 2M_max` (`E ≥ P·P/(2M_max)`).
 //!
 //! Every continuation of [`orbit_diagram`](super::orbit_diagram) (and of the CLI's `orbit
 //! continue`) runs on the unit body and is mapped back with
@@ -29,24 +32,41 @@ use super::{OrbitError, PeriodicOrbit};
 use kirchhoff_dynamics::trajectory::Plane;
 use kirchhoff_dynamics::{Body, Invariants, State};
 
-/// The mass and inertia scales of a body (see the module docs).
+/// The mass and inertia scales of a body relative to the reference body (see the module
+/// docs).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BodyScales {
-    /// `m = M_max`, the largest diagonal entry of `M` (the unit of `r`).
+    /// `m = M_max / M_max°` (the factor of `r`).
     pub mass: f64,
-    /// `i = I_max`, the largest diagonal entry of `I` (`√i` is the unit of time at
-    /// `E = 1`).
+    /// `i = I_max / I_max°` (`√i` is the factor of time at a given energy).
     pub inertia: f64,
 }
 
+fn maxes(body: &Body) -> (f64, f64) {
+    let max = |v: [f64; 3]| v.into_iter().fold(0.0f64, f64::max);
+    (max(body.m_diag()), max(body.i_diag()))
+}
+
 impl BodyScales {
-    /// The scales of `body`: its largest diagonal entries of `M` and `I`.
+    /// The reference body's `(M_max°, I_max°)`: the paper's body's (`M_c = 3.6059`,
+    /// `I_c = 0.6769`, DESIGN.md §1).
+    pub fn reference() -> (f64, f64) {
+        maxes(&Body::paper())
+    }
+
+    /// The scales of `body`: its largest diagonal entries of `M` and `I` over the
+    /// reference body's.
     pub fn of(body: &Body) -> Self {
-        let max = |v: [f64; 3]| v.into_iter().fold(0.0f64, f64::max);
+        let ((m, i), (m0, i0)) = (maxes(body), Self::reference());
         Self {
-            mass: max(body.m_diag()),
-            inertia: max(body.i_diag()),
+            mass: m / m0,
+            inertia: i / i0,
         }
+    }
+
+    /// `2·M_max` of the body: the largest ratio `r` of any motion.
+    pub fn two_m_max(&self) -> f64 {
+        2.0 * self.mass * Self::reference().0
     }
 
     /// The unit body `(M/m, I/i, S/√(m i))`.
