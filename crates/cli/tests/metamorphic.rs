@@ -138,14 +138,25 @@ const PAPER: (f64, f64, f64) = (1.0, 0.8, 0.6);
 
 /// The mode of the cyclically relabelled body `(b, c, a)` that is `mode` of `(a, b, c)`
 /// (see the module docs).
-fn relabel(mode: &str) -> String {
+fn relabel(text: &str) -> String {
     let new_axis = |c: char| match c {
         'a' => 'c',
         'b' => 'a',
         'c' => 'b',
         x => x,
     };
-    mode.chars().map(new_axis).collect()
+    // only the words that are mode names (`T_a`, `F_bc`) or axes
+    let word = |w: &str| {
+        let is_mode = (w.starts_with("T_") && w.len() == 3)
+            || (w.starts_with("F_") && w.len() == 4)
+            || (w.len() == 1 && "abc".contains(w));
+        if is_mode {
+            w.chars().map(new_axis).collect()
+        } else {
+            w.to_string()
+        }
+    };
+    text.split(' ').map(word).collect::<Vec<_>>().join(" ")
 }
 
 /// The state of the relabelled body: old axis `a, b, c` is new `c, a, b`.
@@ -358,13 +369,17 @@ fn same_zones(
     rename: &dyn Fn(&str) -> String,
     what: &str,
 ) {
-    assert_eq!(base.0.len(), other.0.len(), "{what}: boundaries");
-    for (x, y) in base.0.iter().zip(&other.0) {
-        assert_eq!(
-            (rename(&x.0), &x.1),
-            (y.0.clone(), &y.1),
-            "{what}: {x:?} vs {y:?}"
-        );
+    // the boundaries of the other body in the base's order once renamed (ties in r keep
+    // the order of the names)
+    let mut renamed: Vec<_> = base
+        .0
+        .iter()
+        .map(|x| (rename(&x.0), x.1.clone(), x.2, x.3))
+        .collect();
+    renamed.sort_by(|x, y| x.2.total_cmp(&y.2).then(x.0.cmp(&y.0)));
+    assert_eq!(renamed.len(), other.0.len(), "{what}: boundaries");
+    for (x, y) in renamed.iter().zip(&other.0) {
+        assert_eq!((&x.0, &x.1), (&y.0, &y.1), "{what}: {x:?} vs {y:?}");
         close(f * x.2, y.2, REL, &format!("{what}: {} {} r", x.0, x.1));
         if x.3.is_finite() || y.3.is_finite() {
             close(f * x.3, y.3, REL, &format!("{what}: {} check_offset", x.0));
@@ -463,11 +478,35 @@ fn metamorphic_atlas_density() {
     {
         close(2.0 * x, y, REL, "m_a");
     }
-    for (table, col) in [("boundaries", "r"), ("curves", "r")] {
-        let (x, y) = (floats(&t(one, table), col), floats(&t(two, table), col));
-        assert_eq!(x.len(), y.len(), "{table}: rows");
-        for (k, (x, y)) in x.iter().zip(&y).enumerate() {
-            close(2.0 * x, *y, REL, &format!("{table} row {k}"));
+    let (x, y) = (
+        floats(&t(one, "boundaries"), "r"),
+        floats(&t(two, "boundaries"), "r"),
+    );
+    assert_eq!(x.len(), y.len(), "boundaries: rows");
+    for (k, (x, y)) in x.iter().zip(&y).enumerate() {
+        close(2.0 * x, *y, REL, &format!("boundaries row {k}"));
+    }
+    // the traced curves' codimension-2 events (located by root finding; the curves'
+    // points in between depend on the tracer's step control, which sees differences at
+    // the integration tolerance: 1642 against 1646 points)
+    let ev = |dir: &Path| {
+        let f = t(dir, "events");
+        let mut v: Vec<_> = strings(&f, "kind")
+            .into_iter()
+            .zip(floats(&f, "p"))
+            .zip(floats(&f, "r"))
+            .map(|((k, p), r)| (k, p, r))
+            .collect();
+        v.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
+        v
+    };
+    let (x, y) = (ev(one), ev(two));
+    assert_eq!(x.len(), y.len(), "events: {x:?} vs {y:?}");
+    for (a, b) in x.iter().zip(&y) {
+        assert_eq!(a.0, b.0, "events");
+        close(a.1, b.1, 1e-6, &format!("{} p", a.0));
+        if a.2.is_finite() {
+            close(2.0 * a.2, b.2, 1e-6, &format!("{} r", a.0));
         }
     }
 }
@@ -860,12 +899,13 @@ fn lyapunov(dir: &Path, p: [f64; 3], l: [f64; 3], t_end: f64, dt: f64, b: &[Stri
 }
 
 /// `lyapunov` (the largest exponent, 1/time): densities × s with the run and interval ×
-/// s divide it by `s`, `(P, L) × 2` multiplies it by 2, relabelling keeps it (to 1e-9
-/// over a short run; measured 1.4e-14 at densities × 2). Size scaling is not a symmetry
-/// of the finite-time estimate: it maps `δL → kδL` but not `δP`, so the tangent vector's
-/// initial direction and its norm change; only the limit `t → ∞` is invariant.
+/// s divide it by `s`, `(P, L) × 2` multiplies it by 2 (to 1e-9 over a short run;
+/// measured 1.4e-14 at densities × 2). Size scaling and relabelling are not symmetries of
+/// the finite-time estimate: the tangent vector starts along a fixed direction
+/// (`crates/dynamics/src/trajectory/lyapunov.rs`), which size scaling (`δL → kδL`, not
+/// `δP`) and a permutation of the axes move; only the limit `t → ∞` is invariant.
 #[test]
-fn metamorphic_lyapunov_density_energy_and_relabelling() {
+fn metamorphic_lyapunov_density_and_energy() {
     let d = TempDir::new("meta-lyap");
     let (a, b, c) = PAPER;
     let (p, l) = ([1.3, 0.2, 0.05], [0.01, 0.03, 0.8]);
@@ -884,13 +924,4 @@ fn metamorphic_lyapunov_density_energy_and_relabelling() {
         &body(a, b, c, 1.0),
     );
     close(v, 2.0 * base, REL, "energy 4");
-    let v = lyapunov(
-        d.path(),
-        relabel_state(p),
-        relabel_state(l),
-        t_end,
-        dt,
-        &body(b, c, a, 1.0),
-    );
-    close(v, base, REL, "relabelled");
 }

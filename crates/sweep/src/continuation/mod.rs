@@ -59,9 +59,8 @@ pub struct CurveOptions {
     /// Bracket of the root finder at seeds and stations, in `r` (as `boundary_r_tol`;
     /// by default relative to each body's `2·M_max`).
     pub boundary_r_tol: RTol,
-    /// Required accuracy in `r` of a written point (`|g|/|∂g/∂r|`); by default
-    /// `1.4e-11 · 2M_max` of the point's body (`1.01e-10` on the paper's body).
-    pub r_tol: RTol,
+    /// Required accuracy in `r` of a written point (`|g|/|∂g/∂r|`), absolute.
+    pub r_tol: f64,
     /// Step control of the continuation, in the unit square `(P, X)`.
     pub step: trace::TraceOptions,
 }
@@ -79,7 +78,7 @@ impl Default for CurveOptions {
             rtol: 1e-10,
             boundary_rtol: 1e-13,
             boundary_r_tol: RTol::BOUNDARY_DEFAULT,
-            r_tol: RTol::Relative(1.4e-11),
+            r_tol: 1e-10,
             step: trace::TraceOptions::default(),
         }
     }
@@ -268,7 +267,7 @@ fn validate(family: &dyn BodyFamily, modes: &[Mode], opts: &CurveOptions) -> cra
         }
     }
     for (name, v) in [
-        ("r_tol", opts.r_tol.value()),
+        ("r_tol", opts.r_tol),
         ("boundary_r_tol", opts.boundary_r_tol.value()),
     ] {
         if !(v > 0.0 && v.is_finite()) {
@@ -486,14 +485,11 @@ fn notes(
     let beyond = curves
         .iter()
         .flat_map(|c| c.points.iter())
-        .filter(|q| {
-            let tol = family.body(q.p).map_or(f64::NAN, |b| opts.r_tol.at(&b));
-            !(q.residual_r <= tol)
-        })
+        .filter(|q| !(q.residual_r <= opts.r_tol))
         .count();
     if beyond > 0 {
         notes.push(format!(
-            "{beyond} traced points have |g|/|dg/dr| > r_tol = {} (next to turning points \
+            "{beyond} traced points have |g|/|dg/dr| > r_tol = {:e} (next to turning points \
              in p, where dg/dr -> 0; they are roots in the normal direction)",
             opts.r_tol
         ));

@@ -320,8 +320,7 @@ fn point(field: &ModeField<'_>, n: &Node, opts: &CurveOptions) -> Option<(Z, Cur
     let mut z = n.z;
     let mut g = n.g;
     let gr = n.grad[1] / dr;
-    let r_tol = field.body(n.z[0]).map_or(f64::NAN, |b| opts.r_tol.at(&b));
-    if (g / gr).abs() > 0.5 * r_tol
+    if (g / gr).abs() > 0.5 * opts.r_tol
         && let Some((zc, gc, _)) = correct(&f, z, n.grad, [1.0, 0.0], z[0], &opts.step)
         && (gc / gr).abs() < (g / gr).abs()
     {
