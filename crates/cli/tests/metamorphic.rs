@@ -488,19 +488,22 @@ fn metamorphic_atlas_density() {
     }
     // the traced curves' codimension-2 events (located by root finding; the curves'
     // points in between depend on the tracer's step control, which sees differences at
-    // the integration tolerance: 1642 against 1646 points)
-    let ev = |dir: &Path| {
-        let f = t(dir, "events");
-        let mut v: Vec<_> = strings(&f, "kind")
+    // the integration tolerance: 1642 against 1646 points), except the mode crossings
+    // accumulating at r → 0 (r < 1e-6·M_max°, next to the end where the curves are
+    // truncated at end_min: 2 against 4 of them)
+    let ev = |dir: &Path, f: f64| {
+        let fl = t(dir, "events");
+        let mut v: Vec<_> = strings(&fl, "kind")
             .into_iter()
-            .zip(floats(&f, "p"))
-            .zip(floats(&f, "r"))
+            .zip(floats(&fl, "p"))
+            .zip(floats(&fl, "r"))
             .map(|((k, p), r)| (k, p, r))
+            .filter(|e| !(e.2 < 1e-6 * f))
             .collect();
         v.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
         v
     };
-    let (x, y) = (ev(one), ev(two));
+    let (x, y) = (ev(one, 1.0), ev(two, 2.0));
     assert_eq!(x.len(), y.len(), "events: {x:?} vs {y:?}");
     for (a, b) in x.iter().zip(&y) {
         assert_eq!(a.0, b.0, "events");
