@@ -157,8 +157,31 @@ impl<'a> Accumulator<'a> {
                 percent: 100.0 * t / self.t_span,
                 h,
             },
+            OdeError::Cancelled { t, steps, .. } => self.cancelled(t, steps),
             other => other.into(),
         }
+    }
+
+    /// The point's [`FloquetError::Cancelled`], its current segment stopped at `t` after
+    /// `steps` attempted steps (0 and the segment's start when it was not started).
+    pub(crate) fn cancelled(&self, t: f64, steps: u64) -> FloquetError {
+        FloquetError::Cancelled {
+            ratio: self.report_orbit.ratio,
+            energy: self.report_orbit.energy,
+            steps: self.budget.used().saturating_add(steps),
+            t,
+            span: self.t_span,
+        }
+    }
+
+    /// Start of the next segment.
+    pub(crate) fn t(&self) -> f64 {
+        self.t
+    }
+
+    /// What the monodromy needs of the body and the mode.
+    pub(crate) fn setup(&self) -> &'a Setup {
+        self.setup
     }
 
     /// Takes the end of a segment: its state `y` at `t_out` (`stopped` if it ended by

@@ -23,13 +23,27 @@
 //! `0.1 · trace_tol` in `Tr C` (so within `10·rtol·max(1, ‖C‖, …)`), with the same class
 //! away from the levels, on the zone grid and next to the separatrices
 //! (tests/floquet_kernels.rs).
+//!
+//! # Drained lanes
+//! A step of the lanes costs about as much with one busy lane as with all of them (the
+//! 8-lane AVX-512 kernel took 4.5 s for one point of 10⁶ steps that the scalar driver
+//! integrates in 0.85 s). So once no point is left to load and at most a quarter of the
+//! lanes (at least one) are busy, a point whose segment ends integrates its remaining
+//! segments on the scalar integrator with the same rounding: the same segments, steps and
+//! numbers (each segment starts afresh from the closed-form orbit with the previous
+//! segment's `h_next`, in a lane as in [`monodromy`](crate::monodromy())), at the cost of
+//! the point's own work. A point on its work budget
+//! ([`FloquetOptions::max_steps`](crate::FloquetOptions)) then costs what the budget says,
+//! not the lane count times that.
 
 use crate::accumulator::Accumulator;
 use crate::monodromy::Setup;
 use crate::variational::Variational;
 use crate::{FloquetError, FloquetOptions, FloquetResult};
 use kirchhoff_dynamics::Body;
-use kirchhoff_dynamics::ode::{Arith, Fused, LaneEvent, LaneSystem, Lanes, Plain};
+use kirchhoff_dynamics::ode::{
+    Arith, Cancel, Fused, LaneEvent, LaneSystem, Lanes, Never, OdeError, Plain,
+};
 use kirchhoff_dynamics::planar::{Mode, PlanarOrbit};
 
 /// Points integrated side by side on the AVX2 and portable paths (8 with AVX-512).
@@ -128,7 +142,8 @@ impl Kernel {
 /// How full the lanes were over one call ([`evaluate_many_kernel`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Occupancy {
-    /// Lane steps (calls of [`Lanes::step`]).
+    /// Lane steps (calls of [`Lanes::step`]; the steps of points finished on the scalar
+    /// integrator once the lanes drained are not among them).
     pub steps: u64,
     /// Sum over those steps of the lanes holding a point.
     pub busy: u64,
@@ -282,6 +297,20 @@ pub fn evaluate_many(
     many(points, energy, opts, Kernel::best(), true).0
 }
 
+/// [`evaluate_many`], the lanes polling `cancel` every
+/// [`CANCEL_POLL_STEPS`](kirchhoff_dynamics::ode::CANCEL_POLL_STEPS) steps: once it asks
+/// to stop, the points in the lanes end with [`FloquetError::Cancelled`] where they are
+/// and the points not yet started with the same error (0 steps), at once. Not
+/// cancelled, bitwise the results of `evaluate_many`.
+pub fn evaluate_many_cancellable(
+    points: &[BatchPoint<'_>],
+    energy: f64,
+    opts: &FloquetOptions,
+    cancel: &dyn Cancel,
+) -> Vec<Result<FloquetResult, FloquetError>> {
+    many_cancellable(points, energy, opts, Kernel::best(), true, cancel).0
+}
+
 /// [`evaluate_many`] on the portable kernel ([`Kernel::Portable`]: baseline vector width,
 /// plain rounding), bitwise [`evaluate_rounded`](crate::evaluate_rounded) with
 /// `fused = false`: for tests that compare the code paths.
@@ -332,13 +361,25 @@ struct Prepared {
 }
 
 /// The work of [`evaluate_many`] on `kernel` (available: checked by the callers), the
-/// longest points first or in input order.
+/// longest points first or in input order, never cancelled.
 fn many(
     points: &[BatchPoint<'_>],
     energy: f64,
     opts: &FloquetOptions,
     kernel: Kernel,
     longest_first: bool,
+) -> (Vec<Result<FloquetResult, FloquetError>>, Occupancy) {
+    many_cancellable(points, energy, opts, kernel, longest_first, &Never)
+}
+
+/// [`many`], the lanes polling `cancel` ([`evaluate_many_cancellable`]).
+fn many_cancellable(
+    points: &[BatchPoint<'_>],
+    energy: f64,
+    opts: &FloquetOptions,
+    kernel: Kernel,
+    longest_first: bool,
+    cancel: &dyn Cancel,
 ) -> (Vec<Result<FloquetResult, FloquetError>>, Occupancy) {
     if let Err(e) = opts.validate() {
         let r = points.iter().map(|_| Err(e.clone())).collect();
@@ -374,7 +415,7 @@ fn many(
         .collect();
     let setups: Vec<Option<Setup>> = setups.into_iter().map(Result::ok).collect();
     let order = schedule(&prepared, longest_first);
-    run_kernel(kernel, &setups, &prepared, &order, opts)
+    run_kernel(kernel, &setups, &prepared, &order, opts, cancel)
 }
 
 /// The order in which the points enter the lanes: longest first (by the integrated
@@ -403,23 +444,24 @@ fn run_kernel(
     prepared: &[Result<Prepared, FloquetError>],
     order: &[usize],
     opts: &FloquetOptions,
+    cancel: &dyn Cancel,
 ) -> Results {
     debug_assert!(kernel.available());
     match kernel {
-        Kernel::Portable => run::<LANES, Plain>(setups, prepared, order, opts),
-        Kernel::PortableFused => run::<LANES, Fused>(setups, prepared, order, opts),
+        Kernel::Portable => run::<LANES, Plain>(setups, prepared, order, opts, cancel),
+        Kernel::PortableFused => run::<LANES, Fused>(setups, prepared, order, opts, cancel),
         #[cfg(target_arch = "x86_64")]
         #[allow(unsafe_code)]
         // SAFETY: the CPU has AVX2 (`Kernel::available`, checked by the callers).
-        Kernel::Avx2 => unsafe { run_avx2(setups, prepared, order, opts) },
+        Kernel::Avx2 => unsafe { run_avx2(setups, prepared, order, opts, cancel) },
         #[cfg(target_arch = "x86_64")]
         #[allow(unsafe_code)]
         // SAFETY: the CPU has AVX2 and FMA (`Kernel::available`).
-        Kernel::Avx2Fma => unsafe { run_avx2_fma(setups, prepared, order, opts) },
+        Kernel::Avx2Fma => unsafe { run_avx2_fma(setups, prepared, order, opts, cancel) },
         #[cfg(target_arch = "x86_64")]
         #[allow(unsafe_code)]
         // SAFETY: the CPU has AVX-512F, AVX2 and FMA (`Kernel::available`).
-        Kernel::Avx512 => unsafe { run_avx512(setups, prepared, order, opts) },
+        Kernel::Avx512 => unsafe { run_avx512(setups, prepared, order, opts, cancel) },
         #[cfg(not(target_arch = "x86_64"))]
         _ => unreachable!("only the portable kernels are available off x86-64"),
     }
@@ -434,8 +476,9 @@ fn run_avx2(
     prepared: &[Result<Prepared, FloquetError>],
     order: &[usize],
     opts: &FloquetOptions,
+    cancel: &dyn Cancel,
 ) -> Results {
-    run::<LANES, Plain>(setups, prepared, order, opts)
+    run::<LANES, Plain>(setups, prepared, order, opts, cancel)
 }
 
 /// [`run`] with AVX2 and FMA: four lanes, every `mul_add` one `vfmadd` instruction.
@@ -446,8 +489,9 @@ fn run_avx2_fma(
     prepared: &[Result<Prepared, FloquetError>],
     order: &[usize],
     opts: &FloquetOptions,
+    cancel: &dyn Cancel,
 ) -> Results {
-    run::<LANES, Fused>(setups, prepared, order, opts)
+    run::<LANES, Fused>(setups, prepared, order, opts, cancel)
 }
 
 /// [`run`] with AVX-512F: eight lanes in one 512-bit register per component.
@@ -458,8 +502,9 @@ fn run_avx512(
     prepared: &[Result<Prepared, FloquetError>],
     order: &[usize],
     opts: &FloquetOptions,
+    cancel: &dyn Cancel,
 ) -> Results {
-    run::<LANES_AVX512, Fused>(setups, prepared, order, opts)
+    run::<LANES_AVX512, Fused>(setups, prepared, order, opts, cancel)
 }
 
 /// The lane driver: loads points into free lanes, steps all lanes, ends and restarts
@@ -470,6 +515,7 @@ fn run<const B: usize, F: Arith>(
     prepared: &[Result<Prepared, FloquetError>],
     order: &[usize],
     opts: &FloquetOptions,
+    cancel: &dyn Cancel,
 ) -> Results {
     let n = prepared.len();
     // Results go straight to their place (no second pass that moves every result);
@@ -496,8 +542,13 @@ fn run<const B: usize, F: Arith>(
     let growth = opts.max_segment_growth;
     let mut slots: [Option<(usize, Accumulator<'_>)>; B] = std::array::from_fn(|_| None);
     let mut pending = order.iter().map(|&i| (i, &prepared[i]));
+    // Busy lanes at or below which, with no point left to load, a point whose segment
+    // ends finishes on the scalar integrator (module docs: "Drained lanes").
+    let drained = (B / 4).max(1);
     let mut coeffs = LaneCoeffs::<B, F>::new();
     let mut events: [LaneEvent; B] = std::array::from_fn(|_| LaneEvent::Idle);
+    // Set once `cancel` stopped the lanes: the points not started are cancelled too.
+    let mut cancelled = false;
     // Starts the next segment of `acc` in lane `l`; `false` if there is none (or it
     // failed), with the point's result stored.
     let begin = |lanes: &mut Lanes<12, B, F>,
@@ -544,6 +595,10 @@ fn run<const B: usize, F: Arith>(
                 coeffs.set(l, &setup.sys);
                 let unit = p.unit.as_deref().unwrap_or(&p.orbit);
                 let mut acc = Accumulator::new(setup, unit, &p.orbit, opts);
+                if cancelled {
+                    results[idx] = Err(acc.cancelled(acc.t(), 0));
+                    continue;
+                }
                 if begin(&mut lanes, l, idx, &mut acc, &mut results, &mut failed) {
                     slots[l] = Some((idx, acc));
                 } else if !failed[idx] {
@@ -556,7 +611,7 @@ fn run<const B: usize, F: Arith>(
         }
         occupancy.steps += 1;
         occupancy.busy += slots.iter().filter(|s| s.is_some()).count() as u64;
-        lanes.step(&coeffs, &mut events);
+        lanes.step_cancellable(&coeffs, &mut events, cancel);
         for l in 0..B {
             let done = match &events[l] {
                 LaneEvent::Accepted { last } => {
@@ -567,6 +622,7 @@ fn run<const B: usize, F: Arith>(
                     if !*last {
                         lanes.stop(l);
                     }
+                    let busy = slots.iter().filter(|s| s.is_some()).count();
                     let (idx, acc) = slots[l].as_mut().expect("an active lane has a point");
                     acc.end_segment(
                         &lanes.y(l),
@@ -575,9 +631,20 @@ fn run<const B: usize, F: Arith>(
                         lanes.stats(l),
                         lanes.h_next(l),
                     );
-                    !begin(&mut lanes, l, *idx, acc, &mut results, &mut failed)
+                    if pending.len() == 0 && busy <= drained {
+                        // (the same segments, steps and numbers as in a lane)
+                        if let Err(e) = crate::monodromy::run_segments::<F>(acc, opts, cancel) {
+                            cancelled |= matches!(e, FloquetError::Cancelled { .. });
+                            results[*idx] = Err(e);
+                            failed[*idx] = true;
+                        }
+                        true
+                    } else {
+                        !begin(&mut lanes, l, *idx, acc, &mut results, &mut failed)
+                    }
                 }
                 LaneEvent::Failed(e) => {
+                    cancelled |= matches!(e, OdeError::Cancelled { .. });
                     let (idx, acc) = slots[l].as_ref().expect("a failed lane has a point");
                     results[*idx] = Err(acc.fail(e.clone()));
                     failed[*idx] = true;

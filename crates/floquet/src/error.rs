@@ -48,6 +48,26 @@ pub enum FloquetError {
         /// The step size that would have been tried next.
         h: f64,
     },
+    /// The caller's [`Cancel`](kirchhoff_dynamics::ode::Cancel) stopped the point's
+    /// integration ([`evaluate_cancellable`](crate::evaluate_cancellable),
+    /// [`evaluate_many_cancellable`](crate::evaluate_many_cancellable)), or the point was
+    /// not started after it had: the point has no result.
+    #[error(
+        "cancelled at r = {ratio}, E = {energy} after {steps} steps: reached t = {t:.4e} of \
+         {span:.4e} to integrate"
+    )]
+    Cancelled {
+        /// `r` of the orbit.
+        ratio: f64,
+        /// `E` of the orbit.
+        energy: f64,
+        /// Attempted steps of the point when it stopped (0: not started).
+        steps: u64,
+        /// Time reached (at `E = 1`).
+        t: f64,
+        /// The span to integrate (at `E = 1`).
+        span: f64,
+    },
     /// A bracket for root finding that does not bracket a crossing.
     #[error("no crossing of Tr C = {level} in [{lo}, {hi}]: Tr C − level = {f_lo:e} and {f_hi:e}")]
     NoBracket {

@@ -55,11 +55,12 @@ mod variational;
 
 pub use batch::{
     BatchPoint, Kernel, LANES, LANES_AVX512, Occupancy, evaluate_batch, evaluate_many,
-    evaluate_many_kernel, evaluate_many_kernel_in_order, evaluate_many_portable,
+    evaluate_many_cancellable, evaluate_many_kernel, evaluate_many_kernel_in_order,
+    evaluate_many_portable,
 };
 pub use classify::{Stability, TRACE_TOL_FACTOR, multipliers_from_trace};
 pub use error::FloquetError;
-pub use monodromy::{evaluate, evaluate_rounded, fused_rounding, monodromy};
+pub use monodromy::{evaluate, evaluate_cancellable, evaluate_rounded, fused_rounding, monodromy};
 pub use options::FloquetOptions;
 pub use result::FloquetResult;
 pub use variational::OutOfPlane;

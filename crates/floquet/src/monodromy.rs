@@ -5,7 +5,7 @@ use crate::accumulator::Accumulator;
 use crate::symmetry::{S_REV, reversor};
 use crate::variational::{Rounded, Variational};
 use crate::{FloquetError, FloquetOptions, FloquetResult, OutOfPlane};
-use kirchhoff_dynamics::ode::{Arith, Control, Dop853, Fused, Plain, Step};
+use kirchhoff_dynamics::ode::{Arith, Cancel, Control, Dop853, Fused, Never, Plain, Step};
 use kirchhoff_dynamics::planar::{Mode, ModeAxes, PlanarOrbit};
 use kirchhoff_dynamics::{Body, DynamicsError};
 
@@ -47,16 +47,31 @@ pub fn evaluate(
     energy: f64,
     opts: &FloquetOptions,
 ) -> Result<FloquetResult, FloquetError> {
+    evaluate_cancellable(body, mode, ratio, energy, opts, &Never)
+}
+
+/// [`evaluate`], its integration polling `cancel` every
+/// [`CANCEL_POLL_STEPS`](kirchhoff_dynamics::ode::CANCEL_POLL_STEPS) steps: once it asks
+/// to stop, the point ends with [`FloquetError::Cancelled`] within that many steps.
+/// Not cancelled, bitwise the result of `evaluate`.
+pub fn evaluate_cancellable(
+    body: &Body,
+    mode: Mode,
+    ratio: f64,
+    energy: f64,
+    opts: &FloquetOptions,
+    cancel: &dyn Cancel,
+) -> Result<FloquetResult, FloquetError> {
     opts.validate()?;
     let orbit = PlanarOrbit::new(body, mode, ratio, energy)?;
     if energy == 1.0 {
-        return monodromy(body, &orbit, opts);
+        return monodromy_rounded(body, &orbit, &orbit, opts, fused_rounding(), cancel);
     }
     // Scaling (P, L) → s(P, L), t → t/s maps solutions to solutions (DESIGN.md §1): C and
     // μ do not depend on E, τ scales like 1/√E. Integrate at E = 1, where the time and
     // momentum scales are O(1), and report the orbit at E (in the result and in errors).
     let unit = PlanarOrbit::new(body, mode, ratio, 1.0)?;
-    monodromy_of(body, &unit, &orbit, opts)
+    monodromy_rounded(body, &unit, &orbit, opts, fused_rounding(), cancel)
 }
 
 /// The monodromy of a given planar orbit (see [`evaluate`]).
@@ -66,7 +81,7 @@ pub fn monodromy(
     opts: &FloquetOptions,
 ) -> Result<FloquetResult, FloquetError> {
     opts.validate()?;
-    monodromy_of(body, orbit, orbit, opts)
+    monodromy_rounded(body, orbit, orbit, opts, fused_rounding(), &Never)
 }
 
 /// The rounding of the integrator's sums that [`evaluate`] and
@@ -92,20 +107,10 @@ pub fn evaluate_rounded(
     opts.validate()?;
     let orbit = PlanarOrbit::new(body, mode, ratio, energy)?;
     if energy == 1.0 {
-        return monodromy_rounded(body, &orbit, &orbit, opts, fused);
+        return monodromy_rounded(body, &orbit, &orbit, opts, fused, &Never);
     }
     let unit = PlanarOrbit::new(body, mode, ratio, 1.0)?;
-    monodromy_rounded(body, &unit, &orbit, opts, fused)
-}
-
-/// [`monodromy_of`] with the rounding of [`fused_rounding`].
-fn monodromy_of(
-    body: &Body,
-    orbit: &PlanarOrbit,
-    report: &PlanarOrbit,
-    opts: &FloquetOptions,
-) -> Result<FloquetResult, FloquetError> {
-    monodromy_rounded(body, orbit, report, opts, fused_rounding())
+    monodromy_rounded(body, &unit, &orbit, opts, fused, &Never)
 }
 
 /// Dispatch on the rounding: fused in a function compiled with FMA where the CPU has it.
@@ -115,17 +120,18 @@ fn monodromy_rounded(
     report: &PlanarOrbit,
     opts: &FloquetOptions,
     fused: bool,
+    cancel: &dyn Cancel,
 ) -> Result<FloquetResult, FloquetError> {
     if !fused {
-        return monodromy_with::<Plain>(body, orbit, report, opts);
+        return monodromy_with::<Plain>(body, orbit, report, opts, cancel);
     }
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma") {
         #[allow(unsafe_code)]
         // SAFETY: `monodromy_fma` needs AVX2 and FMA, which the CPU has (checked above).
-        return unsafe { monodromy_fma(body, orbit, report, opts) };
+        return unsafe { monodromy_fma(body, orbit, report, opts, cancel) };
     }
-    monodromy_with::<Fused>(body, orbit, report, opts)
+    monodromy_with::<Fused>(body, orbit, report, opts, cancel)
 }
 
 /// [`monodromy_with`] `<Fused>` compiled with AVX2 and FMA (each `mul_add` one
@@ -137,18 +143,21 @@ fn monodromy_fma(
     orbit: &PlanarOrbit,
     report: &PlanarOrbit,
     opts: &FloquetOptions,
+    cancel: &dyn Cancel,
 ) -> Result<FloquetResult, FloquetError> {
-    monodromy_with::<Fused>(body, orbit, report, opts)
+    monodromy_with::<Fused>(body, orbit, report, opts, cancel)
 }
 
 /// The monodromy of `orbit`, reported as that of `report` (the same orbit at another
-/// energy: its period gives `λ`), the integrator's sums rounded as `F` says.
+/// energy: its period gives `λ`), the integrator's sums rounded as `F` says, polling
+/// `cancel`.
 #[inline(always)]
 fn monodromy_with<F: Arith>(
     body: &Body,
     orbit: &PlanarOrbit,
     report: &PlanarOrbit,
     opts: &FloquetOptions,
+    cancel: &dyn Cancel,
 ) -> Result<FloquetResult, FloquetError> {
     // (the fields are public: an orbit built by hand with a NaN period would give no
     // segment at all and C = 1, "stable")
@@ -162,6 +171,19 @@ fn monodromy_with<F: Arith>(
     }
     let setup = Setup::new(body, orbit.axes, orbit.family(), opts)?;
     let mut acc = Accumulator::new(&setup, orbit, report, opts);
+    run_segments::<F>(&mut acc, opts, cancel)?;
+    acc.finish()
+}
+
+/// Integrates the remaining segments of `acc` one after the other on the scalar
+/// integrator (the lane driver hands a point over to it when its lanes have drained:
+/// [`evaluate_many`](crate::evaluate_many)), polling `cancel`.
+#[inline(always)]
+pub(crate) fn run_segments<F: Arith>(
+    acc: &mut Accumulator<'_>,
+    opts: &FloquetOptions,
+    cancel: &dyn Cancel,
+) -> Result<(), FloquetError> {
     let growth = opts.max_segment_growth;
     let mut ode = opts.ode();
     while let Some((t0, y0, t1)) = acc.next_segment() {
@@ -174,13 +196,13 @@ fn monodromy_with<F: Arith>(
         };
         ode.h_init = acc.h_init;
         ode.max_steps = acc.segment_max_steps()?;
-        let sys = Rounded::<F>(&setup.sys, std::marker::PhantomData);
+        let sys = Rounded::<F>(&acc.setup().sys, std::marker::PhantomData);
         let out = Dop853::new(ode)?
-            .integrate_with_arith::<F, _, _, 12>(&sys, t0, y0, t1, &mut obs)
+            .integrate_cancellable_arith::<F, _, _, _, 12>(&sys, t0, y0, t1, &mut obs, cancel)
             .map_err(|e| acc.fail(e))?;
         acc.end_segment(&out.y, out.t, out.stopped, out.stats, out.h_next);
     }
-    acc.finish()
+    Ok(())
 }
 
 /// What a monodromy needs of the body and the mode, shared by all orbits of the mode.

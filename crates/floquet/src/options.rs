@@ -45,8 +45,10 @@ impl Default for FloquetOptions {
 }
 
 impl FloquetOptions {
-    /// The default [`FloquetOptions::max_steps`]: `10⁶` attempted steps, about half a
-    /// second of one core. Every point of the paper's body and of the committed sweeps
+    /// The default [`FloquetOptions::max_steps`]: `10⁶` attempted steps, at most about a
+    /// second of one core (the worst case, a segment restarted after every step: 1.3·10⁷
+    /// right-hand sides, 1.1 s measured; a point left alone in the SIMD lanes finishes on
+    /// the scalar integrator, see [`evaluate_many`](crate::evaluate_many)). Every point of the paper's body and of the committed sweeps
     /// takes fewer than 10⁴ (the most: the boundaries next to the separatrices, at
     /// `boundary_rtol = 1e-13`); a point of an extreme tensor body whose out-of-plane
     /// motion is 10⁹ times faster than its orbit would otherwise integrate for hours.

@@ -3,10 +3,12 @@
 
 use crate::error::SweepError;
 use crate::plan::{Plan, Point};
-use crate::progress::Progress;
+use crate::progress::{AsCancel, Progress};
+use kirchhoff_dynamics::ode::{Cancel, Never};
 use kirchhoff_dynamics::planar::{Family, Mode};
 use kirchhoff_floquet::{
-    BatchPoint, FloquetError, FloquetOptions, FloquetResult, Stability, evaluate, evaluate_many,
+    BatchPoint, FloquetError, FloquetOptions, FloquetResult, Stability, evaluate,
+    evaluate_many_cancellable,
 };
 use rayon::prelude::*;
 
@@ -101,17 +103,18 @@ pub fn evaluate_point(plan: &Plan, p: &Point, rtol: f64) -> Row {
     row
 }
 
-/// Evaluates points together in SIMD lanes ([`evaluate_many`]: the same numbers as
-/// [`evaluate_point`], bitwise).
+/// Evaluates points together in SIMD lanes ([`kirchhoff_floquet::evaluate_many`]: the
+/// same numbers as [`evaluate_point`], bitwise).
 pub fn evaluate_points(plan: &Plan, points: &[Point], rtol: f64) -> Vec<Row> {
     let mut rows: Vec<Row> = points.iter().map(|p| skeleton(plan, p)).collect();
-    fill_rows(plan, points, rtol, &mut rows);
+    fill_rows(plan, points, rtol, &mut rows, &Never);
     rows
 }
 
-/// Evaluates `points` into their skeleton rows, all in one [`evaluate_many`] (the lanes
-/// take points of any body and mode).
-fn fill_rows(plan: &Plan, points: &[Point], rtol: f64, rows: &mut [Row]) {
+/// Evaluates `points` into their skeleton rows, all in one
+/// [`evaluate_many_cancellable`] (the lanes take points of any body and mode), whose
+/// integrations poll `cancel`.
+fn fill_rows(plan: &Plan, points: &[Point], rtol: f64, rows: &mut [Row], cancel: &dyn Cancel) {
     let opts = FloquetOptions::with_rtol(rtol);
     let (idx, batch): (Vec<usize>, Vec<BatchPoint<'_>>) = points
         .iter()
@@ -126,7 +129,7 @@ fn fill_rows(plan: &Plan, points: &[Point], rtol: f64, rows: &mut [Row]) {
             (i, point)
         })
         .unzip();
-    let results = evaluate_many(&batch, plan.energy, &opts);
+    let results = evaluate_many_cancellable(&batch, plan.energy, &opts, cancel);
     for (i, res) in idx.into_iter().zip(results) {
         fill(&mut rows[i], res);
     }
@@ -249,7 +252,9 @@ pub fn evaluate_in_phase(
             if progress.cancelled() {
                 return;
             }
-            fill_rows(plan, c, rtol, r);
+            // (the integrations poll the interruption too: a point stops within a few
+            // hundred steps, its row and the chunk's discarded by the caller)
+            fill_rows(plan, c, rtol, r, &AsCancel(progress));
             progress.advance(c.len() as u64);
         });
     rows

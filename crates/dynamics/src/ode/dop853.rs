@@ -4,6 +4,7 @@
 use std::cell::{Cell, OnceCell};
 
 use super::arith::{Arith, Plain};
+use super::cancel::{Cancel, Never, poll};
 use super::controller::{FACC1, UROUND, initial_step, step_factors};
 use super::rk_step::{Stages, all_finite, combine_with_error, rk_stages};
 use super::{Control, Observer, OdeError, OdeOptions, OdeStats, OdeSystem, Step};
@@ -90,7 +91,7 @@ impl Dop853 {
         y0: [f64; N],
         t_end: f64,
     ) -> Result<Outcome<N>, OdeError> {
-        self.run::<Plain, S, NoObserver, N>(sys, t0, y0, t_end, &mut NoObserver)
+        self.run::<Plain, S, NoObserver, Never, N>(sys, t0, y0, t_end, &mut NoObserver, &Never)
     }
 
     /// Same as [`Dop853::integrate`], calling `obs` after every accepted step;
@@ -108,7 +109,29 @@ impl Dop853 {
         S: OdeSystem<N>,
         O: Observer<N>,
     {
-        self.run::<Plain, S, O, N>(sys, t0, y0, t_end, obs)
+        self.run::<Plain, S, O, Never, N>(sys, t0, y0, t_end, obs, &Never)
+    }
+
+    /// [`Dop853::integrate_with`] that polls `cancel` every
+    /// [`CANCEL_POLL_STEPS`](super::CANCEL_POLL_STEPS) attempted steps (before the first
+    /// one too) and ends with [`OdeError::Cancelled`] (`t`, `h` and the steps where it
+    /// stopped) once it asks to stop. Not cancelled, the same steps and numbers as
+    /// `integrate_with`.
+    pub fn integrate_cancellable<S, O, C, const N: usize>(
+        &self,
+        sys: &S,
+        t0: f64,
+        y0: [f64; N],
+        t_end: f64,
+        obs: &mut O,
+        cancel: &C,
+    ) -> Result<Outcome<N>, OdeError>
+    where
+        S: OdeSystem<N>,
+        O: Observer<N>,
+        C: Cancel + ?Sized,
+    {
+        self.run::<Plain, S, O, C, N>(sys, t0, y0, t_end, obs, cancel)
     }
 
     /// [`Dop853::integrate_with`] with the stage sums, the solution update and the error
@@ -130,23 +153,46 @@ impl Dop853 {
         S: OdeSystem<N>,
         O: Observer<N>,
     {
-        self.run::<F, S, O, N>(sys, t0, y0, t_end, obs)
+        self.run::<F, S, O, Never, N>(sys, t0, y0, t_end, obs, &Never)
     }
 
-    /// The driver: dop853.f's `DP86CO` without the stiffness test.
+    /// [`Dop853::integrate_with_arith`] polling `cancel` as
+    /// [`Dop853::integrate_cancellable`] does (always inlined, for the same reason).
     #[inline(always)]
-    fn run<F, S, O, const N: usize>(
+    pub fn integrate_cancellable_arith<F, S, O, C, const N: usize>(
         &self,
         sys: &S,
         t0: f64,
         y0: [f64; N],
         t_end: f64,
         obs: &mut O,
+        cancel: &C,
     ) -> Result<Outcome<N>, OdeError>
     where
         F: Arith,
         S: OdeSystem<N>,
         O: Observer<N>,
+        C: Cancel + ?Sized,
+    {
+        self.run::<F, S, O, C, N>(sys, t0, y0, t_end, obs, cancel)
+    }
+
+    /// The driver: dop853.f's `DP86CO` without the stiffness test, polling `cancel`.
+    #[inline(always)]
+    fn run<F, S, O, C, const N: usize>(
+        &self,
+        sys: &S,
+        t0: f64,
+        y0: [f64; N],
+        t_end: f64,
+        obs: &mut O,
+        cancel: &C,
+    ) -> Result<Outcome<N>, OdeError>
+    where
+        F: Arith,
+        S: OdeSystem<N>,
+        O: Observer<N>,
+        C: Cancel + ?Sized,
     {
         if !(t0.is_finite() && t_end.is_finite()) || t_end == t0 {
             return Err(OdeError::InvalidSpan { t0, t_end });
@@ -179,7 +225,11 @@ impl Dop853 {
         let mut reject = false;
 
         loop {
-            if stats.accepted + stats.rejected >= o.max_steps {
+            let steps = stats.accepted + stats.rejected;
+            if poll(cancel, steps) {
+                return Err(OdeError::Cancelled { t, h, steps });
+            }
+            if steps >= o.max_steps {
                 return Err(OdeError::TooManySteps {
                     t,
                     h,

@@ -16,6 +16,7 @@
 //! Only autonomous systems (`y' = f(y)`): the right-hand side gets no time argument.
 
 use super::arith::{Arith, Plain};
+use super::cancel::{Cancel, poll};
 use super::controller::{FACC1, UROUND, initial_guess, initial_refine, step_factors};
 use super::tableau::{A, B as BW, BHH, ER};
 use super::{OdeError, OdeOptions, OdeStats};
@@ -102,6 +103,8 @@ pub struct Lanes<const N: usize, const B: usize, F: Arith = Plain> {
     /// Stages 1–12 and the FSAL stage 13, as in the scalar integrator.
     k: [[[f64; B]; N]; 13],
     lane: [LaneState; B],
+    /// Calls of [`Lanes::step_cancellable`] (its polls are counted in these).
+    calls: u64,
 }
 
 #[inline(always)]
@@ -121,6 +124,7 @@ impl<const N: usize, const B: usize, F: Arith> Lanes<N, B, F> {
             y_new: [[0.0; B]; N],
             k: [[[0.0; B]; N]; 13],
             lane: [LaneState::IDLE; B],
+            calls: 0,
         })
     }
 
@@ -280,6 +284,43 @@ impl<const N: usize, const B: usize, F: Arith> Lanes<N, B, F> {
         }
         for s in self.lane.iter_mut() {
             s.needs_k0 = false;
+        }
+    }
+
+    /// Ends every active lane's integration where it is with [`OdeError::Cancelled`]
+    /// (its `t`, next `h` and attempted steps), reported as [`LaneEvent::Failed`] in `ev`
+    /// (the other lanes' events are [`LaneEvent::Idle`]).
+    pub fn cancel_all(&mut self, ev: &mut [LaneEvent; B]) {
+        for (s, e) in self.lane.iter_mut().zip(ev.iter_mut()) {
+            *e = LaneEvent::Idle;
+            if s.active {
+                s.active = false;
+                *e = LaneEvent::Failed(OdeError::Cancelled {
+                    t: s.t,
+                    h: s.h,
+                    steps: s.stats.accepted + s.stats.rejected,
+                });
+            }
+        }
+    }
+
+    /// [`Lanes::step`], polling `cancel` every
+    /// [`CANCEL_POLL_STEPS`](super::CANCEL_POLL_STEPS) calls (the first included): once it
+    /// asks to stop, the call takes no step and cancels every active lane
+    /// ([`Lanes::cancel_all`]). Not cancelled, the same steps and numbers as `step`.
+    #[inline(always)]
+    pub fn step_cancellable<S: LaneSystem<N, B>, C: Cancel + ?Sized>(
+        &mut self,
+        sys: &S,
+        ev: &mut [LaneEvent; B],
+        cancel: &C,
+    ) {
+        let calls = self.calls;
+        self.calls += 1;
+        if poll(cancel, calls) {
+            self.cancel_all(ev);
+        } else {
+            self.step(sys, ev);
         }
     }
 
@@ -692,6 +733,48 @@ mod tests {
         assert_eq!(failed, Some(scalar));
         assert!(landed);
         assert!(lanes.stats(1).accepted < 1000);
+    }
+
+    #[test]
+    fn analytic_lanes_cancel_every_active_lane_at_a_poll() {
+        // Two long Van der Pol runs and an idle lane; the flag is set after the first
+        // poll: the lanes step exactly CANCEL_POLL_STEPS times (the same steps as
+        // `step`), then the next call cancels both active lanes where they are.
+        use crate::ode::CANCEL_POLL_STEPS;
+        use std::sync::atomic::{AtomicBool, Ordering};
+        let opts = OdeOptions::default();
+        let mut lanes = Lanes::<2, 3>::new(opts).unwrap();
+        let mut plain = Lanes::<2, 3>::new(opts).unwrap();
+        for l in [&mut lanes, &mut plain] {
+            l.start(0, 0.0, &[2.0, 0.0], 1e6, 0.0).unwrap();
+            l.start(2, 0.0, &[1.0, 0.5], 1e6, 0.0).unwrap();
+        }
+        let stop = AtomicBool::new(false);
+        let mut ev: [LaneEvent; 3] = std::array::from_fn(|_| LaneEvent::Idle);
+        let mut ev_plain = ev.clone();
+        for n in 0..CANCEL_POLL_STEPS {
+            lanes.step_cancellable(&Vdp, &mut ev, &stop);
+            plain.step(&Vdp, &mut ev_plain);
+            assert_eq!(ev, ev_plain, "step {n}");
+            stop.store(true, Ordering::Relaxed);
+        }
+        assert_eq!(lanes.y(0), plain.y(0));
+        lanes.step_cancellable(&Vdp, &mut ev, &stop);
+        assert!(!lanes.any_active());
+        assert_eq!(ev[1], LaneEvent::Idle);
+        for l in [0, 2] {
+            let st = plain.stats(l);
+            assert_eq!(
+                ev[l],
+                LaneEvent::Failed(OdeError::Cancelled {
+                    t: plain.t(l),
+                    h: plain.lane[l].h,
+                    steps: st.accepted + st.rejected,
+                }),
+                "lane {l}"
+            );
+            assert_eq!(st.accepted + st.rejected, CANCEL_POLL_STEPS);
+        }
     }
 
     #[test]

@@ -46,6 +46,8 @@
 //! - `options.rs`: [`OdeOptions`] with `validate`, [`OdeStats`] and [`OdeError`].
 //! - `arith.rs`: [`Arith`], the rounding of the sums ([`Plain`] or [`Fused`] `mul_add`).
 //! - `budget.rs`: [`StepBudget`], one bound on the steps of several integrations.
+//! - `cancel.rs`: [`Cancel`], a caller's request to stop, polled every
+//!   [`CANCEL_POLL_STEPS`] steps.
 //! - `system.rs`: the right-hand side and observer traits ([`OdeSystem`], [`Observer`]).
 //! - `dop853.rs`: the driver [`Dop853`] and its [`Outcome`].
 //! - `dense.rs`: an accepted [`Step`] with its order-7 dense output, and
@@ -55,6 +57,7 @@
 
 pub mod arith;
 mod budget;
+mod cancel;
 mod controller;
 mod dense;
 mod dop853;
@@ -69,6 +72,7 @@ mod test_problems;
 
 pub use arith::{Arith, Fused, Plain, fused_is_fast};
 pub use budget::StepBudget;
+pub use cancel::{CANCEL_POLL_STEPS, Cancel, Never};
 pub use dense::{Step, integrate_sampled};
 pub use dop853::{Dop853, Outcome};
 pub use events::{Direction, Event, EventLocator};

@@ -159,6 +159,17 @@ pub enum OdeError {
         /// The limit.
         max_steps: u64,
     },
+    /// The caller's [`Cancel`](super::Cancel) asked the integration to stop (polled every
+    /// [`CANCEL_POLL_STEPS`](super::CANCEL_POLL_STEPS) attempted steps).
+    #[error("cancelled after {steps} steps at t = {t:?} (step size h = {h:e})")]
+    Cancelled {
+        /// Time reached.
+        t: f64,
+        /// The step size that would have been tried next.
+        h: f64,
+        /// Attempted steps of the integration when it stopped.
+        steps: u64,
+    },
     /// The total of a [`StepBudget`](super::StepBudget) shared by several integrations
     /// is spent.
     #[error(

@@ -7,25 +7,28 @@
 //! about half the cost of the scalar searches.
 //!
 //! [`find_crossing`]: kirchhoff_floquet::boundary::find_crossing
+//! [`evaluate_many`]: kirchhoff_floquet::evaluate_many
 
 use super::brackets::{Extreme, ExtremeStep};
-use crate::progress::Progress;
+use crate::progress::{AsCancel, Progress};
 use kirchhoff_dynamics::Body;
 use kirchhoff_dynamics::planar::Mode;
 use kirchhoff_dynamics::roots::{Brent, BrentStep};
 use kirchhoff_floquet::boundary::{Crossing, excess};
-use kirchhoff_floquet::{BatchPoint, FloquetError, FloquetOptions, evaluate_many};
+use kirchhoff_floquet::{BatchPoint, FloquetError, FloquetOptions, evaluate_many_cancellable};
 use rayon::prelude::*;
 
 /// Points per call of the lanes when a batch is split across the pool.
 const CHUNK: usize = 8;
 
 /// `Tr C − level` at each `(mode, r, level)` (at `E = 1`), evaluated together: bitwise
-/// [`trace_minus`](kirchhoff_floquet::boundary::trace_minus) point by point.
+/// [`trace_minus`](kirchhoff_floquet::boundary::trace_minus) point by point; the
+/// integrations poll `progress` for an interruption ([`AsCancel`]).
 pub(super) fn trace_minus_many(
     body: &Body,
     points: &[(Mode, f64, f64)],
     opts: &FloquetOptions,
+    progress: &dyn Progress,
 ) -> Vec<Result<f64, FloquetError>> {
     points
         .par_chunks(CHUNK)
@@ -34,7 +37,7 @@ pub(super) fn trace_minus_many(
                 .iter()
                 .map(|&(mode, ratio, _)| BatchPoint { body, mode, ratio })
                 .collect();
-            evaluate_many(&batch, 1.0, opts)
+            evaluate_many_cancellable(&batch, 1.0, opts, &AsCancel(progress))
                 .into_iter()
                 .zip(c)
                 .map(|(res, &(_, _, level))| res.map(|r| excess(&r, level)))
@@ -65,7 +68,7 @@ pub(super) fn find_crossings(
         .iter()
         .flat_map(|&(m, lo, hi, level)| [(m, lo, level), (m, hi, level)])
         .collect();
-    let f_ends = trace_minus_many(body, &ends, opts);
+    let f_ends = trace_minus_many(body, &ends, opts, progress);
     let mut searches: Vec<Search> = jobs
         .iter()
         .zip(f_ends.chunks(2))
@@ -120,7 +123,7 @@ pub(super) fn find_crossings(
             break;
         }
         let points: Vec<(Mode, f64, f64)> = asked.iter().map(|a| a.1).collect();
-        let values = trace_minus_many(body, &points, opts);
+        let values = trace_minus_many(body, &points, opts, progress);
         for ((i, _), v) in asked.into_iter().zip(values) {
             let level = jobs[i].3;
             let s = &mut searches[i];
@@ -173,7 +176,10 @@ pub(super) fn find_extremes(
             break;
         }
         let points: Vec<(Mode, f64, f64)> = asked.iter().map(|a| a.1).collect();
-        for ((i, _), v) in asked.into_iter().zip(trace_minus_many(body, &points, opts)) {
+        for ((i, _), v) in asked
+            .into_iter()
+            .zip(trace_minus_many(body, &points, opts, progress))
+        {
             searches[i].1.tell(v.ok());
         }
     }
@@ -242,7 +248,12 @@ mod tests {
         assert!(found >= 8, "{found} crossings");
         // the side checks
         let sides: Vec<(Mode, f64, f64)> = jobs.iter().map(|&(m, lo, _, l)| (m, lo, l)).collect();
-        for (&(m, r, l), got) in sides.iter().zip(trace_minus_many(&body, &sides, &opts)) {
+        for (&(m, r, l), got) in sides.iter().zip(trace_minus_many(
+            &body,
+            &sides,
+            &opts,
+            &crate::progress::Silent,
+        )) {
             let want = trace_minus(&body, m, r, l, &opts);
             match (want, got) {
                 (Ok(w), Ok(g)) => assert_eq!(w.to_bits(), g.to_bits()),

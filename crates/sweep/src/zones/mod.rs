@@ -454,7 +454,9 @@ pub fn zone_map_streaming(
             [(b.mode, b.r - h, level), (b.mode, b.r + h, level)]
         })
         .collect();
-    let checks = crossings::trace_minus_many(body, &sides, &bopts);
+    let checks = crossings::trace_minus_many(body, &sides, &bopts, progress);
+    // (a check cut short by an interruption is not a missing check)
+    crate::progress::check(progress)?;
     for ((b, &h), c) in boundaries.iter_mut().zip(&offsets).zip(checks.chunks(2)) {
         b.check_offset = Some(h);
         b.check_below = c[0].as_ref().ok().copied();
