@@ -56,6 +56,7 @@ impl Progress for Bar {
         }
     }
 
+    // (polled from the integrators every 256 steps: two atomic loads)
     fn cancelled(&self) -> bool {
         crate::signals::received().is_some()
     }
