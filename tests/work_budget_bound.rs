@@ -136,7 +136,7 @@ fn fault_a_cancel_stops_a_budget_bound_point_inside_its_integration() {
     };
     assert_eq!(ratio, 2e-15);
     assert!(
-        steps >= 999 && steps <= 1000 * CANCEL_POLL_STEPS,
+        (999..=1000 * CANCEL_POLL_STEPS).contains(&steps),
         "{steps} steps"
     );
     assert!(steps < opts.max_steps / 10, "{steps} steps");

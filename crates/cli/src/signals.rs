@@ -21,8 +21,10 @@
 //! loader before the Rust runtime and `main`) blocks the three signals; [`install`], the
 //! first call of `main`, registers the handlers and unblocks them, so a signal that came
 //! in between is delivered to the handler then, and the run exits with its code before
-//! any work ([`stop_if_received`]). What remains is the dynamic loader's own start
-//! (≈ 0.2 ms, the same for any dynamically linked program), before any code of ours runs.
+//! any work ([`stop_if_received`]). What remains is the start by the kernel and the
+//! dynamic loader, before any code of ours runs: measured about 2 ms after `exec` on a
+//! loaded 2-core machine (the constructor runs then; `main` 0.3 ms later), in which a
+//! signal still has its default action.
 
 use kirchhoff_sweep::SweepError;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};

@@ -541,7 +541,7 @@ fn run<const B: usize, F: Arith>(
     };
     let growth = opts.max_segment_growth;
     let mut slots: [Option<(usize, Accumulator<'_>)>; B] = std::array::from_fn(|_| None);
-    let mut pending = order.iter().map(|&i| (i, &prepared[i]));
+    let mut pending = order.iter().map(|&i| (i, &prepared[i])).peekable();
     // Busy lanes at or below which, with no point left to load, a point whose segment
     // ends finishes on the scalar integrator (module docs: "Drained lanes").
     let drained = (B / 4).max(1);
@@ -631,7 +631,7 @@ fn run<const B: usize, F: Arith>(
                         lanes.stats(l),
                         lanes.h_next(l),
                     );
-                    if pending.len() == 0 && busy <= drained {
+                    if pending.peek().is_none() && busy <= drained {
                         // (the same segments, steps and numbers as in a lane)
                         if let Err(e) = crate::monodromy::run_segments::<F>(acc, opts, cancel) {
                             cancelled |= matches!(e, FloquetError::Cancelled { .. });
