@@ -186,8 +186,13 @@ impl Body {
         for n in 0..3 {
             // 2 − α = β + γ (α + β + γ = 2): a sum of positive terms. The difference
             // cancels for a thin disk moving broadside (α → 2, 2 − α ∝ c/a): at
-            // b = 1e-16 it kept no correct digit
-            let rest = abg[(n + 1) % 3] + abg[(n + 2) % 3];
+            // b = 1e-16 it kept no correct digit. Where α ≤ 1, 2 − α ≥ 1 loses nothing and
+            // is kept (the tensors of ordinary bodies stay bitwise what they were)
+            let rest = if abg[n] > 1.0 {
+                abg[(n + 1) % 3] + abg[(n + 2) % 3]
+            } else {
+                2.0 - abg[n]
+            };
             m[n][n] = e.rho_s * vol + e.rho_f * vol * abg[n] / rest;
         }
         // (axis, the other two squared semiaxes y², z², and x² of the axis itself)
@@ -200,7 +205,13 @@ impl Body {
             let j = lamb_cross_integral(abc, x2, y2, z2);
             // (y − z)(y + z): relative accuracy of a few ulps also for y ≈ z
             let (y, z) = (e_axes[(n + 1) % 3], e_axes[(n + 2) % 3]);
-            let d = (y - z) * (y + z);
+            // (only within 1 % of a spheroid: elsewhere y² − z² loses at most ≈ 2e-14 and
+            // is kept, so the tensors of ordinary bodies stay bitwise what they were)
+            let d = if (y2 - z2).abs() < 1e-2 * y2.max(z2) {
+                (y - z) * (y + z)
+            } else {
+                y2 - z2
+            };
             // 2 − (y²+z²) J = α_x + 2K with K = abc ∫ λ dλ / ((y²+λ)(z²+λ)Δ) > 0 (from
             // α+β+γ = 2 and (y²+z²) = (y²+λ) + (z²+λ) − 2λ), and K = β_y − z² J for
             // z ≤ y (else γ_z − y² J), a difference that cannot cancel much; the direct

@@ -317,7 +317,15 @@ pub fn evaluate_many_cancellable(
     opts: &FloquetOptions,
     cancel: &dyn Cancel,
 ) -> Vec<Result<FloquetResult, FloquetError>> {
-    many_cancellable(points, energy, opts, crate::chosen_kernel().kernel, true, cancel).0
+    many_cancellable(
+        points,
+        energy,
+        opts,
+        crate::chosen_kernel().kernel,
+        true,
+        cancel,
+    )
+    .0
 }
 
 /// [`evaluate_many`] on the portable kernel ([`Kernel::Portable`]: baseline vector width,
