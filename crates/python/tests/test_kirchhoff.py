@@ -240,7 +240,8 @@ def test_zones_default_equals_cli(cli, tmp_path):
     assert zones["zone"].to_list() == [str(n) for n in range(1, 12)]
     # print(t) shows the rows: all of a small table, the ends of a large one
     lines = str(zm.zones).splitlines()
-    assert lines[0] == "kirchhoff.Table: 19 rows × 9 columns"
+    # (10 columns: `modes_unknown` joined the zones table, issue 27 item 4)
+    assert lines[0] == "kirchhoff.Table: 19 rows × 10 columns"
     assert lines[1].split() == zm.zones.column_names
     assert [line.split()[0] for line in lines[2:]] == pa.table(zm.zones)["zone"].to_pylist()
     lines = str(zm.stability).splitlines()

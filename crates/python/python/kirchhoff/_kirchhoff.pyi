@@ -27,6 +27,8 @@ __all__ = [
     "lyapunov",
     "solve_ic",
     "ensemble",
+    "kernel",
+    "set_kernel",
 ]
 
 _Tensor = Sequence[float] | Sequence[Sequence[float]]
