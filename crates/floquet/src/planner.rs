@@ -85,24 +85,14 @@ pub struct KernelChoice {
 /// candidate only where no hardware kernel rounds fused.
 pub fn candidates() -> Vec<Kernel> {
     let fused = crate::fused_rounding();
-    let hw: Vec<Kernel> = Kernel::ALL
+    let hardware_fused = Kernel::ALL
+        .iter()
+        .any(|&k| k.available() && k.fused() && k != Kernel::PortableFused);
+    Kernel::ALL
         .into_iter()
-        .filter(|k| k.available() && k.fused() == fused)
-        .filter(|k| !matches!(k, Kernel::Portable | Kernel::PortableFused))
-        .collect();
-    if !hw.is_empty() {
-        // (the portable plain kernel stays a candidate beside AVX2: both round plainly)
-        let mut all = hw;
-        if !fused {
-            all.insert(0, Kernel::Portable);
-        }
-        return all;
-    }
-    vec![if fused {
-        Kernel::PortableFused
-    } else {
-        Kernel::Portable
-    }]
+        .filter(|&k| k.available() && k.fused() == fused)
+        .filter(|&k| !(k == Kernel::PortableFused && hardware_fused))
+        .collect()
 }
 
 /// The calibration points' ratios for one mode of `body`: eight, at fractions
