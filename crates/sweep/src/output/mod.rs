@@ -352,7 +352,15 @@ impl OutputPlan {
             notes: vec![],
         };
         for t in &self.targets {
-            let di = match set.dirs.iter().position(|d| d.key == t.key.folder) {
+            // the same folder, also when the keys were taken on either side of its
+            // creation by another run (a shard of a job array making the table's folder
+            // while this one declares its files): an opened folder exists, so its identity
+            // is its own inode
+            let di = match set
+                .dirs
+                .iter()
+                .position(|d| d.key == t.key.folder || same_folder(&d.dir, &t.dir))
+            {
                 Some(i) => i,
                 None => {
                     let d = FolderStage::open(
@@ -368,6 +376,21 @@ impl OutputPlan {
                     set.dirs.len() - 1
                 }
             };
+            if let Some(other) = set
+                .targets
+                .iter()
+                .zip(&self.targets)
+                .find(|(s, _)| s.dir == di && s.name == t.name)
+                .map(|(_, o)| o)
+            {
+                return Err(usage(format!(
+                    "{}: '{}' is the same file as the {} output '{}': give two different files",
+                    t.arg,
+                    t.path.display(),
+                    other.arg,
+                    other.path.display()
+                )));
+            }
             let staged = set.dirs[di].stage.join(&t.name);
             set.targets.push(Staged {
                 path: t.path.clone(),
@@ -378,6 +401,14 @@ impl OutputPlan {
             });
         }
         Ok(set)
+    }
+}
+
+/// Whether the existing folders `a` and `b` are one (by device and inode).
+fn same_folder(a: &Path, b: &Path) -> bool {
+    match (fs::metadata(a), fs::metadata(b)) {
+        (Ok(x), Ok(y)) => dev_ino(&x) == dev_ino(&y),
+        _ => false,
     }
 }
 
@@ -841,6 +872,45 @@ mod tests {
         let set = plan.open().unwrap();
         assert!(matches!(set.commit(), Err(SweepError::Internal(_))));
         assert_eq!(names(&d), Vec::<String>::new());
+        fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[test]
+    fn a_folder_created_by_another_run_between_two_declarations_is_one_folder() {
+        // two shards of a job array start together: one declares its files in
+        // `run/table/shard=0000` while the other creates `run/table` for its own shard.
+        // The folder's key changes between the declarations (nearest existing ancestor
+        // `run`, then `run/table`); opened, it is still one folder with one lock (before,
+        // the second lock on it found the first and the shard called itself busy).
+        let d = temp("race");
+        let shard = d.join("table").join("shard=0000");
+        let mut plan = OutputPlan::new("test");
+        let a = plan.file_in(&shard, "part-0.parquet", "--out").unwrap();
+        fs::create_dir(d.join("table")).unwrap();
+        let b = plan.file_in(&shard, "_shard.json", "--out").unwrap();
+        let set = plan.open().unwrap();
+        set.write_file(a, b"part").unwrap();
+        set.write_file(b, b"seal").unwrap();
+        set.commit().unwrap();
+        assert_eq!(fs::read(shard.join("part-0.parquet")).unwrap(), b"part");
+        assert_eq!(fs::read(shard.join("_shard.json")).unwrap(), b"seal");
+        fs::remove_dir_all(&d).unwrap();
+    }
+
+    #[test]
+    fn one_file_declared_on_either_side_of_its_folders_creation_is_refused() {
+        let d = temp("race-same");
+        let shard = d.join("table").join("shard=0000");
+        let mut plan = OutputPlan::new("test");
+        plan.file_in(&shard, "a.txt", "--out").unwrap();
+        fs::create_dir(d.join("table")).unwrap();
+        plan.file_in(&shard, "a.txt", "--also").unwrap();
+        match plan.open() {
+            Err(SweepError::Usage(m)) => assert!(m.contains("the same file"), "{m}"),
+            other => panic!("expected a usage error, got {other:?}"),
+        }
+        // nothing made by the refused set stays (the folder it created is removed again)
+        assert_eq!(names(&d.join("table")), Vec::<String>::new());
         fs::remove_dir_all(&d).unwrap();
     }
 
