@@ -16,8 +16,8 @@ use kirchhoff_dynamics::Body;
 use kirchhoff_dynamics::planar::Mode;
 use kirchhoff_floquet::orbit::{
     BodyScales, ContinuationOptions, DiagramFamily, DiagramOptions, EventKind, FamilyStart,
-    OrbitError, OrbitFamily, OrbitGuess, OrbitOptions, Section, StopReason, continue_family,
-    find_orbit_multiple, orbit_diagram,
+    NotSwitched, OrbitError, OrbitFamily, OrbitGuess, OrbitOptions, Section, StopReason,
+    continue_family, find_orbit_multiple, orbit_diagram,
 };
 use kirchhoff_sweep::error::Num;
 use kirchhoff_sweep::output::OutputPlan;
@@ -324,12 +324,7 @@ fn suffix(d: f64, n: usize) -> &'static str {
 }
 
 fn named(name: String, result: Result<OrbitFamily, OrbitError>, r_capped: bool) -> DiagramFamily {
-    DiagramFamily {
-        name,
-        parent: None,
-        result,
-        r_capped,
-    }
+    DiagramFamily::root(name, result, r_capped)
 }
 
 /// Prints a warning for each family that stopped at a limit.
@@ -338,6 +333,77 @@ fn warn_limits(families: &[DiagramFamily]) {
         if let Some(w) = f.limit() {
             eprintln!("warning: {w}");
         }
+    }
+    // events the tree could not switch at: not located, or for want of depth or budget
+    let unlocated: Vec<String> = families
+        .iter()
+        .flat_map(|f| {
+            let events = f
+                .result
+                .as_ref()
+                .map(|x| x.events.as_slice())
+                .unwrap_or(&[]);
+            f.not_switched
+                .iter()
+                .filter_map(|(i, w)| match w {
+                    NotSwitched::Unlocated(t) => events.get(*i).map(|e| {
+                        format!(
+                            "{}@{:.10} of {} (test {t:.2e})",
+                            e.kind.as_str(),
+                            e.point.r,
+                            f.name
+                        )
+                    }),
+                    _ => None,
+                })
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    if !unlocated.is_empty() {
+        eprintln!(
+            "warning: {} event(s) could not be located (the corrector fails next to them) and were not switched at: {}",
+            unlocated.len(),
+            unlocated.join("; ")
+        );
+    }
+    for (why, what) in [
+        (NotSwitched::Depth, "--depth"),
+        (NotSwitched::Budget, "--max-families"),
+    ] {
+        let left: Vec<String> = families
+            .iter()
+            .flat_map(|f| {
+                let events = f
+                    .result
+                    .as_ref()
+                    .map(|x| x.events.as_slice())
+                    .unwrap_or(&[]);
+                f.not_switched
+                    .iter()
+                    .filter(|(_, w)| *w == why)
+                    .filter_map(|(i, _)| events.get(*i))
+                    .map(|e| format!("{}@{:.10} of {}", e.kind.as_str(), e.point.r, f.name))
+                    .collect::<Vec<_>>()
+            })
+            .collect();
+        if !left.is_empty() {
+            eprintln!(
+                "warning: the tree stopped at {what}: {} event(s) not switched at (the first: {}); raise {what} to follow them",
+                left.len(),
+                left[0]
+            );
+        }
+    }
+}
+
+/// `reached:F`, `depth`, `budget`: why an event was not switched at, as in the tables.
+fn not_switched_str(w: &NotSwitched) -> String {
+    match w {
+        NotSwitched::Reached(f) => format!("reached:{f}"),
+        NotSwitched::Unlocated(_) => "unlocated".into(),
+        NotSwitched::Depth => "depth".into(),
+        NotSwitched::Budget => "budget".into(),
+        _ => "other".into(),
     }
 }
 
@@ -396,6 +462,9 @@ fn switch_at_boundary(
         parent: Some(name),
         result,
         r_capped: false,
+        depth: 1,
+        switched_at: None,
+        not_switched: Vec::new(),
     })
 }
 
@@ -436,6 +505,11 @@ fn family_json(f: &DiagramFamily) -> serde_json::Value {
             json!({
                 "family": f.name,
                 "parent": f.parent,
+                "depth": f.depth,
+                "not_switched": f.not_switched.iter().map(|(i, w)| json!({
+                    "event": i,
+                    "why": not_switched_str(w),
+                })).collect::<Vec<_>>(),
                 "status": f.status().as_str(),
                 "limit": f.limit(),
                 "points": fam.points.len(),
@@ -467,7 +541,11 @@ pub fn orbits_table(body: &Body, families: &[DiagramFamily]) -> Table {
     let mut xs = Vec::new();
     let mut f64s: [Vec<f64>; 10] = Default::default();
     let mut stab = Vec::new();
+    let (mut parent, mut depth) = (Vec::new(), Vec::new());
     for f in families {
+        let rows = f.result.as_ref().map_or(1, |fam| fam.points.len());
+        parent.extend(std::iter::repeat_n(f.parent.clone(), rows));
+        depth.extend(std::iter::repeat_n(f.depth as i64, rows));
         match &f.result {
             Err(e) => {
                 fam_col.push(f.name.clone());
@@ -541,7 +619,27 @@ pub fn orbits_table(body: &Body, families: &[DiagramFamily]) -> Table {
         t.push(name, unit, opt(&f64s[k + 2]));
     }
     t.push("stability", "", Column::categories(stab.into_iter(), true));
+    t.push(
+        "parent",
+        "the family it was switched from",
+        Column::categories(parent.iter().map(|p| p.as_deref()), true),
+    );
+    t.push("depth", "generation (0: planar)", Column::I64(depth));
     t
+}
+
+/// The families switched at event `ei` of `f`: the first one's name and how many (two
+/// directions at a branch point of a switched family: `NAME` and `NAME:2`).
+fn children<'a>(
+    families: &'a [DiagramFamily],
+    f: &DiagramFamily,
+    ei: usize,
+) -> (Option<&'a str>, i64) {
+    let mut kids = families
+        .iter()
+        .filter(|g| g.parent.as_deref() == Some(f.name.as_str()) && g.switched_at == Some(ei));
+    let first = kids.next().map(|g| g.name.as_str());
+    (first, first.map_or(0, |_| 1 + kids.count() as i64))
 }
 
 /// `orbit-events.parquet`: one row per located event, and one `stop` row per family with
@@ -552,7 +650,29 @@ pub fn events_table(body: &Body, families: &[DiagramFamily]) -> Table {
     let (mut r, mut period, mut pair, mut amp, mut after) =
         (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
     let mut xs = Vec::new();
+    let (mut parent, mut depth, mut child, mut kids, mut skipped) =
+        (Vec::new(), Vec::new(), Vec::new(), Vec::new(), Vec::new());
     for f in families {
+        // the events, then the stop row (one row for a family that failed)
+        let rows = f.result.as_ref().map_or(1, |fam| fam.events.len() + 1);
+        parent.extend(std::iter::repeat_n(f.parent.clone(), rows));
+        depth.extend(std::iter::repeat_n(f.depth as i64, rows));
+        if let Ok(fam) = &f.result {
+            for (ei, e) in fam.events.iter().enumerate() {
+                let (c, n) = children(families, f, ei);
+                child.push(c.map(str::to_string));
+                kids.push((e.kind != EventKind::Fold).then_some(n));
+                skipped.push(
+                    f.not_switched
+                        .iter()
+                        .find(|(i, _)| *i == ei)
+                        .map(|(_, w)| not_switched_str(w)),
+                );
+            }
+        }
+        child.push(None);
+        kids.push(None);
+        skipped.push(None);
         match &f.result {
             Err(e) => {
                 fam_col.push(f.name.clone());
@@ -614,6 +734,31 @@ pub fn events_table(body: &Body, families: &[DiagramFamily]) -> Table {
     t.push("after_point", "index", Column::OptI64(after));
     push_state_columns(&mut t, body, &xs);
     t.push("detail", "", Column::OptStr(detail));
+    t.push(
+        "parent",
+        "the family's parent",
+        Column::categories(parent.iter().map(|p| p.as_deref()), true),
+    );
+    t.push(
+        "depth",
+        "the family's generation (0: planar)",
+        Column::I64(depth),
+    );
+    t.push(
+        "child",
+        "the family switched to here",
+        Column::OptStr(child),
+    );
+    t.push(
+        "children",
+        "families switched to here",
+        Column::OptI64(kids),
+    );
+    t.push(
+        "not_switched",
+        "reached:F, depth or budget",
+        Column::OptStr(skipped),
+    );
     t
 }
 
@@ -635,6 +780,15 @@ pub struct OrbitsArgs {
     /// The fraction of each existence range left out at each end, 0 < edge < 0.5.
     #[arg(long, default_value_t = 0.02, allow_hyphen_values = true)]
     pub edge: f64,
+    /// Generations of switched families (≥ 1): 1 switches at the planar modes' branch
+    /// points and period doublings only, 2 also at those of the families found, and so
+    /// on. Default: until no new family (within --max-families).
+    #[arg(long, allow_hyphen_values = true, value_parser = crate::args::count::<usize>)]
+    pub depth: Option<usize>,
+    /// Families at most, the planar modes included (≥ 1): a bound on the work of the
+    /// tree. Events left by it are listed (`not_switched = budget`) and warned about.
+    #[arg(long = "max-families", default_value_t = 64, allow_hyphen_values = true, value_parser = crate::args::count::<usize>)]
+    pub max_families: usize,
     /// Skip the figures (orbit-branches.svg, orbit-zone*.svg; the report is still written).
     #[arg(long)]
     pub no_plot: bool,
@@ -668,6 +822,8 @@ pub fn orbits_cmd(a: OrbitsArgs) -> Result<()> {
         },
         segments: a.segments,
         edge: a.edge,
+        depth: a.depth.unwrap_or(usize::MAX),
+        max_families: a.max_families,
         ..DiagramOptions::default()
     };
     check_segments(a.segments)?;

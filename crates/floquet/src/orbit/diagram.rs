@@ -6,6 +6,19 @@
 //! one that would start there (the bifurcating branch is symmetric), so that branch
 //! point is not switched at again.
 //!
+//! # The tree
+//! The switched families' own branch points and period doublings are switched at again,
+//! generation after generation ([`DiagramOptions::depth`], default: until no new family),
+//! breadth first. An event is not switched at when the family through it is already
+//! known ([`NotSwitched::Reached`]): another family has a branch point or period doubling
+//! at the same orbit (same `r` and period: the two families cross there), or started
+//! there. At a branch point of a planar mode the two directions of the new branch are
+//! mirror images (the out-of-plane component reversed) and one is followed; at a branch
+//! point of a switched family both directions are followed (`…@r` and `…@r:2`), the
+//! second dropped when it is the mirror image of the first (the same `r` and period
+//! point by point). A period doubling's family is the doubled orbit continued (one
+//! direction: the other is the same orbit half a period later).
+//!
 //! # Scale-free
 //! Every family is computed on the body's unit body ([`BodyScales`]: the body scaled to
 //! the paper's `M_max` and `I_max`) and mapped back, so every option below and every
@@ -17,8 +30,8 @@
 //! (`E ≥ P·P/(2M_max)`), unless [`DiagramOptions::switched_r_max`] caps them lower.
 
 use super::{
-    BodyScales, ContinuationOptions, EventKind, FamilyStart, OrbitError, OrbitFamily, StopReason,
-    continue_family,
+    BodyScales, ContinuationOptions, EventKind, FamilyEvent, FamilyStart, OrbitError, OrbitFamily,
+    StopReason, continue_family,
 };
 use kirchhoff_dynamics::Body;
 use kirchhoff_dynamics::planar::Mode;
@@ -42,6 +55,13 @@ pub struct DiagramOptions {
     /// any motion, in `(0, 1]`. Default 1 (no cap below the physical bound). A family
     /// that leaves a lower cap stops at a limit ([`DiagramFamily::limit`]).
     pub switched_r_max: f64,
+    /// Generations of switched families: 1 switches at the planar modes' events only, 2
+    /// also at those families' events, and so on. Default `usize::MAX` (until no new
+    /// family). Events left by the limit are listed ([`NotSwitched::Depth`]).
+    pub depth: usize,
+    /// Families at most, the planar modes included (≥ 1): a bound on the work. Default
+    /// 64. Events left by it are listed ([`NotSwitched::Budget`]).
+    pub max_families: usize,
 }
 
 impl Default for DiagramOptions {
@@ -54,6 +74,39 @@ impl Default for DiagramOptions {
             segments: 4,
             edge: 0.02,
             switched_r_max: 1.0,
+            depth: usize::MAX,
+            max_families: 64,
+        }
+    }
+}
+
+/// Why an event of a family (a branch point or period doubling) was not switched at.
+#[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum NotSwitched {
+    /// The family through it is known: the named one crosses there (a branch point or
+    /// period doubling of its own at the same orbit), started there, or ended there (a
+    /// bridge from another planar mode).
+    Reached(String),
+    /// Not located: the test function there (`ℓ + 1/ℓ ∓ 2`) is this far from 0, above
+    /// [`LOCATED`] (the corrector failed inside the bracket, or the test changed sign
+    /// through a pole, not a zero): switching there would start from a point off the
+    /// branch point.
+    Unlocated(f64),
+    /// [`DiagramOptions::depth`] reached.
+    Depth,
+    /// [`DiagramOptions::max_families`] reached.
+    Budget,
+}
+
+impl NotSwitched {
+    /// One line: `reached by F`, `depth limit`, `family budget`.
+    pub fn describe(&self) -> String {
+        match self {
+            Self::Reached(f) => format!("the family through it is {f}"),
+            Self::Unlocated(t) => format!("not located (test function {t:.3e} there)"),
+            Self::Depth => "depth limit reached".into(),
+            Self::Budget => "family budget (max_families) reached".into(),
         }
     }
 }
@@ -73,6 +126,15 @@ pub struct DiagramFamily {
     /// planar mode's existence range less the edges, or `[0, 2M_max]`): leaving a cap is
     /// a limit, leaving its own range is its end.
     pub r_capped: bool,
+    /// The generation: 0 for a planar mode (or a family started from an orbit), 1 for a
+    /// family switched at a planar mode's event, and so on.
+    pub depth: usize,
+    /// The event of the parent (an index into its `events`) this family was switched
+    /// at.
+    pub switched_at: Option<usize>,
+    /// The events of this family (indices into its `events`) that were not switched at,
+    /// and why.
+    pub not_switched: Vec<(usize, NotSwitched)>,
 }
 
 /// How a family of the diagram ended.
@@ -99,6 +161,20 @@ impl FamilyStatus {
 }
 
 impl DiagramFamily {
+    /// A family with no parent (a planar mode, or one continued from an orbit): depth 0,
+    /// no events left out.
+    pub fn root(name: String, result: Result<OrbitFamily, OrbitError>, r_capped: bool) -> Self {
+        Self {
+            name,
+            parent: None,
+            result,
+            r_capped,
+            depth: 0,
+            switched_at: None,
+            not_switched: Vec::new(),
+        }
+    }
+
     /// Why the family stopped short of its end, as one line (`None` when it reached it
     /// or could not start).
     pub fn limit(&self) -> Option<String> {
@@ -143,12 +219,19 @@ pub fn orbit_diagram(body: &Body, opts: &DiagramOptions) -> Result<Vec<DiagramFa
             ),
         });
     }
+    if opts.max_families < 1 {
+        return Err(OrbitError::InvalidInput {
+            name: "max_families",
+            reason: "0 (allowed ≥ 1)".into(),
+        });
+    }
     opts.continuation.validate()?;
     let scales = BodyScales::of(body);
     let unit = scales.unit_body(body)?;
     let back = |r: Result<OrbitFamily, OrbitError>| r.map(|f| scales.family_from_unit(f));
-    let mut out = Vec::new();
-    let mut planar = Vec::new();
+    let mut out: Vec<DiagramFamily> = Vec::new();
+    // the families on the unit body, parallel to `out`
+    let mut fams: Vec<Option<OrbitFamily>> = Vec::new();
     for mode in Mode::ALL {
         let (lo, hi) = mode.existence(&unit);
         if !(hi > lo) {
@@ -162,50 +245,192 @@ pub fn orbit_diagram(body: &Body, opts: &DiagramOptions) -> Result<Vec<DiagramFa
         };
         let fam = FamilyStart::planar(&unit, mode, a, opts.segments, 1.0, &c)
             .and_then(|s| continue_family(&unit, &s, &c));
-        planar.push((mode.name(&unit), fam.clone().ok()));
-        out.push(DiagramFamily {
-            name: mode.name(&unit),
-            parent: None,
-            result: back(fam),
-            r_capped: false,
-        });
+        fams.push(fam.clone().ok());
+        out.push(DiagramFamily::root(mode.name(&unit), back(fam), false));
     }
-    // branch points already reached from the other side, as (mode, r) of the unit body
-    let mut reached: Vec<(String, f64)> = Vec::new();
+    let planar = out.len();
+    // branch points of planar modes already reached from the other side, as (mode, r of
+    // the unit body, the family that reached it)
+    let mut reached: Vec<(String, f64, String)> = Vec::new();
     // the largest ratio of any motion at E = 1 is 2M_max: 2M_max° on the unit body
     let sw = ContinuationOptions {
         r_min: 0.0,
         r_max: 2.0 * BodyScales::reference().0 * opts.switched_r_max,
         ..opts.continuation
     };
-    for (name, fam) in &planar {
-        let Some(fam) = fam else { continue };
-        for e in &fam.events {
+    let mut queue: std::collections::VecDeque<usize> = (0..planar).collect();
+    while let Some(fi) = queue.pop_front() {
+        let Some(fam) = fams[fi].clone() else {
+            continue;
+        };
+        let name = out[fi].name.clone();
+        let depth = out[fi].depth;
+        for (ei, e) in fam.events.iter().enumerate() {
             if e.kind == EventKind::Fold {
                 continue;
             }
-            let seen = reached
-                .iter()
-                .any(|(m, r)| m == name && (r - e.point.r).abs() <= 1e-6);
-            if seen && e.kind == EventKind::BranchPoint {
+            let by = if fi < planar && e.kind == EventKind::BranchPoint {
+                reached
+                    .iter()
+                    .find(|(m, r, _)| *m == name && (r - e.point.r).abs() <= SAME_R)
+                    .map(|x| x.2.clone())
+            } else {
+                None
+            }
+            .or_else(|| through(&fams, &out, fi, e));
+            if let Some(by) = by {
+                out[fi].not_switched.push((ei, NotSwitched::Reached(by)));
                 continue;
             }
-            let child = format!("{name}/{}@{:.10}", e.kind.as_str(), e.point.r * scales.mass);
-            let result = FamilyStart::switch(&unit, fam, e, 1.0, &sw)
-                .and_then(|s| continue_family(&unit, &s, &sw));
-            if let Ok(f) = &result
-                && let StopReason::MetPlanarMode(m) = &f.stop
-                && let Some(last) = f.events.last()
-            {
-                reached.push((m.clone(), last.point.r));
+            let test = match e.kind {
+                EventKind::PeriodDoubling => e.point.multipliers.pair_sum + 2.0,
+                _ => e.point.multipliers.pair_sum - 2.0,
+            };
+            if !(test.abs() <= LOCATED) {
+                out[fi]
+                    .not_switched
+                    .push((ei, NotSwitched::Unlocated(test)));
+                continue;
             }
-            out.push(DiagramFamily {
-                name: child,
-                parent: Some(name.clone()),
-                result: back(result),
-                r_capped: opts.switched_r_max < 1.0,
-            });
+            if depth.saturating_add(1) > opts.depth {
+                out[fi].not_switched.push((ei, NotSwitched::Depth));
+                continue;
+            }
+            // a planar mode's new branch and a period-doubled orbit: one direction (the
+            // other is the mirror image, or the same orbit half a period later)
+            let sides: &[f64] = if fi < planar || e.kind == EventKind::PeriodDoubling {
+                &[1.0]
+            } else {
+                &[1.0, -1.0]
+            };
+            let label = format!("{name}/{}@{:.10}", e.kind.as_str(), e.point.r * scales.mass);
+            let mut first: Option<OrbitFamily> = None;
+            for (k, side) in sides.iter().enumerate() {
+                if out.len() >= opts.max_families {
+                    out[fi].not_switched.push((ei, NotSwitched::Budget));
+                    break;
+                }
+                let result = FamilyStart::switch(&unit, &fam, e, *side, &sw)
+                    .and_then(|s| continue_family(&unit, &s, &sw))
+                    .and_then(no_jump);
+                if k == 1
+                    && let (Some(a), Ok(b)) = (&first, &result)
+                    && mirror(a, b)
+                {
+                    continue;
+                }
+                if let Ok(f) = &result {
+                    if let StopReason::MetPlanarMode(m) = &f.stop
+                        && let Some(last) = f.events.last()
+                    {
+                        let child = if k == 0 {
+                            label.clone()
+                        } else {
+                            format!("{label}:2")
+                        };
+                        reached.push((m.clone(), last.point.r, child));
+                    }
+                    if k == 0 {
+                        first = Some(f.clone());
+                    }
+                }
+                fams.push(result.clone().ok());
+                out.push(DiagramFamily {
+                    name: if k == 0 {
+                        label.clone()
+                    } else {
+                        format!("{label}:2")
+                    },
+                    parent: Some(name.clone()),
+                    result: back(result),
+                    r_capped: opts.switched_r_max < 1.0,
+                    depth: depth + 1,
+                    switched_at: Some(ei),
+                    not_switched: Vec::new(),
+                });
+                queue.push_back(out.len() - 1);
+            }
         }
     }
     Ok(out)
+}
+
+/// Two orbits of the unit body are one when their `r` agree to this (the events are
+/// located to `1e-12` in arclength; families that cross meet to the corrector's
+/// tolerance) …
+const SAME_R: f64 = 1e-6;
+/// … and their periods to this, relative.
+const SAME_PERIOD: f64 = 1e-6;
+
+/// Whether `(r, period)` are those of the orbit `(r0, period0)` (see [`SAME_R`]).
+fn same_orbit(r: f64, period: f64, r0: f64, period0: f64) -> bool {
+    (r - r0).abs() <= SAME_R && (period - period0).abs() <= SAME_PERIOD * period0.abs()
+}
+
+/// The known family through the event `e` of family `fi`, if any: one that crosses there
+/// (a branch point or period doubling of its own at the same orbit) or started there (a
+/// period-doubled family starts at twice the period).
+fn through(
+    fams: &[Option<OrbitFamily>],
+    out: &[DiagramFamily],
+    fi: usize,
+    e: &FamilyEvent,
+) -> Option<String> {
+    let (r, t) = (e.point.r, e.point.period);
+    fams.iter().zip(out).enumerate().find_map(|(j, (f, d))| {
+        let f = f.as_ref()?;
+        if j == fi {
+            return None;
+        }
+        let crosses = f
+            .events
+            .iter()
+            .any(|x| x.kind != EventKind::Fold && same_orbit(x.point.r, x.point.period, r, t));
+        let start = f.points.first().is_some_and(|p| {
+            d.parent.is_some()
+                && (same_orbit(p.r, p.period, r, t) || same_orbit(p.r, p.period, r, 2.0 * t))
+        });
+        (crosses || start).then(|| d.name.clone())
+    })
+}
+
+/// Whether the family `b` (the second direction of a switch) is the mirror image of `a`:
+/// the same `r`, period and out-of-plane amplitude point by point over their common
+/// first points (mirror images are the same computation with signs reversed).
+fn mirror(a: &OrbitFamily, b: &OrbitFamily) -> bool {
+    let n = a.points.len().min(b.points.len()).min(8);
+    n >= 2
+        && a.points[..n].iter().zip(&b.points[..n]).all(|(p, q)| {
+            same_orbit(q.r, q.period, p.r, p.period)
+                && (p.planar.amplitude - q.planar.amplitude).abs() <= 1e-6
+        })
+}
+
+/// Events whose test function (`ℓ + 1/ℓ ∓ 2`) is within this of 0 are located (they are
+/// located to `1e-12` in arclength: measured `≤ 1e-9` on the paper's body's tree, while
+/// the events where the location failed are off by `1e-4` and more).
+pub const LOCATED: f64 = 1e-6;
+
+/// A switched family whose first step lands farther from the event than the step
+/// (`‖z₁ − z₀‖ > 1.25·Δs`, the unknowns of the unit body; on the branch it is `Δs` up
+/// to the curvature's `O(Δs²)`) jumped to another branch: the
+/// corrector converged elsewhere, and the family is not the one branching there.
+fn no_jump(f: OrbitFamily) -> Result<OrbitFamily, OrbitError> {
+    if let [p0, p1, ..] = f.points.as_slice() {
+        let dz =
+            p0.z.iter()
+                .zip(&p1.z)
+                .map(|(a, b)| (a - b) * (a - b))
+                .sum::<f64>()
+                .sqrt();
+        let ds = p1.s - p0.s;
+        if dz > 1.25 * ds {
+            return Err(OrbitError::Degenerate(format!(
+                "the switch jumped to another branch: the first point is {dz:.3e} from the \
+                 event for a step of {ds:.3e} (at r = {:.10})",
+                p1.r
+            )));
+        }
+    }
+    Ok(f)
 }

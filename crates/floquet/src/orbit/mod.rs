@@ -92,7 +92,9 @@ pub use continuation::{
     ContinuationOptions, EventKind, FamilyEvent, FamilyPoint, FamilyStart, NEAR_PLANAR,
     OrbitFamily, Planarity, StopReason, continue_family, planar_mode_at, planarity,
 };
-pub use diagram::{DiagramFamily, DiagramOptions, FamilyStatus, orbit_diagram};
+pub use diagram::{
+    DiagramFamily, DiagramOptions, FamilyStatus, LOCATED, NotSwitched, orbit_diagram,
+};
 pub use flow::{Monodromy6, monodromy6};
 pub use linalg::Mat6;
 pub use multiple::{MultiOrbit, find_orbit_multiple};
@@ -290,3 +292,5 @@ mod tests_continuation;
 mod tests_multiple;
 #[cfg(test)]
 mod tests_neighbours;
+#[cfg(test)]
+mod tests_tree;

@@ -257,11 +257,16 @@ fn zone_seven_family_bridges_t_b_and_t_a() {
 /// The whole zone diagram of the paper's body: the eight stability boundaries of the
 /// planar modes (98% of their ranges) are four bifurcating families, each joining two
 /// boundaries of different modes; the two switched at the remaining boundaries are
-/// recognized as reached from the other end and not computed twice.
+/// recognized as reached from the other end and not computed twice (one generation: the
+/// tree below is `the_paper_body_s_tree…`).
 #[test]
 fn the_paper_body_has_four_bridge_families() {
     let body = Body::paper();
-    let d = orbit_diagram(&body, &DiagramOptions::default()).unwrap();
+    let one = DiagramOptions {
+        depth: 1,
+        ..DiagramOptions::default()
+    };
+    let d = orbit_diagram(&body, &one).unwrap();
     assert_eq!(
         d.len(),
         6 + 4,
