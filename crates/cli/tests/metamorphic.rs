@@ -928,3 +928,65 @@ fn metamorphic_lyapunov_density_and_energy() {
     );
     close(v, 2.0 * base, REL, "energy 4");
 }
+
+/// Issue 28's body (`a, b, c = 1, 0.9, 0.8`, `ρs = 2`, `ρf = 1`), whose branch points all
+/// lie above the old absolute cap `r = 10`: the whole tree of `orbits` at these
+/// densities and at half of both: the same families and events, every `r` halved and
+/// every period (at `E = 1`) × √½, to 1e-9. Every family reaches its end (a planar mode,
+/// its own range, or the homoclinic limit at `2M_a` that the two families from `F_ac`
+/// approach with the period growing without bound): none stops at a limit.
+#[test]
+fn metamorphic_orbit_tree_of_an_untuned_body_at_half_the_densities() {
+    let d = TempDir::new("meta-tree");
+    let spec = |rs: f64, rf: f64| {
+        format!(
+            "name = \"tree\"\nenergy = 1.0\nmodes = \"all\"\n[body]\na = 1.0\nb = 0.9\n\
+             c = 0.8\nrho_s = {rs:e}\nrho_f = {rf:e}\n[ratio]\nexistence = 120\n\
+             end_points = 120\nend_min = 1e-10\n"
+        )
+    };
+    let full = orbits(d.path(), "full", &spec(2.0, 1.0));
+    let half = orbits(d.path(), "half", &spec(1.0, 0.5));
+    let one = events(&full.join("orbit-events.parquet"));
+    let two = events(&half.join("orbit-events.parquet"));
+    same_events(&one, &two, 0.5, 0.5f64.sqrt(), "densities × ½");
+    let ev = full.join("orbit-events.parquet");
+    let (kind, detail, fam) = (
+        strings(&ev, "kind"),
+        column(&ev, "detail"),
+        strings(&ev, "family"),
+    );
+    let detail: Vec<Option<String>> = detail
+        .iter()
+        .flat_map(|a| {
+            let s = a.as_string::<i32>();
+            (0..s.len())
+                .map(|i| s.is_valid(i).then(|| s.value(i).to_string()))
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    let mut homoclinic = 0;
+    let mut switched = 0;
+    for k in 0..kind.len() {
+        if kind[k] != "stop" {
+            continue;
+        }
+        let why = detail[k].clone().unwrap_or_default();
+        let planar = !fam[k].contains('/');
+        switched += usize::from(!planar);
+        assert!(
+            why.starts_with("met the planar mode")
+                || why.starts_with("homoclinic")
+                || (planar && why.starts_with("r left")),
+            "{}: {why}",
+            fam[k]
+        );
+        if why.starts_with("homoclinic") {
+            assert!(why.contains("2M_a = 14.53123293"), "{why}");
+            homoclinic += 1;
+        }
+    }
+    // measured: 8 switched families (6 at depth 1, 2 at depth 2), 2 of them homoclinic
+    assert!(switched >= 8, "{switched} switched families");
+    assert_eq!(homoclinic, 2);
+}

@@ -465,6 +465,7 @@ fn switch_at_boundary(
         depth: 1,
         switched_at: None,
         not_switched: Vec::new(),
+        homoclinic: None,
     })
 }
 
@@ -517,7 +518,7 @@ fn family_json(f: &DiagramFamily) -> serde_json::Value {
                 "r_range": [r0, r1],
                 "period_range_at_e1": [t0, t1],
                 "stability": classes,
-                "stop": fam.stop.describe(),
+                "stop": f.end(),
                 "events": fam.events.iter().map(|e| json!({
                     "kind": e.kind.as_str(),
                     "r": e.point.r,
@@ -705,7 +706,7 @@ pub fn events_table(body: &Body, families: &[DiagramFamily]) -> Table {
                     StopReason::MetPlanarMode(m) => Some(m.clone()),
                     _ => None,
                 });
-                detail.push(Some(fam.stop.describe()));
+                detail.push(f.end());
                 r.push(last.map(|p| p.r));
                 period.push(last.map(|p| p.period));
                 pair.push(last.map(|p| p.multipliers.pair_sum));
@@ -918,7 +919,7 @@ pub fn orbits_cmd(a: OrbitsArgs) -> Result<()> {
                 fam.points.len(),
                 fam.points.first().map_or(f64::NAN, |p| p.r),
                 fam.points.last().map_or(f64::NAN, |p| p.r),
-                fam.stop.describe()
+                f.end().unwrap_or_default()
             ),
             Err(e) => println!("{:<36} failed: {e}", f.name),
         }

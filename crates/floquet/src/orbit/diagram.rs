@@ -135,6 +135,78 @@ pub struct DiagramFamily {
     /// The events of this family (indices into its `events`) that were not switched at,
     /// and why.
     pub not_switched: Vec<(usize, NotSwitched)>,
+    /// Its end when it is a homoclinic limit (see [`Homoclinic`]).
+    pub homoclinic: Option<Homoclinic>,
+}
+
+/// A family that ends by approaching a planar mode's separatrix `r = 2M_i` with its
+/// period growing without bound (an orbit homoclinic to the rotation about axis `i`).
+/// Recognised when, where the continuation stopped (at a limit: its points, its period
+/// bound or a corrector that fails as the orbits lengthen), the last `r` is within
+/// [`HOMOCLINIC_R`] (relative) of `2M_i`, the period there is at least
+/// [`HOMOCLINIC_GROWTH`] times the family's shortest, and over the last 5 points the
+/// period did not decrease while `r` approached `2M_i` (near a separatrix the period
+/// grows like `−ln|r − 2M_i|`, slowly: on the body `1, 0.9, 0.8, ρs = 2` a family from
+/// `F_ac` reaches 124 (from 53) at `|r − 2M_a| = 9e-4` and 163 at `3e-5`). Only
+/// separatrices of the planar modes are recognised.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Homoclinic {
+    /// The axis `i` (0, 1, 2 for `a, b, c`).
+    pub axis: usize,
+    /// `2M_i` (in the body's units).
+    pub r: f64,
+    /// The period at the family's last point (at `E = 1`, in the body's units).
+    pub period: f64,
+}
+
+/// See [`Homoclinic`].
+pub const HOMOCLINIC_R: f64 = 1e-3;
+/// See [`Homoclinic`].
+pub const HOMOCLINIC_GROWTH: f64 = 2.0;
+
+impl Homoclinic {
+    /// The homoclinic end of `fam` on `body` (both in the same units), if it is one.
+    pub fn of(body: &Body, fam: &OrbitFamily) -> Option<Self> {
+        if matches!(
+            fam.stop,
+            StopReason::MetPlanarMode(_) | StopReason::RangeLeft
+        ) {
+            return None;
+        }
+        let pts = &fam.points;
+        let n = pts.len();
+        if n < 6 {
+            return None;
+        }
+        let last = &pts[n - 1];
+        let shortest = pts.iter().map(|p| p.period).fold(f64::INFINITY, f64::min);
+        let growing = pts[n - 6..].windows(2).all(|w| w[1].period >= w[0].period);
+        if !(growing && last.period >= HOMOCLINIC_GROWTH * shortest) {
+            return None;
+        }
+        let m = body.m_diag();
+        (0..3).find_map(|i| {
+            let r = 2.0 * m[i];
+            let nearer = pts[n - 6..]
+                .windows(2)
+                .all(|w| (w[1].r - r).abs() <= (w[0].r - r).abs());
+            (nearer && (last.r - r).abs() <= HOMOCLINIC_R * r).then_some(Self {
+                axis: i,
+                r,
+                period: last.period,
+            })
+        })
+    }
+
+    /// `homoclinic: the period grows without bound (163 at r = …) as r → 2M_a = …`.
+    pub fn describe(&self) -> String {
+        format!(
+            "homoclinic: the period grows without bound ({:.4} at the last point) as r → 2M_{} = {:.10}",
+            self.period,
+            ["a", "b", "c"][self.axis],
+            self.r
+        )
+    }
 }
 
 /// How a family of the diagram ended.
@@ -172,7 +244,17 @@ impl DiagramFamily {
             depth: 0,
             switched_at: None,
             not_switched: Vec::new(),
+            homoclinic: None,
         }
+    }
+
+    /// How the family ended, as one line: the homoclinic limit, or the stop reason.
+    pub fn end(&self) -> Option<String> {
+        let fam = self.result.as_ref().ok()?;
+        Some(match &self.homoclinic {
+            Some(h) => h.describe(),
+            None => fam.stop.describe(),
+        })
     }
 
     /// Why the family stopped short of its end, as one line (`None` when it reached it
@@ -180,6 +262,9 @@ impl DiagramFamily {
     pub fn limit(&self) -> Option<String> {
         let fam = self.result.as_ref().ok()?;
         let last = fam.points.last().map_or(f64::NAN, |p| p.r);
+        if self.homoclinic.is_some() {
+            return None;
+        }
         let what = match &fam.stop {
             StopReason::MetPlanarMode(_) => return None,
             StopReason::RangeLeft if !self.r_capped => return None,
@@ -347,10 +432,18 @@ pub fn orbit_diagram(body: &Body, opts: &DiagramOptions) -> Result<Vec<DiagramFa
                     depth: depth + 1,
                     switched_at: Some(ei),
                     not_switched: Vec::new(),
+                    homoclinic: None,
                 });
                 queue.push_back(out.len() - 1);
             }
         }
+    }
+    for f in &mut out {
+        f.homoclinic = f
+            .result
+            .as_ref()
+            .ok()
+            .and_then(|fam| Homoclinic::of(body, fam));
     }
     Ok(out)
 }
