@@ -543,6 +543,64 @@ pub fn continue_family(
     })
 }
 
+/// The family point at arclength `s` from `a` (corrected on the hyperplane through
+/// `a + s·τₐ` normal to `τₐ`).
+fn point_at(
+    ctx: &Ctx<'_>,
+    a: &FamilyPoint,
+    phase: &Plane,
+    s: f64,
+) -> Result<FamilyPoint, OrbitError> {
+    let pred: Vec<f64> = a.z.iter().zip(&a.tangent).map(|(x, t)| x + s * t).collect();
+    let (z, ev, _) = ctx.correct(&pred, &a.tangent, phase)?;
+    let t = Ctx::tangent(&ev.jac, &a.tangent)
+        .ok_or_else(|| OrbitError::Degenerate("singular tangent system".into()))?;
+    ctx.point(z, &ev, t, a.s + s)
+}
+
+/// A root of `test` in `[0, ds]` (`fa = test(0)`, `fb = test(ds)` of opposite signs) by
+/// bisection where `test` may fail at some points: a failed midpoint is replaced by the
+/// points at a quarter and three quarters of the bracket; the search ends when the
+/// bracket is below `tol` or both fail. The root is the end with the smaller `|test|`,
+/// the bracket the last one (the whole step if nothing could be evaluated).
+fn bisect_around_failures(
+    ds: f64,
+    fa: f64,
+    fb: f64,
+    tol: f64,
+    mut test: impl FnMut(f64) -> Result<f64, OrbitError>,
+) -> kirchhoff_dynamics::roots::Root {
+    let (mut lo, mut flo, mut hi, mut fhi) = (0.0, fa, ds, fb);
+    let mut evaluations = 0;
+    'outer: while hi - lo > tol {
+        let w = hi - lo;
+        for x in [lo + 0.5 * w, lo + 0.25 * w, lo + 0.75 * w] {
+            evaluations += 1;
+            if let Ok(v) = test(x) {
+                if v == 0.0 {
+                    return kirchhoff_dynamics::roots::Root {
+                        x,
+                        bracket: 0.0,
+                        evaluations,
+                    };
+                }
+                if v.signum() == flo.signum() {
+                    (lo, flo) = (x, v);
+                } else {
+                    (hi, fhi) = (x, v);
+                }
+                continue 'outer;
+            }
+        }
+        break;
+    }
+    kirchhoff_dynamics::roots::Root {
+        x: if flo.abs() < fhi.abs() { lo } else { hi },
+        bracket: hi - lo,
+        evaluations,
+    }
+}
+
 /// The events between two consecutive points, located by Brent on the arclength.
 fn locate_events(
     ctx: &Ctx<'_>,
@@ -566,11 +624,7 @@ fn locate_events(
         }
         let mut last: Option<FamilyPoint> = None;
         let f = |s: f64| -> Result<f64, OrbitError> {
-            let pred: Vec<f64> = a.z.iter().zip(&a.tangent).map(|(x, t)| x + s * t).collect();
-            let (z, ev, _) = ctx.correct(&pred, &a.tangent, phase)?;
-            let t = Ctx::tangent(&ev.jac, &a.tangent)
-                .ok_or_else(|| OrbitError::Degenerate("singular tangent system".into()))?;
-            let p = ctx.point(z, &ev, t, a.s + s)?;
+            let p = point_at(ctx, a, phase, s)?;
             let v = tests_of(&p)[k];
             last = Some(p);
             Ok(v)
@@ -578,14 +632,12 @@ fn locate_events(
         let root =
             match kirchhoff_dynamics::roots::brent(f, 0.0, ta[k], ds, tb[k], ctx.opts.locate_tol) {
                 Ok(root) => root,
-                // the corrector fails inside the bracket (near a branch point of a planar
-                // mode the bordered matrix is singular): the end nearer the root, the whole
-                // step as the bracket
-                Err(_) => kirchhoff_dynamics::roots::Root {
-                    x: if ta[k].abs() < tb[k].abs() { 0.0 } else { ds },
-                    bracket: ds,
-                    evaluations: 0,
-                },
+                // the corrector fails inside the bracket (next to a branch point the
+                // bordered matrix is singular, and Brent's steps come close to it): a
+                // bisection that goes around the points where it fails
+                Err(_) => bisect_around_failures(ds, ta[k], tb[k], ctx.opts.locate_tol, |s| {
+                    point_at(ctx, a, phase, s).map(|p| tests_of(&p)[k])
+                }),
             };
         // the point at the root itself (Brent's last evaluation need not be it)
         let pred: Vec<f64> =

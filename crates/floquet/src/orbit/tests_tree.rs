@@ -41,12 +41,16 @@ struct Chain {
     body: Body,
     /// `P`, the family from `T_c`'s branch point at `r = 4.7058820959`.
     p: OrbitFamily,
-    /// `P`'s branch point at `5.0760604248` (located: `ℓ + 1/ℓ = 2` to 1e-13).
-    b_event: FamilyEvent,
-    /// `P`'s event near `4.8837609392`, where the location fails (`ℓ + 1/ℓ = 2.11`).
+    /// `P`'s branch point at `4.8794858207`, where the corrector fails next to it.
     a_event: FamilyEvent,
-    /// The cascade's period doublings: the first of the family that the switch at
-    /// `a_event` lands on, then each doubled family's first.
+    /// `P`'s branch point at `5.0760604248`.
+    b_event: FamilyEvent,
+    /// `P`'s point at `r = 4.8837609392`, off its branch points, as an "event": what the
+    /// location returned for `a_event` before the bisection around the corrector's
+    /// failures (Brent's steps failed, and the end of the step was taken).
+    off: FamilyEvent,
+    /// The cascade's period doublings: the first of the family `X` that a switch at
+    /// `off` lands on, then each doubled family's first.
     doublings: Vec<(OrbitFamily, FamilyEvent)>,
 }
 
@@ -63,12 +67,24 @@ fn chain() -> Chain {
         &o,
     )
     .unwrap();
-    let a_event = event_near(&p, EventKind::BranchPoint, 4.8837609392, 1e-6);
+    let a_event = event_near(&p, EventKind::BranchPoint, 4.8794858207, 1e-6);
     let b_event = event_near(&p, EventKind::BranchPoint, 5.0760604248, 1e-6);
+    let at = p
+        .points
+        .iter()
+        .position(|q| (q.r - 4.8837609392).abs() <= 1e-6)
+        .expect("P's point at 4.8838");
+    let off = FamilyEvent {
+        kind: EventKind::BranchPoint,
+        point: p.points[at].clone(),
+        after: at,
+        bracket: 0.0,
+        met: None,
+    };
     let o = window(0.0, 4.96, 400);
     let mut parent = continue_family(
         &body,
-        &FamilyStart::switch(&body, &p, &a_event, 1.0, &o).unwrap(),
+        &FamilyStart::switch(&body, &p, &off, 1.0, &o).unwrap(),
         &o,
     )
     .unwrap();
@@ -95,22 +111,26 @@ fn chain() -> Chain {
     Chain {
         body,
         p,
-        b_event,
         a_event,
+        b_event,
+        off,
         doublings,
     }
 }
 
-/// Where an event's location fails, the switch does not start on the branch that
-/// crosses there: its first step lands `0.022` away for any step from `0.02` down to
-/// `0.0025` (on the family through `r = 4.8795`). The tree therefore switches at located
-/// events only (`ℓ + 1/ℓ ∓ 2` within [`LOCATED`]) and refuses a switch whose first step
-/// jumps (`‖z₁ − z₀‖ > 1.25Δs`).
+/// `P`'s branch point at `4.8794858207` is located (`ℓ + 1/ℓ = 2` within [`LOCATED`]):
+/// next to it the corrector fails (more than 8 iterations as the bordered matrix becomes
+/// singular) and Brent's steps came close enough to fail, so the location returned the
+/// end of the step (`r = 4.8838`, `ℓ + 1/ℓ = 2.113`); a bisection around the failures
+/// locates it. A switch from that point off the branch point does not start on a branch
+/// through it: its first step lands `0.022` away for any step from `0.02` down to
+/// `0.0025` (on the family `X` through `r = 4.8795`): the tree switches at located events
+/// only and refuses a first step that jumps (`‖z₁ − z₀‖ > 1.25Δs`).
 #[test]
-fn regress_a_switch_at_an_unlocated_event_jumps_to_another_branch() {
+fn regress_a_branch_point_where_the_corrector_fails_next_to_it_is_located() {
     let c = chain();
     let test = c.a_event.point.multipliers.pair_sum - 2.0;
-    assert!(test.abs() > LOCATED, "{test}");
+    assert!(test.abs() <= LOCATED, "{test} at r = {}", c.a_event.point.r);
     for ds in [0.02, 0.005, 0.0025] {
         let o = ContinuationOptions {
             ds,
@@ -118,7 +138,7 @@ fn regress_a_switch_at_an_unlocated_event_jumps_to_another_branch() {
         };
         let f = continue_family(
             &c.body,
-            &FamilyStart::switch(&c.body, &c.p, &c.a_event, 1.0, &o).unwrap(),
+            &FamilyStart::switch(&c.body, &c.p, &c.off, 1.0, &o).unwrap(),
             &o,
         )
         .unwrap();
@@ -132,21 +152,6 @@ fn regress_a_switch_at_an_unlocated_event_jumps_to_another_branch() {
         assert!(dz > 1.25 * ds, "ds {ds}: |dz| {dz}");
         assert!((p1.r - 4.8794858205).abs() < 1e-3, "{}", p1.r);
     }
-    // and the tree lists it as not switched at
-    let d = orbit_diagram(&c.body, &DiagramOptions::default()).unwrap();
-    let p = d
-        .iter()
-        .find(|f| f.name == "T_c/branch_point@4.7058820959")
-        .unwrap();
-    let events = &p.result.as_ref().unwrap().events;
-    assert!(
-        p.not_switched
-            .iter()
-            .any(|(i, w)| matches!(w, NotSwitched::Unlocated(_))
-                && (events[*i].point.r - 4.8837609392).abs() < 1e-6),
-        "{:?}",
-        p.not_switched
-    );
 }
 
 /// The period-doubling cascade of the paper's body converges geometrically with the
@@ -154,8 +159,9 @@ fn regress_a_switch_at_an_unlocated_event_jumps_to_another_branch() {
 /// Physica D 3 (1981) 468: the Kirchhoff equations at fixed Casimirs and energy are a
 /// two-degree-of-freedom Hamiltonian system, whose return maps preserve area): an
 /// independent check that period-doubled orbits are switched to and their doublings
-/// located correctly. (The cascade is on the family that the switch at `P`'s unlocated
-/// event near `4.8838` lands on, a family of converged orbits through `r = 4.8795`.) Measured: δ₁ = 8.54, δ₂ = 8.738 (0.2 % from the limit; the
+/// located correctly. (The cascade is on the family `X` that a switch from `P`'s point
+/// at `4.8838` lands on, a family of converged orbits near `P`'s branch point at
+/// `4.8795` that the tree does not reach: see `Chain`.) Measured: δ₁ = 8.54, δ₂ = 8.738 (0.2 % from the limit; the
 /// ratios approach it as `δ − δₙ ∝ δ⁻ⁿ`): δ₂ within 1 %.
 /// And each doubled family starts at twice its parent's period at the doubling.
 #[test]
@@ -239,17 +245,17 @@ fn invariant_switched_families_leave_the_event_continuously() {
 /// The paper body's tree: every switched family starts at its parent's event (the same
 /// `r`; the same period at a branch point, twice it at a period doubling), every event
 /// of every family is switched at or listed with why not, and no family fails. The
-/// tree (measured): the 6 planar modes, their 4 bridges, and below the bridge from
-/// `T_c` at `4.7059` to `F_bc` at `6.9066` two more families joining the same two
-/// pitchforks (switched at its branch point `5.0761` in both directions, and at their
-/// branch point `4.8795`): 14 families; `P`'s event near `4.8838` is not located.
+/// tree (measured): the 6 planar modes, their 4 bridges, and, switched at the branch
+/// point `4.8795` of the bridge `P` from `T_c` at `4.7059` to `F_bc` at `6.9066`, another
+/// family `H` joining the same two pitchforks (both directions), which crosses `P` again
+/// at `5.0761`: 12 families.
 #[test]
 fn invariant_every_switched_family_starts_at_its_parents_event() {
     let body = Body::paper();
     let d = orbit_diagram(&body, &DiagramOptions::default()).unwrap();
     let names: Vec<&str> = d.iter().map(|f| f.name.as_str()).collect();
     eprintln!("{names:#?}");
-    assert_eq!(d.len(), 14, "{names:?}");
+    assert_eq!(d.len(), 12, "{names:?}");
     for f in &d {
         let fam = f
             .result
