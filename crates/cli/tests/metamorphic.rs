@@ -434,84 +434,125 @@ fn metamorphic_zones_density_size_energy_and_relabelling() {
 
 // ---------------------------------------------------------------- atlas
 
-fn atlas_spec(rho: f64) -> String {
+fn atlas_spec(k: f64, rho: f64) -> String {
     format!(
-        "name = \"meta\"\nmodes = \"all\"\n[body]\na = 1.0\nb = 0.8\nc = 0.6\n\
+        "name = \"meta\"\nmodes = \"all\"\n[body]\na = {a:e}\nb = {b:e}\nc = {c:e}\n\
          rho_s = {rho:e}\nrho_f = {rho:e}\n[ratio]\nexistence = 60\nend_points = 60\n\
          end_min = 1e-10\n[atlas]\nb_over_a = {{ values = [0.6, 0.8] }}\n\
          c_over_b = 0.75\n[atlas.families.density]\nparam = \"density_ratio\"\n\
-         logspace = [0.5, 2.0, 3]\ncurves = true\ndiscovery_p = 6\n"
+         logspace = [0.5, 2.0, 3]\ncurves = true\ndiscovery_p = 6\n",
+        a = k,
+        b = 0.8 * k,
+        c = 0.6 * k
     )
 }
 
-/// `atlas` on a small grid and a density family with traced curves: densities × 2 scale
-/// every boundary's and every curve point's `r` by 2, the classes and zone counts stay.
-#[test]
-fn metamorphic_atlas_density() {
-    let d = TempDir::new("meta-atlas");
-    let mut runs = Vec::new();
-    for (tag, rho) in [("one", 1.0), ("two", 2.0)] {
-        std::fs::write(d.path().join(format!("{tag}.toml")), atlas_spec(rho)).unwrap();
-        ok(
-            d.path(),
-            &[
-                "atlas",
-                &format!("{tag}.toml"),
-                "--out",
-                tag,
-                "--no-plot",
-                "--threads",
-                "2",
-            ],
-        );
-        runs.push(d.path().join(tag));
-    }
-    let (one, two) = (&runs[0], &runs[1]);
-    let t = |dir: &Path, f: &str| dir.join(format!("atlas-{f}.parquet"));
+fn atlas(dir: &Path, tag: &str, k: f64, rho: f64) -> std::path::PathBuf {
+    std::fs::write(dir.join(format!("{tag}.toml")), atlas_spec(k, rho)).unwrap();
+    ok(
+        dir,
+        &[
+            "atlas",
+            &format!("{tag}.toml"),
+            "--out",
+            tag,
+            "--no-plot",
+            "--threads",
+            "2",
+        ],
+    );
+    dir.join(tag)
+}
+
+fn atlas_table(dir: &Path, f: &str) -> std::path::PathBuf {
+    dir.join(format!("atlas-{f}.parquet"))
+}
+
+/// The traced curves' codimension-2 events `(kind, p, r)`, sorted by kind then `p`.
+fn atlas_events(dir: &Path) -> Vec<(String, f64, f64)> {
+    let fl = atlas_table(dir, "events");
+    let mut v: Vec<_> = strings(&fl, "kind")
+        .into_iter()
+        .zip(floats(&fl, "p"))
+        .zip(floats(&fl, "r"))
+        .map(|((k, p), r)| (k, p, r))
+        .collect();
+    v.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    v
+}
+
+/// The atlas of `two` is that of `one` with every `r` × `f`: the classes, every
+/// boundary, every curve point (the same number of points, the same curves) and every
+/// codimension-2 event, to `REL`.
+#[track_caller]
+fn same_atlas(one: &Path, two: &Path, f: f64, what: &str) {
+    let t = atlas_table;
     assert_eq!(
         strings(&t(one, "bodies"), "class"),
-        strings(&t(two, "bodies"), "class")
+        strings(&t(two, "bodies"), "class"),
+        "{what}: classes"
     );
     for (x, y) in floats(&t(one, "bodies"), "m_a")
         .iter()
         .zip(floats(&t(two, "bodies"), "m_a"))
     {
-        close(2.0 * x, y, REL, "m_a");
+        close(f * x, y, REL, &format!("{what}: m_a"));
     }
     let (x, y) = (
         floats(&t(one, "boundaries"), "r"),
         floats(&t(two, "boundaries"), "r"),
     );
-    assert_eq!(x.len(), y.len(), "boundaries: rows");
+    assert_eq!(x.len(), y.len(), "{what}: boundaries: rows");
     for (k, (x, y)) in x.iter().zip(&y).enumerate() {
-        close(2.0 * x, *y, REL, &format!("boundaries row {k}"));
+        close(f * x, *y, REL, &format!("{what}: boundaries row {k}"));
     }
-    // the traced curves' codimension-2 events (located by root finding; the curves'
-    // points in between depend on the tracer's step control, which sees differences at
-    // the integration tolerance: 1642 against 1646 points), except the mode crossings
-    // accumulating at r → 0 (r < 1e-6·M_max°, next to the end where the curves are
-    // truncated at end_min: 2 against 4 of them)
-    let ev = |dir: &Path, f: f64| {
-        let fl = t(dir, "events");
-        let mut v: Vec<_> = strings(&fl, "kind")
-            .into_iter()
-            .zip(floats(&fl, "p"))
-            .zip(floats(&fl, "r"))
-            .map(|((k, p), r)| (k, p, r))
-            .filter(|e| !(e.2 < 1e-6 * f))
-            .collect();
-        v.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
-        v
-    };
-    let (x, y) = (ev(one, 1.0), ev(two, 2.0));
-    assert_eq!(x.len(), y.len(), "events: {x:?} vs {y:?}");
+    // the traced curves: the same points (the tracer runs on the unit bodies, which
+    // both families share), r × f
+    let (x, y) = (
+        floats(&t(one, "curves"), "r"),
+        floats(&t(two, "curves"), "r"),
+    );
+    assert_eq!(x.len(), y.len(), "{what}: curve points");
+    for (k, (x, y)) in x.iter().zip(&y).enumerate() {
+        close(f * x, *y, REL, &format!("{what}: curve point {k} r"));
+    }
+    assert_eq!(
+        strings(&t(one, "curves"), "mode"),
+        strings(&t(two, "curves"), "mode"),
+        "{what}: curve modes"
+    );
+    let (x, y) = (atlas_events(one), atlas_events(two));
+    assert_eq!(x.len(), y.len(), "{what}: events: {x:?} vs {y:?}");
     for (a, b) in x.iter().zip(&y) {
-        assert_eq!(a.0, b.0, "events");
-        close(a.1, b.1, 1e-6, &format!("{} p", a.0));
-        if a.2.is_finite() {
-            close(2.0 * a.2, b.2, 1e-6, &format!("{} r", a.0));
+        assert_eq!(a.0, b.0, "{what}: events");
+        close(a.1, b.1, REL, &format!("{what}: {} p", a.0));
+        if a.2.is_finite() || b.2.is_finite() {
+            close(f * a.2, b.2, REL, &format!("{what}: {} r", a.0));
         }
     }
+}
+
+/// `atlas` on a small grid and a density family with traced curves: densities × 2 scale
+/// every boundary's, every curve point's and every codimension-2 event's `r` by 2 (to
+/// `REL`, with the same number of curve points), the classes and zone counts stay. Fails
+/// with the tracer on the physical bodies (1642 against 1646 curve points, events only
+/// to 1e-6: the step control sees the Floquet evaluations' rounding, which is not
+/// covariant under scaling).
+#[test]
+fn metamorphic_atlas_density() {
+    let d = TempDir::new("meta-atlas");
+    let one = atlas(d.path(), "one", 1.0, 1.0);
+    let two = atlas(d.path(), "two", 1.0, 2.0);
+    same_atlas(&one, &two, 2.0, "density 2");
+}
+
+/// The same atlas with the semi-axes × 2: every `r` × 8.
+#[test]
+fn metamorphic_atlas_size() {
+    let d = TempDir::new("meta-atlas-size");
+    let one = atlas(d.path(), "one", 1.0, 1.0);
+    let two = atlas(d.path(), "two", 2.0, 1.0);
+    same_atlas(&one, &two, 8.0, "size 2");
 }
 
 // ---------------------------------------------------------------- orbits

@@ -147,10 +147,10 @@ pub fn find_events(
              modes were not located separately: \
              the curves crowd into the limit there ({})",
             near.len(),
-            summarize_unlocated(&near).join("; ")
+            summarize_unlocated(family, &near).join("; ")
         ));
     }
-    warnings.extend(summarize_unlocated(&far));
+    warnings.extend(summarize_unlocated(family, &far));
     events.extend(limits(family, modes, curves));
     events.sort_by(|a, b| {
         a.kind
@@ -267,13 +267,15 @@ fn near_limit_events(
 }
 
 /// One line per kind and curve (or pair) for the unlocated points, with their number and
-/// the ranges of `p` and `r`.
-fn summarize_unlocated(points: &[(String, f64, f64)]) -> Vec<String> {
+/// the ranges of `p` and `r` (the `r` of the family's bodies in the physical body's, by
+/// [`BodyFamily::r_scale`]).
+fn summarize_unlocated(family: &dyn BodyFamily, points: &[(String, f64, f64)]) -> Vec<String> {
     let mut groups: Vec<(String, Vec<(f64, f64)>)> = vec![];
     for (what, p, r) in points {
+        let r = r * family.r_scale(*p);
         match groups.iter_mut().find(|g| &g.0 == what) {
-            Some(g) => g.1.push((*p, *r)),
-            None => groups.push((what.clone(), vec![(*p, *r)])),
+            Some(g) => g.1.push((*p, r)),
+            None => groups.push((what.clone(), vec![(*p, r)])),
         }
     }
     groups
@@ -366,17 +368,21 @@ fn mark_event(
         return (vec![], vec![]);
     };
     let (dp, dr) = ((p - pb).abs(), (r - rb).abs());
+    // printed in the body's r (`r` and `dr` are the unit body's)
+    let sc = family.r_scale(p);
     let mut warnings = vec![];
     if dp.max(dr) > 1e-8 {
         warnings.push(format!(
-            "{} Tr C = {}: {} at p = {p}, r = {r} located only to {:.1e} in p, {:.1e} in r",
+            "{} Tr C = {}: {} at p = {p}, r = {} located only to {:.1e} in p, {:.1e} in r",
             c.mode_name,
             c.level,
             kind.as_str(),
+            r * sc,
             dp,
-            dr
+            dr * sc
         ));
     }
+    let dr = dr * sc;
     let event = Event {
         kind,
         p,
@@ -483,7 +489,8 @@ fn crossings(
                 }
             }
             match newton_crossing(family, a, b, param.p(u), r, opts) {
-                Some((p, r, dp, dr)) => {
+                Some((p, r, dp, dr_unit)) => {
+                    let dr = dr_unit * family.r_scale(p);
                     let seen = events.iter().any(|e| {
                         (e.p - p).abs() <= 1e-9 * p.abs().max(1.0)
                             && e.r.is_some_and(|x| (x - r).abs() <= 1e-9 * r)

@@ -1,6 +1,7 @@
 //! One-parameter families of bodies `p ↦ Body(p)` and the committed defaults of the atlas.
 
 use kirchhoff_dynamics::{Body, DynamicsError, Ellipsoid};
+use kirchhoff_floquet::orbit::BodyScales;
 
 /// A one-parameter family of bodies. Implementations must be cheap to call from many
 /// threads (the tracer builds a body at every point it evaluates).
@@ -21,6 +22,69 @@ pub trait BodyFamily: Sync {
     /// The solid mass `M_s` at `p`, if the body has one (for `r / M_s`).
     fn solid_mass(&self, p: f64) -> Option<f64> {
         self.body(p).ok()?.solid_mass()
+    }
+    /// The factor from this family's `r` at `p` to the physical `r`: 1 for a family of
+    /// physical bodies, `m = M_max/M_max°` for the unit bodies [`UnitBodies`] the tracer
+    /// works on (a tolerance given in physical `r` is divided by it).
+    fn r_scale(&self, _p: f64) -> f64 {
+        1.0
+    }
+}
+
+/// A family seen through its unit bodies (`kirchhoff_floquet::orbit::BodyScales`): at
+/// every `p` the body `(M/m, I/i, S/√(m i))` with `m = M_max/M_max°`, `i = I_max/I_max°`
+/// relative to the paper's body, whose motions are those of the body up to units (`r =
+/// m r̂`, times `√i t̂`, the same multipliers and `Tr C`). Scaling a family's densities
+/// by a power of 2 leaves its unit bodies bitwise the same, and size scaling leaves them
+/// the same up to rounding, so every constant of the tracer (steps, tolerances in `r`,
+/// thresholds) is relative to each body's scale; the paper's body is its own unit body.
+pub struct UnitBodies<'a> {
+    /// The family of physical bodies.
+    pub inner: &'a dyn BodyFamily,
+}
+
+impl UnitBodies<'_> {
+    /// The scales `(m, i)` of the physical body at `p`.
+    fn scales(&self, p: f64) -> Result<(Body, BodyScales), DynamicsError> {
+        let b = self.inner.body(p)?;
+        let s = BodyScales::of(&b);
+        Ok((b, s))
+    }
+}
+
+impl BodyFamily for UnitBodies<'_> {
+    fn body(&self, p: f64) -> Result<Body, DynamicsError> {
+        let (b, s) = self.scales(p)?;
+        let div = |t: &[[f64; 3]; 3], d: f64| t.map(|row| row.map(|v| v / d));
+        Body::from_tensors(
+            div(b.m(), s.mass),
+            div(b.i(), s.inertia),
+            div(b.s(), (s.mass * s.inertia).sqrt()),
+        )
+    }
+
+    fn range(&self) -> (f64, f64) {
+        self.inner.range()
+    }
+
+    fn log_scale(&self) -> bool {
+        self.inner.log_scale()
+    }
+
+    fn label(&self) -> String {
+        self.inner.label()
+    }
+
+    fn end_limits(&self) -> [Option<EndLimit>; 2] {
+        self.inner.end_limits()
+    }
+
+    fn solid_mass(&self, p: f64) -> Option<f64> {
+        Some(self.inner.solid_mass(p)? / self.r_scale(p))
+    }
+
+    fn r_scale(&self, p: f64) -> f64 {
+        self.scales(p).map_or(1.0, |(_, s)| s.mass)
     }
 }
 

@@ -30,7 +30,7 @@ pub mod touch;
 pub mod trace;
 mod unit;
 
-pub use family::{BodyFamily, EllipsoidFamily, EndLimit, FamilyParam};
+pub use family::{BodyFamily, EllipsoidFamily, EndLimit, FamilyParam, UnitBodies};
 
 use crate::plan::RTol;
 use crate::progress::{Progress, check};
@@ -59,7 +59,9 @@ pub struct CurveOptions {
     /// Bracket of the root finder at seeds and stations, in `r` (as `boundary_r_tol`;
     /// by default relative to each body's `2·M_max`).
     pub boundary_r_tol: RTol,
-    /// Required accuracy in `r` of a written point (`|g|/|∂g/∂r|`), absolute.
+    /// Required accuracy in `r` of a written point (`|g|/|∂g/∂r|`), relative to the
+    /// body's scale: in the `r` of its unit body ([`UnitBodies`]), i.e. times `m =
+    /// M_max/M_max°` in the body's `r` (`m = 1` on the paper's body).
     pub r_tol: f64,
     /// Step control of the continuation, in the unit square `(P, X)`.
     pub step: trace::TraceOptions,
@@ -310,6 +312,10 @@ pub fn trace_family(
     progress: &dyn Progress,
 ) -> crate::Result<FamilyCurves> {
     validate(family, modes, opts)?;
+    // every step on the unit bodies (scale-free), mapped back to `r` at the end
+    let physical = family;
+    let unit_bodies = UnitBodies { inner: physical };
+    let family: &dyn BodyFamily = &unit_bodies;
     let param = ParamMap::of(family);
     let range = RangeMap::of(opts);
     let (cols, station_cols) = columns(&param, opts.discovery_p, stations);
@@ -386,11 +392,30 @@ pub fn trace_family(
     notes.extend(ev_notes);
     Ok(FamilyCurves {
         family: family.label(),
-        curves: out,
-        events,
+        curves: out.into_iter().map(|c| to_physical(physical, c)).collect(),
+        events: events
+            .into_iter()
+            .map(|e| Event {
+                r: e.r.map(|r| r * unit_bodies.r_scale(e.p)),
+                ..e
+            })
+            .collect(),
         notes,
         warnings,
     })
+}
+
+/// A curve traced on the unit bodies in the physical body's units: `r` and its residual
+/// times `m(p)`, `r/M_s` of the physical body; the arclength (in the unit square) stays.
+fn to_physical(physical: &dyn BodyFamily, mut c: Curve) -> Curve {
+    let unit = UnitBodies { inner: physical };
+    for q in &mut c.points {
+        let m = unit.r_scale(q.p);
+        q.r *= m;
+        q.residual_r *= m;
+        q.r_over_ms = physical.solid_mass(q.p).map(|ms| q.r / ms);
+    }
+    c
 }
 
 /// Points per `evaluate_batch` call of a discovery column.
@@ -489,8 +514,9 @@ fn notes(
         .count();
     if beyond > 0 {
         notes.push(format!(
-            "{beyond} traced points have |g|/|dg/dr| > r_tol = {:e} (next to turning points \
-             in p, where dg/dr -> 0; they are roots in the normal direction)",
+            "{beyond} traced points have |g|/|dg/dr| > r_tol = {:e}*m (m = M_max/M_max of \
+             the paper's body; next to turning points in p, where dg/dr -> 0; they are roots \
+             in the normal direction)",
             opts.r_tol
         ));
     }

@@ -115,7 +115,8 @@ fn touches_of(
             warnings.push(format!(
                 "{name} Tr C = {level} touching its limit near p = {}, r = {}: not located",
                 field.param.p(ug),
-                field.physical([ug, xe]).map_or(f64::NAN, |z| z.1),
+                field.physical([ug, xe]).map_or(f64::NAN, |z| z.1)
+                    * field.family.r_scale(field.param.p(ug)),
             ));
             continue;
         };

@@ -7,6 +7,7 @@ use super::trace::{
     JOINED, Mark, Node, Side, Stop, Traced, Z, correct, cross_line, marks, trace_until,
 };
 use super::{BodyFamily, Curve, CurveEnd, CurveOptions, CurvePoint, is_transition_end};
+use crate::plan::RTol;
 use crate::progress::Progress;
 use kirchhoff_dynamics::planar::Mode;
 use kirchhoff_floquet::boundary::{find_crossing, trace_minus};
@@ -60,6 +61,21 @@ pub(super) fn golden(
     Some((x, sgn * v))
 }
 
+/// `boundary_r_tol` in the `r` of the family's `body` at `p`: a relative one from the body
+/// (the unit body's `2M_max`), an absolute one (in physical `r`) over the family's
+/// [`BodyFamily::r_scale`].
+fn bracket_tol(
+    family: &dyn BodyFamily,
+    body: &kirchhoff_dynamics::Body,
+    p: f64,
+    opts: &CurveOptions,
+) -> f64 {
+    match opts.boundary_r_tol {
+        RTol::Absolute(v) => v / family.r_scale(p),
+        rel @ RTol::Relative(_) => rel.at(body),
+    }
+}
+
 /// The root of `g` at fixed `P = u` between `X = xa` and `xb`, by Brent in `r` at the
 /// boundary tolerance (as the zone finder locates its boundaries).
 fn column_root(
@@ -78,7 +94,7 @@ fn column_root(
         field.level,
         ra.min(rb),
         ra.max(rb),
-        opts.boundary_r_tol.at(&body),
+        bracket_tol(field.family, &body, field.param.p(u), opts),
         &field.opts,
     )
     .map_err(|e| e.to_string())?;
@@ -365,7 +381,7 @@ fn station_point(field: &ModeField<'_>, z: Z, p: f64, opts: &CurveOptions) -> Op
                 field.level,
                 r0 - h,
                 r0 + h,
-                opts.boundary_r_tol.at(&body),
+                bracket_tol(field.family, &body, p, opts),
                 &field.opts,
             )
             .ok()
