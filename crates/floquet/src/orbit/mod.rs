@@ -135,7 +135,11 @@ pub struct OrbitOptions {
     /// The guessed period is the time to the `returns`-th return to the section, `≥ 1`
     /// (2 for an orbit that crosses the section twice in the chosen direction). Default 1.
     pub returns: u32,
-    /// The first return is looked for up to this time (> 0). Default `1e3`.
+    /// The first return is looked for up to this time (> 0), in units of the body's time
+    /// scale at the guess's energy `E`, `√(i/E)` with `i = I_max/I_max°` (the paper's
+    /// body's, [`BodyScales`]): the same on every scaled copy of a body (times scale as
+    /// `k⁴` under size × `k`, as `1/√E` under energy). Default `1e3` (`1e3` time units
+    /// on the paper's body at `E = 1`).
     pub search_time: f64,
     /// Attempted integration steps per integration (`≥ 1`). Default `10⁶`.
     pub max_steps: u64,

@@ -89,22 +89,28 @@ pub fn first_return(
         }
     };
     let sys = |_t: f64, y: &State, dy: &mut State| *dy = body.rhs(y);
-    let out = Dop853::new(ode_options(opts))?.integrate_with(
-        &sys,
-        0.0,
-        *guess,
-        opts.search_time,
-        &mut obs,
-    )?;
+    let t_end = opts.search_time * time_scale(body, guess);
+    let out = Dop853::new(ode_options(opts))?.integrate_with(&sys, 0.0, *guess, t_end, &mut obs)?;
     if found.len() < needed {
         return Err(OrbitError::NoReturn {
             found: found.len(),
             needed,
             returns: opts.returns,
-            t_end: opts.search_time,
+            t_end,
         });
     }
     Ok((found[0].1, found[needed - 1].0 - found[0].0, out.stats))
+}
+
+/// The time scale of the motions of `body` at the energy `E` of `x`: `√(i/E)` with `i =
+/// I_max/I_max°` ([`BodyScales`](super::BodyScales)): 1 for the paper's body at `E = 1`,
+/// `k⁴/√E` under size × `k`, `s` under densities × `s` at the same `(P, L)` (times of the
+/// unit body are `√i` shorter at the same energy, and scale as `1/√E`). 1 where `E` is
+/// not a positive finite number (a state the search rejects anyway).
+pub(super) fn time_scale(body: &Body, x: &State) -> f64 {
+    let e = body.invariants(x).energy;
+    let t = (super::BodyScales::of(body).inertia / e).sqrt();
+    if t.is_finite() && t > 0.0 { t } else { 1.0 }
 }
 
 /// The orbit must cross the section at an angle: returns `|n·f(x₀)| / (|n| |f(x₀)|)`

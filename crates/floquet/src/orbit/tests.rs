@@ -430,3 +430,57 @@ fn zone_two_caption_guess_finds_an_elliptic_non_planar_orbit() {
     let s = once.multipliers.pair_sum;
     assert!((twice.multipliers.pair_sum - (s * s - 2.0)).abs() < 1e-9);
 }
+
+/// The search for the first return is relative to the body's time scale: the orbit of
+/// `nonplanar_orbit` on the body with its semi-axes × 4 and `L × 4` (size scaling,
+/// DESIGN.md §9: `E → E/64`, times × 4⁴ = 256, period ≈ 1943) is found as on the paper's
+/// body, its period × 256 to 1e-9 (a multiple of the tolerance 1e-12: the error control
+/// is not covariant under scaling). Fails with an absolute search time of 1e3.
+#[test]
+fn metamorphic_search_time_scales_with_the_body() {
+    let body = Body::paper();
+    let section = Section {
+        plane: Plane::coordinate(0, 0.0).unwrap(),
+        direction: Direction::Rising,
+    };
+    let a = nonplanar_orbit(&body, &section);
+    let k = 4.0;
+    let big = Body::ellipsoid(kirchhoff_dynamics::Ellipsoid {
+        a: k,
+        b: 0.8 * k,
+        c: 0.6 * k,
+        ..kirchhoff_dynamics::Ellipsoid::PAPER
+    })
+    .unwrap();
+    let scale =
+        |x: &State| -> State { std::array::from_fn(|n| if n < 3 { x[n] } else { k * x[n] }) };
+    let guess = OrbitGuess {
+        state: scale(&a.x0),
+        period: None,
+        invariants: Some(Invariants {
+            energy: a.targets.energy / k.powi(3),
+            p_dot_p: a.targets.p_dot_p,
+            l_dot_p: k * a.targets.l_dot_p,
+        }),
+    };
+    let b = find_orbit(&big, &guess, &section, &OrbitOptions::default()).unwrap();
+    let t = k.powi(4);
+    assert!(
+        (b.period - t * a.period).abs() <= 1e-9 * t * a.period,
+        "{} vs {}",
+        b.period,
+        t * a.period
+    );
+    // the horizon of a search that finds nothing scales too
+    let never = Section {
+        plane: Plane::coordinate(0, 1e3).unwrap(),
+        direction: Direction::Rising,
+    };
+    let horizon =
+        |body: &Body, x: &State| match first_return(body, x, &never, &OrbitOptions::default()) {
+            Err(OrbitError::NoReturn { t_end, .. }) => t_end,
+            other => panic!("{other:?}"),
+        };
+    let (h0, h1) = (horizon(&body, &a.x0), horizon(&big, &scale(&a.x0)));
+    assert!((h1 - t * h0).abs() <= 1e-12 * t * h0, "{h1} vs {}", t * h0);
+}
