@@ -483,9 +483,16 @@ fn atlas_events(dir: &Path) -> Vec<(String, f64, f64)> {
 
 /// The atlas of `two` is that of `one` with every `r` × `f`: the classes, every
 /// boundary, every curve point (the same number of points, the same curves) and every
-/// codimension-2 event, to `REL`.
+/// codimension-2 event, to `REL`; the curves' points and events bitwise if `bitwise`.
 #[track_caller]
-fn same_atlas(one: &Path, two: &Path, f: f64, what: &str) {
+fn same_atlas(one: &Path, two: &Path, f: f64, bitwise: bool, what: &str) {
+    let cmp = |x: f64, y: f64, what: &str| {
+        if bitwise {
+            assert!(x == y || (x.is_nan() && y.is_nan()), "{what}: {x} vs {y}");
+        } else {
+            close(x, y, REL, what);
+        }
+    };
     let t = atlas_table;
     assert_eq!(
         strings(&t(one, "bodies"), "class"),
@@ -514,7 +521,7 @@ fn same_atlas(one: &Path, two: &Path, f: f64, what: &str) {
     );
     assert_eq!(x.len(), y.len(), "{what}: curve points");
     for (k, (x, y)) in x.iter().zip(&y).enumerate() {
-        close(f * x, *y, REL, &format!("{what}: curve point {k} r"));
+        cmp(f * x, *y, &format!("{what}: curve point {k} r"));
     }
     assert_eq!(
         strings(&t(one, "curves"), "mode"),
@@ -525,16 +532,17 @@ fn same_atlas(one: &Path, two: &Path, f: f64, what: &str) {
     assert_eq!(x.len(), y.len(), "{what}: events: {x:?} vs {y:?}");
     for (a, b) in x.iter().zip(&y) {
         assert_eq!(a.0, b.0, "{what}: events");
-        close(a.1, b.1, REL, &format!("{what}: {} p", a.0));
+        cmp(a.1, b.1, &format!("{what}: {} p", a.0));
         if a.2.is_finite() || b.2.is_finite() {
-            close(f * a.2, b.2, REL, &format!("{what}: {} r", a.0));
+            cmp(f * a.2, b.2, &format!("{what}: {} r", a.0));
         }
     }
 }
 
 /// `atlas` on a small grid and a density family with traced curves: densities × 2 scale
-/// every boundary's, every curve point's and every codimension-2 event's `r` by 2 (to
-/// `REL`, with the same number of curve points), the classes and zone counts stay. Fails
+/// every boundary's `r` by 2 to `REL`, every curve point's and every codimension-2
+/// event's bitwise (the tracer runs on the unit bodies, bitwise the same), the classes
+/// and zone counts stay. Fails
 /// with the tracer on the physical bodies (1642 against 1646 curve points, events only
 /// to 1e-6: the step control sees the Floquet evaluations' rounding, which is not
 /// covariant under scaling).
@@ -543,16 +551,18 @@ fn metamorphic_atlas_density() {
     let d = TempDir::new("meta-atlas");
     let one = atlas(d.path(), "one", 1.0, 1.0);
     let two = atlas(d.path(), "two", 1.0, 2.0);
-    same_atlas(&one, &two, 2.0, "density 2");
+    same_atlas(&one, &two, 2.0, true, "density 2");
 }
 
-/// The same atlas with the semi-axes × 2: every `r` × 8.
+/// The same atlas with the semi-axes × 2: every `r` × 8, to `REL` (the unit bodies are
+/// the same up to rounding), with the same curve points. Fails with the tracer on the
+/// physical bodies (the curves' point counts differ).
 #[test]
 fn metamorphic_atlas_size() {
     let d = TempDir::new("meta-atlas-size");
     let one = atlas(d.path(), "one", 1.0, 1.0);
     let two = atlas(d.path(), "two", 2.0, 1.0);
-    same_atlas(&one, &two, 8.0, "size 2");
+    same_atlas(&one, &two, 8.0, false, "size 2");
 }
 
 // ---------------------------------------------------------------- orbits
@@ -944,10 +954,8 @@ fn lyapunov(dir: &Path, p: [f64; 3], l: [f64; 3], t_end: f64, dt: f64, b: &[Stri
 
 /// `lyapunov` (the largest exponent, 1/time): densities × s with the run and interval ×
 /// s divide it by `s`, `(P, L) × 2` multiplies it by 2 (to 1e-9 over a short run;
-/// measured 1.4e-14 at densities × 2). Size scaling and relabelling are not symmetries of
-/// the finite-time estimate: the tangent vector starts along a fixed direction
-/// (`crates/dynamics/src/trajectory/lyapunov.rs`), which size scaling (`δL → kδL`, not
-/// `δP`) and a permutation of the axes move; only the limit `t → ∞` is invariant.
+/// measured 1.4e-14 at densities × 2). Size scaling and relabelling: see
+/// `metamorphic_lyapunov_size_and_relabelling`.
 #[test]
 fn metamorphic_lyapunov_density_and_energy() {
     let d = TempDir::new("meta-lyap");
@@ -968,4 +976,47 @@ fn metamorphic_lyapunov_density_and_energy() {
         &body(a, b, c, 1.0),
     );
     close(v, 2.0 * base, REL, "energy 4");
+}
+
+/// `lyapunov` under size × 2 (`L × 2`, the run and interval × 16: `λ / 16`), a cyclic
+/// relabelling of the axes (states permuted) and a swap of two (`L` reversed): the same
+/// exponent to 1e-9. Fails with the tangent vector starting along a fixed direction in
+/// Euclidean coordinates (`crates/dynamics/src/trajectory/lyapunov.rs`), which size
+/// scaling (`δL → kδL`, not `δP`) and a permutation of the axes move: then only the limit
+/// `t → ∞` is invariant.
+#[test]
+fn metamorphic_lyapunov_size_and_relabelling() {
+    let d = TempDir::new("meta-lyap-size");
+    let (a, b, c) = PAPER;
+    let (p, l) = ([1.3, 0.2, 0.05], [0.01, 0.03, 0.8]);
+    let (t_end, dt) = (40.0, 1.0);
+    let base = lyapunov(d.path(), p, l, t_end, dt, &body(a, b, c, 1.0));
+    let v = lyapunov(
+        d.path(),
+        p,
+        l.map(|x| 2.0 * x),
+        16.0 * t_end,
+        16.0 * dt,
+        &body(2.0 * a, 2.0 * b, 2.0 * c, 1.0),
+    );
+    close(v, base / 16.0, REL, "size 2");
+    let v = lyapunov(
+        d.path(),
+        relabel_state(p),
+        relabel_state(l),
+        t_end,
+        dt,
+        &body(b, c, a, 1.0),
+    );
+    close(v, base, REL, "relabelled");
+    let sw = |x: [f64; 3]| [x[1], x[0], x[2]];
+    let v = lyapunov(
+        d.path(),
+        sw(p),
+        sw(l).map(|x| -x),
+        t_end,
+        dt,
+        &body(b, a, c, 1.0),
+    );
+    close(v, base, REL, "a <-> b");
 }

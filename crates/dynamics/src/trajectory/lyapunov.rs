@@ -66,8 +66,15 @@ impl Lyapunov {
 }
 
 /// The largest Lyapunov exponent of the orbit of `x0` by Benettin's method (see the
-/// module docs). The initial tangent vector is a fixed generic unit vector, so results
-/// are reproducible.
+/// module docs). Reproducible and covariant: the tangent vector is measured in the
+/// body-scaled norm `‖δ‖² = |δP|²/m + |δL|²/i` (`m = M_max/M_max°`, `i = I_max/I_max°`
+/// relative to the paper's body, as `kirchhoff_floquet::orbit::BodyScales`) and starts,
+/// in the scaled coordinates `(δP/√m, δL/√i)`, along `(1, 1, 1)/√3` in `P` plus the
+/// direction of `L₀/√i` in `L` (normalised): a direction that permutes (and for `L`
+/// changes sign under a reflection) with the axes, and scales with the state under the
+/// density, size and energy symmetries (DESIGN.md §9), so the finite-time estimate maps
+/// as the limit does (`λ/s`, `λ/k⁴`, `λ·σ`, the same under relabelling), not only the
+/// limit `t → ∞`.
 pub fn largest_lyapunov(
     body: &Body,
     x0: State,
@@ -103,13 +110,29 @@ pub fn largest_lyapunov(
         dy[..6].copy_from_slice(&f);
         dy[6..].copy_from_slice(&g);
     };
-    // a fixed generic direction
-    let raw = [0.4, -0.3, 0.5, 0.2, 0.6, -0.3];
-    let rn = norm6(&raw);
+    let (sp, sl) = body_scales(body);
+    let scaled_norm = |d: &[f64]| {
+        ((d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) / sp
+            + (d[3] * d[3] + d[4] * d[4] + d[5] * d[5]) / sl)
+            .sqrt()
+    };
+    // the starting direction in the scaled coordinates, mapped back
+    let ln = norm6(&[x0[3], x0[4], x0[5], 0.0, 0.0, 0.0]);
+    let third = 1.0 / 3f64.sqrt();
+    let mut raw = [third, third, third, 0.0, 0.0, 0.0];
+    if ln > 0.0 {
+        for j in 0..3 {
+            raw[3 + j] = x0[3 + j] / ln;
+        }
+    }
     let mut y = [0.0; 12];
     y[..6].copy_from_slice(&x0);
     for j in 0..6 {
-        y[6 + j] = raw[j] / rn;
+        y[6 + j] = raw[j] * if j < 3 { sp.sqrt() } else { sl.sqrt() };
+    }
+    let n0 = scaled_norm(&y[6..]);
+    for v in &mut y[6..] {
+        *v /= n0;
     }
     let mut stats = OdeStats::default();
     let mut sum_log = 0.0;
@@ -139,7 +162,7 @@ pub fn largest_lyapunov(
             ode.h_init = ((t1 - t) / out.stats.accepted as f64).min(opts.interval);
         }
         y = out.y;
-        let dn = (6..12).map(|j| y[j] * y[j]).sum::<f64>().sqrt();
+        let dn = scaled_norm(&y[6..]);
         if !(dn.is_finite() && dn > 0.0) {
             return Err(TrajectoryError::Ode(OdeError::NonFiniteState { t }));
         }
@@ -158,6 +181,17 @@ pub fn largest_lyapunov(
         final_state: [y[0], y[1], y[2], y[3], y[4], y[5]],
         stats,
     })
+}
+
+/// `(m, i) = (M_max/M_max°, I_max/I_max°)`: the body's mass and inertia scales relative
+/// to the paper's body (1 there).
+fn body_scales(body: &Body) -> (f64, f64) {
+    let max = |v: [f64; 3]| v.into_iter().fold(0.0f64, f64::max);
+    let paper = Body::paper();
+    (
+        max(body.m_diag()) / max(paper.m_diag()),
+        max(body.i_diag()) / max(paper.i_diag()),
+    )
 }
 
 #[cfg(test)]

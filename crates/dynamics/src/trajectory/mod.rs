@@ -34,7 +34,8 @@
 //! Benettin's method: the tangent vector `δ` of the variational equations
 //! `δ̇ = J(x) δ` (with `J` = [`Body::jacobian`](crate::Body::jacobian), evaluated here as
 //! the exact bilinear form of the quadratic right-hand side, see
-//! [`Body::tangent`](crate::Body::tangent)) is renormalised to unit length every `Δt`;
+//! [`Body::tangent`](crate::Body::tangent)) is renormalised to unit length (in the
+//! body-scaled norm of [`largest_lyapunov`]) every `Δt`;
 //! `λ(t_n) = Σ ln|δ(t_k)| / t_n` is the running estimate ([`largest_lyapunov`]).
 //!
 //! # Files
