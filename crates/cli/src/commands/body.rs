@@ -37,16 +37,30 @@ pub fn run(args: Args) -> Result<()> {
             "ellipsoid a, b, c = {}, {}, {}; rho_s = {}, rho_f = {}",
             b.a, b.b, b.c, b.rho_s, b.rho_f
         );
-        println!("M   = ({:.10}, {:.10}, {:.10})", m[0], m[1], m[2]);
-        println!("I   = ({:.10}, {:.10}, {:.10})", i[0], i[1], i[2]);
-        println!("M_s = {ms:.10}");
+        let v = |x: [f64; 3], n: usize| x.map(|x| sig(x, n)).join(", ");
+        println!("M   = ({})", v(m, 11));
+        println!("I   = ({})", v(i, 11));
+        println!("M_s = {}", sig(ms, 11));
         println!(
-            "alpha, beta, gamma = ({:.12}, {:.12}, {:.12}), sum = {:.15}",
-            abg[0],
-            abg[1],
-            abg[2],
-            abg.iter().sum::<f64>()
+            "alpha, beta, gamma = ({}), sum = {}",
+            v(abg, 12),
+            sig(abg.iter().sum::<f64>(), 16)
         );
     }
     Ok(())
+}
+
+/// `x` to `n` significant digits: plain for `1e-4 ≤ |x| < 1e7`, else in exponent form
+/// (a thin disk's `M_s = 4.19e-20` is not `0.0000000000`).
+fn sig(x: f64, n: usize) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let e = x.abs().log10().floor() as i32;
+    if (-4..7).contains(&e) {
+        let decimals = (n as i32 - 1 - e).max(0) as usize;
+        format!("{x:.decimals$}")
+    } else {
+        format!("{x:.*e}", n - 1)
+    }
 }

@@ -79,7 +79,8 @@ pub struct ContinueArgs {
     /// body's M_max and I_max, on which the family is computed.
     #[arg(long, default_value_t = DS, allow_hyphen_values = true)]
     pub ds: f64,
-    /// Largest arclength step (relative, as --ds).
+    /// Largest arclength step (relative, as --ds; at most 7.2118, 2·M_max of the paper's
+    /// body).
     #[arg(long = "ds-max", default_value_t = 0.1, allow_hyphen_values = true)]
     pub ds_max: f64,
     /// Points per direction at most (≥ 2).
@@ -113,6 +114,16 @@ pub struct ContinueArgs {
 fn check_continue_flags(a: &ContinueArgs) -> Result<()> {
     positive("--ds", a.ds)?;
     positive("--ds-max", a.ds_max)?;
+    // the steps are in the unit body's units, where every r is below 2·M_max°
+    let cap = 2.0 * BodyScales::reference().0;
+    if a.ds_max > cap {
+        return Err(usage(format!(
+            "--ds-max: {} (allowed --ds ≤ ds-max ≤ {} = 2·M_max of the paper's body: the \
+             steps are relative, in the units of the body scaled to its M_max and I_max)",
+            Num(a.ds_max),
+            Num(cap)
+        )));
+    }
     if a.ds > a.ds_max {
         // blame the one the user changed (a --ds-max below the default --ds, or a --ds
         // above --ds-max)

@@ -378,6 +378,7 @@ fn target(args: &Args) -> Result<Target> {
         }
         _ => {
             let spec_file = SpecFile::parse(&args.spec, text)?;
+            crate::commands::sweep::refuse_zones(&spec_file)?;
             let plan = Plan::from_spec(&spec_file, args.out.clone())?;
             if plan.point_count() == 0 {
                 return Err(spec_file

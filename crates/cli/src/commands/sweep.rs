@@ -51,12 +51,29 @@ pub fn refuse_atlas(spec: &SpecFile, command: &str) -> Result<()> {
     Ok(())
 }
 
+/// Refuses a spec with a `[zones]` table for `kirchhoff sweep` (and its Slurm job), which
+/// numbers no zones and would ignore it.
+pub fn refuse_zones(spec: &SpecFile) -> Result<()> {
+    if spec.spec.zones.is_some() {
+        return Err(spec
+            .error_at(
+                None,
+                "zones",
+                "`kirchhoff sweep` numbers no zones and would ignore the [zones] table (run \
+                 `kirchhoff zones`, or remove the table)",
+            )
+            .into());
+    }
+    Ok(())
+}
+
 /// Runs `kirchhoff sweep`.
 pub fn run(args: Args) -> Result<()> {
     crate::signals::graceful();
     check_threads(args.threads.threads)?;
     let spec = SpecFile::read(&args.spec)?;
     refuse_atlas(&spec, "sweep")?;
+    refuse_zones(&spec)?;
     let plan = Plan::from_spec(&spec, args.out.clone())?;
     if plan.point_count() == 0 {
         return Err(spec
