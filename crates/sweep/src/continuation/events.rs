@@ -492,7 +492,8 @@ fn crossings(
                 Some((p, r, dp, dr_unit)) => {
                     let dr = dr_unit * family.r_scale(p);
                     let seen = events.iter().any(|e| {
-                        (e.p - p).abs() <= 1e-9 * p.abs().max(1.0)
+                        // to 1e-9 of the family's range (in the mapped P) and in r
+                        (param.u(e.p) - param.u(p)).abs() <= 1e-9
                             && e.r.is_some_and(|x| (x - r).abs() <= 1e-9 * r)
                     });
                     if !seen {

@@ -104,6 +104,8 @@ pub fn limit_crossings(
     opts: &CurveOptions,
 ) -> (Vec<Event>, Vec<String>) {
     let fo = FloquetOptions::with_rtol(opts.boundary_rtol);
+    // the same crossing to 1e-10 of the family's range (in the mapped `P`: scale-free in p)
+    let param = super::discovery::ParamMap::of(family);
     let mut events: Vec<Event> = vec![];
     let mut seen: Vec<(f64, usize)> = vec![];
     let mut warnings = vec![];
@@ -147,7 +149,7 @@ pub fn limit_crossings(
             let r = 2.0 * body.m_diag()[n];
             if seen
                 .iter()
-                .any(|&(q, m)| m == n && (q - p).abs() <= 1e-10 * p.abs().max(1.0))
+                .any(|&(q, m)| m == n && (param.u(q) - param.u(p)).abs() <= 1e-10)
             {
                 continue;
             }
