@@ -15,19 +15,27 @@ PEERDEPS := numpy==2.4.6 scipy==1.17.1 jax==0.10.2 jaxlib==0.10.2 diffrax==0.7.2
 
 ATLAS   ?= sweeps/atlas.toml
 
-.PHONY: all build zones atlas atlas-check test lint fmt doc bench compare pycheck python pytest clean
+.PHONY: all build bin zones atlas atlas-check test lint fmt doc bench compare pycheck python pytest clean
 
 all: build
 
 build:
 	$(CARGO) build --release --workspace
 
+## Only the `kirchhoff` binary and what it links (not the Python module, the peers'
+## driver or the test crate). `--workspace` keeps the features of every shared dependency
+## those of `make build` / `make test`, so the two share their compiled dependencies
+## (`-p kirchhoff-cli` alone would leave out the Python module's features, e.g. arrow's
+## `ffi`, and `make test` would compile the Arrow/Parquet stack a second time).
+bin:
+	$(CARGO) build --release --workspace --bin kirchhoff
+
 ## The main job: the paper's eleven-zone stability diagram from the default spec.
-zones: build
+zones: bin
 	$(BIN) zones $(SPEC) --out $(OUT)
 
 ## The stability atlas over shape and density (sweeps/atlas.toml) into results/atlas.
-atlas: build
+atlas: bin
 	$(BIN) atlas $(ATLAS)
 
 ## Issue 12's acceptance on the full run (after make atlas): every zone-finder boundary of
@@ -111,14 +119,16 @@ slurm-check: build $(VENV)/.stamp
 	KIRCHHOFF=$(BIN) PYTHON=$(VPY) bash slurm/check.sh
 
 ## A fresh `kirchhoff zones` and `kirchhoff atlas` report.html opened from file:// in headless Chromium (Debian's
-## package, installed when missing, as root: tests/browser/chromium.sh): no console errors or
+## package, installed when missing, as root: tests/browser/chromium.sh; $CHROMIUM if set; a user
+## who is not root and has none gets one line "browser check skipped: …" and a pass): no console errors or
 ## exceptions, no network request, figures drawn, tables with the Parquet tables' rows,
 ## sorting by every numeric column (tests/browser/check_report.py); then the checker must
 ## find every kind of failure in a deliberately broken report.
 .PHONY: browser-check
 BROWSER_OUT := $(TARGET)/browser-check
 browser-check: build $(VENV)/.stamp
-	@CHROMIUM=$$(bash tests/browser/chromium.sh) || exit $$?; export CHROMIUM; \
+	@CHROMIUM=$$(bash tests/browser/chromium.sh) || { rc=$$?; [ $$rc -eq 77 ] && exit 0; exit $$rc; }; \
+	export CHROMIUM; \
 	set -e; rm -rf $(BROWSER_OUT); \
 	$(BIN) orbits --out $(BROWSER_OUT) > /dev/null; \
 	$(VPY) tests/browser/check_report.py $(BROWSER_OUT)/orbits-report.html --figures 3 --tables 3 \

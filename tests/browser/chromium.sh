@@ -1,15 +1,27 @@
 #!/usr/bin/env bash
-# Prints the path of a Chromium for `make browser-check`, installing Debian's `chromium`
-# package first when none is found (as root; `apt-get update` only if the package lists
-# lack it). Exit codes: 0 found (path on stdout); 77 none and not root, so it cannot
-# install one; other codes are apt's.
+# Prints the path of a Chromium for `make browser-check`: $CHROMIUM if set, else the first
+# `chromium` / `chromium-browser` on PATH, installing Debian's `chromium` package first when
+# none is found and we are root (`apt-get update` only if the package lists lack it).
+# Exit codes: 0 found (path on stdout); 77 none and not root, so it cannot install one
+# (after one line "browser check skipped: …" on stderr: `make browser-check`, and so
+# `make test`, then skip the check and pass; CI runs as root and always runs it); 2 a
+# $CHROMIUM that is not an executable; other codes are apt's.
 set -euo pipefail
 find() { command -v chromium || command -v chromium-browser || true; }
+if [[ -n ${CHROMIUM:-} ]]; then
+    if [[ ! -x $CHROMIUM ]]; then
+        echo "browser-check: CHROMIUM=$CHROMIUM is not an executable file" >&2
+        exit 2
+    fi
+    echo "$CHROMIUM"
+    exit 0
+fi
 exe=$(find)
 if [[ -z $exe ]]; then
     if [[ $(id -u) -ne 0 ]]; then
-        echo "browser-check: no chromium and not root: install it first with" \
-            "apt-get install -y --no-install-recommends chromium (or set CHROMIUM)" >&2
+        echo "browser check skipped: no chromium on PATH and not root, so it cannot be" \
+            "installed (to run it: apt-get install -y --no-install-recommends chromium as" \
+            "root, or set CHROMIUM=/path/to/chromium)" >&2
         exit 77
     fi
     echo "browser-check: installing chromium from the Debian packages" >&2

@@ -5,7 +5,7 @@
 //! grey:
 //!
 //! ```text
-//! kirchhoff ic --pp 446.3902 --energy 85.6795 --lp 0 --p 0,-?,0 --l +?,0,0.02
+//! kirchhoff ic --pp 446.3902 --energy 85.6795 --lp 0 --p '0,-?,0' --l '+?,0,0.02'
 //! ```
 //!
 //! gives `P_b = −21.12795`, `L_a = 2.91334`. `--p-dir` / `--l-dir` instead give a
@@ -55,10 +55,12 @@ pub struct Args {
     /// Target L·P.
     #[arg(long = "lp", allow_hyphen_values = true)]
     pub lp: Option<f64>,
-    /// P as Pa,Pb,Pc with ? (any sign), +? or -? marking unknowns; default 0,0,0.
+    /// P as Pa,Pb,Pc with ? (any sign), +? or -? marking unknowns, quoted for the shell
+    /// (--p '0,-?,0'); default 0,0,0.
     #[arg(long, allow_hyphen_values = true)]
     pub p: Option<String>,
-    /// L as La,Lb,Lc with ? / +? / -? marking unknowns; default 0,0,0.
+    /// L as La,Lb,Lc with ? / +? / -? marking unknowns, quoted (--l '+?,0,0.02'); default
+    /// 0,0,0.
     #[arg(long, allow_hyphen_values = true)]
     pub l: Option<String>,
     /// P = s·d/|d| with the magnitude s ≥ 0 unknown (instead of --p).
