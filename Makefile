@@ -9,7 +9,7 @@ SPEC    ?= sweeps/zones.toml
 OUT     ?= results
 # Python packages used to check that the tables open untouched in dataframe tools, and
 # to build (maturin) and test (pytest, numpy; mypy for stubtest) the Python module.
-PYDEPS  := pyarrow==26.0.1 polars==2.2.0 duckdb==2.0.1 numpy==2.4.6 maturin==1.16.0 pytest==9.2.0 mypy==2.4.1
+PYDEPS  := pyarrow==26.0.1 polars==2.2.0 duckdb==2.0.1 pandas==3.1.1 numpy==2.4.6 maturin==1.16.0 pytest==9.2.0 mypy==2.4.1
 # Pinned peers of `make compare` (bench/peers/), installed into the venv when missing.
 PEERDEPS := numpy==2.4.6 scipy==1.17.1 jax==0.10.2 jaxlib==0.10.2 diffrax==0.7.2
 

@@ -4,7 +4,7 @@
 //! The five tables are the command line's Parquet files (`atlas-bodies`, `atlas-zones`,
 //! `atlas-boundaries`, `atlas-curves`, `atlas-events`), with their provenance.
 
-use crate::engine::{run, spec_arg};
+use crate::engine::{run, spec_or_keywords};
 use crate::errors::sweep_error;
 use crate::table::{PyTable, record_batch};
 use arrow_array::RecordBatch;
@@ -13,6 +13,7 @@ use kirchhoff_sweep::atlas::curves::{curves_table, events_table};
 use kirchhoff_sweep::atlas::{AtlasPlan, atlas_blocks, atlas_curves, block_tables};
 use kirchhoff_sweep::provenance::plan_metadata;
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 use std::collections::BTreeMap;
 
 /// A stability atlas: the zone diagram of every body of a grid over shape and density
@@ -74,8 +75,16 @@ impl PyAtlas {
 /// the families with ``curves = true``, their stability boundaries traced through the
 /// stations as curves in ``(p, r)`` with the codimension-2 events on them.
 ///
-/// ``spec``: a ``Spec`` or a path to a spec file with an ``[atlas]`` table (e.g.
-/// ``sweeps/atlas.toml``). ``threads``: the size of the thread pool (0 = all cores); the
+/// ``spec``: a ``Spec``, a path to a spec file with an ``[atlas]`` table (e.g.
+/// ``sweeps/atlas.toml``) or a dict of its tables. Or, instead of ``spec``, keyword
+/// arguments: the ``[atlas]`` table's keys ``b_over_a``, ``c_over_b``,
+/// ``density_ratio`` (each a number or a grid dict such as ``{"linspace": [0.1, 0.9,
+/// 9]}``), ``tensors`` and ``families`` (``{"density": {"param": "density_ratio",
+/// "logspace": [0.5, 2.0, 3]}}``), and the base spec's ``body`` (a ``Body`` or a dict),
+/// ``ratio``, ``tolerances``, ``modes``, ``energy``, ``name`` as for ``zones()``
+/// (left out: the paper's zone spec's); written out as that spec file's TOML and read
+/// by the command line's parser, so the tables are bitwise those of the spec file.
+/// ``threads``: the size of the thread pool (0 = all cores); the
 /// tables do not depend on it. ``curves``: trace the families' curves (``False``: the
 /// ``curves`` and ``events`` tables have their columns and no rows). The tables are those
 /// the command line writes, bitwise, with its provenance in the schema metadata (less the
@@ -83,14 +92,54 @@ impl PyAtlas {
 /// the continuation (``KeyboardInterrupt``); a bad spec raises ``ValueError`` naming the
 /// file, line, column and key.
 #[pyfunction]
-#[pyo3(signature = (spec, threads = 0, curves = true))]
-pub fn atlas(
-    py: Python<'_>,
-    spec: &Bound<'_, PyAny>,
+#[pyo3(signature = (spec = None, threads = 0, curves = true, *, b_over_a = None, c_over_b = None, density_ratio = None, tensors = None, families = None, body = None, ratio = None, modes = None, energy = None, tolerances = None, name = None))]
+#[allow(clippy::too_many_arguments)] // (the Python signature)
+pub fn atlas<'py>(
+    py: Python<'py>,
+    spec: Option<&Bound<'py, PyAny>>,
     threads: usize,
     curves: bool,
+    b_over_a: Option<Bound<'py, PyAny>>,
+    c_over_b: Option<Bound<'py, PyAny>>,
+    density_ratio: Option<Bound<'py, PyAny>>,
+    tensors: Option<Bound<'py, PyAny>>,
+    families: Option<Bound<'py, PyAny>>,
+    body: Option<Bound<'py, PyAny>>,
+    ratio: Option<Bound<'py, PyAny>>,
+    modes: Option<Bound<'py, PyAny>>,
+    energy: Option<Bound<'py, PyAny>>,
+    tolerances: Option<Bound<'py, PyAny>>,
+    name: Option<Bound<'py, PyAny>>,
 ) -> PyResult<PyAtlas> {
-    let spec = spec_arg(Some(spec), || unreachable!("spec is given"))?;
+    // the [atlas] table of the keywords given
+    let table = PyDict::new(py);
+    for (k, v) in [
+        ("b_over_a", b_over_a),
+        ("c_over_b", c_over_b),
+        ("density_ratio", density_ratio),
+        ("tensors", tensors),
+        ("families", families),
+    ] {
+        if let Some(v) = v {
+            table.set_item(k, v)?;
+        }
+    }
+    let atlas_table = (!table.is_empty()).then(|| table.into_any());
+    let given = vec![
+        ("atlas", atlas_table),
+        ("body", body),
+        ("ratio", ratio),
+        ("modes", modes),
+        ("energy", energy),
+        ("tolerances", tolerances),
+        ("name", name),
+    ];
+    let spec = spec_or_keywords(spec, given, || {
+        Err(crate::errors::value_error(
+            "spec: missing: give a spec (a Spec, a path or a dict) or the [atlas] table's keys \
+             (b_over_a=, c_over_b=, density_ratio=, tensors=, families=)",
+        ))
+    })?;
     let plan = AtlasPlan::from_spec(&spec, None).map_err(sweep_error)?;
     // the command line's metadata (commands/atlas.rs), less the output folder's run_id
     let mut meta = plan_metadata(&spec, &plan.template);

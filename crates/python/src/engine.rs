@@ -3,9 +3,12 @@
 //! for, while the calling thread waits without the interpreter's lock and checks for
 //! signals every few milliseconds: Ctrl-C (a notebook's interrupt) sets a flag that the
 //! engine polls between batches ([`Progress::cancelled`]), the call returns as soon as
-//! the work has stopped, and Python raises `KeyboardInterrupt`.
+//! the work has stopped, and Python raises `KeyboardInterrupt`. `trajectory` and
+//! `lyapunov` wait the same way ([`interruptible`]) for one integration that polls the
+//! flag between steps (the integrator's `Cancel`).
 
 use crate::errors::{sweep_error, value_error};
+use crate::spec_args::{keyword_spec, spec_from_dict};
 use crate::table::{PyTable, record_batch};
 use kirchhoff_sweep::evaluate::{Row, check_threads, evaluate_in_phase, with_threads};
 use kirchhoff_sweep::plan::{Plan, Point};
@@ -15,6 +18,7 @@ use kirchhoff_sweep::spec::SpecFile;
 use kirchhoff_sweep::zones::{check_zone_plan, zone_map_streaming};
 use kirchhoff_sweep::{Progress, SweepError, paper};
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{self, RecvTimeoutError};
@@ -37,22 +41,27 @@ impl Progress for Interrupt {
     }
 }
 
-/// Runs `job` on a pool of `threads` threads (0 = all cores) off the interpreter's lock;
-/// a signal that raises in Python (Ctrl-C) stops the job between batches and is
-/// returned once the job has stopped. [`SweepError::Interrupted`] otherwise becomes a
-/// `KeyboardInterrupt`, other errors as in [`sweep_error`].
-pub fn run<T: Send>(
+impl kirchhoff_dynamics::ode::Cancel for Interrupt {
+    fn cancelled(&self) -> bool {
+        self.0.load(Ordering::Relaxed)
+    }
+}
+
+/// Runs `job` on a thread of its own off the interpreter's lock, while this thread
+/// checks for signals (`py.check_signals()`) every [`SIGNAL_POLL`]: a signal that raises
+/// in Python (Ctrl-C) sets the [`Interrupt`] that `job` polls (between batches, or
+/// between integration steps as the integrators' `Cancel`), and is returned once `job`
+/// has stopped (its result dropped).
+pub fn interruptible<T: Send>(
     py: Python<'_>,
-    threads: usize,
-    job: impl FnOnce(&Interrupt) -> Result<T, SweepError> + Send,
+    job: impl FnOnce(&Interrupt) -> T + Send,
 ) -> PyResult<T> {
-    check_threads(threads).map_err(sweep_error)?;
     let stop = Interrupt::default();
     std::thread::scope(|scope| {
         let (tx, mut rx) = mpsc::channel();
         let stop = &stop;
         scope.spawn(move || {
-            let _ = tx.send(with_threads(threads, || job(stop)).and_then(|r| r));
+            let _ = tx.send(job(stop));
         });
         loop {
             // (the receiver goes into the detached closure and comes back: it is not Sync)
@@ -62,7 +71,7 @@ pub fn run<T: Send>(
             });
             rx = back;
             match got {
-                Ok(result) => return result.map_err(sweep_error),
+                Ok(result) => return Ok(result),
                 Err(RecvTimeoutError::Timeout) => {
                     if let Err(signal) = py.check_signals() {
                         stop.0.store(true, Ordering::Relaxed);
@@ -80,6 +89,22 @@ pub fn run<T: Send>(
             }
         }
     })
+}
+
+/// Runs `job` on a pool of `threads` threads (0 = all cores) off the interpreter's lock;
+/// a signal that raises in Python (Ctrl-C) stops the job between batches and is
+/// returned once the job has stopped ([`interruptible`]). [`SweepError::Interrupted`]
+/// otherwise becomes a `KeyboardInterrupt`, other errors as in [`sweep_error`].
+pub fn run<T: Send>(
+    py: Python<'_>,
+    threads: usize,
+    job: impl FnOnce(&Interrupt) -> Result<T, SweepError> + Send,
+) -> PyResult<T> {
+    check_threads(threads).map_err(sweep_error)?;
+    interruptible(py, |stop| {
+        with_threads(threads, || job(stop)).and_then(|r| r)
+    })?
+    .map_err(sweep_error)
 }
 
 /// Evaluates `points` in batches of [`BATCH_ROWS`] (SIMD lanes and the rayon pool inside
@@ -157,7 +182,8 @@ impl PySpec {
     }
 }
 
-/// A spec argument: a `Spec`, a path (str or os.PathLike) or None for `default`.
+/// A spec argument: a `Spec`, a dict of the spec file's tables, a path (str or
+/// os.PathLike) or None for `default`.
 pub(crate) fn spec_arg(
     spec: Option<&Bound<'_, PyAny>>,
     default: impl FnOnce() -> PyResult<SpecFile>,
@@ -168,10 +194,33 @@ pub(crate) fn spec_arg(
     if let Ok(s) = spec.cast::<PySpec>() {
         return Ok(s.get().spec.clone());
     }
+    if let Ok(d) = spec.cast::<PyDict>() {
+        return spec_from_dict(d);
+    }
     let path: PathBuf = spec.extract().map_err(|_| {
-        value_error("spec: expected a kirchhoff.Spec, a path (str or os.PathLike) or None")
+        value_error(
+            "spec: expected a kirchhoff.Spec, a path (str or os.PathLike), a dict of the spec's tables or None",
+        )
     })?;
     SpecFile::read(&path).map_err(sweep_error)
+}
+
+/// The spec of a call that takes a spec or keywords: `spec`, or the spec the keywords
+/// `given` spell over the paper's zone spec ([`keyword_spec`]), or `default` when
+/// neither is given; both is a `ValueError` naming the first keyword.
+pub(crate) fn spec_or_keywords<'py>(
+    spec: Option<&Bound<'py, PyAny>>,
+    given: Vec<(&'static str, Option<Bound<'py, PyAny>>)>,
+    default: impl FnOnce() -> PyResult<SpecFile>,
+) -> PyResult<SpecFile> {
+    let first = given.iter().find(|(_, v)| v.is_some()).map(|(k, _)| *k);
+    match (spec, first) {
+        (Some(_), Some(k)) => Err(value_error(format!(
+            "{k}: give a spec or keyword arguments (body=, ratio=, …), not both"
+        ))),
+        (None, Some(_)) => keyword_spec(given),
+        (spec, None) => spec_arg(spec, default),
+    }
 }
 
 /// The zone diagram of one body: the sweep, the boundaries, the zones.
@@ -210,20 +259,44 @@ impl PyZoneMap {
 /// over its existence range, every change of stability (``Tr C = 3`` or ``−1``) located
 /// by root finding, the zones numbered in order of ``r = P·P/E``.
 ///
-/// ``spec``: a ``Spec``, a path to a spec file, or ``None`` for the paper's diagram.
-/// ``threads``: the size of the thread pool (0 = all cores). ``min_width``: intervals
-/// narrower than this in ``r`` are fine windows (default: the spec's ``[zones]`` rule,
-/// ``min_width`` or ``min_width_rel``, else 1 % of the narrowest existence range present). The tables are those ``kirchhoff zones`` writes, bitwise.
-/// Ctrl-C stops the work between batches (``KeyboardInterrupt``).
+/// ``spec``: a ``Spec``, a path to a spec file, a dict of its tables
+/// (``{"body": {...}, "ratio": {...}}``), or ``None`` for the paper's diagram. Or,
+/// instead of ``spec``, the spec's keys as keyword arguments: ``body`` (a ``Body`` or
+/// the ``[body]`` table as a dict), ``ratio``, ``tolerances`` (dicts of those tables),
+/// ``modes`` (``"all"`` or a list of names), ``energy``, ``name``; each key left out is
+/// the paper's zone spec's (``sweeps/zones.toml``: ``ratio = {"existence": 400,
+/// "end_points": 400, "end_min": 1e-10}`` …). The keywords are written out as that
+/// spec file's TOML (the tables' ``spec`` metadata) and read by the command line's
+/// parser, so ``zones(body=b)`` gives bitwise the tables of ``zones(spec)`` for the
+/// spec file with that ``[body]``. ``threads``: the size of the thread pool (0 = all
+/// cores). ``min_width``: intervals narrower than this in ``r`` are fine windows
+/// (default: the spec's ``[zones]`` rule, ``min_width`` or ``min_width_rel``, else 1 %
+/// of the narrowest existence range present). The tables are those ``kirchhoff zones``
+/// writes, bitwise. Ctrl-C stops the work between batches (``KeyboardInterrupt``).
 #[pyfunction]
-#[pyo3(signature = (spec = None, threads = 0, min_width = None))]
-pub fn zones(
-    py: Python<'_>,
-    spec: Option<&Bound<'_, PyAny>>,
+#[pyo3(signature = (spec = None, threads = 0, min_width = None, *, body = None, ratio = None, modes = None, energy = None, tolerances = None, name = None))]
+#[allow(clippy::too_many_arguments)] // (the Python signature)
+pub fn zones<'py>(
+    py: Python<'py>,
+    spec: Option<&Bound<'py, PyAny>>,
     threads: usize,
     min_width: Option<f64>,
+    body: Option<Bound<'py, PyAny>>,
+    ratio: Option<Bound<'py, PyAny>>,
+    modes: Option<Bound<'py, PyAny>>,
+    energy: Option<Bound<'py, PyAny>>,
+    tolerances: Option<Bound<'py, PyAny>>,
+    name: Option<Bound<'py, PyAny>>,
 ) -> PyResult<PyZoneMap> {
-    let spec = spec_arg(spec, || Ok(paper::zones_spec()))?;
+    let given = vec![
+        ("body", body),
+        ("ratio", ratio),
+        ("modes", modes),
+        ("energy", energy),
+        ("tolerances", tolerances),
+        ("name", name),
+    ];
+    let spec = spec_or_keywords(spec, given, || Ok(paper::zones_spec()))?;
     let plan = Plan::from_spec(&spec, None).map_err(sweep_error)?;
     let spec_min_width = check_zone_plan(&spec, &plan).map_err(sweep_error)?;
     let min_width = match min_width {
@@ -270,7 +343,8 @@ pub fn zones(
 
 /// The Floquet sweep of ``kirchhoff sweep``: every body, mode and ratio of the spec's
 /// grid, one row per point, in the spec's order (the ``stability.parquet`` schema, the
-/// numbers bitwise those of the command line). ``spec``: a ``Spec`` or a path;
+/// numbers bitwise those of the command line). ``spec``: a ``Spec``, a path or a dict of
+/// the spec's tables (``{"body": {...}, "ratio": {"values": [...]}}``);
 /// ``threads``: the size of the thread pool (0 = all cores). Ctrl-C stops the work
 /// between batches (``KeyboardInterrupt``).
 #[pyfunction]

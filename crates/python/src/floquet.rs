@@ -44,54 +44,54 @@ pub struct PyFloquetResult {
     family: &'static str,
     /// The elliptic modulus ``k``.
     #[pyo3(get)]
-    k: f64,
+    k: Option<f64>,
     /// The Jacobi parameter ``m = k²``.
     #[pyo3(get)]
-    m: f64,
+    m: Option<f64>,
     /// The period ``τ``.
     #[pyo3(get)]
-    period: f64,
+    period: Option<f64>,
     /// ``Tr C``.
     #[pyo3(get)]
-    trace: f64,
-    multipliers: [[f64; 2]; 3],
-    cubic_roots: [[f64; 2]; 3],
+    trace: Option<f64>,
+    multipliers: Option<[[f64; 2]; 3]>,
+    cubic_roots: Option<[[f64; 2]; 3]>,
     /// ``μ = ln|ℓ|`` per period.
     #[pyo3(get)]
-    mu: f64,
+    mu: Option<f64>,
     /// ``λ = μ/τ`` (``lambda`` in ``to_dict()``).
     #[pyo3(get, name = "lambda_")]
-    lambda: f64,
+    lambda: Option<f64>,
     /// ``stable``, ``unstable`` (``ℓ > 1``) or ``unstable_flip`` (``ℓ < −1``).
     #[pyo3(get)]
-    stability: &'static str,
+    stability: Option<&'static str>,
     /// ``|det C − 1|``.
     #[pyo3(get)]
-    det_residual: f64,
+    det_residual: Option<f64>,
     /// Drift of the linear first integral ``δ(L·P)``.
     #[pyo3(get)]
-    first_integral_drift: f64,
+    first_integral_drift: Option<f64>,
     /// Base-orbit error against the closed form.
     #[pyo3(get)]
-    closure_error: f64,
+    closure_error: Option<f64>,
     /// Number of integration segments.
     #[pyo3(get)]
-    segments: u32,
+    segments: Option<u32>,
     /// The integration covered ``period / symmetry_fold`` (1, 2 or 4).
     #[pyo3(get)]
-    symmetry_fold: u32,
+    symmetry_fold: Option<u32>,
     /// The uncertainty of ``Tr C`` used to classify.
     #[pyo3(get)]
-    trace_tolerance: f64,
+    trace_tolerance: Option<f64>,
     /// Accepted steps.
     #[pyo3(get)]
-    steps: u64,
+    steps: Option<u64>,
     /// Rejected steps.
     #[pyo3(get)]
-    rejected_steps: u64,
+    rejected_steps: Option<u64>,
     /// Right-hand-side evaluations.
     #[pyo3(get)]
-    rhs_evals: u64,
+    rhs_evals: Option<u64>,
     /// The integration tolerance.
     #[pyo3(get)]
     rtol: f64,
@@ -109,41 +109,57 @@ fn json3(z: &[[f64; 2]; 3]) -> Vec<[serde_json::Value; 2]> {
 
 #[pymethods]
 impl PyFloquetResult {
-    /// Always ``True`` (``floquet()`` refuses a ratio outside the mode's range).
+    /// Whether the mode exists at ``ratio`` (``ratio`` inside ``exists_for``). When it
+    /// does not, as ``kirchhoff floquet`` answers ``exists: false``, only ``mode``,
+    /// ``ratio``, ``ratio_over_ms``, ``energy``, ``exists_for``, ``family`` and ``rtol``
+    /// are set and every computed field is ``None``.
     #[getter]
     fn exists(&self) -> bool {
-        true
+        self.stability.is_some()
     }
 
-    /// The multipliers ``1, ℓ, 1/ℓ`` from the reduced form.
+    /// The multipliers ``1, ℓ, 1/ℓ`` from the reduced form (``None`` if the mode does
+    /// not exist at ``ratio``).
     #[getter]
-    fn multipliers<'py>(&self, py: Python<'py>) -> Vec<Bound<'py, PyComplex>> {
-        complex3(py, &self.multipliers)
+    fn multipliers<'py>(&self, py: Python<'py>) -> Option<Vec<Bound<'py, PyComplex>>> {
+        self.multipliers.as_ref().map(|z| complex3(py, z))
     }
 
     /// The roots of the paper's cubic (eq. cubic) from ``C``: NaN when ``C`` is kept
-    /// scaled (near separatrices, where its coefficients overflow).
+    /// scaled (near separatrices, where its coefficients overflow); ``None`` if the mode
+    /// does not exist at ``ratio``.
     #[getter]
-    fn cubic_roots<'py>(&self, py: Python<'py>) -> Vec<Bound<'py, PyComplex>> {
-        complex3(py, &self.cubic_roots)
+    fn cubic_roots<'py>(&self, py: Python<'py>) -> Option<Vec<Bound<'py, PyComplex>>> {
+        self.cubic_roots.as_ref().map(|z| complex3(py, z))
     }
 
     /// The object ``kirchhoff floquet --json`` prints, key for key (non-finite numbers
-    /// as ``None``, complex numbers as ``[re, im]``, ``lambda`` under its own name).
+    /// as ``None``, complex numbers as ``[re, im]``, ``lambda`` under its own name); for
+    /// a mode that does not exist at ``ratio``, its short form (``mode, ratio, energy,
+    /// exists: False, family, exists_for``).
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let (Some(multipliers), Some(cubic_roots)) = (&self.multipliers, &self.cubic_roots) else {
+            let o = serde_json::json!({
+                "mode": self.mode, "ratio": self.ratio, "energy": self.energy,
+                "exists": false, "family": self.family,
+                "exists_for": [self.exists_for.0, self.exists_for.1],
+            });
+            return crate::ic::json_to_python(py, &o);
+        };
+        let num = |v: Option<f64>| v.map_or(serde_json::Value::Null, jnum);
         let o = serde_json::json!({
             "mode": self.mode, "ratio": self.ratio, "ratio_over_ms": self.ratio_over_ms,
             "energy": self.energy, "exists": true,
             "exists_for": [self.exists_for.0, self.exists_for.1],
             "family": self.family, "k": self.k, "m": self.m, "period": self.period,
-            "trace": jnum(self.trace), "multipliers": json3(&self.multipliers),
-            "cubic_roots": json3(&self.cubic_roots),
+            "trace": num(self.trace), "multipliers": json3(multipliers),
+            "cubic_roots": json3(cubic_roots),
             "mu": self.mu, "lambda": self.lambda, "stability": self.stability,
             "det_residual": self.det_residual,
             "first_integral_drift": self.first_integral_drift,
             "closure_error": self.closure_error,
             "segments": self.segments, "symmetry_fold": self.symmetry_fold,
-            "trace_tolerance": jnum(self.trace_tolerance), "steps": self.steps,
+            "trace_tolerance": num(self.trace_tolerance), "steps": self.steps,
             "rejected_steps": self.rejected_steps, "rhs_evals": self.rhs_evals,
             "rtol": self.rtol,
         });
@@ -152,14 +168,56 @@ impl PyFloquetResult {
     }
 
     fn __repr__(&self) -> String {
-        format!(
-            "kirchhoff.FloquetResult(mode={:?}, ratio={:?}, stability={:?}, trace={:?}, mu={:?}, lambda_={:?})",
-            self.mode, self.ratio, self.stability, self.trace, self.mu, self.lambda
-        )
+        match self.stability {
+            Some(stability) => format!(
+                "kirchhoff.FloquetResult(mode={:?}, ratio={:?}, stability={:?}, trace={:?}, mu={:?}, lambda_={:?})",
+                self.mode,
+                self.ratio,
+                stability,
+                self.trace.unwrap_or(f64::NAN),
+                self.mu.unwrap_or(f64::NAN),
+                self.lambda.unwrap_or(f64::NAN)
+            ),
+            None => format!(
+                "kirchhoff.FloquetResult(mode={:?}, ratio={:?}, exists=False, exists_for={:?})",
+                self.mode, self.ratio, self.exists_for
+            ),
+        }
     }
 }
 
 impl PyFloquetResult {
+    /// The answer for a mode that does not exist at `ratio` (`exists = False`).
+    fn absent(body: &PyBody, mode: Mode, ratio: f64, energy: f64, rtol: f64) -> Self {
+        Self {
+            mode: mode.label(&body.body),
+            ratio,
+            ratio_over_ms: body.body.solid_mass().map(|m| ratio / m),
+            energy,
+            exists_for: mode.existence(&body.body),
+            family: mode.family.as_str(),
+            k: None,
+            m: None,
+            period: None,
+            trace: None,
+            multipliers: None,
+            cubic_roots: None,
+            mu: None,
+            lambda: None,
+            stability: None,
+            det_residual: None,
+            first_integral_drift: None,
+            closure_error: None,
+            segments: None,
+            symmetry_fold: None,
+            trace_tolerance: None,
+            steps: None,
+            rejected_steps: None,
+            rhs_evals: None,
+            rtol,
+        }
+    }
+
     fn new(body: &PyBody, mode: Mode, res: &FloquetResult, rtol: f64) -> Self {
         let o = &res.orbit;
         Self {
@@ -169,35 +227,41 @@ impl PyFloquetResult {
             energy: o.energy,
             exists_for: mode.existence(&body.body),
             family: mode.family.as_str(),
-            k: o.k(),
-            m: o.m,
-            period: o.period,
-            trace: res.trace,
-            multipliers: res.multipliers,
-            cubic_roots: res.cubic_roots(),
-            mu: res.mu,
-            lambda: res.lambda,
-            stability: res.stability.as_str(),
-            det_residual: res.det_residual,
-            first_integral_drift: res.first_integral_drift,
-            closure_error: res.closure_error,
-            segments: res.segments,
-            symmetry_fold: res.symmetry_fold,
-            trace_tolerance: res.trace_tolerance,
-            steps: res.stats.accepted,
-            rejected_steps: res.stats.rejected,
-            rhs_evals: res.stats.rhs_evals,
+            k: Some(o.k()),
+            m: Some(o.m),
+            period: Some(o.period),
+            trace: Some(res.trace),
+            multipliers: Some(res.multipliers),
+            cubic_roots: Some(res.cubic_roots()),
+            mu: Some(res.mu),
+            lambda: Some(res.lambda),
+            stability: Some(res.stability.as_str()),
+            det_residual: Some(res.det_residual),
+            first_integral_drift: Some(res.first_integral_drift),
+            closure_error: Some(res.closure_error),
+            segments: Some(res.segments),
+            symmetry_fold: Some(res.symmetry_fold),
+            trace_tolerance: Some(res.trace_tolerance),
+            steps: Some(res.stats.accepted),
+            rejected_steps: Some(res.stats.rejected),
+            rhs_evals: Some(res.stats.rhs_evals),
             rtol,
         }
     }
 }
 
+/// Whether `mode` exists at `ratio`: inside its open existence interval.
+fn exists_at(body: &PyBody, mode: Mode, ratio: f64) -> bool {
+    let (lo, hi) = mode.existence(&body.body);
+    ratio > lo && ratio < hi
+}
+
 /// A mode's existence check: `ValueError` naming `arg` outside `(lo, hi)`.
 fn check_exists(arg: &str, body: &PyBody, mode: Mode, ratio: f64) -> PyResult<()> {
-    let (lo, hi) = mode.existence(&body.body);
-    if ratio > lo && ratio < hi {
+    if exists_at(body, mode, ratio) {
         Ok(())
     } else {
+        let (lo, hi) = mode.existence(&body.body);
         Err(value_error(format!(
             "{arg}: {} does not exist at r = {ratio}: it exists for {lo} < r < {hi}",
             mode.label(&body.body)
@@ -208,8 +272,9 @@ fn check_exists(arg: &str, body: &PyBody, mode: Mode, ratio: f64) -> PyResult<()
 /// The Floquet stability of the planar ``mode`` (``T_a`` … ``F_ac``) of ``body`` at
 /// ``ratio = r = P·P/E`` and energy ``E``, integrated to the relative tolerance ``rtol``
 /// (``1e-14 ≤ rtol ≤ 1e-3``): what ``kirchhoff floquet --json`` prints, bitwise.
-/// A ratio outside the mode's existence range, an unknown mode or a bad number is a
-/// ``ValueError`` naming the argument.
+/// A ratio outside the mode's existence range is not an error, as on the command line:
+/// the result has ``exists = False``, its ``exists_for`` and no computed fields. An
+/// unknown mode or a bad number is a ``ValueError`` naming the argument.
 #[pyfunction]
 #[pyo3(signature = (body, mode, ratio, energy = 1.0, rtol = 1e-10))]
 pub fn floquet(
@@ -225,7 +290,9 @@ pub fn floquet(
     let ratio = positive("ratio", ratio)?;
     let energy = positive("energy", energy)?;
     let rtol = check_rtol("rtol", rtol)?;
-    check_exists("ratio", body, m, ratio)?;
+    if !exists_at(body, m, ratio) {
+        return Ok(PyFloquetResult::absent(body, m, ratio, energy, rtol));
+    }
     let b = &body.body;
     let res = py
         .detach(|| evaluate(b, m, ratio, energy, &FloquetOptions::with_rtol(rtol)))

@@ -8,6 +8,8 @@
 //!   schema).
 //! - [`engine`]: `Spec`, `zones`, `sweep`; every long call runs off the interpreter's
 //!   lock and stops between batches on Ctrl-C.
+//! - [`spec_args`]: specs from keyword arguments or dicts, written as a spec file's TOML
+//!   and read by the command line's parser.
 //! - [`atlas`]: `Atlas` and `atlas`, the stability atlas of `kirchhoff atlas` in memory
 //!   (its five tables), off the interpreter's lock and interruptible between blocks.
 //! - [`trajectory`]: `trajectory` (the table of `kirchhoff trajectory`) and `lyapunov`
@@ -15,6 +17,9 @@
 //! - [`ic`]: `solve_ic`, initial conditions on the constraint manifold (`kirchhoff ic`).
 //! - [`ensemble`]: `EnsembleSpec` and `ensemble`, families of trajectories on the rayon
 //!   pool (`kirchhoff ensemble`).
+//! - [`pure`]: `pure`, the pure modes' eigenvalues (`kirchhoff pure`, one `L/P` or a
+//!   grid as a table).
+//! - [`poincare`]: `poincare`, a Poincaré section (`kirchhoff poincare`).
 //! - [`kernel`]: `kernel` and `set_kernel`, the batched Floquet kernel of the process.
 //! - [`table`]: `Table`, record batches handed over through the Arrow PyCapsule
 //!   interface (`__arrow_c_stream__`) without a copy.
@@ -34,6 +39,9 @@ pub mod errors;
 pub mod floquet;
 pub mod ic;
 pub mod kernel;
+pub mod poincare;
+pub mod pure;
+pub mod spec_args;
 pub mod table;
 pub mod trajectory;
 
@@ -61,6 +69,8 @@ fn _kirchhoff(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(trajectory::lyapunov, m)?)?;
     m.add_function(wrap_pyfunction!(ic::solve_ic, m)?)?;
     m.add_function(wrap_pyfunction!(ensemble::ensemble, m)?)?;
+    m.add_function(wrap_pyfunction!(pure::pure, m)?)?;
+    m.add_function(wrap_pyfunction!(poincare::poincare, m)?)?;
     m.add_function(wrap_pyfunction!(kernel::kernel, m)?)?;
     m.add_function(wrap_pyfunction!(kernel::set_kernel, m)?)?;
     // `KIRCHHOFF_KERNEL` as for the command line: a bad name fails the import, naming it

@@ -11,6 +11,7 @@ use arrow_schema::SchemaRef;
 use kirchhoff_sweep::SweepError;
 use kirchhoff_sweep::schema::check_finite;
 use kirchhoff_sweep::table::Table;
+use pyo3::exceptions::PyImportError;
 use pyo3::prelude::*;
 use pyo3::types::PyCapsule;
 use std::collections::BTreeMap;
@@ -19,9 +20,11 @@ use std::collections::BTreeMap;
 /// table of the same name, the provenance (``tool_version``, ``git_commit``,
 /// ``created``, the spec, the bodies, the tolerances, ``units``) in the schema metadata.
 ///
-/// Read it with ``pyarrow.table(t)``, ``polars.from_arrow(t)`` or
+/// Read it with ``pyarrow.table(t)``, ``polars.DataFrame(t)`` or
 /// ``duckdb.sql("SELECT … FROM t")``: they take its buffers through the Arrow PyCapsule
-/// interface without copying them.
+/// interface without copying them. ``t.to_pandas()`` and ``t.to_polars()`` do the
+/// conversion for you; pandas ≥ 3 also reads it as ``pandas.DataFrame.from_arrow(t)``
+/// (``pandas.DataFrame(t)`` does not: pandas' constructor ignores the interface).
 #[pyclass(name = "Table", module = "kirchhoff", frozen)]
 pub struct PyTable {
     schema: SchemaRef,
@@ -131,6 +134,29 @@ pub fn record_batch(table: Table, schema: &SchemaRef) -> Result<RecordBatch, Swe
         .map_err(|e| SweepError::Internal(format!("building an Arrow batch: {e}")))
 }
 
+/// Imports `module` for `Table.method()`: a missing module is an `ImportError` that says
+/// which method needs it and what to `pip install`.
+fn optional_import<'py>(
+    py: Python<'py>,
+    module: &str,
+    method: &str,
+    install: &str,
+) -> PyResult<Bound<'py, PyModule>> {
+    py.import(module).map_err(|e| {
+        if e.is_instance_of::<PyImportError>(py) {
+            let err = PyImportError::new_err(format!(
+                "Table.{method}() needs {module}, which cannot be imported ({}): \
+                 pip install {install}",
+                e.value(py)
+            ));
+            err.set_cause(py, Some(e));
+            err
+        } else {
+            e
+        }
+    })
+}
+
 #[pymethods]
 impl PyTable {
     /// The Arrow PyCapsule stream of the record batches (a capsule named
@@ -150,6 +176,27 @@ impl PyTable {
         );
         let stream = FFI_ArrowArrayStream::new(Box::new(reader));
         PyCapsule::new_with_value(py, stream, c"arrow_array_stream")
+    }
+
+    /// The table as a ``pandas.DataFrame`` (through ``pyarrow.table(self).to_pandas()``;
+    /// the same as ``pandas.DataFrame.from_arrow(self)`` in pandas ≥ 3). pandas and
+    /// pyarrow are imported only now: without them this raises ``ImportError`` saying
+    /// what to install.
+    fn to_pandas<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
+        let py = slf.py();
+        optional_import(py, "pandas", "to_pandas", "pandas pyarrow")?;
+        optional_import(py, "pyarrow", "to_pandas", "pandas pyarrow")?
+            .call_method1("table", (slf,))?
+            .call_method0("to_pandas")
+    }
+
+    /// The table as a ``polars.DataFrame`` (``polars.DataFrame(self)``: polars takes the
+    /// buffers without a copy). polars is imported only now: without it this raises
+    /// ``ImportError`` saying what to install.
+    fn to_polars<'py>(slf: &Bound<'py, Self>) -> PyResult<Bound<'py, PyAny>> {
+        optional_import(slf.py(), "polars", "to_polars", "polars")?
+            .getattr("DataFrame")?
+            .call1((slf,))
     }
 
     /// The number of rows.

@@ -1,15 +1,18 @@
 //! `trajectory` (a sampled solution of the full equations, the table of `kirchhoff
 //! trajectory`) and `lyapunov` (the largest Lyapunov exponent of one trajectory, the
 //! fields of `kirchhoff lyapunov --json`). One trajectory is one sequential integration:
-//! these run off the interpreter's lock but use no thread pool.
+//! these run off the interpreter's lock on a thread of their own (no pool), and Ctrl-C
+//! stops them between steps (the integrator's `Cancel`, polled every 256 steps).
 
 use crate::body::PyBody;
+use crate::engine::interruptible;
 use crate::errors::{positive, rtol as check_rtol, runtime_error, sweep_error, value_error};
 use crate::table::PyTable;
 use kirchhoff_dynamics::State;
 use kirchhoff_dynamics::ode::OdeOptions;
 use kirchhoff_dynamics::trajectory::{
-    IDENTITY, Lyapunov, LyapunovOptions, TrajectoryError, largest_lyapunov, sample_body_frame,
+    IDENTITY, Lyapunov, LyapunovOptions, TrajectoryError, largest_lyapunov_cancellable,
+    sample_body_frame_cancellable,
 };
 use kirchhoff_sweep::error::Num;
 use kirchhoff_sweep::limits::{BODY_FRAME_SAMPLE_BYTES, SAMPLE_BYTES, check_rows};
@@ -18,7 +21,7 @@ use kirchhoff_sweep::provenance::{base_metadata, body_json};
 use kirchhoff_sweep::schema::{push_body_frame_columns, trajectory_table};
 use kirchhoff_sweep::table::{Column, Table};
 use kirchhoff_sweep::trajectory::{
-    Sampled, check_initial_state, ic_metadata, lyapunov_report, sample_trajectory,
+    Sampled, check_initial_state, ic_metadata, lyapunov_report, sample_trajectory_cancellable,
     trajectory_metadata,
 };
 use pyo3::prelude::*;
@@ -101,8 +104,9 @@ fn trajectory_error(e: TrajectoryError) -> PyErr {
 /// ``body_frame=True`` also the orientation quaternion ``q_w … q_z`` (body to lab,
 /// ``q(0) = 1``) and the centre of mass ``x, y, z`` in the lab frame (``x(0) = 0``). The
 /// metadata holds the initial state, the caption, the tolerances and the invariants'
-/// largest relative drift (``max_relative_drift``). One integration: no thread pool, no
-/// interruption (it runs without the interpreter's lock).
+/// largest relative drift (``max_relative_drift``). One integration, without the
+/// interpreter's lock and no thread pool; Ctrl-C stops it between integration steps
+/// (``KeyboardInterrupt``).
 #[pyfunction]
 #[pyo3(signature = (body, p = None, l = None, t_end = None, *, figure = None, rtol = 1e-12, samples = 10001, body_frame = false))]
 #[allow(clippy::too_many_arguments)] // (the Python signature)
@@ -137,7 +141,7 @@ pub fn trajectory(
     check_rows(samples as u64, bytes, "samples")
         .map_err(|e| value_error(format!("samples: {e}")))?;
     let b = &body.body;
-    let (sampled, frame) = py.detach(|| -> PyResult<_> {
+    let (sampled, frame) = interruptible(py, |stop| -> PyResult<_> {
         if body_frame {
             let times: Vec<f64> = (0..samples)
                 .map(|n| t_end * n as f64 / (samples - 1) as f64)
@@ -147,7 +151,7 @@ pub fn trajectory(
                 atol: rtol,
                 ..OdeOptions::default()
             };
-            let f = sample_body_frame(b, x0, IDENTITY, [0.0; 3], &times, opts)
+            let f = sample_body_frame_cancellable(b, x0, IDENTITY, [0.0; 3], &times, opts, stop)
                 .map_err(trajectory_error)?;
             let s = Sampled {
                 t: f.t.clone(),
@@ -156,10 +160,11 @@ pub fn trajectory(
             };
             Ok((s, Some(f)))
         } else {
-            let s = sample_trajectory(b, x0, t_end, rtol, samples).map_err(sweep_error)?;
+            let s = sample_trajectory_cancellable(b, x0, t_end, rtol, samples, stop)
+                .map_err(sweep_error)?;
             Ok((s, None))
         }
-    })?;
+    })??;
     let mut table = trajectory_table(b, &sampled);
     if let Some(f) = &frame {
         push_body_frame_columns(&mut table, f);
@@ -298,8 +303,8 @@ impl PyLyapunovResult {
 /// variational equations integrated alongside, the tangent vector renormalised every
 /// ``interval`` time units up to ``t_end``, ``λ(t) = (1/t)·Σ ln|δ|``. The numbers are
 /// bitwise those of ``kirchhoff lyapunov --json``. ``interval`` must give at most 1e8
-/// renormalisations. One integration: no thread pool, no interruption (it runs without
-/// the interpreter's lock).
+/// renormalisations. One integration, without the interpreter's lock and no thread
+/// pool; Ctrl-C stops it between integration steps (``KeyboardInterrupt``).
 #[pyfunction]
 #[pyo3(signature = (body, p = None, l = None, t_end = None, *, figure = None, interval = 1.0, rtol = 1e-10))]
 #[allow(clippy::too_many_arguments)] // (the Python signature)
@@ -338,11 +343,11 @@ pub fn lyapunov(
         },
     };
     let b = &body.body;
-    let (res, secs) = py.detach(|| {
+    let (res, secs) = interruptible(py, |stop| {
         let start = std::time::Instant::now();
-        let res = largest_lyapunov(b, x0, &opts);
+        let res = largest_lyapunov_cancellable(b, x0, &opts, stop);
         (res, start.elapsed().as_secs_f64())
-    });
+    })?;
     let res = res.map_err(trajectory_error)?;
     let report = lyapunov_report(&res, &opts, secs, &x0, preset);
     let mut table = Table::default();

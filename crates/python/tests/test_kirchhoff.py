@@ -148,12 +148,24 @@ def test_floquet_matches_cli(cli, args):
     assert res.exists_for == tuple(want["exists_for"]) and res.exists
 
 
+@pytest.mark.parametrize("mode, ratio", [("T_a", 99.0), ("T_c", 6.0), ("F_ac", 1.0)])
+def test_regress_floquet_absent_mode_equals_cli(cli, mode, ratio):
+    # issue 25: a ratio outside the mode's existence range is an answer, not an error, as
+    # `kirchhoff floquet --json` gives it (exists: false and the range)
+    want = json.loads(cli("floquet", "--json", "--mode", mode, "--ratio", ratio))
+    assert want["exists"] is False
+    res = kirchhoff.floquet(kirchhoff.Body(), mode, ratio)
+    assert res.to_dict() == want
+    assert res.exists is False and res.exists_for == tuple(want["exists_for"])
+    assert (res.mode, res.ratio, res.energy, res.family) == (mode, ratio, 1.0, want["family"])
+    assert res.stability is None and res.trace is None and res.multipliers is None
+    assert "exists=False" in repr(res)
+
+
 def test_floquet_errors():
     body = kirchhoff.Body()
     with pytest.raises(ValueError, match=r"^mode: unknown mode 'T_d': allowed T_a, T_b"):
         kirchhoff.floquet(body, "T_d", 1.0)
-    with pytest.raises(ValueError, match=r"^ratio: T_c does not exist at r = 6"):
-        kirchhoff.floquet(body, "T_c", 6.0)
     with pytest.raises(ValueError, match=r"^ratio: must be a finite number > 0, got -1"):
         kirchhoff.floquet(body, "T_c", -1.0)
     with pytest.raises(ValueError, match=r"^energy: must be a finite number > 0, got inf"):

@@ -8,7 +8,7 @@
 use crate::error::{Result, SweepError, usage};
 use crate::paper::Preset;
 use crate::provenance::{body_json, jnum};
-use kirchhoff_dynamics::ode::{Dop853, OdeOptions, integrate_sampled};
+use kirchhoff_dynamics::ode::{Cancel, Dop853, Never, OdeOptions, integrate_sampled_cancellable};
 use kirchhoff_dynamics::trajectory::{BodyFrameSamples, Lyapunov, LyapunovOptions};
 use kirchhoff_dynamics::{Body, State};
 
@@ -71,6 +71,21 @@ pub fn sample_trajectory(
     rtol: f64,
     samples: usize,
 ) -> Result<Sampled> {
+    sample_trajectory_cancellable(body, x0, t_end, rtol, samples, &Never)
+}
+
+/// [`sample_trajectory`] polling `cancel` between steps: it ends with
+/// [`OdeError::Cancelled`](kirchhoff_dynamics::ode::OdeError::Cancelled) (in
+/// [`SweepError::Ode`](crate::SweepError::Ode)) once `cancel` asks to stop; never
+/// cancelled, the same steps and samples.
+pub fn sample_trajectory_cancellable<C: Cancel + ?Sized>(
+    body: &Body,
+    x0: State,
+    t_end: f64,
+    rtol: f64,
+    samples: usize,
+    cancel: &C,
+) -> Result<Sampled> {
     check_initial_state(body, &x0).map_err(|r| usage(format!("initial state: {r}")))?;
     let solver = Dop853::new(OdeOptions {
         rtol,
@@ -81,7 +96,7 @@ pub fn sample_trajectory(
         .map(|n| t_end * n as f64 / (samples - 1) as f64)
         .collect();
     let sys = |_t: f64, y: &State, dy: &mut State| *dy = body.rhs(y);
-    let (x, stats) = integrate_sampled(&solver, &sys, 0.0, x0, &times)?;
+    let (x, stats) = integrate_sampled_cancellable(&solver, &sys, 0.0, x0, &times, cancel)?;
     check_samples(body, &times, &x)?;
     Ok(Sampled {
         t: times,

@@ -6,7 +6,7 @@ use std::cell::{Cell, OnceCell};
 
 use super::rk_step::{Stages, all_finite};
 use super::tableau::{A, C, D};
-use super::{Control, Dop853, OdeError, OdeStats, OdeSystem};
+use super::{Cancel, Control, Dop853, Never, OdeError, OdeStats, OdeSystem};
 
 /// One accepted step `[t_old, t]`, handed to the observer; it supports dense output.
 pub struct Step<'a, const N: usize> {
@@ -142,6 +142,24 @@ pub fn integrate_sampled<S: OdeSystem<N>, const N: usize>(
     y0: [f64; N],
     times: &[f64],
 ) -> Result<(Vec<[f64; N]>, OdeStats), OdeError> {
+    integrate_sampled_cancellable(solver, sys, t0, y0, times, &Never)
+}
+
+/// [`integrate_sampled`] polling `cancel` as [`Dop853::integrate_cancellable`] does: it
+/// ends with [`OdeError::Cancelled`] once `cancel` asks to stop; never cancelled, the
+/// same steps and samples.
+pub fn integrate_sampled_cancellable<S, C, const N: usize>(
+    solver: &Dop853,
+    sys: &S,
+    t0: f64,
+    y0: [f64; N],
+    times: &[f64],
+    cancel: &C,
+) -> Result<(Vec<[f64; N]>, OdeStats), OdeError>
+where
+    S: OdeSystem<N>,
+    C: Cancel + ?Sized,
+{
     let mut out = Vec::with_capacity(times.len());
     let Some(&t_end) = times.last() else {
         return Ok((out, OdeStats::default()));
@@ -172,7 +190,7 @@ pub fn integrate_sampled<S: OdeSystem<N>, const N: usize>(
         }
         Control::Continue
     };
-    let outcome = solver.integrate_with(sys, t0, y0, t_end, &mut obs)?;
+    let outcome = solver.integrate_cancellable(sys, t0, y0, t_end, &mut obs, cancel)?;
     debug_assert_eq!(out.len(), times.len());
     Ok((out, outcome.stats))
 }

@@ -73,7 +73,7 @@ mod test_problems;
 pub use arith::{Arith, Fused, Plain, fused_is_fast};
 pub use budget::StepBudget;
 pub use cancel::{CANCEL_POLL_STEPS, Cancel, Never};
-pub use dense::{Step, integrate_sampled};
+pub use dense::{Step, integrate_sampled, integrate_sampled_cancellable};
 pub use dop853::{Dop853, Outcome};
 pub use events::{Direction, Event, EventLocator};
 pub use lanes::{LaneEvent, LaneSystem, Lanes};

@@ -5,7 +5,7 @@
 use super::quaternion::{Quat, quat_mul, quat_norm, quat_normalize, rotate};
 use super::{TrajectoryError, check_state, invalid};
 use crate::body::{Body, State, Vec3, cross};
-use crate::ode::{Control, Dop853, OdeOptions, OdeStats, OdeSystem, Step};
+use crate::ode::{Cancel, Control, Dop853, Never, OdeOptions, OdeStats, OdeSystem, Step};
 
 /// The 13-dimensional state: `P` (0..3), `L` (3..6), `q` (6..10), centre of mass (10..13).
 pub type FullState = [f64; 13];
@@ -104,6 +104,22 @@ pub fn sample_body_frame(
     times: &[f64],
     opts: OdeOptions,
 ) -> Result<BodyFrameSamples, TrajectoryError> {
+    sample_body_frame_cancellable(body, x0, q0, r0, times, opts, &Never)
+}
+
+/// [`sample_body_frame`] polling `cancel` between steps
+/// ([`Dop853::integrate_cancellable`]): it ends with
+/// [`OdeError::Cancelled`](crate::ode::OdeError::Cancelled) once `cancel` asks to stop;
+/// never cancelled, the same steps and samples.
+pub fn sample_body_frame_cancellable<C: Cancel + ?Sized>(
+    body: &Body,
+    x0: State,
+    q0: Quat,
+    r0: Vec3,
+    times: &[f64],
+    opts: OdeOptions,
+    cancel: &C,
+) -> Result<BodyFrameSamples, TrajectoryError> {
     check_state("initial state", &x0)?;
     let qn = quat_norm(&q0);
     if !(qn.is_finite() && qn > 0.0 && r0.iter().all(|v| v.is_finite())) {
@@ -174,7 +190,7 @@ pub fn sample_body_frame(
         }
         Control::Continue
     };
-    let outcome = solver.integrate_with(&sys, 0.0, y0, t_end, &mut obs)?;
+    let outcome = solver.integrate_cancellable(&sys, 0.0, y0, t_end, &mut obs, cancel)?;
     out.max_quat_defect = defect;
     out.stats = outcome.stats;
     Ok(out)

@@ -2,7 +2,9 @@
 
 use super::{TrajectoryError, check_state, invalid, norm6};
 use crate::body::{Body, State};
-use crate::ode::{Dop853, OdeError, OdeOptions, OdeStats, StepBudget};
+use crate::ode::{
+    Cancel, Control, Dop853, Never, OdeError, OdeOptions, OdeStats, Step, StepBudget,
+};
 
 /// Options of [`largest_lyapunov`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -73,6 +75,18 @@ pub fn largest_lyapunov(
     x0: State,
     opts: &LyapunovOptions,
 ) -> Result<Lyapunov, TrajectoryError> {
+    largest_lyapunov_cancellable(body, x0, opts, &Never)
+}
+
+/// [`largest_lyapunov`] polling `cancel` between steps
+/// ([`Dop853::integrate_cancellable`]): it ends with [`OdeError::Cancelled`] once
+/// `cancel` asks to stop; never cancelled, the same steps and numbers.
+pub fn largest_lyapunov_cancellable<C: Cancel + ?Sized>(
+    body: &Body,
+    x0: State,
+    opts: &LyapunovOptions,
+    cancel: &C,
+) -> Result<Lyapunov, TrajectoryError> {
     check_state("initial state", &x0)?;
     if !(opts.t_end.is_finite() && opts.t_end > 0.0) {
         return Err(invalid(
@@ -129,8 +143,9 @@ pub fn largest_lyapunov(
         if ode.max_steps == 0 {
             return Err(budget.exhausted_at(t, ode.h_init).into());
         }
+        let mut no_observer = |_: &Step<'_, 12>| Control::Continue;
         let out = Dop853::new(ode)?
-            .integrate(&sys, t, y, t1)
+            .integrate_cancellable(&sys, t, y, t1, &mut no_observer, cancel)
             .map_err(|e| budget.explain(e, cap))?;
         budget.charge(&out.stats);
         stats += out.stats;

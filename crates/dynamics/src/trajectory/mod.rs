@@ -56,10 +56,11 @@ mod quaternion;
 
 pub use body_frame::{
     BodyFrameSamples, BodyFrameSystem, FullState, default_kappa, lab_momenta, sample_body_frame,
+    sample_body_frame_cancellable,
 };
 pub use ic_problem::{IcError, IcProblem, IcSolution, Sign, Target, Targets, Unknown};
 pub use ic_solve::solve_ic;
-pub use lyapunov::{Lyapunov, LyapunovOptions, largest_lyapunov};
+pub use lyapunov::{Lyapunov, LyapunovOptions, largest_lyapunov, largest_lyapunov_cancellable};
 pub use poincare::{Crossing, Plane, poincare_section, poincare_section_body_frame};
 pub use quaternion::{
     IDENTITY, Quat, body_axes, quat_mul, quat_norm, quat_normalize, rotate, rotation_matrix,

@@ -21,7 +21,9 @@ also carry ``r / M_s`` as ``r_over_ms``.) The equations are ``Ṗ = P × Ω``,
 >>> kirchhoff.lyapunov(kirchhoff.Body(), figure="tcflipchao", t_end=1000.0).lambda_max
 
 Tables (``Table``) leave through the Arrow PyCapsule interface: ``pyarrow.table(t)``,
-``polars.DataFrame(t)`` and ``duckdb.sql("SELECT … FROM t")`` read them without a copy.
+``polars.DataFrame(t)`` and ``duckdb.sql("SELECT … FROM t")`` read them without a copy;
+``t.to_pandas()``, ``t.to_polars()`` (or, with pandas ≥ 3, ``pd.DataFrame.from_arrow(t)``)
+convert them.
 """
 
 from kirchhoff._kirchhoff import (
@@ -41,6 +43,8 @@ from kirchhoff._kirchhoff import (
     floquet_many,
     kernel,
     lyapunov,
+    poincare,
+    pure,
     set_kernel,
     solve_ic,
     sweep,
@@ -65,6 +69,8 @@ __all__ = [
     "floquet_many",
     "kernel",
     "lyapunov",
+    "poincare",
+    "pure",
     "set_kernel",
     "solve_ic",
     "sweep",

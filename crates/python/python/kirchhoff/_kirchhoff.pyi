@@ -27,6 +27,8 @@ __all__ = [
     "lyapunov",
     "solve_ic",
     "ensemble",
+    "pure",
+    "poincare",
     "kernel",
     "set_kernel",
 ]
@@ -67,7 +69,10 @@ class Body:
 
 @final
 class FloquetResult:
-    """The Floquet stability of one planar mode at one ``r = P·P/E`` (``kirchhoff floquet --json``)."""
+    """The Floquet stability of one planar mode at one ``r = P·P/E`` (``kirchhoff floquet --json``).
+
+    When the mode does not exist at ``ratio`` (``exists`` is ``False``), every computed
+    field (``k`` … ``rhs_evals``) is ``None``, as the command line answers ``exists: false``."""
 
     @property
     def mode(self) -> str: ...
@@ -84,41 +89,41 @@ class FloquetResult:
     @property
     def family(self) -> str: ...
     @property
-    def k(self) -> float: ...
+    def k(self) -> float | None: ...
     @property
-    def m(self) -> float: ...
+    def m(self) -> float | None: ...
     @property
-    def period(self) -> float: ...
+    def period(self) -> float | None: ...
     @property
-    def trace(self) -> float: ...
+    def trace(self) -> float | None: ...
     @property
-    def multipliers(self) -> list[complex]: ...
+    def multipliers(self) -> list[complex] | None: ...
     @property
-    def cubic_roots(self) -> list[complex]: ...
+    def cubic_roots(self) -> list[complex] | None: ...
     @property
-    def mu(self) -> float: ...
+    def mu(self) -> float | None: ...
     @property
-    def lambda_(self) -> float: ...
+    def lambda_(self) -> float | None: ...
     @property
-    def stability(self) -> str: ...
+    def stability(self) -> str | None: ...
     @property
-    def det_residual(self) -> float: ...
+    def det_residual(self) -> float | None: ...
     @property
-    def first_integral_drift(self) -> float: ...
+    def first_integral_drift(self) -> float | None: ...
     @property
-    def closure_error(self) -> float: ...
+    def closure_error(self) -> float | None: ...
     @property
-    def segments(self) -> int: ...
+    def segments(self) -> int | None: ...
     @property
-    def symmetry_fold(self) -> int: ...
+    def symmetry_fold(self) -> int | None: ...
     @property
-    def trace_tolerance(self) -> float: ...
+    def trace_tolerance(self) -> float | None: ...
     @property
-    def steps(self) -> int: ...
+    def steps(self) -> int | None: ...
     @property
-    def rejected_steps(self) -> int: ...
+    def rejected_steps(self) -> int | None: ...
     @property
-    def rhs_evals(self) -> int: ...
+    def rhs_evals(self) -> int | None: ...
     @property
     def rtol(self) -> float: ...
     def to_dict(self) -> dict[str, Any]: ...
@@ -136,6 +141,11 @@ class Table:
     def column_names(self) -> list[str]: ...
     @property
     def metadata(self) -> dict[str, str]: ...
+    def to_pandas(self) -> Any:
+        """A ``pandas.DataFrame`` (``pyarrow.table(t).to_pandas()``; ``ImportError`` without
+        pandas and pyarrow). pandas ≥ 3 also reads a table as ``pd.DataFrame.from_arrow(t)``."""
+    def to_polars(self) -> Any:
+        """A ``polars.DataFrame`` without a copy (``ImportError`` without polars)."""
     def __len__(self) -> int: ...
 
 @final
@@ -170,7 +180,8 @@ def floquet(
 ) -> FloquetResult:
     """The Floquet stability of planar ``mode`` at ``ratio = r = P·P/E`` (not the paper's
     axis label ``P·P/(E·M_s)``) and energy ``E``: ``kirchhoff floquet --json``, bitwise.
-    Stable iff ``−1 ≤ Tr C ≤ 3``; ``mu = ln|ℓ|`` per period, ``lambda_ = mu/τ``."""
+    Stable iff ``−1 ≤ Tr C ≤ 3``; ``mu = ln|ℓ|`` per period, ``lambda_ = mu/τ``. Outside
+    the mode's existence range: ``exists = False`` and no computed fields (not an error)."""
 def floquet_many(
     body: Body,
     modes: str | Iterable[str],
@@ -192,15 +203,27 @@ def set_kernel(name: str) -> None:
     """Fixes the batched Floquet kernel by name before the first batched call (the
     numbers never depend on it; ``ValueError`` names the kernels this CPU can serve)."""
 
+_SpecArg = Spec | str | os.PathLike[str] | dict[str, Any]
+_Grid = float | dict[str, Any]
+
 def zones(
-    spec: Spec | str | os.PathLike[str] | None = None,
+    spec: _SpecArg | None = None,
     threads: int = 0,
     min_width: float | None = None,
+    *,
+    body: Body | dict[str, _Grid] | None = None,
+    ratio: dict[str, Any] | None = None,
+    modes: str | Sequence[str] | None = None,
+    energy: float | None = None,
+    tolerances: dict[str, float] | None = None,
+    name: str | None = None,
 ) -> ZoneMap:
     """The stability diagram of ``kirchhoff zones`` (default: the paper's eleven zones, in
-    order of ``r = P·P/E``); the tables bitwise those of the command line."""
+    order of ``r = P·P/E``); the tables bitwise those of the command line. Instead of
+    ``spec``, its keys as keywords (``body=Body(c=0.5)``, ``ratio={"existence": 150}``, …;
+    left out: the paper's zone spec's), bitwise the tables of the same spec file."""
 
-def sweep(spec: Spec | str | os.PathLike[str], threads: int = 0) -> Table:
+def sweep(spec: _SpecArg, threads: int = 0) -> Table:
     """The Floquet sweep of ``kirchhoff sweep``: every body, mode and ratio of the spec."""
 
 @final
@@ -224,9 +247,27 @@ class Atlas:
     @property
     def notes(self) -> list[str]: ...
 
-def atlas(spec: Spec | str | os.PathLike[str], threads: int = 0, curves: bool = True) -> Atlas:
+def atlas(
+    spec: _SpecArg | None = None,
+    threads: int = 0,
+    curves: bool = True,
+    *,
+    b_over_a: _Grid | None = None,
+    c_over_b: _Grid | None = None,
+    density_ratio: _Grid | None = None,
+    tensors: dict[str, _Grid] | None = None,
+    families: dict[str, dict[str, Any]] | None = None,
+    body: Body | dict[str, _Grid] | None = None,
+    ratio: dict[str, Any] | None = None,
+    modes: str | Sequence[str] | None = None,
+    energy: float | None = None,
+    tolerances: dict[str, float] | None = None,
+    name: str | None = None,
+) -> Atlas:
     """The stability atlas of ``kirchhoff atlas``: every body's zone diagram (``r = P·P/E``)
-    and the families' boundary curves; the tables bitwise those of the command line."""
+    and the families' boundary curves; the tables bitwise those of the command line. Instead
+    of ``spec``, the ``[atlas]`` keys (``b_over_a``, …, ``families``) and the base spec's
+    keys as keywords."""
 
 @final
 class LyapunovResult:
@@ -357,6 +398,31 @@ def solve_ic(
 ) -> _IcReport:
     """Initial conditions on the manifold of fixed ``P·P``, ``E``, ``L·P``: the unknown
     components of ``p``/``l`` are marked ``"?"``, ``"+?"``, ``"-?"`` (``kirchhoff ic``)."""
+
+def pure(
+    body: Body,
+    axis: str,
+    ratio: float | None = None,
+    *,
+    range: tuple[float, float, int] | None = None,
+    p: float = 1.0,
+) -> Any:
+    """The pure mode about ``axis`` at ``L/P = ratio``: the dict of ``kirchhoff pure --json``;
+    with ``range=(start, stop, n)`` the table of ``kirchhoff pure --range … --out``."""
+
+def poincare(
+    body: Body,
+    p: _Vec3 | None = None,
+    l: _Vec3 | None = None,
+    t_end: float | None = None,
+    *,
+    figure: str | None = None,
+    plane: str = "l_a=0",
+    direction: str = "rising",
+    rtol: float = 1e-12,
+) -> Table:
+    """The crossings of ``plane`` (``"COORDINATE=VALUE"``) by one trajectory: the table of
+    ``kirchhoff poincare --out``."""
 
 def ensemble(spec: EnsembleSpec | str | os.PathLike[str], threads: int = 0) -> Table:
     """Every member of an ensemble spec integrated (and its Lyapunov exponent) on a pool of
