@@ -205,6 +205,34 @@ mod tests {
     use crate::trajectory::tests::{opts, rel_drift};
 
     #[test]
+    fn invariant_cancellable_body_frame_is_the_plain_one_until_cancelled() {
+        // never cancelled: bitwise the samples and steps of `sample_body_frame`;
+        // cancelled: OdeError::Cancelled at the first poll
+        use std::sync::atomic::AtomicBool;
+        let body = Body::paper();
+        let x0 = [0.0, -21.1279, 0.0, 2.9133, 0.0, 0.02];
+        let times: Vec<f64> = (0..=100).map(|n| n as f64).collect();
+        let run = |stop: bool| {
+            let flag = AtomicBool::new(stop);
+            sample_body_frame_cancellable(&body, x0, IDENTITY, [0.0; 3], &times, opts(1e-12), &flag)
+        };
+        let plain = sample_body_frame(&body, x0, IDENTITY, [0.0; 3], &times, opts(1e-12)).unwrap();
+        let never = run(false).unwrap();
+        assert_eq!(
+            (&never.x, &never.q, &never.r),
+            (&plain.x, &plain.q, &plain.r)
+        );
+        assert_eq!(never.stats, plain.stats);
+        assert!(matches!(
+            run(true),
+            Err(TrajectoryError::Ode(crate::ode::OdeError::Cancelled {
+                steps: 0,
+                ..
+            }))
+        ));
+    }
+
+    #[test]
     fn invariant_body_frame_long_run() {
         // zone7fol dark grey (the most energetic preset): invariants, unit quaternion
         // and the lab-frame impulse over a long run at rtol 1e-12.

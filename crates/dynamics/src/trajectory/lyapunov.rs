@@ -179,6 +179,54 @@ pub fn largest_lyapunov_cancellable<C: Cancel + ?Sized>(
 mod tests {
     use super::*;
     use crate::testutil::assert_close;
+    use std::sync::atomic::{AtomicBool, Ordering};
+
+    /// Cancels once it has been polled `after` times.
+    struct After(u64, std::sync::atomic::AtomicU64);
+
+    impl Cancel for After {
+        fn cancelled(&self) -> bool {
+            self.1.fetch_add(1, Ordering::Relaxed) >= self.0
+        }
+    }
+
+    #[test]
+    fn invariant_cancellable_lyapunov_is_the_plain_one_until_cancelled() {
+        // never cancelled: bitwise the numbers and steps of `largest_lyapunov`; cancelled
+        // at the start, or in the middle of the run (at the 50th poll),
+        // it ends with OdeError::Cancelled (each of the 200 segments is polled at its start,
+        // and every 256 steps inside)
+        let body = Body::paper();
+        let x0 = [0.0, -21.1279, 0.0, 2.9133, 0.0, 0.02];
+        let opts = LyapunovOptions::new(200.0);
+        let plain = largest_lyapunov(&body, x0, &opts).unwrap();
+        let never =
+            largest_lyapunov_cancellable(&body, x0, &opts, &AtomicBool::new(false)).unwrap();
+        assert_eq!(never.running, plain.running);
+        assert_eq!(
+            (never.final_state, never.stats),
+            (plain.final_state, plain.stats)
+        );
+        let now = largest_lyapunov_cancellable(&body, x0, &opts, &AtomicBool::new(true));
+        assert!(
+            matches!(
+                now,
+                Err(TrajectoryError::Ode(OdeError::Cancelled {
+                    t: 0.0,
+                    steps: 0,
+                    ..
+                }))
+            ),
+            "{now:?}"
+        );
+        let later = After(50, Default::default());
+        match largest_lyapunov_cancellable(&body, x0, &opts, &later) {
+            Err(TrajectoryError::Ode(OdeError::Cancelled { t, .. })) => {
+                assert!(t > 0.0 && t < opts.t_end, "t = {t}")
+            }
+            other => panic!("{other:?}"),
+        }
+    }
 
     #[test]
     fn analytic_tangent_equals_jacobian() {
