@@ -48,7 +48,7 @@ impl kirchhoff_dynamics::ode::Cancel for Interrupt {
 }
 
 /// Runs `job` on a thread of its own off the interpreter's lock, while this thread
-/// checks for signals (`py.check_signals()`) every [`SIGNAL_POLL`]: a signal that raises
+/// checks for signals (`py.check_signals()`) every 20 ms (`SIGNAL_POLL`): a signal that raises
 /// in Python (Ctrl-C) sets the [`Interrupt`] that `job` polls (between batches, or
 /// between integration steps as the integrators' `Cancel`), and is returned once `job`
 /// has stopped (its result dropped).

@@ -26,9 +26,8 @@ fn toml_float(v: f64) -> String {
     } else if v.is_infinite() {
         if v > 0.0 { "inf" } else { "-inf" }.into()
     } else {
-        let s = format!("{v:?}");
-        // `1e-10` is TOML, `1.0` too; Rust never prints a bare `1.`
-        s
+        // Rust's shortest round-trip form (`1.0`, `0.7`, `1e-10`) is TOML as it is
+        format!("{v:?}")
     }
 }
 

@@ -76,7 +76,7 @@ pub fn sample_trajectory(
 
 /// [`sample_trajectory`] polling `cancel` between steps: it ends with
 /// [`OdeError::Cancelled`](kirchhoff_dynamics::ode::OdeError::Cancelled) (in
-/// [`SweepError::Ode`](crate::SweepError::Ode)) once `cancel` asks to stop; never
+/// [`SweepError::Ode`]) once `cancel` asks to stop; never
 /// cancelled, the same steps and samples.
 pub fn sample_trajectory_cancellable<C: Cancel + ?Sized>(
     body: &Body,
