@@ -2,7 +2,9 @@
 
 use super::{TrajectoryError, check_state, invalid, norm6};
 use crate::body::{Body, State};
-use crate::ode::{Dop853, OdeError, OdeOptions, OdeStats, StepBudget};
+use crate::ode::{
+    Cancel, Control, Dop853, Never, OdeError, OdeOptions, OdeStats, Step, StepBudget,
+};
 
 /// Options of [`largest_lyapunov`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -80,6 +82,18 @@ pub fn largest_lyapunov(
     x0: State,
     opts: &LyapunovOptions,
 ) -> Result<Lyapunov, TrajectoryError> {
+    largest_lyapunov_cancellable(body, x0, opts, &Never)
+}
+
+/// [`largest_lyapunov`] polling `cancel` between steps
+/// ([`Dop853::integrate_cancellable`]): it ends with [`OdeError::Cancelled`] once
+/// `cancel` asks to stop; never cancelled, the same steps and numbers.
+pub fn largest_lyapunov_cancellable<C: Cancel + ?Sized>(
+    body: &Body,
+    x0: State,
+    opts: &LyapunovOptions,
+    cancel: &C,
+) -> Result<Lyapunov, TrajectoryError> {
     check_state("initial state", &x0)?;
     if !(opts.t_end.is_finite() && opts.t_end > 0.0) {
         return Err(invalid(
@@ -152,8 +166,9 @@ pub fn largest_lyapunov(
         if ode.max_steps == 0 {
             return Err(budget.exhausted_at(t, ode.h_init).into());
         }
+        let mut no_observer = |_: &Step<'_, 12>| Control::Continue;
         let out = Dop853::new(ode)?
-            .integrate(&sys, t, y, t1)
+            .integrate_cancellable(&sys, t, y, t1, &mut no_observer, cancel)
             .map_err(|e| budget.explain(e, cap))?;
         budget.charge(&out.stats);
         stats += out.stats;
@@ -198,6 +213,54 @@ fn body_scales(body: &Body) -> (f64, f64) {
 mod tests {
     use super::*;
     use crate::testutil::assert_close;
+    use std::sync::atomic::{AtomicBool, Ordering};
+
+    /// Cancels once it has been polled `after` times.
+    struct After(u64, std::sync::atomic::AtomicU64);
+
+    impl Cancel for After {
+        fn cancelled(&self) -> bool {
+            self.1.fetch_add(1, Ordering::Relaxed) >= self.0
+        }
+    }
+
+    #[test]
+    fn invariant_cancellable_lyapunov_is_the_plain_one_until_cancelled() {
+        // never cancelled: bitwise the numbers and steps of `largest_lyapunov`; cancelled
+        // at the start, or in the middle of the run (at the 50th poll),
+        // it ends with OdeError::Cancelled (each of the 200 segments is polled at its start,
+        // and every 256 steps inside)
+        let body = Body::paper();
+        let x0 = [0.0, -21.1279, 0.0, 2.9133, 0.0, 0.02];
+        let opts = LyapunovOptions::new(200.0);
+        let plain = largest_lyapunov(&body, x0, &opts).unwrap();
+        let never =
+            largest_lyapunov_cancellable(&body, x0, &opts, &AtomicBool::new(false)).unwrap();
+        assert_eq!(never.running, plain.running);
+        assert_eq!(
+            (never.final_state, never.stats),
+            (plain.final_state, plain.stats)
+        );
+        let now = largest_lyapunov_cancellable(&body, x0, &opts, &AtomicBool::new(true));
+        assert!(
+            matches!(
+                now,
+                Err(TrajectoryError::Ode(OdeError::Cancelled {
+                    t: 0.0,
+                    steps: 0,
+                    ..
+                }))
+            ),
+            "{now:?}"
+        );
+        let later = After(50, Default::default());
+        match largest_lyapunov_cancellable(&body, x0, &opts, &later) {
+            Err(TrajectoryError::Ode(OdeError::Cancelled { t, .. })) => {
+                assert!(t > 0.0 && t < opts.t_end, "t = {t}")
+            }
+            other => panic!("{other:?}"),
+        }
+    }
 
     #[test]
     fn analytic_tangent_equals_jacobian() {
