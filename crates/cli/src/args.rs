@@ -109,7 +109,7 @@ pub fn check_outputs(command: &str, out: &Path, plot: Option<&Path>) -> Result<O
     let table = plan.file(out, "--out")?;
     let plot = match plot {
         Some(p) => {
-            crate::plot::format_of(p, "--plot")?;
+            kirchhoff_figures::plot::format_of(p, "--plot")?;
             Some(plan.file(p, "--plot")?)
         }
         None => None,

@@ -1,8 +1,9 @@
 //! The `kirchhoff` command line over the engine library `kirchhoff_sweep`: argument
 //! definitions ([`cli`], [`args`]), one module per subcommand ([`commands`]), terminal
-//! output, progress bars ([`progress`]), the figures ([`plot`], [`zones_plot`],
-//! [`plot_trajectory`]), the HTML report ([`html`]) and the one error formatter ([`report`]). The only crate of the
-//! workspace that uses clap, indicatif, plotters or anyhow.
+//! output, progress bars ([`progress`]), figures written into output sets ([`plot`]; the
+//! figures and HTML reports themselves are drawn by [`kirchhoff_figures`]) and the one
+//! error formatter ([`report`]). The only crate of the workspace that uses clap,
+//! indicatif or anyhow.
 //!
 //! Exit codes: 0 success; 1 a failure of the machine or the computation (I/O, a full
 //! disk, an integration that fails where a result was required); 2 bad input (one line
@@ -11,21 +12,13 @@
 //! written, the previous outputs untouched).
 
 pub mod args;
-pub mod atlas_plot;
-pub mod atlas_report;
 pub mod cli;
 pub mod commands;
-pub mod html;
-pub mod orbit_views;
-pub mod orbits_plot;
-pub mod orbits_report;
 pub mod plot;
-pub mod plot_trajectory;
 pub mod progress;
 pub mod report;
+pub mod shared;
 pub mod signals;
-pub mod zones_plot;
-pub mod zones_report;
 
 /// A usage error: bad input from the user. Printed as one line, exit code 2.
 #[derive(Debug, thiserror::Error)]

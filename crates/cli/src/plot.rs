@@ -1,94 +1,12 @@
-//! Shared plotting set-up: fonts embedded in the binary (DejaVu, via the `dejavu` crate),
-//! registered once with plotters' `ab_glyph` backend, so plots need no system fontconfig.
-//! Figures are rendered in memory and written as files of an output set
-//! ([`kirchhoff_sweep::output`]), like tables.
+//! Figures as files of an output set ([`kirchhoff_sweep::output`]), like tables: the
+//! figures themselves are drawn by [`kirchhoff_figures`] in memory.
 
-use anyhow::{Context, Result};
-use image::ImageEncoder;
+use anyhow::Result;
+use kirchhoff_figures::plot::{Figure, render_bytes};
 use kirchhoff_sweep::output::OutputSet;
-use std::path::Path;
-use std::sync::Once;
 
-use plotters::coord::Shift;
-use plotters::prelude::{BitMapBackend, DrawingArea, DrawingBackend, IntoDrawingArea, SVGBackend};
-
-/// The font family name to use in styles.
-pub const FONT: &str = "sans-serif";
-
-static FONTS: Once = Once::new();
-
-/// Registers the embedded fonts (idempotent).
-pub fn init_fonts() {
-    FONTS.call_once(|| {
-        use plotters::style::FontStyle;
-        let _ = plotters::style::register_font(FONT, FontStyle::Normal, dejavu::sans::regular());
-        let _ = plotters::style::register_font(FONT, FontStyle::Bold, dejavu::sans::bold());
-        let _ = plotters::style::register_font(FONT, FontStyle::Italic, dejavu::sans::oblique());
-    });
-}
-
-/// The image format implied by a path's extension.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Format {
-    /// `.svg`
-    Svg,
-    /// `.png`
-    Png,
-}
-
-/// `svg` or `png` from the extension; the error names the argument.
-pub fn format_of(path: &Path, arg: &str) -> Result<Format> {
-    match path.extension().and_then(|e| e.to_str()) {
-        Some("svg") => Ok(Format::Svg),
-        Some("png") => Ok(Format::Png),
-        _ => Err(crate::usage(format!(
-            "{arg}: '{}' must end in .svg or .png",
-            path.display()
-        ))),
-    }
-}
-
-/// Something that can draw itself on any plotters backend.
-pub trait Figure {
-    /// Draws on `root`.
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()>
-    where
-        DB::ErrorType: 'static;
-}
-
-/// Renders `fig` at `size` pixels as the bytes of an `.svg` or `.png` file (the format
-/// from `path`'s extension), in memory: writing them is the output set's job, so that a
-/// full disk is reported like any other write, naming the file.
-pub fn render_bytes(path: &Path, size: (u32, u32), fig: &impl Figure) -> Result<Vec<u8>> {
-    init_fonts();
-    match format_of(path, "plot path")? {
-        Format::Svg => {
-            let mut text = String::new();
-            {
-                let root = SVGBackend::with_string(&mut text, size).into_drawing_area();
-                fig.draw(&root)?;
-                root.present().map_err(|e| anyhow::anyhow!("{e}"))?;
-            }
-            Ok(text.into_bytes())
-        }
-        Format::Png => {
-            let (w, h) = size;
-            let mut rgb = vec![0u8; w as usize * h as usize * 3];
-            {
-                let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
-                fig.draw(&root)?;
-                root.present().map_err(|e| anyhow::anyhow!("{e}"))?;
-            }
-            let mut png = Vec::new();
-            image::codecs::png::PngEncoder::new(&mut png)
-                .write_image(&rgb, w, h, image::ColorType::Rgb8)
-                .context("cannot encode the PNG image")?;
-            Ok(png)
-        }
-    }
-}
-
-/// Renders `fig` into the output set's file `handle`; a failure to write names the file.
+/// Renders `fig` into the output set's file `handle` (the format from its extension); a
+/// failure to write names the file.
 pub fn render(set: &OutputSet, handle: usize, size: (u32, u32), fig: &impl Figure) -> Result<()> {
     let bytes = render_bytes(set.final_path(handle), size, fig)?;
     set.write_file(handle, &bytes)?;

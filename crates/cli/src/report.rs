@@ -15,6 +15,7 @@
 
 use crate::UsageError;
 use clap::error::{ContextValue, ErrorKind};
+use kirchhoff_figures::FigureError;
 use kirchhoff_sweep::SweepError;
 use kirchhoff_sweep::error::escape;
 
@@ -34,6 +35,8 @@ pub fn is_usage(e: &anyhow::Error) -> bool {
         c.downcast_ref::<UsageError>().is_some()
             || c.downcast_ref::<SweepError>()
                 .is_some_and(SweepError::is_usage)
+            || c.downcast_ref::<FigureError>()
+                .is_some_and(FigureError::is_usage)
     })
 }
 

@@ -5,7 +5,6 @@
 //! [`kirchhoff_sweep::ensemble`].
 
 use crate::plot::render;
-use crate::plot_trajectory::EnsembleFigure;
 use crate::progress::Bar;
 use crate::usage;
 use anyhow::Result;
@@ -17,7 +16,7 @@ use kirchhoff_sweep::evaluate::{check_threads, with_threads};
 use kirchhoff_sweep::output::OutputPlan;
 use kirchhoff_sweep::provenance::base_metadata;
 use kirchhoff_sweep::schema::{ensemble_table, ensemble_table_from};
-use kirchhoff_sweep::shard::{RunInfo, RunStatus, check_shard_count, parse_shards};
+use kirchhoff_sweep::shard::{RunInfo, check_shard_count, parse_shards};
 use std::path::PathBuf;
 
 /// Arguments of `kirchhoff ensemble`.
@@ -107,7 +106,12 @@ pub fn run(args: Args) -> Result<()> {
                 })
             })
             .collect();
-        let fig = figure(&name, results.len() - failed, spec.t_end, members);
+        let fig = crate::shared::ensemble_outputs::figure(
+            &name,
+            results.len() - failed,
+            spec.t_end,
+            members,
+        );
         render(&set, h, (1400, 1400), &fig)?;
     }
     crate::args::commit_outputs(set)?;
@@ -145,19 +149,6 @@ pub fn run(args: Args) -> Result<()> {
     Ok(())
 }
 
-/// The overlay of the members in `L` space.
-fn figure(
-    name: &str,
-    ok: usize,
-    t_end: f64,
-    members: Vec<(String, Vec<[f64; 3]>)>,
-) -> EnsembleFigure {
-    EnsembleFigure {
-        title: format!("{name}: {ok} trajectories in L space, t ≤ {t_end}"),
-        members,
-    }
-}
-
 /// `--shards K --shard SEL`: the selected shards' members into the run folder `--out`.
 fn run_shards(
     args: &Args,
@@ -170,7 +161,7 @@ fn run_shards(
 ) -> Result<()> {
     check_shard_count(info.shards)?;
     let selected = parse_shards(sel, info.shards)?;
-    crate::commands::shards::run_shards(&args.out, &info, &selected, |_, range, out| {
+    crate::shared::shards::run_shards(&args.out, &info, &selected, |_, range, out| {
         let first = range.start;
         let results: Vec<MemberResult> = with_threads(args.threads.threads, || {
             run_members(body, spec, &planned[range], &Bar::new())
@@ -187,57 +178,4 @@ fn run_shards(
         }
         Ok(())
     })
-}
-
-/// `kirchhoff merge RUN` of a complete ensemble run: `NAME.parquet` (the shards' parts
-/// in order, the provenance's `members` list joined) and the overlay `NAME.png`, as an
-/// unsharded run writes them.
-pub fn merge(run: &std::path::Path, st: &RunStatus, out: &std::path::Path) -> Result<()> {
-    use kirchhoff_sweep::shard::{PART_FILE, merge_table, parquet_metadata, shard_dir};
-    let name = st.info.tables[0].clone();
-    let mut outputs = OutputPlan::new("merge");
-    let h_table = outputs.file_in(out, &format!("{name}.parquet"), "--out")?;
-    let h_plot = outputs.file_in(out, &format!("{name}.png"), "--out")?;
-    let set = crate::args::open_outputs(outputs)?;
-    // the members of every shard, in order (each part's provenance lists its own)
-    let mut members = vec![];
-    for i in 0..st.info.shards {
-        let kv = parquet_metadata(&shard_dir(run, &name, i).join(PART_FILE))?;
-        let list = kv.iter().find(|e| e.0 == "members").map(|e| e.1.as_str());
-        match list.map(serde_json::from_str::<Vec<serde_json::Value>>) {
-            Some(Ok(v)) => members.extend(v),
-            _ => {
-                return Err(usage(format!(
-                    "RUN: shard {i}'s table has no readable list of members"
-                )));
-            }
-        }
-    }
-    let mut meta: Vec<(String, String)> = base_metadata()
-        .into_iter()
-        .filter(|(k, _)| k == "created" || k == "command_line")
-        .collect();
-    meta.push(set.metadata());
-    meta.push((
-        "members".into(),
-        serde_json::Value::Array(members).to_string(),
-    ));
-    let rows = merge_table(run, st, &name, set.staged(h_table), &meta, &Bar::new())
-        .map_err(|e| set.write_error(h_table, e))?;
-    let t_end = parse_spec(&run.join(kirchhoff_sweep::shard::RUN_FILE), &st.info.spec)?.t_end;
-    let (ok, overlay) = kirchhoff_sweep::ensemble::read_overlay(set.staged(h_table))?;
-    render(
-        &set,
-        h_plot,
-        (1400, 1400),
-        &figure(&name, ok, t_end, overlay),
-    )?;
-    crate::args::commit_outputs(set)?;
-    println!(
-        "merged {} shards: wrote {rows} rows ({} members) to {}",
-        st.info.shards,
-        st.info.points,
-        out.join(format!("{name}.parquet")).display()
-    );
-    Ok(())
 }

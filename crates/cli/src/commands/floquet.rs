@@ -1,7 +1,7 @@
 //! `kirchhoff floquet`: Floquet stability of one planar mode.
 
 use crate::args::{BodyArgs, positive};
-use crate::commands::integrate::check_rtol;
+use crate::shared::ic::check_rtol;
 use crate::usage;
 use anyhow::Result;
 use kirchhoff_dynamics::planar::Mode;

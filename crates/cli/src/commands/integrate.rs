@@ -1,11 +1,9 @@
 //! `kirchhoff integrate`: the full Kirchhoff equations from an initial condition to a
 //! Parquet time series with the invariants.
 
-use crate::args::{BodyArgs, parse_vec3, positive};
-use crate::usage;
+use crate::args::{BodyArgs, positive};
+use crate::shared::ic::{check_rtol, check_state, initial_condition};
 use anyhow::Result;
-use kirchhoff_dynamics::State;
-use kirchhoff_sweep::error::Num;
 use kirchhoff_sweep::provenance::base_metadata;
 use kirchhoff_sweep::provenance::body_json;
 use kirchhoff_sweep::schema::trajectory_table;
@@ -38,37 +36,6 @@ pub struct Args {
     pub body: BodyArgs,
 }
 
-/// Checks a tolerance argument.
-pub fn check_rtol(arg: &str, rtol: f64) -> Result<f64> {
-    if rtol.is_finite() && (1e-14..=1e-3).contains(&rtol) {
-        Ok(rtol)
-    } else {
-        Err(usage(format!(
-            "{arg}: must be between 1e-14 and 1e-3, got {}",
-            Num(rtol)
-        )))
-    }
-}
-
-/// Parses and checks an initial condition `(P, L)`.
-pub fn initial_condition(p: &str, l: &str) -> Result<State> {
-    let p = parse_vec3("--p", p)?;
-    let l = parse_vec3("--l", l)?;
-    if p.iter().chain(l.iter()).all(|v| *v == 0.0) {
-        return Err(usage(
-            "--p, --l: the initial condition is all zero (a rest state): give a non-zero P or L",
-        ));
-    }
-    Ok([p[0], p[1], p[2], l[0], l[1], l[2]])
-}
-
-/// Refuses an initial state whose invariants overflow `f64` (bad input: the tables and
-/// drifts report them), naming the arguments.
-pub fn check_state(body: &kirchhoff_dynamics::Body, x0: &State) -> Result<()> {
-    kirchhoff_sweep::trajectory::check_initial_state(body, x0)
-        .map_err(|reason| usage(format!("--p, --l: {reason}")))
-}
-
 /// Runs `kirchhoff integrate`.
 pub fn run(args: Args) -> Result<()> {
     let body = args.body.body()?;
@@ -76,10 +43,7 @@ pub fn run(args: Args) -> Result<()> {
     check_state(&body, &x0)?;
     let t_end = positive("--t-end", args.t_end)?;
     let rtol = check_rtol("--rtol", args.rtol)?;
-    crate::commands::trajectory::check_samples(
-        args.samples,
-        kirchhoff_sweep::limits::SAMPLE_BYTES,
-    )?;
+    crate::shared::ic::check_samples(args.samples, kirchhoff_sweep::limits::SAMPLE_BYTES)?;
     let outputs = crate::args::check_outputs("integrate", &args.out, None)?;
     let set = crate::args::open_outputs(outputs.plan)?;
     let s = sample_trajectory(&body, x0, t_end, rtol, args.samples)?;

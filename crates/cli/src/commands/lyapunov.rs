@@ -3,8 +3,7 @@
 //! spread of its running estimate over the last half of the run.
 
 use crate::args::{BodyArgs, positive};
-use crate::commands::integrate::check_rtol;
-use crate::commands::trajectory::{IcArgs, describe};
+use crate::shared::ic::{IcArgs, check_rtol, check_state, describe};
 use crate::usage;
 use anyhow::Result;
 use kirchhoff_dynamics::ode::OdeOptions;
@@ -52,7 +51,7 @@ pub fn check_interval(interval: f64, t_end: f64) -> Result<f64> {
 pub fn run(args: Args) -> Result<()> {
     let body = args.body.body()?;
     let (x0, preset) = args.ic.resolve()?;
-    crate::commands::integrate::check_state(&body, &x0)?;
+    check_state(&body, &x0)?;
     let t_end = positive("--t-end", args.t_end)?;
     let interval = check_interval(args.interval, t_end)?;
     let rtol = check_rtol("--rtol", args.rtol)?;

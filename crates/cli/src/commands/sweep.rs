@@ -1,6 +1,7 @@
 //! `kirchhoff sweep SPEC`: Floquet stability over the spec's grid, one Parquet table.
 
 use crate::progress::Bar;
+use crate::shared::spec::refuse_atlas;
 use anyhow::Result;
 use kirchhoff_sweep::evaluate::check_threads;
 use kirchhoff_sweep::output::OutputPlan;
@@ -31,24 +32,6 @@ pub struct Args {
     /// The shard(s) to compute: an index (0-based), a range A-B or a list like 0,3-5.
     #[arg(long, requires = "shards", allow_hyphen_values = true)]
     pub shard: Option<String>,
-}
-
-/// Refuses an atlas's spec (one with an `[atlas]` table) for a command of one body,
-/// which would ignore the table.
-pub fn refuse_atlas(spec: &SpecFile, command: &str) -> Result<()> {
-    if spec.spec.atlas.is_some() {
-        return Err(spec
-            .error_at(
-                None,
-                "atlas",
-                format!(
-                    "an atlas's spec: `kirchhoff {command}` would ignore its [atlas] table \
-                     (run `kirchhoff atlas`, or remove the table)"
-                ),
-            )
-            .into());
-    }
-    Ok(())
 }
 
 /// Runs `kirchhoff sweep`.
@@ -117,7 +100,7 @@ fn run_shards(args: &Args, spec: &SpecFile, plan: &Plan, k: usize, sel: &str) ->
         tables: vec![kirchhoff_sweep::shard::TABLE.into()],
         side_files: vec![],
     };
-    crate::commands::shards::run_shards(&plan.out_dir, &info, &selected, |_, range, out| {
+    crate::shared::shards::run_shards(&plan.out_dir, &info, &selected, |_, range, out| {
         let mut meta = plan_metadata(spec, plan);
         meta.extend(out.meta.iter().cloned());
         let h = out.parts[0];

@@ -8,81 +8,18 @@
 //! invariants. It is the one source of truth for `--figure`.
 
 use crate::args::{BodyArgs, positive};
-use crate::commands::integrate::{check_rtol, initial_condition};
 use crate::plot::render;
-use crate::plot_trajectory::TrajectoryFigure;
+use crate::shared::ic::{IcArgs, check_rtol, check_samples, check_state, describe};
 use crate::usage;
 use anyhow::Result;
 use kirchhoff_dynamics::ode::OdeOptions;
 use kirchhoff_dynamics::trajectory::{IDENTITY, sample_body_frame};
-use kirchhoff_dynamics::{Body, State};
-use kirchhoff_sweep::paper::{Preset, find_preset, presets};
+use kirchhoff_figures::plot_trajectory::TrajectoryFigure;
+use kirchhoff_sweep::paper::presets;
 use kirchhoff_sweep::provenance::base_metadata;
 use kirchhoff_sweep::schema::{push_body_frame_columns, trajectory_table};
-pub use kirchhoff_sweep::trajectory::ic_metadata;
 use kirchhoff_sweep::trajectory::{Sampled, max_drift, sample_trajectory, trajectory_metadata};
 use std::path::PathBuf;
-
-/// The initial condition arguments shared by `trajectory`, `poincare` and `lyapunov`.
-#[derive(clap::Args, Clone, Debug)]
-pub struct IcArgs {
-    /// Initial linear momentum Pa,Pb,Pc (with --l).
-    #[arg(long, allow_hyphen_values = true, conflicts_with = "figure")]
-    pub p: Option<String>,
-    /// Initial angular momentum La,Lb,Lc (with --p).
-    #[arg(long, allow_hyphen_values = true, conflicts_with = "figure")]
-    pub l: Option<String>,
-    /// A caption initial condition of the paper, `NAME[:LABEL]`, e.g. tcflipreg or
-    /// zone7fol:dark-grey (see --list-figures).
-    #[arg(long)]
-    pub figure: Option<String>,
-}
-
-impl IcArgs {
-    /// The initial state and the preset it came from.
-    pub fn resolve(&self) -> Result<(State, Option<&'static Preset>)> {
-        match (&self.figure, &self.p, &self.l) {
-            (Some(f), _, _) => {
-                let p = find_preset(f)?;
-                Ok((p.state(), Some(p)))
-            }
-            (None, Some(p), Some(l)) => Ok((initial_condition(p, l)?, None)),
-            (None, Some(_), None) => Err(usage("--l: missing (give --p and --l, or --figure)")),
-            (None, None, Some(_)) => Err(usage("--p: missing (give --p and --l, or --figure)")),
-            (None, None, None) => Err(usage(
-                "--p, --l: give an initial condition (--p Pa,Pb,Pc --l La,Lb,Lc) or --figure NAME[:LABEL]",
-            )),
-        }
-    }
-}
-
-/// One line describing the preset and its printed invariants.
-pub fn describe(body: &Body, x0: &State, preset: Option<&Preset>) -> String {
-    let inv = body.invariants(x0);
-    let mut s = format!(
-        "initial state P = {:?}, L = {:?}: E = {:.10}, P·P = {:.10}, L·P = {:.10}",
-        &x0[..3],
-        &x0[3..],
-        inv.energy,
-        inv.p_dot_p,
-        inv.l_dot_p
-    );
-    if let Some(p) = preset {
-        s = format!(
-            "figure {} ({}), zone {}: {s}; printed E = {}, P·P = {}, L·P = {}",
-            p.figure,
-            p.label,
-            p.zone.map_or("-".to_string(), |z| z.to_string()),
-            p.energy,
-            p.p_dot_p,
-            p.l_dot_p
-        );
-        if let Some(n) = &p.note {
-            s.push_str(&format!(" (caption check: {n})"));
-        }
-    }
-    s
-}
 
 /// Prints the caption presets.
 pub fn list_figures() {
@@ -99,17 +36,6 @@ pub fn list_figures() {
             p.l_dot_p
         );
     }
-}
-
-/// Checks `--samples`: at least 2, and no more than the memory budget holds at
-/// `bytes_per_sample` (see [`kirchhoff_sweep::limits`]).
-pub fn check_samples(n: usize, bytes_per_sample: u64) -> Result<usize> {
-    if n < 2 {
-        return Err(usage(format!("--samples: must be at least 2, got {n}")));
-    }
-    kirchhoff_sweep::limits::check_rows(n as u64, bytes_per_sample, "samples")
-        .map_err(|e| usage(format!("--samples: {e}")))?;
-    Ok(n)
 }
 
 /// Arguments of `kirchhoff trajectory`.
@@ -157,7 +83,7 @@ pub fn run(args: Args) -> Result<()> {
     }
     let body = args.body.body()?;
     let (x0, preset) = args.ic.resolve()?;
-    crate::commands::integrate::check_state(&body, &x0)?;
+    check_state(&body, &x0)?;
     let t_end = positive(
         "--t-end",
         args.t_end
@@ -254,6 +180,8 @@ pub fn run(args: Args) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use kirchhoff_dynamics::Body;
+    use kirchhoff_sweep::paper::find_preset;
 
     #[test]
     fn presets_parse_and_resolve() {

@@ -1,10 +1,10 @@
 //! `kirchhoff zones [SPEC]`: the stability diagram, its boundaries and zones, as tables
 //! and figures, and `report.html` (what `make zones` runs).
 
-use crate::html::Svg;
 use crate::progress::Bar;
-use crate::zones_report::{FIGURE_SIZE, zones_report};
 use anyhow::Result;
+use kirchhoff_figures::html::Svg;
+use kirchhoff_figures::zones_report::{FIGURE_SIZE, zones_report};
 use kirchhoff_sweep::evaluate::{check_threads, with_threads};
 use kirchhoff_sweep::output::OutputPlan;
 use kirchhoff_sweep::paper;
@@ -80,7 +80,7 @@ pub fn run(args: Args) -> Result<()> {
         Some(p) => SpecFile::read(p)?,
         None => paper::zones_spec(),
     };
-    crate::commands::sweep::refuse_atlas(&spec, "zones")?;
+    crate::shared::spec::refuse_atlas(&spec, "zones")?;
     let plan = Plan::from_spec(&spec, args.out.clone())?;
     let min_width = check_zone_plan(&spec, &plan)?;
     let dir = &plan.out_dir;
@@ -131,7 +131,7 @@ pub fn run(args: Args) -> Result<()> {
     set.write_table(h_bounds, &boundaries_table(&map, ms), &meta)?;
     set.write_table(h_zones, &zones_table(&map, ms), &meta)?;
     let body = &plan.bodies[0].body;
-    let fig = crate::zones_plot::ZoneFigure::new(&map, body);
+    let fig = kirchhoff_figures::zones_plot::ZoneFigure::new(&map, body);
     let inline = match h_figs {
         Some((svg, png)) => {
             crate::plot::render(&set, svg, FIGURE_SIZE, &fig)?;
@@ -140,7 +140,9 @@ pub fn run(args: Args) -> Result<()> {
         }
         None => None,
     };
-    let orbits = dir.join(crate::orbits_report::REPORT_FILE).is_file();
+    let orbits = dir
+        .join(kirchhoff_figures::orbits_report::REPORT_FILE)
+        .is_file();
     let report = zones_report(&map, body, &spec, &meta, inline, orbits);
     set.write_file(h_report, report.to_html().as_bytes())?;
     crate::args::commit_outputs(set)?;

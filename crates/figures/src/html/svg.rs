@@ -12,8 +12,8 @@
 //! (`ab_glyph`'s `PxScale(size)`), so text fits where plotters put it.
 
 use crate::plot::{Figure, init_fonts};
+use crate::{FigureError, Result};
 use ab_glyph::{Font, FontRef, GlyphId, OutlineCurve};
-use anyhow::{Result, anyhow};
 use plotters::prelude::{IntoDrawingArea, SVGBackend};
 use plotters_backend::text_anchor::{HPos, VPos};
 use plotters_backend::{
@@ -49,7 +49,8 @@ impl Svg {
             };
             let root = backend.into_drawing_area();
             fig.draw(&root)?;
-            root.present().map_err(|e| anyhow!("{e}"))?;
+            root.present()
+                .map_err(|e| FigureError::Present(e.to_string()))?;
         }
         let texts = texts.into_inner();
         let mut glyphs = BTreeSet::new();
@@ -59,14 +60,14 @@ impl Svg {
             let marker = marker(i);
             let at = rest
                 .find(&marker)
-                .ok_or_else(|| anyhow!("svg: text placeholder {i} not found"))?;
+                .ok_or(FigureError::PlaceholderMissing { index: i })?;
             let open = rest[..at]
                 .rfind("<text")
-                .ok_or_else(|| anyhow!("svg: no <text> around placeholder {i}"))?;
+                .ok_or(FigureError::PlaceholderOutsideText { index: i })?;
             let close = at
                 + rest[at..]
                     .find("</text>")
-                    .ok_or_else(|| anyhow!("svg: unclosed <text> {i}"))?
+                    .ok_or(FigureError::UnclosedText { index: i })?
                 + "</text>".len();
             markup.push_str(&rest[..open]);
             t.write_outlined(&mut markup, &mut glyphs);
@@ -383,7 +384,7 @@ mod tests {
         where
             DB::ErrorType: 'static,
         {
-            let e = |x: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("plot: {x}");
+            let e = |x: DrawingAreaErrorKind<DB::ErrorType>| FigureError::Plot(x.to_string());
             root.fill(&WHITE).map_err(e)?;
             root.draw(&Rectangle::new([(10, 10), (50, 50)], BLUE.filled()))
                 .map_err(e)?;

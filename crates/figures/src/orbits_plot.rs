@@ -7,7 +7,7 @@
 //! diagram ([`crate::zones_plot`]).
 
 use crate::plot::{FONT, Figure};
-use anyhow::{Result, anyhow};
+use crate::{FigureError, Result};
 use kirchhoff_dynamics::Body;
 use kirchhoff_dynamics::planar::Mode;
 use kirchhoff_floquet::orbit::{DiagramFamily, EventKind, OrbitStability};
@@ -53,7 +53,7 @@ impl Figure for BranchFigure<'_> {
     where
         DB::ErrorType: 'static,
     {
-        let e = |x: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("plot: {x}");
+        let e = |x: DrawingAreaErrorKind<DB::ErrorType>| FigureError::Plot(x.to_string());
         root.fill(&WHITE).map_err(e)?;
         let ok: Vec<_> = self
             .families

@@ -14,7 +14,7 @@
 //! block's in `class="kv-data"`, for tools that read the report.
 //!
 //! ```
-//! use kirchhoff_cli::html::{Report, Table};
+//! use kirchhoff_figures::html::{Report, Table};
 //! use kirchhoff_sweep::table::Column;
 //! let mut report = Report::new("Zones of <the> body");
 //! report

@@ -6,7 +6,7 @@
 //! (`T_c?`), and the mode's curve is broken there.
 
 use crate::plot::{FONT, Figure};
-use anyhow::{Result, anyhow};
+use crate::{FigureError, Result};
 use kirchhoff_dynamics::Body;
 use kirchhoff_dynamics::planar::Mode;
 use kirchhoff_sweep::zones::{BoundaryKind, ZoneMap};
@@ -31,7 +31,7 @@ impl Figure for ZoneFigure<'_> {
     where
         DB::ErrorType: 'static,
     {
-        let e = |x: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("plot: {x}");
+        let e = |x: DrawingAreaErrorKind<DB::ErrorType>| FigureError::Plot(x.to_string());
         root.fill(&WHITE).map_err(e)?;
         let map = self.map;
         let r_max = map.zones.iter().map(|z| z.r_hi).fold(0.0f64, f64::max);

@@ -5,7 +5,7 @@
 //! structure class, the paper's body marked.
 
 use crate::plot::{FONT, Figure};
-use anyhow::{Result, anyhow};
+use crate::{FigureError, Result};
 use kirchhoff_sweep::atlas::{AtlasSummary, BodySummary, FamilyDef};
 use kirchhoff_sweep::zones::BoundaryKind;
 use plotters::coord::Shift;
@@ -62,7 +62,7 @@ impl Figure for FamilyFigure<'_> {
     where
         DB::ErrorType: 'static,
     {
-        let e = |x: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("plot: {x}");
+        let e = |x: DrawingAreaErrorKind<DB::ErrorType>| FigureError::Plot(x.to_string());
         root.fill(&WHITE).map_err(e)?;
         let log = self.family.log;
         // log axes are drawn as log10 of the values on linear axes
@@ -338,7 +338,7 @@ impl Figure for GridMaps<'_> {
     where
         DB::ErrorType: 'static,
     {
-        let e = |x: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("plot: {x}");
+        let e = |x: DrawingAreaErrorKind<DB::ErrorType>| FigureError::Plot(x.to_string());
         root.fill(&WHITE).map_err(e)?;
         let (top, legend) = root.split_vertically(root.dim_in_pixel().1 * 62 / 100);
         let panels = top.split_evenly((1, 2));

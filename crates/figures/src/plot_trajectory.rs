@@ -6,7 +6,7 @@
 //! figures) and the scatter plot of a Poincaré section.
 
 use crate::plot::{FONT, Figure};
-use anyhow::{Result, anyhow};
+use crate::{FigureError, Result};
 use kirchhoff_dynamics::State;
 use kirchhoff_dynamics::trajectory::{Quat, body_axes};
 use plotters::coord::Shift;
@@ -90,7 +90,7 @@ fn panel_3d<DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
-    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("plot: {x}");
+    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| FigureError::Plot(x.to_string());
     let [rx, ry, rz] = if equal_aspect {
         cube(curves)
     } else {
@@ -153,7 +153,7 @@ fn panel_2d<DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
-    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("plot: {x}");
+    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| FigureError::Plot(x.to_string());
     let rx = range(curves.iter().flat_map(|(c, _)| c.iter().map(|p| p.0)));
     let ry = range(curves.iter().flat_map(|(c, _)| c.iter().map(|p| p.1)));
     let mut chart = ChartBuilder::on(area)
@@ -200,7 +200,7 @@ fn panel_series<DB: DrawingBackend>(
 where
     DB::ErrorType: 'static,
 {
-    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("plot: {x}");
+    let e = |x: DrawingAreaErrorKind<DB::ErrorType>| FigureError::Plot(x.to_string());
     let rx = range(t.iter().copied());
     let ry = range(comps.iter().flatten().copied());
     let mut chart = ChartBuilder::on(area)
@@ -300,7 +300,7 @@ impl Figure for TrajectoryFigure<'_> {
     where
         DB::ErrorType: 'static,
     {
-        let e = |x: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("plot: {x}");
+        let e = |x: DrawingAreaErrorKind<DB::ErrorType>| FigureError::Plot(x.to_string());
         root.fill(&WHITE).map_err(e)?;
         let root = root.titled(&self.title, (FONT, 20)).map_err(e)?;
         let nrows = if self.body_frame.is_some() { 4 } else { 3 };
@@ -391,7 +391,7 @@ impl Figure for EnsembleFigure {
     where
         DB::ErrorType: 'static,
     {
-        let e = |x: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("plot: {x}");
+        let e = |x: DrawingAreaErrorKind<DB::ErrorType>| FigureError::Plot(x.to_string());
         root.fill(&WHITE).map_err(e)?;
         let root = root.titled(&self.title, (FONT, 20)).map_err(e)?;
         let cells = root.split_evenly((2, 2));
@@ -451,7 +451,7 @@ impl Figure for SectionFigure {
     where
         DB::ErrorType: 'static,
     {
-        let e = |x: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("plot: {x}");
+        let e = |x: DrawingAreaErrorKind<DB::ErrorType>| FigureError::Plot(x.to_string());
         root.fill(&WHITE).map_err(e)?;
         let mut curves = Vec::new();
         if !self.rising.is_empty() {

@@ -8,11 +8,11 @@ use plotters::prelude::*;
 
 struct Square(&'static str);
 impl crate::plot::Figure for Square {
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> anyhow::Result<()>
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> crate::Result<()>
     where
         DB::ErrorType: 'static,
     {
-        let e = |x: DrawingAreaErrorKind<DB::ErrorType>| anyhow::anyhow!("plot: {x}");
+        let e = |x: DrawingAreaErrorKind<DB::ErrorType>| crate::FigureError::Plot(x.to_string());
         root.fill(&WHITE).map_err(e)?;
         root.draw(&Text::new(
             self.0,

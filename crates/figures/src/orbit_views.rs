@@ -8,7 +8,7 @@
 
 use crate::plot::{FONT, Figure};
 use crate::plot_trajectory::PALETTE;
-use anyhow::{Result, anyhow};
+use crate::{FigureError, Result};
 use kirchhoff_dynamics::ode::{Dop853, OdeOptions, integrate_sampled};
 use kirchhoff_dynamics::{Body, State};
 use kirchhoff_floquet::orbit::{DiagramFamily, FamilyPoint};
@@ -200,7 +200,7 @@ impl Figure for OrbitView {
     where
         DB::ErrorType: 'static,
     {
-        let e = |x: DrawingAreaErrorKind<DB::ErrorType>| anyhow!("plot: {x}");
+        let e = |x: DrawingAreaErrorKind<DB::ErrorType>| FigureError::Plot(x.to_string());
         root.fill(&WHITE).map_err(e)?;
         let (i, j) = self.spec.plane;
         let pts = |c: &[[f64; 3]]| -> Vec<(f64, f64)> { c.iter().map(|p| (p[i], p[j])).collect() };
