@@ -146,6 +146,24 @@ mod tests {
     }
 
     #[test]
+    fn regress_figure_errors_keep_their_exit_codes() {
+        // a figure's path in a format the figures crate does not draw is bad input (exit
+        // code 2, as when the CLI built the message itself); a drawing failure is not
+        let path = std::path::Path::new("out/fig.jpg");
+        let e: anyhow::Error = kirchhoff_figures::plot::format_of(path, "--plot")
+            .unwrap_err()
+            .into();
+        assert_eq!(
+            message(&e),
+            "--plot: 'out/fig.jpg' must end in .svg or .png"
+        );
+        assert!(is_usage(&e));
+        let e = anyhow::Error::new(FigureError::Plot("backend failed".into()));
+        assert_eq!(message(&e), "plot: backend failed");
+        assert!(!is_usage(&e));
+    }
+
+    #[test]
     fn clap_errors_are_one_line() {
         use clap::{CommandFactory, Parser};
         let subs: Vec<String> = crate::cli::Cli::command()

@@ -88,3 +88,50 @@ pub fn render_bytes(path: &Path, size: (u32, u32), fig: &impl Figure) -> Result<
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A white square.
+    struct Blank;
+    impl Figure for Blank {
+        fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()>
+        where
+            DB::ErrorType: 'static,
+        {
+            root.fill(&plotters::style::WHITE)
+                .map_err(|x| FigureError::Plot(x.to_string()))
+        }
+    }
+
+    #[test]
+    fn regress_format_of_extension() {
+        assert_eq!(format_of(Path::new("a/b.svg"), "x").unwrap(), Format::Svg);
+        assert_eq!(format_of(Path::new("b.png"), "x").unwrap(), Format::Png);
+        for bad in ["b.jpg", "b", "b.SVG", "b.pdf"] {
+            let e = format_of(Path::new(bad), "--plot").unwrap_err();
+            assert!(e.is_usage(), "{bad}");
+            assert_eq!(
+                e.to_string(),
+                format!("--plot: '{bad}' must end in .svg or .png")
+            );
+        }
+    }
+
+    #[test]
+    fn invariant_render_bytes_in_the_path_format() {
+        let svg = render_bytes(Path::new("f.svg"), (8, 6), &Blank).unwrap();
+        let text = String::from_utf8(svg).unwrap();
+        assert!(
+            text.contains("<svg") && text.contains("width=\"8\""),
+            "{text}"
+        );
+        // the PNG signature (PNG spec, section 5.2) and the IHDR's width and height
+        let png = render_bytes(Path::new("f.png"), (8, 6), &Blank).unwrap();
+        assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+        assert_eq!(&png[16..24], &[0, 0, 0, 8, 0, 0, 0, 6]);
+        let e = render_bytes(Path::new("f.gif"), (8, 6), &Blank).unwrap_err();
+        assert!(matches!(e, FigureError::Format { .. }), "{e}");
+    }
+}
