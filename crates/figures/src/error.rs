@@ -41,6 +41,12 @@ pub enum FigureError {
         /// The text's index in drawing order.
         index: usize,
     },
+    /// A figure that the plan does not have (e.g. a map of an atlas without a shape grid).
+    #[error("no figure {figure} in this atlas")]
+    NoSuchFigure {
+        /// The figure asked for.
+        figure: String,
+    },
     /// Integrating the orbits of a figure failed (the integrator's error, as it is).
     #[error(transparent)]
     Ode(#[from] kirchhoff_dynamics::ode::OdeError),

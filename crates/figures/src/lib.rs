@@ -6,8 +6,8 @@
 //!
 //! - [`plot`]: the embedded fonts, the [`plot::Figure`] trait, formats and rendering.
 //! - [`zones_plot`], [`zones_report`]: the zone diagram and `report.html` of `zones`.
-//! - [`atlas_plot`], [`atlas_report`]: the atlas's family figures, shape-grid maps and
-//!   report.
+//! - [`atlas_plot`], [`atlas_figures`], [`atlas_report`]: the atlas's family figures and
+//!   shape-grid maps, which of them an atlas has and how each is built, and its report.
 //! - [`orbits_plot`], [`orbit_views`], [`orbits_report`]: the branch diagram, the
 //!   `L`-space views and `orbits-report.html` of `orbits`.
 //! - [`plot_trajectory`]: trajectories, ensembles and Poincaré sections.
@@ -15,6 +15,7 @@
 //! - [`html`]: the self-contained HTML report writer (inline SVG with glyph outlines,
 //!   sortable tables).
 
+pub mod atlas_figures;
 pub mod atlas_plot;
 pub mod atlas_report;
 mod error;

@@ -3,11 +3,11 @@
 
 use crate::progress::Bar;
 use anyhow::Result;
-use kirchhoff_figures::atlas_plot::{FamilyFigure, GridMaps};
+use kirchhoff_figures::atlas_figures::{Fig, atlas_figure, figure_files};
 use kirchhoff_figures::html::Svg;
 use kirchhoff_sweep::atlas::curves::TracedFamily;
 use kirchhoff_sweep::atlas::shard::ShardSummary;
-use kirchhoff_sweep::atlas::{AtlasGrid, AtlasPlan, AtlasSummary, FamilyDef, FamilyParam};
+use kirchhoff_sweep::atlas::{AtlasPlan, AtlasSummary};
 use kirchhoff_sweep::output::OutputPlan;
 use kirchhoff_sweep::provenance::plan_metadata;
 use kirchhoff_sweep::spec::SpecFile;
@@ -174,57 +174,11 @@ pub fn merge(
     Ok(())
 }
 
-/// Which figure a file pair holds.
-#[derive(Clone, Debug)]
-pub enum Fig {
-    /// The family with this index.
-    Family(usize),
-    /// The shape maps at the density ratio with this index.
-    Map(usize),
-}
-
-/// The figures of an atlas: `atlas-NAME` per family, `atlas-map` (or `atlas-map-K` per
-/// density ratio) for a shape grid.
-fn figure_files(plan: &AtlasPlan) -> Vec<(String, Fig)> {
-    let mut v: Vec<(String, Fig)> = plan
-        .families
-        .iter()
-        .enumerate()
-        .map(|(k, f)| (format!("atlas-{}", f.name), Fig::Family(k)))
-        .collect();
-    if let AtlasGrid::Shape { density_ratio, .. } = &plan.grid {
-        if density_ratio.len() == 1 {
-            v.push(("atlas-map".into(), Fig::Map(0)));
-        } else {
-            v.extend((0..density_ratio.len()).map(|k| (format!("atlas-map-{k}"), Fig::Map(k))));
-        }
-    }
-    v
-}
-
-/// `(p, [2M_a, 2M_b, 2M_c])` at 241 points over the family's stations.
-fn limits(plan: &AtlasPlan, f: &FamilyDef) -> Vec<(f64, [f64; 3])> {
-    let (lo, hi) = (f.stations[0], f.stations[f.stations.len() - 1]);
-    (0..=240)
-        .filter_map(|k| {
-            let t = k as f64 / 240.0;
-            let p = if f.log {
-                (lo.ln() + t * (hi.ln() - lo.ln())).exp()
-            } else {
-                lo + t * (hi - lo)
-            };
-            let e = plan.family_ellipsoid(f.param, p).ok()?;
-            let m = kirchhoff_dynamics::Body::ellipsoid(e).ok()?.m_diag();
-            Some((p, [2.0 * m[0], 2.0 * m[1], 2.0 * m[2]]))
-        })
-        .collect()
-}
-
 fn draw(
     set: &kirchhoff_sweep::output::OutputSet,
     plan: &AtlasPlan,
     summary: &AtlasSummary,
-    curves: &[TracedFamily],
+    traced: &[TracedFamily],
     svg: usize,
     png: usize,
     fig: &Fig,
@@ -240,69 +194,6 @@ fn draw(
         crate::plot::render(set, png, size, fig)?;
         Ok(Svg::render(size, fig)?)
     }
-    match *fig {
-        Fig::Family(k) => {
-            let f = &plan.families[k];
-            let b = plan.base;
-            let p0 = match f.param {
-                FamilyParam::B => b.b,
-                FamilyParam::C => b.c,
-                FamilyParam::DensityRatio => b.rho_s / b.rho_f,
-            };
-            let traced = curves.iter().find(|c| c.name == f.name);
-            let fig = FamilyFigure {
-                family: f,
-                stations: summary.bodies.iter().filter(|s| s.set == f.name).collect(),
-                limits: limits(plan, f),
-                curves: traced.map_or(vec![], |fc| fc.curves.clone()),
-                events: traced.map_or(vec![], |fc| {
-                    fc.events
-                        .iter()
-                        .filter_map(|e| e.r.map(|r| (e.p, r, e.kind.clone())))
-                        .collect()
-                }),
-                p0,
-            };
-            let caption = format!(
-                "Family '{}' ({} varies, {} stations): r = P·P/E against the parameter; \
-                 the stations' stability boundaries as dots and the continued boundary curves \
-                 (when traced) as lines coloured by mode, codimension-2 points as crosses, the existence \
-                 limits and transitions 2M_a, 2M_b, 2M_c dashed, regions shaded by the number \
-                 of unstable modes (white: none), the paper's body dotted with its zone numbers.",
-                f.name,
-                f.param.as_str(),
-                f.stations.len()
-            );
-            Ok((caption, put(set, (svg, png), (1400, 900), &fig)?))
-        }
-        Fig::Map(k) => {
-            let AtlasGrid::Shape {
-                b_over_a,
-                c_over_b,
-                density_ratio,
-            } = &plan.grid
-            else {
-                unreachable!("map figures exist only for a shape grid");
-            };
-            let d = density_ratio[k];
-            let fig = GridMaps {
-                bodies: summary
-                    .bodies
-                    .iter()
-                    .filter(|s| s.set == "grid" && s.density_ratio == Some(d))
-                    .collect(),
-                summary,
-                b_over_a,
-                c_over_b,
-                density_ratio: d,
-                paper: (plan.base.b / plan.base.a, plan.base.c / plan.base.b),
-            };
-            let caption = format!(
-                "The shape grid at ρs/ρf = {d}: the number of zones (left) and the structure \
-                 class (right; the legend lists the most frequent classes' zone sequences), the \
-                 paper's body marked."
-            );
-            Ok((caption, put(set, (svg, png), (1600, 1150), &fig)?))
-        }
-    }
+    let (caption, size, fig) = atlas_figure(plan, summary, traced, fig)?;
+    Ok((caption, put(set, (svg, png), size, &fig)?))
 }
