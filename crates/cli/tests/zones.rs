@@ -497,3 +497,41 @@ fn sweep_body_grid_is_a_further_dimension() {
     assert!(tr.value(0) != tr.value(2) && tr.value(2) != tr.value(4));
     let _ = std::fs::remove_dir_all(&d);
 }
+
+#[test]
+fn regress_zone_diagram_formats() {
+    // --format chooses the diagram's files (default svg,png); the SVG is the same file
+    // whatever else is asked for; the PDF is a PDF (its content: kirchhoff-figures' tests)
+    let d = tmp("formats");
+    let (a, b) = (d.join("a"), d.join("b"));
+    let o = run(&["zones", "--out", a.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let o = run(&[
+        "zones",
+        "--out",
+        b.to_str().unwrap(),
+        "--format",
+        "pdf, svg",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(a.join("zones.png").is_file() && !a.join("zones.pdf").exists());
+    assert!(!b.join("zones.png").exists());
+    let svg = |dir: &Path| std::fs::read(dir.join("zones.svg")).unwrap();
+    assert_eq!(svg(&a), svg(&b));
+    assert!(
+        std::fs::read(b.join("zones.pdf"))
+            .unwrap()
+            .starts_with(b"%PDF-")
+    );
+    // a bad list: exit code 2, one line naming --format, nothing written
+    for bad in ["svg,jpg", "pdf,svg,pdf", ""] {
+        let c = d.join("c");
+        let o = run(&["zones", "--out", c.to_str().unwrap(), "--format", bad]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{bad:?}: {err}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{bad:?}: {err}");
+        assert!(err.contains("--format: '"), "{bad:?}: {err}");
+        assert!(!c.exists(), "{bad:?}");
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}

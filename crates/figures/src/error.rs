@@ -23,6 +23,9 @@ pub enum FigureError {
     /// The PNG encoder failed.
     #[error("cannot encode the PNG image")]
     Encode(#[source] image::ImageError),
+    /// The SVG of a figure could not be converted to PDF (usvg's or svg2pdf's message).
+    #[error("cannot write the PDF: {0}")]
+    Pdf(String),
     /// The `index`-th text of a figure left no placeholder in plotters' SVG.
     #[error("svg: text placeholder {index} not found")]
     PlaceholderMissing {

@@ -26,16 +26,38 @@ pub fn init_fonts() {
     });
 }
 
-/// The image format implied by a path's extension.
+/// An image format a figure is drawn in.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Format {
     /// `.svg`
     Svg,
     /// `.png`
     Png,
+    /// `.pdf`: vector, the SVG converted ([`pdf_from_svg`]), fonts embedded.
+    Pdf,
 }
 
-/// `svg` or `png` from the extension; the error names the argument.
+impl Format {
+    /// Every format, in the order a command writes them.
+    pub const ALL: [Format; 3] = [Format::Svg, Format::Png, Format::Pdf];
+
+    /// The format named `svg`, `png` or `pdf` (also the file extension).
+    pub fn from_name(name: &str) -> Option<Format> {
+        Format::ALL.into_iter().find(|f| f.extension() == name)
+    }
+
+    /// The file extension (and name) of the format.
+    pub fn extension(self) -> &'static str {
+        match self {
+            Format::Svg => "svg",
+            Format::Png => "png",
+            Format::Pdf => "pdf",
+        }
+    }
+}
+
+/// `svg` or `png` from the extension (the formats of a path given as `--plot`); the error
+/// names the argument.
 pub fn format_of(path: &Path, arg: &str) -> Result<Format> {
     match path.extension().and_then(|e| e.to_str()) {
         Some("svg") => Ok(Format::Svg),
@@ -59,18 +81,15 @@ pub trait Figure {
 /// from `path`'s extension), in memory: writing them is the caller's job (the CLI's output
 /// set, so that a full disk is reported like any other write, naming the file).
 pub fn render_bytes(path: &Path, size: (u32, u32), fig: &impl Figure) -> Result<Vec<u8>> {
+    render_format(format_of(path, "plot path")?, size, fig)
+}
+
+/// Renders `fig` at `size` pixels (PDF: points) as the bytes of a file in `format`.
+pub fn render_format(format: Format, size: (u32, u32), fig: &impl Figure) -> Result<Vec<u8>> {
     init_fonts();
-    match format_of(path, "plot path")? {
-        Format::Svg => {
-            let mut text = String::new();
-            {
-                let root = SVGBackend::with_string(&mut text, size).into_drawing_area();
-                fig.draw(&root)?;
-                root.present()
-                    .map_err(|e| FigureError::Present(e.to_string()))?;
-            }
-            Ok(text.into_bytes())
-        }
+    match format {
+        Format::Svg => Ok(svg_text(size, fig)?.into_bytes()),
+        Format::Pdf => pdf_from_svg(&svg_text(size, fig)?),
         Format::Png => {
             let (w, h) = size;
             let mut rgb = vec![0u8; w as usize * h as usize * 3];
@@ -89,6 +108,42 @@ pub fn render_bytes(path: &Path, size: (u32, u32), fig: &impl Figure) -> Result<
     }
 }
 
+/// The SVG text of `fig` as plotters' SVG backend writes it.
+fn svg_text(size: (u32, u32), fig: &impl Figure) -> Result<String> {
+    let mut text = String::new();
+    {
+        let root = SVGBackend::with_string(&mut text, size).into_drawing_area();
+        fig.draw(&root)?;
+        root.present()
+            .map_err(|e| FigureError::Present(e.to_string()))?;
+    }
+    Ok(text)
+}
+
+/// A one-page vector PDF of an SVG document (`svg2pdf`): paths stay paths, text stays text
+/// in the embedded DejaVu fonts (subset, the generic `sans-serif` mapped to DejaVu Sans),
+/// one SVG pixel one PDF point.
+pub fn pdf_from_svg(svg: &str) -> Result<Vec<u8>> {
+    use svg2pdf::usvg;
+    let mut options = usvg::Options {
+        font_family: "DejaVu Sans".to_string(),
+        ..usvg::Options::default()
+    };
+    {
+        let db = options.fontdb_mut();
+        db.load_font_data(dejavu::sans::regular().to_vec());
+        db.load_font_data(dejavu::sans::bold().to_vec());
+        db.load_font_data(dejavu::sans::oblique().to_vec());
+        db.set_sans_serif_family("DejaVu Sans");
+    }
+    let tree = usvg::Tree::from_str(svg, &options).map_err(|e| FigureError::Pdf(e.to_string()))?;
+    svg2pdf::to_pdf(
+        &tree,
+        svg2pdf::ConversionOptions::default(),
+        svg2pdf::PageOptions::default(),
+    )
+    .map_err(|e| FigureError::Pdf(e.to_string()))
+}
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -133,5 +188,47 @@ mod tests {
         assert_eq!(&png[16..24], &[0, 0, 0, 8, 0, 0, 0, 6]);
         let e = render_bytes(Path::new("f.gif"), (8, 6), &Blank).unwrap_err();
         assert!(matches!(e, FigureError::Format { .. }), "{e}");
+    }
+
+    /// A label on white.
+    struct Label;
+    impl Figure for Label {
+        fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()>
+        where
+            DB::ErrorType: 'static,
+        {
+            use plotters::prelude::*;
+            let e = |x: DrawingAreaErrorKind<DB::ErrorType>| FigureError::Plot(x.to_string());
+            root.fill(&WHITE).map_err(e)?;
+            root.draw(&Text::new("r = P·P/E", (10, 20), (FONT, 18).into_font()))
+                .map_err(e)
+        }
+    }
+
+    #[test]
+    fn invariant_pdf_is_one_vector_page_with_embedded_fonts() {
+        for name in ["svg", "png", "pdf"] {
+            assert_eq!(Format::from_name(name).unwrap().extension(), name);
+        }
+        assert_eq!(Format::from_name("jpg"), None);
+        let pdf = render_format(Format::Pdf, (200, 40), &Label).unwrap();
+        // PDF 32000-1:2008 §7.5.2 (header), §9.9 (embedded font programs), §7.7.3.3 (the
+        // page's MediaBox, here the SVG's size in points)
+        assert!(pdf.starts_with(b"%PDF-"));
+        let text = String::from_utf8_lossy(&pdf);
+        assert!(text.contains("/FontFile"), "no embedded font program");
+        assert!(text.contains("DejaVu"), "not the embedded DejaVu font");
+        let media = text.split("/MediaBox [").nth(1).expect("a MediaBox");
+        let media: Vec<f64> = media[..media.find(']').unwrap()]
+            .split_whitespace()
+            .map(|v| v.parse().unwrap())
+            .collect();
+        assert_eq!(media, [0.0, 0.0, 200.0, 40.0], "page size");
+        let pages = text.matches("/Type /Page").count() - text.matches("/Type /Pages").count();
+        assert_eq!(pages, 1);
+        // the same figure twice is the same file (no timestamps)
+        assert_eq!(pdf, render_format(Format::Pdf, (200, 40), &Label).unwrap());
+        let e = pdf_from_svg("<svg").unwrap_err();
+        assert!(matches!(e, FigureError::Pdf(_)), "{e}");
     }
 }

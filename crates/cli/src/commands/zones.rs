@@ -31,6 +31,10 @@ pub struct Args {
     /// Skip the figures (report.html is still written, without the diagram).
     #[arg(long)]
     pub no_plot: bool,
+    /// The formats of the zone diagram, comma-separated: svg, png, pdf (vector, fonts
+    /// embedded), written as zones.svg, zones.png, zones.pdf.
+    #[arg(long, default_value = "svg,png")]
+    pub format: String,
 }
 
 /// A zone's unstable modes, then those of unknown stability marked `?` (`none` if
@@ -95,13 +99,21 @@ pub fn run(args: Args) -> Result<()> {
     let h_bounds = outputs.file_in(dir, "zone-boundaries.parquet", out_arg)?;
     let h_zones = outputs.file_in(dir, "zones.parquet", out_arg)?;
     let h_report = outputs.file_in(dir, "report.html", out_arg)?;
+    let formats = crate::plot::formats("--format", &args.format)?;
     let h_figs = if args.no_plot {
         None
     } else {
-        Some((
-            outputs.file_in(dir, "zones.svg", out_arg)?,
-            outputs.file_in(dir, "zones.png", out_arg)?,
-        ))
+        Some(
+            formats
+                .iter()
+                .map(|f| {
+                    Ok((
+                        outputs.file_in(dir, &format!("zones.{}", f.extension()), out_arg)?,
+                        *f,
+                    ))
+                })
+                .collect::<Result<Vec<_>>>()?,
+        )
     };
     let set = crate::args::open_outputs(outputs)?;
     let started = std::time::Instant::now();
@@ -133,9 +145,10 @@ pub fn run(args: Args) -> Result<()> {
     let body = &plan.bodies[0].body;
     let fig = kirchhoff_figures::zones_plot::ZoneFigure::new(&map, body);
     let inline = match h_figs {
-        Some((svg, png)) => {
-            crate::plot::render(&set, svg, FIGURE_SIZE, &fig)?;
-            crate::plot::render(&set, png, FIGURE_SIZE, &fig)?;
+        Some(files) => {
+            for (h, format) in files {
+                crate::plot::render_format(&set, h, format, FIGURE_SIZE, &fig)?;
+            }
             Some(Svg::render(FIGURE_SIZE, &fig)?)
         }
         None => None,
