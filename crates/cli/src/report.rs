@@ -15,6 +15,7 @@
 
 use crate::UsageError;
 use clap::error::{ContextValue, ErrorKind};
+use kirchhoff_figures::FigureError;
 use kirchhoff_sweep::SweepError;
 use kirchhoff_sweep::error::escape;
 
@@ -34,6 +35,8 @@ pub fn is_usage(e: &anyhow::Error) -> bool {
         c.downcast_ref::<UsageError>().is_some()
             || c.downcast_ref::<SweepError>()
                 .is_some_and(SweepError::is_usage)
+            || c.downcast_ref::<FigureError>()
+                .is_some_and(FigureError::is_usage)
     })
 }
 
@@ -140,6 +143,24 @@ mod tests {
         assert_eq!(message(&e), "while reading: --p: 'x\\r\\ny'");
         assert!(is_usage(&e));
         assert!(!is_usage(&anyhow::anyhow!("plain failure")));
+    }
+
+    #[test]
+    fn regress_figure_errors_keep_their_exit_codes() {
+        // a figure's path in a format the figures crate does not draw is bad input (exit
+        // code 2, as when the CLI built the message itself); a drawing failure is not
+        let path = std::path::Path::new("out/fig.jpg");
+        let e: anyhow::Error = kirchhoff_figures::plot::format_of(path, "--plot")
+            .unwrap_err()
+            .into();
+        assert_eq!(
+            message(&e),
+            "--plot: 'out/fig.jpg' must end in .svg or .png"
+        );
+        assert!(is_usage(&e));
+        let e = anyhow::Error::new(FigureError::Plot("backend failed".into()));
+        assert_eq!(message(&e), "plot: backend failed");
+        assert!(!is_usage(&e));
     }
 
     #[test]

@@ -1,10 +1,10 @@
 //! `kirchhoff zones [SPEC]`: the stability diagram, its boundaries and zones, as tables
 //! and figures, and `report.html` (what `make zones` runs).
 
-use crate::html::Svg;
 use crate::progress::Bar;
-use crate::zones_report::{FIGURE_SIZE, zones_report};
 use anyhow::Result;
+use kirchhoff_figures::html::Svg;
+use kirchhoff_figures::zones_report::{FIGURE_SIZE, zones_report};
 use kirchhoff_sweep::evaluate::{check_threads, with_threads};
 use kirchhoff_sweep::output::OutputPlan;
 use kirchhoff_sweep::paper;
@@ -31,6 +31,10 @@ pub struct Args {
     /// Skip the figures (report.html is still written, without the diagram).
     #[arg(long)]
     pub no_plot: bool,
+    /// The formats of the zone diagram, comma-separated: svg, png, pdf (vector, fonts
+    /// embedded), written as zones.svg, zones.png, zones.pdf.
+    #[arg(long, default_value = "svg,png")]
+    pub format: String,
 }
 
 /// A zone's unstable modes, then those of unknown stability marked `?` (`none` if
@@ -80,7 +84,7 @@ pub fn run(args: Args) -> Result<()> {
         Some(p) => SpecFile::read(p)?,
         None => paper::zones_spec(),
     };
-    crate::commands::sweep::refuse_atlas(&spec, "zones")?;
+    crate::shared::spec::refuse_atlas(&spec, "zones")?;
     let plan = Plan::from_spec(&spec, args.out.clone())?;
     let min_width = check_zone_plan(&spec, &plan)?;
     let dir = &plan.out_dir;
@@ -95,13 +99,21 @@ pub fn run(args: Args) -> Result<()> {
     let h_bounds = outputs.file_in(dir, "zone-boundaries.parquet", out_arg)?;
     let h_zones = outputs.file_in(dir, "zones.parquet", out_arg)?;
     let h_report = outputs.file_in(dir, "report.html", out_arg)?;
+    let formats = crate::plot::formats("--format", &args.format)?;
     let h_figs = if args.no_plot {
         None
     } else {
-        Some((
-            outputs.file_in(dir, "zones.svg", out_arg)?,
-            outputs.file_in(dir, "zones.png", out_arg)?,
-        ))
+        Some(
+            formats
+                .iter()
+                .map(|f| {
+                    Ok((
+                        outputs.file_in(dir, &format!("zones.{}", f.extension()), out_arg)?,
+                        *f,
+                    ))
+                })
+                .collect::<Result<Vec<_>>>()?,
+        )
     };
     let set = crate::args::open_outputs(outputs)?;
     let started = std::time::Instant::now();
@@ -131,16 +143,19 @@ pub fn run(args: Args) -> Result<()> {
     set.write_table(h_bounds, &boundaries_table(&map, ms), &meta)?;
     set.write_table(h_zones, &zones_table(&map, ms), &meta)?;
     let body = &plan.bodies[0].body;
-    let fig = crate::zones_plot::ZoneFigure::new(&map, body);
+    let fig = kirchhoff_figures::zones_plot::ZoneFigure::new(&map, body);
     let inline = match h_figs {
-        Some((svg, png)) => {
-            crate::plot::render(&set, svg, FIGURE_SIZE, &fig)?;
-            crate::plot::render(&set, png, FIGURE_SIZE, &fig)?;
+        Some(files) => {
+            for (h, format) in files {
+                crate::plot::render_format(&set, h, format, FIGURE_SIZE, &fig)?;
+            }
             Some(Svg::render(FIGURE_SIZE, &fig)?)
         }
         None => None,
     };
-    let orbits = dir.join(crate::orbits_report::REPORT_FILE).is_file();
+    let orbits = dir
+        .join(kirchhoff_figures::orbits_report::REPORT_FILE)
+        .is_file();
     let report = zones_report(&map, body, &spec, &meta, inline, orbits);
     set.write_file(h_report, report.to_html().as_bytes())?;
     crate::args::commit_outputs(set)?;
