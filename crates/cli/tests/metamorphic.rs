@@ -651,6 +651,27 @@ fn metamorphic_orbits_density() {
     same_events(&one, &two, 2.0, 2f64.sqrt(), "density 2");
 }
 
+/// `orbits` on the paper's body and on it with its semi-axes × 2: the same tree, every
+/// `r` × 8 (`M ∝ k³`) and every period at `E = 1` × `2^{5/2}` (`I ∝ k⁵`, times as
+/// `√I` at fixed energy), to 1e-9.
+#[test]
+fn metamorphic_orbits_size() {
+    let d = TempDir::new("meta-orbits-size");
+    let (a, b, c) = PAPER;
+    let one = events(
+        &orbits(d.path(), "one", &zones_spec(a, b, c, 1.0, 1.0)).join("orbit-events.parquet"),
+    );
+    let two = events(
+        &orbits(
+            d.path(),
+            "two",
+            &zones_spec(2.0 * a, 2.0 * b, 2.0 * c, 1.0, 1.0),
+        )
+        .join("orbit-events.parquet"),
+    );
+    same_events(&one, &two, 8.0, 2f64.powf(2.5), "size 2");
+}
+
 fn cont(dir: &Path, args: &[&str], b: &[String]) -> Value {
     json(dir, &with(&[&["orbit", "continue"], args].concat(), b))
 }

@@ -93,7 +93,8 @@ pub use continuation::{
     OrbitFamily, Planarity, StopReason, continue_family, planar_mode_at, planarity,
 };
 pub use diagram::{
-    DiagramFamily, DiagramOptions, FamilyStatus, LOCATED, NotSwitched, orbit_diagram,
+    DiagramFamily, DiagramOptions, FamilyStatus, HOMOCLINIC_GROWTH, HOMOCLINIC_R, Homoclinic,
+    LOCATED, NotSwitched, orbit_diagram,
 };
 pub use flow::{Monodromy6, monodromy6};
 pub use linalg::Mat6;
