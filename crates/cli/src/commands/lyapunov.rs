@@ -146,15 +146,19 @@ mod tests {
         assert!(cha_4t > 0.04 && cha_4t > 3.0 * reg_4t && cha_g > 10.0);
         // Not in the paper: "regular" spinning is regular over the windows the paper
         // shows only. Its finite-time exponent stops decaying after t ≈ 500 and stays
-        // ≈ 0.02 (1/time) up to t = 4000 (and L_c changes sign irregularly after
+        // ≈ 0.015 (1/time) up to t = 4000 (and L_c changes sign irregularly after
         // t ≈ 3800): with L·P = 0.0007 ≠ 0 the orbit lies in a thin chaotic layer.
+        // (The finite-time values depend on the initial tangent vector: 0.020 at 4000
+        // with the former fixed Euclidean one, 0.0135 with the body-scaled start of
+        // issue 27. A regular orbit's estimate decays like 1/t, ×0.25 from 1000 to
+        // 4000: this one keeps more than half of it, and stays above 0.01.)
         let long = lyap("flutterregular", 4000.0);
+        let at_1000 = long.estimate_at(1000.0).unwrap();
         println!(
             "flutterregular: λ(1000) = {:.4}, λ(4000) = {:.4}",
-            long.estimate_at(1000.0).unwrap(),
-            long.lambda_max
+            at_1000, long.lambda_max
         );
-        assert!(long.lambda_max > 0.015);
+        assert!(long.lambda_max > 0.01 && long.lambda_max > 0.5 * at_1000);
     }
 
     /// Branch label at each flip (crossing of L_c = 0): the signs of L_a and L_b.
