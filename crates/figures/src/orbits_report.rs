@@ -63,7 +63,7 @@ fn families_table(families: &[DiagramFamily]) -> Table {
                 classes.sort_unstable();
                 classes.dedup();
                 stab.push(Some(classes.join(" ")));
-                stop.push(Some(fam.stop.describe()));
+                stop.push(f.end());
             }
         }
     }

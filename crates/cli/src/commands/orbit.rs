@@ -18,8 +18,8 @@ use kirchhoff_dynamics::trajectory::Plane;
 use kirchhoff_dynamics::{Body, Invariants, State};
 use kirchhoff_floquet::orbit::{
     BodyScales, ContinuationOptions, DiagramFamily, EventKind, FamilyStart, OrbitError,
-    OrbitFamily, OrbitGuess, OrbitOptions, PeriodicOrbit, Section, continue_family, find_orbit,
-    find_orbit_multiple,
+    OrbitFamily, OrbitGuess, OrbitOptions, PeriodicOrbit, Section, continue_family,
+    continue_switched, find_orbit, find_orbit_multiple,
 };
 use kirchhoff_sweep::error::Num;
 use kirchhoff_sweep::output::OutputPlan;
@@ -605,8 +605,7 @@ fn switch_at_boundary(
         )));
     };
     let child = format!("{name}/{}@{:.10}", event.kind.as_str(), event.point.r * m);
-    let result = FamilyStart::switch(unit, &planar, event, 1.0, opts)
-        .and_then(|s| continue_family(unit, &s, opts));
+    let result = continue_switched(unit, &planar, event, 1.0, opts);
     Ok(DiagramFamily {
         name: child,
         parent: Some(name),

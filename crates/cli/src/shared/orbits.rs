@@ -99,30 +99,10 @@ pub fn warn_limits(families: &[DiagramFamily]) {
         }
     }
     // events the tree could not switch at: not located, or for want of depth or budget
-    let unlocated: Vec<String> = families
-        .iter()
-        .flat_map(|f| {
-            let events = f
-                .result
-                .as_ref()
-                .map(|x| x.events.as_slice())
-                .unwrap_or(&[]);
-            f.not_switched
-                .iter()
-                .filter_map(|(i, w)| match w {
-                    NotSwitched::Unlocated(t) => events.get(*i).map(|e| {
-                        format!(
-                            "{}@{:.10} of {} (test {t:.2e})",
-                            e.kind.as_str(),
-                            e.point.r,
-                            f.name
-                        )
-                    }),
-                    _ => None,
-                })
-                .collect::<Vec<_>>()
-        })
-        .collect();
+    let unlocated = not_switched_events(families, |w| match w {
+        NotSwitched::Unlocated(t) => Some(format!(" (test {t:.2e})")),
+        _ => None,
+    });
     if !unlocated.is_empty() {
         eprintln!(
             "warning: {} event(s) could not be located (the corrector fails next to them) and were not switched at: {}",
@@ -134,22 +114,7 @@ pub fn warn_limits(families: &[DiagramFamily]) {
         (NotSwitched::Depth, "--depth"),
         (NotSwitched::Budget, "--max-families"),
     ] {
-        let left: Vec<String> = families
-            .iter()
-            .flat_map(|f| {
-                let events = f
-                    .result
-                    .as_ref()
-                    .map(|x| x.events.as_slice())
-                    .unwrap_or(&[]);
-                f.not_switched
-                    .iter()
-                    .filter(|(_, w)| *w == why)
-                    .filter_map(|(i, _)| events.get(*i))
-                    .map(|e| format!("{}@{:.10} of {}", e.kind.as_str(), e.point.r, f.name))
-                    .collect::<Vec<_>>()
-            })
-            .collect();
+        let left = not_switched_events(families, |w| (*w == why).then(String::new));
         if !left.is_empty() {
             eprintln!(
                 "warning: the tree stopped at {what}: {} event(s) not switched at (the first: {}); raise {what} to follow them",
@@ -158,6 +123,37 @@ pub fn warn_limits(families: &[DiagramFamily]) {
             );
         }
     }
+}
+
+/// The events not switched at for which `pick` gives a suffix, as `KIND@R of FAMILY`
+/// followed by it.
+fn not_switched_events(
+    families: &[DiagramFamily],
+    pick: impl Fn(&NotSwitched) -> Option<String>,
+) -> Vec<String> {
+    families
+        .iter()
+        .flat_map(|f| {
+            let events = f
+                .result
+                .as_ref()
+                .map(|x| x.events.as_slice())
+                .unwrap_or(&[]);
+            f.not_switched
+                .iter()
+                .filter_map(|(i, w)| {
+                    let suffix = pick(w)?;
+                    let e = events.get(*i)?;
+                    Some(format!(
+                        "{}@{:.10} of {}{suffix}",
+                        e.kind.as_str(),
+                        e.point.r,
+                        f.name
+                    ))
+                })
+                .collect::<Vec<_>>()
+        })
+        .collect()
 }
 
 /// The provenance of the orbit tables: the base entries, the output set's, the body and

@@ -176,6 +176,42 @@ impl FamilyStart {
     }
 }
 
+/// The family switched to at `event` of `family` ([`FamilyStart::switch`], leaving on
+/// the side `side`), continued ([`continue_family`]); an error if its first step jumped
+/// to another branch.
+///
+/// A switched family whose first step lands farther from the event than the step
+/// (`‖z₁ − z₀‖ > 1.25·Δs`; on the branch it is `Δs` up to the curvature's `O(Δs²)`)
+/// jumped: the corrector converged elsewhere (as from a point off a branch point), and
+/// the family is not the one branching there.
+pub fn continue_switched(
+    body: &Body,
+    family: &OrbitFamily,
+    event: &FamilyEvent,
+    side: f64,
+    opts: &ContinuationOptions,
+) -> Result<OrbitFamily, OrbitError> {
+    let start = FamilyStart::switch(body, family, event, side, opts)?;
+    let f = continue_family(body, &start, opts)?;
+    if let [p0, p1, ..] = f.points.as_slice() {
+        let dz =
+            p0.z.iter()
+                .zip(&p1.z)
+                .map(|(a, b)| (a - b) * (a - b))
+                .sum::<f64>()
+                .sqrt();
+        let ds = p1.s - p0.s;
+        if dz > 1.25 * ds {
+            return Err(OrbitError::Degenerate(format!(
+                "the switch jumped to another branch: the first point is {dz:.3e} from the \
+                 event for a step of {ds:.3e} (at r = {:.10})",
+                p1.r
+            )));
+        }
+    }
+    Ok(f)
+}
+
 fn check_segments(segments: usize) -> Result<(), OrbitError> {
     if !(1..=200).contains(&segments) {
         return Err(OrbitError::InvalidInput {

@@ -640,18 +640,7 @@ fn locate_events(
                 }),
             };
         // the point at the root itself (Brent's last evaluation need not be it)
-        let pred: Vec<f64> =
-            a.z.iter()
-                .zip(&a.tangent)
-                .map(|(x, t)| x + root.x * t)
-                .collect();
-        let at = ctx
-            .correct(&pred, &a.tangent, phase)
-            .ok()
-            .and_then(|(z, ev, _)| {
-                let t = Ctx::tangent(&ev.jac, &a.tangent)?;
-                ctx.point(z, &ev, t, a.s + root.x).ok()
-            });
+        let at = point_at(ctx, a, phase, root.x).ok();
         let point = at
             .or(last)
             .unwrap_or_else(|| if root.x == 0.0 { a.clone() } else { b.clone() });

@@ -31,7 +31,7 @@
 
 use super::{
     BodyScales, ContinuationOptions, EventKind, FamilyEvent, FamilyStart, OrbitError, OrbitFamily,
-    StopReason, continue_family,
+    StopReason, continue_family, continue_switched,
 };
 use kirchhoff_dynamics::Body;
 use kirchhoff_dynamics::planar::Mode;
@@ -389,43 +389,33 @@ pub fn orbit_diagram(body: &Body, opts: &DiagramOptions) -> Result<Vec<DiagramFa
                 &[1.0, -1.0]
             };
             let label = format!("{name}/{}@{:.10}", e.kind.as_str(), e.point.r * scales.mass);
-            let mut first: Option<OrbitFamily> = None;
             for (k, side) in sides.iter().enumerate() {
                 if out.len() >= opts.max_families {
                     out[fi].not_switched.push((ei, NotSwitched::Budget));
                     break;
                 }
-                let result = FamilyStart::switch(&unit, &fam, e, *side, &sw)
-                    .and_then(|s| continue_family(&unit, &s, &sw))
-                    .and_then(no_jump);
+                let result = continue_switched(&unit, &fam, e, *side, &sw);
+                // the second direction after the first (just pushed, `None` if it failed)
                 if k == 1
-                    && let (Some(a), Ok(b)) = (&first, &result)
+                    && let (Some(Some(a)), Ok(b)) = (fams.last(), &result)
                     && mirror(a, b)
                 {
                     continue;
                 }
-                if let Ok(f) = &result {
-                    if let StopReason::MetPlanarMode(m) = &f.stop
-                        && let Some(last) = f.events.last()
-                    {
-                        let child = if k == 0 {
-                            label.clone()
-                        } else {
-                            format!("{label}:2")
-                        };
-                        reached.push((m.clone(), last.point.r, child));
-                    }
-                    if k == 0 {
-                        first = Some(f.clone());
-                    }
+                let child = if k == 0 {
+                    label.clone()
+                } else {
+                    format!("{label}:2")
+                };
+                if let Ok(f) = &result
+                    && let StopReason::MetPlanarMode(m) = &f.stop
+                    && let Some(last) = f.events.last()
+                {
+                    reached.push((m.clone(), last.point.r, child.clone()));
                 }
                 fams.push(result.clone().ok());
                 out.push(DiagramFamily {
-                    name: if k == 0 {
-                        label.clone()
-                    } else {
-                        format!("{label}:2")
-                    },
+                    name: child,
                     parent: Some(name.clone()),
                     result: back(result),
                     r_capped: opts.switched_r_max < 1.0,
@@ -503,27 +493,3 @@ fn mirror(a: &OrbitFamily, b: &OrbitFamily) -> bool {
 /// located to `1e-12` in arclength: measured `≤ 1e-9` on the paper's body's tree, while
 /// the events where the location failed are off by `1e-4` and more).
 pub const LOCATED: f64 = 1e-6;
-
-/// A switched family whose first step lands farther from the event than the step
-/// (`‖z₁ − z₀‖ > 1.25·Δs`, the unknowns of the unit body; on the branch it is `Δs` up
-/// to the curvature's `O(Δs²)`) jumped to another branch: the
-/// corrector converged elsewhere, and the family is not the one branching there.
-fn no_jump(f: OrbitFamily) -> Result<OrbitFamily, OrbitError> {
-    if let [p0, p1, ..] = f.points.as_slice() {
-        let dz =
-            p0.z.iter()
-                .zip(&p1.z)
-                .map(|(a, b)| (a - b) * (a - b))
-                .sum::<f64>()
-                .sqrt();
-        let ds = p1.s - p0.s;
-        if dz > 1.25 * ds {
-            return Err(OrbitError::Degenerate(format!(
-                "the switch jumped to another branch: the first point is {dz:.3e} from the \
-                 event for a step of {ds:.3e} (at r = {:.10})",
-                p1.r
-            )));
-        }
-    }
-    Ok(f)
-}

@@ -87,7 +87,7 @@ mod scale;
 mod shoot;
 mod system;
 
-pub use branch::{SCAN_MAX_POINTS, scan_planar};
+pub use branch::{SCAN_MAX_POINTS, continue_switched, scan_planar};
 pub use continuation::{
     ContinuationOptions, EventKind, FamilyEvent, FamilyPoint, FamilyStart, NEAR_PLANAR,
     OrbitFamily, Planarity, StopReason, continue_family, planar_mode_at, planarity,
