@@ -148,7 +148,11 @@ def main():
         check(st.filter(pl.col("status") == "ok").height == st.height, "every sweep row ok")
         # a sharded run of the same spec, read as a Hive-style dataset by each library
         run = d / "run"
-        spec = Path(__file__).resolve().parent.parent / "sweeps" / "zones.toml"
+        # `kirchhoff sweep` refuses the [zones] table it would ignore: the zone spec without it
+        zones_spec = (Path(__file__).resolve().parent.parent / "sweeps" / "zones.toml").read_text()
+        assert "\n[zones]" in zones_spec, "sweeps/zones.toml has a [zones] table"
+        spec = d / "sweep.toml"
+        spec.write_text(zones_spec.split("\n[zones]")[0] + "\n")
         subprocess.run([args.bin, "sweep", str(spec), "--out", str(run), "--shards", "3",
                         "--shard", "0-2"], check=True, stdout=subprocess.DEVNULL)
         glob = str(run / "stability" / "*" / "*.parquet")
