@@ -47,6 +47,7 @@ atlas-check: $(VENV)/.stamp
 test:
 	$(CARGO) fmt --all -- --check
 	$(CARGO) clippy --workspace --all-targets --release -- -D warnings
+	$(CARGO) clippy -p kirchhoff-sweep --no-default-features --features arrow --release -- -D warnings
 	$(CARGO) test --release --workspace
 	$(MAKE) pycheck
 	$(MAKE) pytest
@@ -56,6 +57,7 @@ test:
 lint:
 	$(CARGO) fmt --all -- --check
 	$(CARGO) clippy --workspace --all-targets --release -- -D warnings
+	$(CARGO) clippy -p kirchhoff-sweep --no-default-features --features arrow --release -- -D warnings
 	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --workspace --no-deps
 
 fmt:

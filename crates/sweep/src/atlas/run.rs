@@ -7,11 +7,14 @@
 //! run is split into shards.
 
 use super::bodies::AtlasPlan;
-use super::tables::{BodyOutcome, atlas_bodies_table, atlas_boundaries_table, atlas_zones_table};
+use super::tables::BodyOutcome;
+#[cfg(feature = "parquet")]
+use super::tables::{atlas_bodies_table, atlas_boundaries_table, atlas_zones_table};
 use crate::error::{Result, SweepError};
 use crate::progress::Progress;
 use crate::zones::{BoundaryKind, zone_map_with};
 use std::collections::BTreeMap;
+#[cfg(feature = "parquet")]
 use std::ops::Range;
 
 /// Bodies per block: a block is computed in parallel and written while the next one

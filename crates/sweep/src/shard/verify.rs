@@ -1,7 +1,9 @@
 //! A shard's manifest, its verification, and the state of a whole run.
 
 use super::{PART_FILE, RunInfo, SHARD_MANIFEST, read_run, sha256_file};
-use crate::error::{Result, SweepError, usage};
+#[cfg(feature = "parquet")]
+use crate::error::SweepError;
+use crate::error::{Result, usage};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
