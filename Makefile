@@ -123,9 +123,11 @@ slurm-check: build $(VENV)/.stamp
 ## A fresh `kirchhoff zones` and `kirchhoff atlas` report.html opened from file:// in headless Chromium (Debian's
 ## package, installed when missing, as root: tests/browser/chromium.sh; $CHROMIUM if set; a user
 ## who is not root and has none gets one line "browser check skipped: …" and a pass): no console errors or
-## exceptions, no network request, figures drawn, tables with the Parquet tables' rows,
-## sorting by every numeric column (tests/browser/check_report.py); then the checker must
-## find every kind of failure in a deliberately broken report.
+## exceptions, no network request, figures drawn, no two texts of a figure overlapping and
+## none outside it, tables with the Parquet tables' rows, sorting by every numeric column
+## (tests/browser/check_report.py); the same figure checks on every SVG figure of zones,
+## orbits, a small atlas, trajectory, pure --range, poincare and ensemble; then the
+## checker must find every kind of failure in a deliberately broken report and figure.
 .PHONY: browser-check
 BROWSER_OUT := $(TARGET)/browser-check
 browser-check: build $(VENV)/.stamp
@@ -142,6 +144,18 @@ browser-check: build $(VENV)/.stamp
 	$(BIN) atlas tests/browser/atlas.toml --out $(BROWSER_OUT)/atlas > /dev/null; \
 	$(VPY) tests/browser/check_report.py $(BROWSER_OUT)/atlas/report.html --figures 2 --tables 2 \
 		--rows t-bodies=$(BROWSER_OUT)/atlas/atlas-bodies.parquet; \
+	$(BIN) trajectory --figure tcflipreg --t-end 100 --samples 2001 \
+		--out $(BROWSER_OUT)/trajectory.parquet --plot $(BROWSER_OUT)/trajectory.svg > /dev/null; \
+	$(BIN) pure --axis all --range -3,3,61 --out $(BROWSER_OUT)/pure.parquet \
+		--plot $(BROWSER_OUT)/pure.svg > /dev/null; \
+	$(BIN) poincare --figure zone7fol:darkgrey --t-end 500 --plane l_a=0 \
+		--out $(BROWSER_OUT)/poincare.parquet --plot $(BROWSER_OUT)/poincare.svg > /dev/null; \
+	$(BIN) ensemble sweeps/ensemble-zone7.toml --out $(BROWSER_OUT) --plot-format svg > /dev/null; \
+	for f in $(BROWSER_OUT)/*.svg $(BROWSER_OUT)/atlas/*.svg; do \
+		$(VPY) tests/browser/check_report.py $$f --figures 1; \
+	done; \
 	$(VPY) tests/browser/check_report.py tests/browser/broken-report.html \
 		--figures 3 --tables 1 --rows t-x=3 \
-		--expect-failures exception,console-error,network,figure,glyph,table,sort
+		--expect-failures exception,console-error,network,figure,glyph,layout,table,sort; \
+	$(VPY) tests/browser/check_report.py tests/browser/broken-figure.svg --figures 1 \
+		--expect-failures layout

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Opens an HTML report from file:// in headless Chromium and checks that it works.
+"""Opens an HTML report (or a standalone SVG figure) from file:// in headless Chromium and checks it.
 
 Drives Chromium over the DevTools protocol on a pipe (`--remote-debugging-pipe`: JSON
 messages separated by NUL bytes on file descriptors 3 and 4), so it needs nothing beyond
@@ -13,6 +13,8 @@ Checks, each failure reported as one line `FAIL <kind>: <detail>`:
   figure         fewer figures than --figures, or a figure <svg> of zero size or with no
                  drawn content (empty getBBox)
   glyph          figure text whose glyph references resolve to nothing (empty getBBox)
+  layout         two texts of a figure whose boxes overlap (by more than 1 px both ways),
+                 or a text that reaches outside its figure (by more than 1 px)
   table          fewer tables than --tables, a table whose rows differ from its embedded
                  JSON, or from --rows ID=N (or ID=FILE.parquet: that table's row count)
   sort           after clicking a numeric column's header, its full values (data-v) are not
@@ -35,7 +37,7 @@ import sys
 import tempfile
 import time
 
-KINDS = ["exception", "console-error", "network", "figure", "glyph", "table", "sort"]
+KINDS = ["exception", "console-error", "network", "figure", "glyph", "layout", "table", "sort"]
 
 # Runs in the page after load; returns what the checks need (no judgement here except
 # reading the DOM).
@@ -43,17 +45,29 @@ PROBE = r"""
 (() => {
   const box = (el) => { try { const b = el.getBBox(); return [b.width, b.height]; }
                         catch (e) { return [0, 0]; } };
-  const figures = Array.from(document.querySelectorAll("figure")).map((f) => {
-    const svg = f.querySelector("svg");
-    if (!svg) return { id: f.id, svg: false };
+  const rect = (el) => { const r = el.getBoundingClientRect();
+                         return [r.left, r.top, r.right, r.bottom]; };
+  // a report's figures are <figure><svg> with texts as g[aria-label] (glyph outlines); a
+  // standalone .svg file is one figure whose texts are <text> elements
+  const standalone = document.documentElement.tagName.toLowerCase() === "svg";
+  const holders = standalone ? [document.documentElement]
+                             : Array.from(document.querySelectorAll("figure"));
+  const figures = holders.map((f, k) => {
+    const svg = standalone ? f : f.querySelector("svg");
+    const id = standalone ? (document.title || "svg") : f.id;
+    if (!svg) return { id: id, svg: false };
     const r = svg.getBoundingClientRect();
-    const text = Array.from(svg.querySelectorAll("g[aria-label]"));
+    const text = Array.from(svg.querySelectorAll(standalone ? "text" : "g[aria-label]"));
+    const label = (g) => standalone ? g.textContent.trim() : g.getAttribute("aria-label");
     return {
-      id: f.id, svg: true, width: r.width, height: r.height, content: box(svg),
+      id: id, svg: true, width: r.width, height: r.height, content: box(svg),
+      frame: rect(svg),
       shapes: svg.querySelectorAll("polyline,path,rect,circle,line,polygon").length,
       texts: text.length,
       emptyTexts: text.filter((g) => { const b = box(g); return !(b[0] > 0 && b[1] > 0); })
-                      .map((g) => g.getAttribute("aria-label")),
+                      .map(label),
+      boxes: text.map((g) => ({ label: label(g), rect: rect(g) }))
+                 .filter((t) => t.rect[2] > t.rect[0] && t.rect[3] > t.rect[1]),
     };
   });
   const json = {};
@@ -190,6 +204,30 @@ def ordered(values, descending):
     return all(a >= b for a, b in pairs) if descending else all(a <= b for a, b in pairs)
 
 
+def layout(fig, tol=1.0):
+    """The overlapping pairs of texts of a figure and its texts outside it, as lines."""
+    found = []
+    boxes = fig["boxes"]
+    x0, y0, x1, y1 = fig["frame"]
+    for t in boxes:
+        a = t["rect"]
+        if a[0] < x0 - tol or a[1] < y0 - tol or a[2] > x1 + tol or a[3] > y1 + tol:
+            found.append(f"text {t['label']!r} reaches outside the figure "
+                         f"({a[0] - x0:.0f},{a[1] - y0:.0f})–({a[2] - x0:.0f},{a[3] - y0:.0f}) "
+                         f"of {x1 - x0:.0f}x{y1 - y0:.0f}")
+    for i, t in enumerate(boxes):
+        a = t["rect"]
+        for u in boxes[i + 1:]:
+            b = u["rect"]
+            w = min(a[2], b[2]) - max(a[0], b[0])
+            h = min(a[3], b[3]) - max(a[1], b[1])
+            if w > tol and h > tol:
+                found.append(f"texts {t['label']!r} and {u['label']!r} overlap "
+                             f"({w:.0f}x{h:.0f} px at {max(a[0], b[0]) - x0:.0f},"
+                             f"{max(a[1], b[1]) - y0:.0f})")
+    return found
+
+
 def check(report, args):
     """Loads the report and returns (failures, facts)."""
     url = pathlib.Path(report).resolve().as_uri()
@@ -243,6 +281,7 @@ def check(report, args):
             failures.append(("figure", f"{f['id']}: laid out at {f['width']}x{f['height']}"))
         if not (f["content"][0] > 0 and f["content"][1] > 0) or f["shapes"] == 0:
             failures.append(("figure", f"{f['id']}: nothing drawn (bbox {f['content']})"))
+        failures += [("layout", f"{f['id']}: {d}") for d in layout(f)]
         if f["emptyTexts"]:
             failures.append(("glyph", f"{f['id']}: {len(f['emptyTexts'])} of {f['texts']} "
                              f"texts draw nothing, e.g. {f['emptyTexts'][:3]}"))
@@ -282,6 +321,9 @@ def main():
         print("check_report: no Chromium found (apt-get install -y --no-install-recommends "
               "chromium, as root; or set CHROMIUM)", file=sys.stderr)
         return 77
+    if not pathlib.Path(args.report).is_file():
+        print(f"check_report: {args.report}: no such file", file=sys.stderr)
+        return 1
     failures, facts = check(args.report, args)
     prefix = "  expected: " if args.expect_failures is not None else ""
     for kind, detail in failures:

@@ -125,7 +125,8 @@ fn orbits_writes_the_families_and_events_of_the_zone_diagram() {
             v.contains("stroke=\"#000000\" stroke-width=\"3\" points="),
             "{file}: no orbit path"
         );
-        for c in ["#96321E", "#5A82B4", "#C87828"] {
+        // (the Okabe–Ito orange, bluish green and vermillion of kirchhoff_figures::style)
+        for c in ["#E69F00", "#009E73", "#D55E00"] {
             assert!(
                 v.contains(&format!("stroke=\"{c}\" stroke-width=\"1\" points=")),
                 "{file}: {c}"

@@ -33,19 +33,6 @@ pub struct FamilyFigure<'a> {
     pub p0: f64,
 }
 
-/// Colours of the six modes by name, shared by the zone and atlas figures: tumbling in
-/// blues, fluttering in reds, darkest about the first axis.
-pub fn mode_color(name: &str) -> RGBColor {
-    match name.as_bytes() {
-        [b'T', b'_', b'a'] => RGBColor(8, 48, 107),
-        [b'T', b'_', b'b'] => RGBColor(33, 113, 181),
-        [b'T', b'_', _] => RGBColor(107, 174, 214),
-        [b'F', b'_', b'a', _] => RGBColor(103, 0, 13),
-        [b'F', b'_', b'b', _] => RGBColor(203, 24, 29),
-        _ => RGBColor(251, 106, 74),
-    }
-}
-
 /// Shades of grey-green by the number of unstable modes (0 = white).
 fn shade(n: usize) -> RGBColor {
     match n {
@@ -146,26 +133,39 @@ impl Figure for FamilyFigure<'_> {
                 }
             }
         }
-        // existence limits and transitions 2M_a, 2M_b, 2M_c, dashed
+        // existence limits and transitions 2M_a, 2M_b, 2M_c, dashed; the labels at the
+        // right end, spread apart where the limits run close
+        let mut ends: Vec<(String, (i32, i32))> = Vec::new();
         for (k, axis) in ['a', 'b', 'c'].iter().enumerate() {
             let pts: Vec<(f64, f64)> = self.limits.iter().map(|l| (tx(l.0), ty(l.1[k]))).collect();
             chart
                 .draw_series(DashedLineSeries::new(pts, 6, 4, BLACK.stroke_width(1)))
                 .map_err(e)?;
             if let Some(l) = self.limits.last() {
-                chart
-                    .draw_series(std::iter::once(Text::new(
-                        format!("2M_{axis}"),
-                        (tx(l.0) - 6.0 * pad, ty(l.1[k])),
-                        (FONT, 14).into_font().color(&BLACK),
-                    )))
-                    .map_err(e)?;
+                let at = chart.backend_coord(&(tx(l.0) - 6.0 * pad, ty(l.1[k])));
+                ends.push((format!("2M_{axis}"), at));
             }
+        }
+        let (top, bottom) = {
+            let (_, ys) = chart.plotting_area().get_pixel_range();
+            (ys.start as f64, ys.end as f64)
+        };
+        let font = (FONT, 14).into_font();
+        // a label's box is its text height below the anchor (the text's top left)
+        let wanted: Vec<f64> = ends.iter().map(|(_, at)| at.1 as f64 - 7.0).collect();
+        let placed = crate::style::spread(&wanted, 16.0, top, bottom - 16.0);
+        for ((label, at), y) in ends.iter().zip(placed) {
+            root.draw(&Text::new(
+                label.clone(),
+                (at.0, y.round() as i32),
+                font.clone().color(&BLACK),
+            ))
+            .map_err(e)?;
         }
         // continued curves by mode, solid
         let mut labelled: Vec<String> = vec![];
         for (mode, level, pts) in &self.curves {
-            let c = mode_color(mode);
+            let c = crate::style::mode_color(mode);
             let style = if *level < 0.0 {
                 c.stroke_width(1)
             } else {
@@ -192,7 +192,7 @@ impl Figure for FamilyFigure<'_> {
                 .iter()
                 .filter(|b| b.1 == BoundaryKind::Stability)
             {
-                let c = mode_color(&b.0);
+                let c = crate::style::mode_color(&b.0);
                 chart
                     .draw_series(std::iter::once(Circle::new(
                         (tx(p), ty(b.3)),

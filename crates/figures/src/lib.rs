@@ -12,6 +12,8 @@
 //!   `L`-space views and `orbits-report.html` of `orbits`.
 //! - [`plot_trajectory`]: trajectories, ensembles and Poincaré sections.
 //! - [`pure_plot`]: the pure modes' growth against `L/P`.
+//! - [`style`]: the palette (Okabe–Ito), each mode's colour, line style and marker,
+//!   label placement without collisions.
 //! - [`html`]: the self-contained HTML report writer (inline SVG with glyph outlines,
 //!   sortable tables).
 
@@ -26,6 +28,7 @@ pub mod orbits_report;
 pub mod plot;
 pub mod plot_trajectory;
 pub mod pure_plot;
+pub mod style;
 pub mod zones_plot;
 pub mod zones_report;
 

@@ -7,7 +7,6 @@
 //! elliptic orbit.
 
 use crate::plot::{FONT, Figure};
-use crate::plot_trajectory::PALETTE;
 use crate::{FigureError, Result};
 use kirchhoff_dynamics::ode::{Dop853, OdeOptions, integrate_sampled};
 use kirchhoff_dynamics::{Body, State};
@@ -15,6 +14,7 @@ use kirchhoff_floquet::orbit::{DiagramFamily, FamilyPoint};
 use kirchhoff_sweep::zones::ZoneMap;
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 /// One view: the file, the `r` to take the orbit at, the projection plane.
 #[derive(Clone, Copy, Debug)]
@@ -195,6 +195,30 @@ impl OrbitView {
     }
 }
 
+impl OrbitView {
+    /// The figure's heading: its first line (zone, `r`, period, stability) and, when there
+    /// is an orbit, a second naming its family (the full [`OrbitView::title`] is the
+    /// report's caption).
+    fn heading(&self) -> (String, Option<String>) {
+        let zone = self
+            .zone
+            .as_deref()
+            .map_or("no zone".to_string(), |z| format!("Zone {z}"));
+        match &self.orbit {
+            Some(o) => (
+                format!(
+                    "{zone}: periodic orbit at r = {:.4}, period {:.4}, {}, and nearby trajectories",
+                    o.point.r,
+                    o.point.period,
+                    o.point.multipliers.stability.as_str()
+                ),
+                Some(format!("family {}", o.family)),
+            ),
+            None => (self.title(), None),
+        }
+    }
+}
+
 impl Figure for OrbitView {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()>
     where
@@ -221,8 +245,23 @@ impl Figure for OrbitView {
         };
         let rx = span(&mut all.iter().map(|p| p.0));
         let ry = span(&mut all.iter().map(|p| p.1));
-        let mut chart = ChartBuilder::on(root)
-            .caption(self.title(), (FONT, 18))
+        // the heading, each line shrunk (down to 10 px) or shortened to fit the width
+        let (w, _) = root.dim_in_pixel();
+        let (first, second) = self.heading();
+        let mut y = 14;
+        for (line, size) in std::iter::once((first, 18)).chain(second.map(|s| (s, 14))) {
+            let (text, px) = crate::style::fit_text(root, &line, w.saturating_sub(40), size)?;
+            let font = (FONT, px)
+                .into_font()
+                .color(&BLACK)
+                .pos(Pos::new(HPos::Center, VPos::Top));
+            root.draw(&Text::new(text, (w as i32 / 2, y), font))
+                .map_err(e)?;
+            y += px as i32 + 6;
+        }
+        let (_, h) = root.dim_in_pixel();
+        let (_, body) = root.split_vertically(y.min(h as i32));
+        let mut chart = ChartBuilder::on(&body)
             .margin(20)
             .x_label_area_size(45)
             .y_label_area_size(70)
@@ -238,13 +277,13 @@ impl Figure for OrbitView {
             .draw()
             .map_err(e)?;
         for (k, (eps, r, c)) in self.nearby.iter().enumerate() {
-            let color = PALETTE[[2, 3, 5][k % 3]];
+            let color = crate::style::okabe_ito::SERIES[[1, 2, 3][k % 3]];
             chart
                 .draw_series(LineSeries::new(pts(c), color.stroke_width(1)))
                 .map_err(e)?
                 .label(format!(
-                    "ΔL = {:.1}% of |L|, r = {r:.4}, {PERIODS} periods",
-                    100.0 * eps
+                    "ΔL = {}% of |L|, r = {r:.4}, {PERIODS} periods",
+                    (100.0 * eps * 1e6).round() / 1e6
                 ))
                 .legend(move |(x, y)| PathElement::new([(x, y), (x + 20, y)], color));
         }

@@ -7,6 +7,7 @@
 //! diagram ([`crate::zones_plot`]).
 
 use crate::plot::{FONT, Figure};
+use crate::style::{DASH, LegendSample, Mark, Marker, mode_style, okabe_ito};
 use crate::{FigureError, Result};
 use kirchhoff_dynamics::Body;
 use kirchhoff_dynamics::planar::Mode;
@@ -39,12 +40,18 @@ impl<'a> BranchFigure<'a> {
     }
 }
 
-fn stability_color(s: OrbitStability) -> RGBColor {
+/// The mark of an orbit of stability `s` (shape and grey level, so that it reads over the
+/// modes' colours and in greyscale) and its name in the key.
+fn stability_mark(s: OrbitStability) -> (Marker, RGBColor, &'static str) {
     match s {
-        OrbitStability::Elliptic => RGBColor(0, 150, 60),
-        OrbitStability::Hyperbolic => RGBColor(210, 30, 30),
-        OrbitStability::FlipHyperbolic => RGBColor(240, 140, 0),
-        OrbitStability::Parabolic | OrbitStability::FlipParabolic => BLACK,
+        OrbitStability::Elliptic => (Marker::Circle, BLACK, "elliptic orbit"),
+        OrbitStability::Hyperbolic => (Marker::Diamond, BLACK, "hyperbolic orbit"),
+        OrbitStability::FlipHyperbolic => {
+            (Marker::TriangleUp, okabe_ito::GREY, "flip-hyperbolic orbit")
+        }
+        OrbitStability::Parabolic | OrbitStability::FlipParabolic => {
+            (Marker::Cross, BLACK, "parabolic orbit")
+        }
     }
 }
 
@@ -126,27 +133,48 @@ impl Figure for BranchFigure<'_> {
             if f.parent.is_none()
                 && let Ok(mode) = Mode::parse(&f.name, self.body)
             {
-                let c = crate::atlas_plot::mode_color(mode.label(self.body));
-                chart
-                    .draw_series(LineSeries::new(
-                        fam.points.iter().map(|p| (p.r, p.period)),
-                        c.stroke_width(2),
-                    ))
-                    .map_err(e)?
-                    .label(f.name.clone())
-                    .legend(move |(x, y)| {
-                        PathElement::new([(x, y), (x + 20, y)], c.stroke_width(2))
-                    });
+                let st = mode_style(mode.label(self.body));
+                let pts = fam.points.iter().map(|p| (p.r, p.period));
+                let line = st.color.stroke_width(2);
+                if st.dashed {
+                    chart.draw_series(DashedLineSeries::new(pts, DASH.0, DASH.1, line))
+                } else {
+                    chart.draw_series(LineSeries::new(pts, line))
+                }
+                .map_err(e)?
+                .label(f.name.clone())
+                .legend(move |at| LegendSample::new(at, st, 2).without_marker());
             }
             chart
                 .draw_series(fam.points.iter().map(|p| {
-                    Circle::new(
-                        (p.r, p.period),
-                        2,
-                        stability_color(p.multipliers.stability).filled(),
-                    )
+                    let (m, c, _) = stability_mark(p.multipliers.stability);
+                    Mark::new((p.r, p.period), m, 2, c)
                 }))
                 .map_err(e)?;
+        }
+        // the key of the orbits' marks: the stabilities that occur, in a fixed order
+        let mut seen: Vec<&'static str> = Vec::new();
+        for s in [
+            OrbitStability::Elliptic,
+            OrbitStability::Hyperbolic,
+            OrbitStability::FlipHyperbolic,
+            OrbitStability::Parabolic,
+            OrbitStability::FlipParabolic,
+        ] {
+            let (m, c, name) = stability_mark(s);
+            let occurs = ok.iter().any(|(_, fam)| {
+                fam.points
+                    .iter()
+                    .any(|p| stability_mark(p.multipliers.stability).2 == name)
+            });
+            if occurs && !seen.contains(&name) {
+                seen.push(name);
+                chart
+                    .draw_series(std::iter::empty::<Mark<(f64, f64)>>())
+                    .map_err(e)?
+                    .label(name)
+                    .legend(move |(x, y)| Mark::new((x + 12, y), m, 3, c));
+            }
         }
         chart
             .configure_series_labels()

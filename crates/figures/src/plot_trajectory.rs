@@ -10,7 +10,9 @@ use crate::{FigureError, Result};
 use kirchhoff_dynamics::State;
 use kirchhoff_dynamics::trajectory::{Quat, body_axes};
 use plotters::coord::Shift;
+use plotters::element::DashedPathElement;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 /// The paper's colours of the body axes `a, b, c` (green, brown, blue).
 pub const AXIS_COLORS: [RGBColor; 3] = [
@@ -19,19 +21,34 @@ pub const AXIS_COLORS: [RGBColor; 3] = [
     RGBColor(20, 70, 200),
 ];
 
-/// Colours for ensemble members (cycled).
-pub const PALETTE: [RGBColor; 10] = [
-    RGBColor(0, 0, 0),
-    RGBColor(120, 120, 120),
-    RGBColor(150, 50, 30),
-    RGBColor(90, 130, 180),
-    RGBColor(190, 190, 190),
-    RGBColor(200, 120, 40),
-    RGBColor(110, 60, 150),
-    RGBColor(30, 140, 90),
-    RGBColor(210, 60, 120),
-    RGBColor(60, 60, 160),
-];
+/// How an ensemble member's curve is drawn: the Okabe–Ito series colours, solid for the
+/// first seven members, dashed for the next seven (no two of 14 members alike; beyond,
+/// the pairs repeat).
+pub fn member_ink(n: usize) -> Ink {
+    let colors = crate::style::okabe_ito::SERIES;
+    Ink {
+        color: colors[n % colors.len()],
+        dashed: (n / colors.len()) % 2 == 1,
+    }
+}
+
+/// A curve's colour and line style.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ink {
+    /// The colour.
+    pub color: RGBColor,
+    /// Dashed (else solid).
+    pub dashed: bool,
+}
+
+impl From<RGBColor> for Ink {
+    fn from(color: RGBColor) -> Self {
+        Ink {
+            color,
+            dashed: false,
+        }
+    }
+}
 
 /// Most points drawn per curve (longer curves are thinned evenly).
 const MAX_POINTS: usize = 6000;
@@ -67,7 +84,7 @@ fn range(values: impl Iterator<Item = f64>) -> std::ops::Range<f64> {
 }
 
 /// A shared symmetric-span range for all three coordinates (aspect ratio one).
-fn cube(curves: &[(&[Pt3], RGBColor)]) -> [std::ops::Range<f64>; 3] {
+fn cube(curves: &[(&[Pt3], Ink)]) -> [std::ops::Range<f64>; 3] {
     let mut r: Vec<std::ops::Range<f64>> = (0..3)
         .map(|k| range(curves.iter().flat_map(|(c, _)| c.iter().map(move |p| p[k]))))
         .collect();
@@ -84,7 +101,7 @@ fn panel_3d<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     title: &str,
     names: [&str; 3],
-    curves: &[(&[Pt3], RGBColor)],
+    curves: &[(&[Pt3], Ink)],
     equal_aspect: bool,
 ) -> Result<()>
 where
@@ -108,21 +125,28 @@ where
         pb.scale = 0.85;
         pb.into_matrix()
     });
+    // no tick labels: the labels of two axes meet at the corners of an oblique view, and
+    // the projections beside it carry the scales
     chart
         .configure_axes()
         .light_grid_style(BLACK.mix(0.08))
         .max_light_lines(3)
+        .x_labels(0)
+        .y_labels(0)
+        .z_labels(0)
         .label_style((FONT, 10))
         .draw()
         .map_err(e)?;
-    for (c, color) in curves {
+    for (c, ink) in curves {
         let pts = thin(c);
-        chart
-            .draw_series(LineSeries::new(
-                pts.iter().map(|p| (p[0], p[2], p[1])),
-                color.stroke_width(1),
-            ))
-            .map_err(e)?;
+        let pts = pts.iter().map(|p| (p[0], p[2], p[1]));
+        let line = ink.color.stroke_width(1);
+        if ink.dashed {
+            chart.draw_series(DashedLineSeries::new(pts, 6, 4, line))
+        } else {
+            chart.draw_series(LineSeries::new(pts, line))
+        }
+        .map_err(e)?;
     }
     let style = (FONT, 13).into_font().color(&BLACK);
     for (k, at) in [
@@ -147,7 +171,7 @@ fn panel_2d<DB: DrawingBackend>(
     title: &str,
     xname: &str,
     yname: &str,
-    curves: &[(Vec<(f64, f64)>, RGBColor)],
+    curves: &[(Vec<(f64, f64)>, Ink)],
     points: bool,
 ) -> Result<()>
 where
@@ -174,15 +198,20 @@ where
         .axis_desc_style((FONT, 13))
         .draw()
         .map_err(e)?;
-    for (c, color) in curves {
+    for (c, ink) in curves {
         let pts = thin(c);
+        let line = ink.color.stroke_width(1);
         if points {
             chart
-                .draw_series(pts.iter().map(|p| Circle::new(*p, 2, color.filled())))
+                .draw_series(pts.iter().map(|p| Circle::new(*p, 2, ink.color.filled())))
+                .map_err(e)?;
+        } else if ink.dashed {
+            chart
+                .draw_series(DashedLineSeries::new(pts.iter().copied(), 6, 4, line))
                 .map_err(e)?;
         } else {
             chart
-                .draw_series(LineSeries::new(pts.iter().copied(), color.stroke_width(1)))
+                .draw_series(LineSeries::new(pts.iter().copied(), line))
                 .map_err(e)?;
         }
     }
@@ -243,7 +272,7 @@ fn space_row<DB: DrawingBackend>(
     cells: &[DrawingArea<DB, Shift>],
     what: &str,
     names: [&str; 3],
-    curves: &[(&[Pt3], RGBColor)],
+    curves: &[(&[Pt3], Ink)],
 ) -> Result<()>
 where
     DB::ErrorType: 'static,
@@ -256,9 +285,9 @@ where
         true,
     )?;
     for (cell, (i, j)) in cells[1..].iter().zip([(0, 1), (0, 2), (1, 2)]) {
-        let proj: Vec<(Vec<(f64, f64)>, RGBColor)> = curves
+        let proj: Vec<(Vec<(f64, f64)>, Ink)> = curves
             .iter()
-            .map(|(c, color)| (c.iter().map(|p| (p[i], p[j])).collect(), *color))
+            .map(|(c, ink)| (c.iter().map(|p| (p[i], p[j])).collect(), *ink))
             .collect();
         panel_2d(
             cell,
@@ -305,7 +334,7 @@ impl Figure for TrajectoryFigure<'_> {
         let root = root.titled(&self.title, (FONT, 20)).map_err(e)?;
         let nrows = if self.body_frame.is_some() { 4 } else { 3 };
         let rows = root.split_evenly((nrows, 1));
-        let black = RGBColor(30, 30, 30);
+        let black: Ink = RGBColor(30, 30, 30).into();
         let l: Vec<Pt3> = self.x.iter().map(|x| [x[3], x[4], x[5]]).collect();
         let p: Vec<Pt3> = self.x.iter().map(|x| [x[0], x[1], x[2]]).collect();
         space_row(
@@ -355,10 +384,10 @@ impl Figure for TrajectoryFigure<'_> {
             let tips: Vec<Vec<Pt3>> = (0..3)
                 .map(|k| q.iter().map(|q| body_axes(q)[k]).collect())
                 .collect();
-            let curves: Vec<(&[Pt3], RGBColor)> = tips
+            let curves: Vec<(&[Pt3], Ink)> = tips
                 .iter()
                 .zip(AXIS_COLORS)
-                .map(|(c, col)| (c.as_slice(), col))
+                .map(|(c, col)| (c.as_slice(), col.into()))
                 .collect();
             panel_3d(
                 &cells[2],
@@ -367,10 +396,10 @@ impl Figure for TrajectoryFigure<'_> {
                 &curves,
                 true,
             )?;
-            let xy: Vec<(Vec<(f64, f64)>, RGBColor)> = tips
+            let xy: Vec<(Vec<(f64, f64)>, Ink)> = tips
                 .iter()
                 .zip(AXIS_COLORS)
-                .map(|(c, col)| (c.iter().map(|p| (p[0], p[1])).collect(), col))
+                .map(|(c, col)| (c.iter().map(|p| (p[0], p[1])).collect(), col.into()))
                 .collect();
             panel_2d(&cells[3], "body axes seen from +z", "x", "y", &xy, false)?;
         }
@@ -394,19 +423,22 @@ impl Figure for EnsembleFigure {
         let e = |x: DrawingAreaErrorKind<DB::ErrorType>| FigureError::Plot(x.to_string());
         root.fill(&WHITE).map_err(e)?;
         let root = root.titled(&self.title, (FONT, 20)).map_err(e)?;
-        let cells = root.split_evenly((2, 2));
-        let curves: Vec<(&[Pt3], RGBColor)> = self
+        // the four panels, and the legend in a column of its own at the right
+        let (w, _) = root.dim_in_pixel();
+        let (panels, key) = root.split_horizontally(w as i32 - LEGEND_WIDTH);
+        let cells = panels.split_evenly((2, 2));
+        let curves: Vec<(&[Pt3], Ink)> = self
             .members
             .iter()
             .enumerate()
-            .map(|(n, (_, c))| (c.as_slice(), PALETTE[n % PALETTE.len()]))
+            .map(|(n, (_, c))| (c.as_slice(), member_ink(n)))
             .collect();
         let names = ["L_a", "L_b", "L_c"];
         panel_3d(&cells[0], "L space (oblique)", names, &curves, true)?;
         for (cell, (i, j)) in cells[1..].iter().zip([(0, 1), (0, 2), (1, 2)]) {
-            let proj: Vec<(Vec<(f64, f64)>, RGBColor)> = curves
+            let proj: Vec<(Vec<(f64, f64)>, Ink)> = curves
                 .iter()
-                .map(|(c, color)| (c.iter().map(|p| (p[i], p[j])).collect(), *color))
+                .map(|(c, ink)| (c.iter().map(|p| (p[i], p[j])).collect(), *ink))
                 .collect();
             panel_2d(
                 cell,
@@ -417,20 +449,39 @@ impl Figure for EnsembleFigure {
                 false,
             )?;
         }
-        // legend: member labels in their colours
-        let style = |n: usize| (FONT, 13).into_font().color(&PALETTE[n % PALETTE.len()]);
-        for (n, (label, _)) in self.members.iter().enumerate().take(30) {
-            cells[0]
-                .draw(&Text::new(
-                    label.clone(),
-                    (10, 24 + 16 * n as i32),
-                    style(n),
-                ))
+        // legend: a line sample in each member's colour and style, the label in black,
+        // each label shrunk or shortened to the column
+        let (kw, kh) = key.dim_in_pixel();
+        let rows = ((kh as i32 - 40) / 18).max(1) as usize;
+        for (n, (label, _)) in self.members.iter().enumerate().take(rows) {
+            let y = 40 + 18 * n as i32;
+            let ink = member_ink(n);
+            let line = ink.color.stroke_width(2);
+            if ink.dashed {
+                key.draw(&DashedPathElement::new([(4, y), (28, y)], 6, 3, line))
+            } else {
+                key.draw(&PathElement::new([(4, y), (28, y)], line))
+            }
+            .map_err(e)?;
+            let (text, px) = crate::style::fit_text(&key, label, kw.saturating_sub(40), 13)?;
+            let font = (FONT, px)
+                .into_font()
+                .color(&BLACK)
+                .pos(Pos::new(HPos::Left, VPos::Center));
+            key.draw(&Text::new(text, (34, y), font)).map_err(e)?;
+        }
+        if self.members.len() > rows {
+            let font = (FONT, 12).into_font().color(&BLACK);
+            let more = format!("… and {} more", self.members.len() - rows);
+            key.draw(&Text::new(more, (4, 40 + 18 * rows as i32), font))
                 .map_err(e)?;
         }
         Ok(())
     }
 }
+
+/// Width in pixels of the ensemble figure's legend column.
+const LEGEND_WIDTH: i32 = 260;
 
 /// The scatter plot of a Poincaré section.
 pub struct SectionFigure {
@@ -453,14 +504,33 @@ impl Figure for SectionFigure {
     {
         let e = |x: DrawingAreaErrorKind<DB::ErrorType>| FigureError::Plot(x.to_string());
         root.fill(&WHITE).map_err(e)?;
-        let mut curves = Vec::new();
+        use crate::style::okabe_ito::{BLUE, VERMILLION};
+        let mut curves: Vec<(Vec<(f64, f64)>, Ink)> = Vec::new();
+        let mut key = Vec::new();
         if !self.rising.is_empty() {
-            curves.push((self.rising.clone(), RGBColor(20, 70, 200)));
+            curves.push((self.rising.clone(), BLUE.into()));
+            key.push(("rising crossings", BLUE));
         }
         if !self.falling.is_empty() {
-            curves.push((self.falling.clone(), RGBColor(200, 60, 30)));
+            curves.push((self.falling.clone(), VERMILLION.into()));
+            key.push(("falling crossings", VERMILLION));
         }
-        panel_2d(root, &self.title, &self.x_name, &self.y_name, &curves, true)
+        panel_2d(root, &self.title, &self.x_name, &self.y_name, &curves, true)?;
+        // the key, at the top right under the title
+        let (w, _) = root.dim_in_pixel();
+        for (k, (label, color)) in key.iter().enumerate() {
+            let y = 34 + 18 * k as i32;
+            let x = w as i32 - 170;
+            root.draw(&Circle::new((x, y), 4, color.filled()))
+                .map_err(e)?;
+            let font = (FONT, 13)
+                .into_font()
+                .color(&BLACK)
+                .pos(Pos::new(HPos::Left, VPos::Center));
+            root.draw(&Text::new(label.to_string(), (x + 10, y), font))
+                .map_err(e)?;
+        }
+        Ok(())
     }
 }
 
@@ -478,7 +548,7 @@ mod tests {
         let t = thin(&v);
         assert!(t.len() <= MAX_POINTS + 1);
         assert_eq!(*t.last().unwrap(), 20_000);
-        let c = cube(&[(&[[0.0, 0.0, 0.0], [1.0, 10.0, 2.0]], BLACK)]);
+        let c = cube(&[(&[[0.0, 0.0, 0.0], [1.0, 10.0, 2.0]], BLACK.into())]);
         for x in &c {
             assert!((x.end - x.start - c[1].end + c[1].start).abs() < 1e-12);
         }

@@ -36,7 +36,7 @@ impl crate::plot::Figure for PureFigure<'_> {
                 .caption(format!("pure {name}-axis mode"), (crate::plot::FONT, 20))
                 .margin(12)
                 .x_label_area_size(40)
-                .y_label_area_size(60)
+                .y_label_area_size(84)
                 .build_cartesian_2d(x0..x1, 0.0..ymax)
                 .map_err(e)?;
             chart
@@ -49,7 +49,10 @@ impl crate::plot::Figure for PureFigure<'_> {
                 .draw()
                 .map_err(e)?;
             chart
-                .draw_series(LineSeries::new(pts, RGBColor(33, 113, 181).stroke_width(2)))
+                .draw_series(LineSeries::new(
+                    pts,
+                    crate::style::okabe_ito::BLUE.stroke_width(2),
+                ))
                 .map_err(e)?;
         }
         Ok(())
