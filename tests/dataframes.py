@@ -36,7 +36,11 @@ values = [0.7, 0.8, 0.9]
 
 EXPECTED = {
     "stability.parquet": {
-        "index": pa.int64(), "body_index": pa.int64(), "mode": pa.string(),
+        "index": pa.int64(), "body_index": pa.int64(),
+        # each row's body (schema version 2): null a..rho_f for a body given by tensors
+        "a": pa.float64(), "b": pa.float64(), "c": pa.float64(), "rho_s": pa.float64(),
+        "rho_f": pa.float64(), "m_a": pa.float64(), "m_b": pa.float64(), "m_c": pa.float64(),
+        "i_a": pa.float64(), "i_b": pa.float64(), "i_c": pa.float64(), "mode": pa.string(),
         "family": pa.string(), "r": pa.float64(), "r_over_ms": pa.float64(),
         "energy": pa.float64(), "k": pa.float64(), "period": pa.float64(),
         "trace": pa.float64(), "log10_abs_trace": pa.float64(), "mu": pa.float64(),
@@ -54,8 +58,9 @@ EXPECTED = {
     "zones.parquet": {
         "zone": pa.string(), "number": pa.int64(), "fine_window": pa.bool_(),
         "r_lo": pa.float64(), "r_hi": pa.float64(), "r_lo_over_ms": pa.float64(),
-        "r_hi_over_ms": pa.float64(), "modes_present": pa.string(),
-        "modes_unstable": pa.string(), "modes_unknown": pa.string(),
+        # mode lists as Arrow list<string> (schema version 2; "none" is the empty list)
+        "r_hi_over_ms": pa.float64(), "modes_present": pa.list_(pa.string()),
+        "modes_unstable": pa.list_(pa.string()), "modes_unknown": pa.list_(pa.string()),
     },
     "atlas-bodies.parquet": {
         "body": pa.int64(), "set": pa.string(), "p": pa.float64(), "b_over_a": pa.float64(),
@@ -73,6 +78,10 @@ EXPECTED = {
         "energy": pa.float64(), "p_dot_p": pa.float64(), "l_dot_p": pa.float64(),
     },
 }
+
+# the schema version the tables carry in their metadata (crates/sweep/src/schema.rs,
+# SCHEMA_VERSION; CHANGELOG.md lists each version's changes)
+SCHEMA_VERSION = b"2"
 
 passed = 0
 failed = 0
@@ -112,8 +121,10 @@ def main():
             for c, ty in cols.items():
                 check(t.schema.field(c).type == ty, f"{name}.{c}: pyarrow type {t.schema.field(c).type}")
             meta = pq.read_metadata(path).metadata
-            for key in [b"tool_version", b"git_commit", b"created", b"units"]:
+            for key in [b"tool_version", b"git_commit", b"created", b"units", b"schema_version"]:
                 check(key in meta, f"{name}: metadata key {key}")
+            check(meta.get(b"schema_version") == SCHEMA_VERSION,
+                  f"{name}: schema_version {meta.get(b'schema_version')}")
             json.loads(meta[b"units"])
             rows[name] = t.num_rows
             check(t.num_rows > 0, f"{name}: rows")
@@ -130,10 +141,20 @@ def main():
         z = duckdb.sql(f"SELECT zone, modes_unstable FROM read_parquet('{d / 'zones.parquet'}') "
                        "WHERE NOT fine_window ORDER BY r_lo").fetchall()
         check(len(z) == 11, f"eleven zones, got {len(z)}")
-        check(z[0] == ("1", "T_b"), f"zone 1 {z[0]}")
+        check(z[0] == ("1", ["T_b"]), f"zone 1 {z[0]}")
+        # the list functions on the list columns: the zones where T_b is unstable, and
+        # (the paper's zone 5) a zone with no unstable mode, whose list is empty
+        tb = duckdb.sql(f"SELECT zone FROM read_parquet('{d / 'zones.parquet'}') "
+                        "WHERE NOT fine_window AND list_contains(modes_unstable, 'T_b') "
+                        "ORDER BY r_lo").fetchall()
+        check([r[0] for r in tb] == ["1", "2", "3", "4"], f"zones where T_b is unstable: {tb}")
+        none = duckdb.sql(f"SELECT count(*) FROM read_parquet('{d / 'zones.parquet'}') "
+                          "WHERE len(modes_unstable) = 0 AND len(modes_present) > 0"
+                          ).fetchall()[0][0]
+        check(none >= 1, f"zones with no unstable mode: {none}")
         # every point of the paper's body evaluates: no mode's stability is unknown
         u = duckdb.sql(f"SELECT count(*) FROM read_parquet('{d / 'zones.parquet'}') "
-                       "WHERE modes_unknown <> ''").fetchall()[0][0]
+                       "WHERE len(modes_unknown) > 0").fetchall()[0][0]
         check(u == 0, f"zones with modes_unknown: {u}")
         check(rows["trajectory.parquet"] == 501, "trajectory rows")
         # the atlas: one row per body; the family's paper body has the eleven zones

@@ -436,11 +436,11 @@ fn analytic_pure_json() {
     ] {
         let r = ratio.to_string();
         let j = run_json(&["pure", "--axis", axis, "--ratio", &r, "--json"]);
-        for key in ["axis", "ratio", "eigenvalues", "max_re_lambda", "stable"] {
+        for key in ["axis", "l_over_p", "eigenvalues", "max_re_lambda", "stable"] {
             assert!(j.get(key).is_some(), "missing {key}: {j}");
         }
         assert_eq!(j["axis"], axis);
-        assert_eq!(j["ratio"].as_f64().unwrap(), ratio);
+        assert_eq!(j["l_over_p"].as_f64().unwrap(), ratio);
         assert_eq!(j["stable"], stable, "{axis} at {ratio}");
         let eig: Vec<Vec<f64>> = j["eigenvalues"]
             .as_array()
@@ -466,7 +466,7 @@ fn analytic_pure_json() {
         assert_close(jn["max_re_lambda"].as_f64().unwrap(), max_re, 1e-14, 1e-15);
         if axis == "a" {
             assert_close(
-                j["critical_ratio"].as_f64().unwrap(),
+                j["critical_l_over_p"].as_f64().unwrap(),
                 kirchhoff_dynamics::pure::paper_critical_ratio_sq(&b)
                     .unwrap()
                     .sqrt(),

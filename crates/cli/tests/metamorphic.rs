@@ -86,11 +86,22 @@ fn floats(path: &Path, name: &str) -> Vec<f64> {
         .collect()
 }
 
-/// A string column, plain or dictionary encoded (nulls as "").
+/// A string column, plain or dictionary encoded (nulls as ""), or a list of strings
+/// (each list comma joined).
 fn strings(path: &Path, name: &str) -> Vec<String> {
     column(path, name)
         .iter()
         .flat_map(|c| {
+            if let Some(l) = c.as_list_opt::<i32>() {
+                return (0..l.len())
+                    .map(|k| {
+                        let v = l.value(k);
+                        let v = v.as_string::<i32>();
+                        let items: Vec<&str> = v.iter().map(|s| s.unwrap()).collect();
+                        items.join(",")
+                    })
+                    .collect::<Vec<_>>();
+            }
             let (values, keys): (_, Vec<Option<usize>>) = if let Some(d) = c.as_any_dictionary_opt()
             {
                 let keys = d.normalized_keys();

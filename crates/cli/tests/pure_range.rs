@@ -40,7 +40,11 @@ fn paper_pure_mode_sweep_table_and_figure() {
             .unwrap()
             .clone()
     };
-    let (ratio, max_re, diff) = (col("ratio"), col("max_re_lambda"), col("closed_vs_numeric"));
+    let (ratio, max_re, diff) = (
+        col("l_over_p"),
+        col("max_re_lambda"),
+        col("closed_vs_numeric"),
+    );
     let axis = b.column_by_name("axis").unwrap();
     let axis = axis
         .as_any()

@@ -5,7 +5,7 @@
 //! body `status = partial` with its warnings counted and no structure class.
 
 mod common;
-use arrow_array::{Array, Int64Array, StringArray};
+use arrow_array::{Array, Int64Array, ListArray, StringArray};
 use common::{TempDir, run, stderr, stdout};
 use std::path::Path;
 
@@ -30,10 +30,21 @@ fn batches(path: &Path) -> Vec<arrow_array::RecordBatch> {
         .collect()
 }
 
-/// A string column of a one-batch table (nulls as `None`).
+/// A string column of a one-batch table (nulls as `None`), or a list of strings (each
+/// list comma joined).
 fn strings(path: &Path, name: &str) -> Vec<Option<String>> {
     let b = &batches(path)[0];
     let c = b.column_by_name(name).unwrap();
+    if let Some(l) = c.as_any().downcast_ref::<ListArray>() {
+        return (0..l.len())
+            .map(|k| {
+                let v = l.value(k);
+                let v = v.as_any().downcast_ref::<StringArray>().unwrap();
+                let items: Vec<&str> = v.iter().map(|s| s.unwrap()).collect();
+                Some(items.join(","))
+            })
+            .collect();
+    }
     let c = c.as_any().downcast_ref::<StringArray>().unwrap();
     (0..c.len())
         .map(|k| (!c.is_null(k)).then(|| c.value(k).to_string()))

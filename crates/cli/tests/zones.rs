@@ -219,7 +219,7 @@ fn report_kv(html: &str) -> serde_json::Value {
 }
 
 /// A Parquet table's rows as the report's JSON writes them (row-major; floats as JSON
-/// numbers, nulls as null), read independently through arrow.
+/// numbers, lists as arrays, nulls as null), read independently through arrow.
 fn table_json_rows(path: &Path) -> serde_json::Value {
     use arrow_array::Array;
     use arrow_array::cast::AsArray;
@@ -240,6 +240,16 @@ fn table_json_rows(path: &Path) -> serde_json::Value {
                         DataType::Int64 => c.as_primitive::<Int64Type>().value(i).into(),
                         DataType::Boolean => c.as_boolean().value(i).into(),
                         DataType::Utf8 => c.as_string::<i32>().value(i).into(),
+                        // a list of mode names: a JSON array of strings
+                        DataType::List(_) => {
+                            let v = c.as_list::<i32>().value(i);
+                            let v: Vec<serde_json::Value> = v
+                                .as_string::<i32>()
+                                .iter()
+                                .map(|s| s.unwrap().into())
+                                .collect();
+                            v.into()
+                        }
                         t => panic!("column type {t}"),
                     }
                 })

@@ -34,13 +34,14 @@ fn axes(axis: &str, grid: bool) -> PyResult<Vec<usize>> {
 /// steady translation with momentum ``P = p`` and rotation ``L = ratio·P`` along it.
 ///
 /// With ``ratio`` (``L/P``, finite, any sign): the object ``kirchhoff pure --json``
-/// prints, as a dict — ``eigenvalues`` (closed form, paper §3.1, ``[re, im]`` pairs),
-/// ``numeric_eigenvalues`` (faer's, of the numerical 4×4 linearisation),
+/// prints, as a dict — ``l_over_p``, ``eigenvalues`` (closed form, paper §3.1,
+/// ``[re, im]`` pairs), ``numeric_eigenvalues`` (faer's, of the numerical 4×4
+/// linearisation),
 /// ``max_re_lambda``, ``stable``, ``closed_vs_numeric`` and, for the ``a`` axis, the
-/// paper's ``critical_ratio``. With ``range=(start, stop, n)`` instead: ``n`` equally
+/// paper's ``critical_l_over_p``. With ``range=(start, stop, n)`` instead: ``n`` equally
 /// spaced ``L/P`` from ``start`` to ``stop`` (both included, as ``--range
 /// START,STOP,N``; ``axis="all"`` sweeps the three axes), the ``Table`` of ``kirchhoff
-/// pure --range … --out`` (``axis, ratio, re_0 … im_3, max_re_lambda,
+/// pure --range … --out`` (``axis, l_over_p, re_0 … im_3, max_re_lambda,
 /// closed_vs_numeric, stable``), bitwise. Eigenvalues scale with ``p`` (> 0).
 #[pyfunction]
 #[pyo3(signature = (body, axis, ratio = None, *, range = None, p = 1.0))]
@@ -76,10 +77,10 @@ pub fn pure<'py>(
             };
             // the object of `kirchhoff pure --json` (crates/cli/src/commands/pure.rs)
             let o = serde_json::json!({
-                "axis": axis, "ratio": ratio, "p": p,
+                "axis": axis, "l_over_p": ratio, "p": p,
                 "eigenvalues": r.eigenvalues, "numeric_eigenvalues": r.numeric_eigenvalues,
                 "max_re_lambda": r.max_re_lambda, "stable": r.stable,
-                "closed_vs_numeric": r.closed_vs_numeric, "critical_ratio": crit,
+                "closed_vs_numeric": r.closed_vs_numeric, "critical_l_over_p": crit,
             });
             json_to_python(py, &o)
         }

@@ -76,6 +76,17 @@ impl PyTable {
             DataType::Int64 => a.as_primitive::<Int64Type>().value(row).to_string(),
             DataType::Utf8 => a.as_string::<i32>().value(row).to_string(),
             DataType::Boolean => a.as_boolean().value(row).to_string(),
+            // a list of mode names: comma separated, the empty list as the reports show it
+            DataType::List(_) => {
+                let items = a.as_list::<i32>().value(row);
+                let items = items.as_string::<i32>();
+                if items.is_empty() {
+                    "none".into()
+                } else {
+                    let v: Vec<&str> = items.iter().map(|s| s.unwrap_or("null")).collect();
+                    v.join(",")
+                }
+            }
             other => format!("<{other}>"),
         }
     }

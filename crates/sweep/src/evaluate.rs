@@ -2,8 +2,9 @@
 //! stability table.
 
 use crate::error::SweepError;
-use crate::plan::{Plan, Point};
+use crate::plan::{BodyPoint, Plan, Point};
 use crate::progress::{AsCancel, Progress};
+use kirchhoff_dynamics::Ellipsoid;
 use kirchhoff_dynamics::ode::{Cancel, Never};
 use kirchhoff_dynamics::planar::{Family, Mode};
 use kirchhoff_floquet::{
@@ -34,6 +35,29 @@ impl RowStatus {
     }
 }
 
+/// The body of a row, as the tables write it (`a, b, c, rho_s, rho_f` and
+/// `m_a … i_c`): a row carries its body, so a sweep over a body grid needs no join.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RowBody {
+    /// The ellipsoid, as the spec gives it (`None` for a body given by its tensors).
+    pub ellipsoid: Option<Ellipsoid>,
+    /// Diagonal of `M`.
+    pub m: [f64; 3],
+    /// Diagonal of `I`.
+    pub i: [f64; 3],
+}
+
+impl RowBody {
+    /// The columns of the plan's body `b`.
+    pub fn of(b: &BodyPoint) -> Self {
+        RowBody {
+            ellipsoid: b.ellipsoid,
+            m: b.body.m_diag(),
+            i: b.body.i_diag(),
+        }
+    }
+}
+
 /// One evaluated point: a row of `stability.parquet`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Row {
@@ -41,6 +65,8 @@ pub struct Row {
     pub index: usize,
     /// Body grid index.
     pub body_index: usize,
+    /// The body's parameters.
+    pub body: RowBody,
     /// The mode.
     pub mode: Mode,
     /// Its name for this body (`T_a` … `F_ac`).
@@ -144,6 +170,7 @@ fn skeleton(plan: &Plan, p: &Point) -> Row {
     Row {
         index: p.index,
         body_index: b.index,
+        body: RowBody::of(b),
         mode: p.mode,
         mode_name: p.mode.label(body),
         family: p.mode.family,

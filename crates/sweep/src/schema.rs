@@ -32,6 +32,19 @@ use kirchhoff_dynamics::{Body, State};
 use kirchhoff_floquet::pure::PureResult;
 use rayon::prelude::*;
 
+/// The version of the tables' schemas (their columns' names, types and meanings), in
+/// every table's metadata under [`SCHEMA_VERSION_KEY`] (the Parquet files' key-value
+/// metadata, the Python module's Arrow schemas). Bumped by every change a reader of the
+/// tables would notice; each version's changes are listed in the repository's
+/// `CHANGELOG.md`. Version 1 is every table written before the key existed.
+pub const SCHEMA_VERSION: u32 = 2;
+
+/// The metadata key of [`SCHEMA_VERSION`].
+pub const SCHEMA_VERSION_KEY: &str = "schema_version";
+
+/// The unit (meaning) of the mode-list columns of the zone tables.
+const MODE_LIST: &str = "list of mode names (empty: none)";
+
 /// The names of the state components, in state order.
 pub const STATE_COLUMNS: [&str; 6] = ["p_a", "p_b", "p_c", "l_a", "l_b", "l_c"];
 
@@ -151,8 +164,38 @@ pub fn rows_table(rows: &[Row]) -> Table {
     let mut t = Table::default();
     for (name, unit, data) in built {
         t.push(name, unit, data);
+        if name == "body_index" {
+            push_body_columns(&mut t, rows);
+        }
     }
     t
+}
+
+/// The columns of each row's body, after `body_index`: the ellipsoid's `a, b, c, rho_s,
+/// rho_f` (null for a body given by its tensors) and the tensors' diagonals `m_a … i_c`,
+/// named as in `atlas-bodies.parquet`.
+fn push_body_columns(t: &mut Table, rows: &[Row]) {
+    for (k, name) in ["a", "b", "c", "rho_s", "rho_f"].into_iter().enumerate() {
+        let unit = if k < 3 { "length" } else { "density" };
+        let v = rows.iter().map(|r| {
+            r.body
+                .ellipsoid
+                .map(|e| [e.a, e.b, e.c, e.rho_s, e.rho_f][k])
+        });
+        t.push(name, unit, Column::OptF64(v.collect()));
+    }
+    for (k, name) in ["m_a", "m_b", "m_c"].into_iter().enumerate() {
+        let v = rows.iter().map(|r| r.body.m[k]);
+        t.push(name, "mass coefficient", Column::F64(v.collect()));
+    }
+    for (k, name) in ["i_a", "i_b", "i_c"].into_iter().enumerate() {
+        let v = rows.iter().map(|r| r.body.i[k]);
+        t.push(
+            name,
+            "moment of inertia coefficient",
+            Column::F64(v.collect()),
+        );
+    }
 }
 
 /// The boundaries as a table (`zone-boundaries.parquet`).
@@ -242,20 +285,19 @@ pub fn zones_table(map: &ZoneMap, ms: Option<f64>) -> Table {
         "",
         Column::OptF64(z.iter().map(|x| ms.map(|m| x.r_hi / m)).collect()),
     );
-    t.push(
-        "modes_present",
-        "comma separated",
-        Column::Str(z.iter().map(|x| x.present.join(",")).collect()),
-    );
-    t.push(
-        "modes_unstable",
-        "comma separated",
-        Column::Str(z.iter().map(|x| x.unstable.join(",")).collect()),
-    );
+    let list = |f: fn(&crate::zones::Zone) -> &[&'static str]| {
+        Column::StrList(
+            z.iter()
+                .map(|x| f(x).iter().map(|m| m.to_string()).collect())
+                .collect(),
+        )
+    };
+    t.push("modes_present", MODE_LIST, list(|x| &x.present));
+    t.push("modes_unstable", MODE_LIST, list(|x| &x.unstable));
     t.push(
         "modes_unknown",
-        "comma separated: present, stability unknown (points failed)",
-        Column::Str(z.iter().map(|x| x.unknown.join(",")).collect()),
+        "list of mode names: present, stability unknown (points failed); empty: none",
+        list(|x| &x.unknown),
     );
     t
 }
@@ -335,7 +377,7 @@ pub fn section_table(body: &Body, cr: &[Crossing<6>]) -> Table {
     t
 }
 
-/// A pure-mode sweep over `L/P`: axis, ratio, the four eigenvalues, `max Re λ`, the
+/// A pure-mode sweep over `L/P`: axis, `l_over_p`, the four eigenvalues, `max Re λ`, the
 /// closed form against faer, stability.
 pub fn pure_table(rows: &[PureResult]) -> Table {
     let mut t = Table::default();
@@ -349,7 +391,7 @@ pub fn pure_table(rows: &[PureResult]) -> Table {
         ),
     );
     t.push(
-        "ratio",
+        "l_over_p",
         "L/P (1/length)",
         Column::F64(rows.iter().map(|r| r.ratio).collect()),
     );

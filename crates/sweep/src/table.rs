@@ -24,6 +24,9 @@ pub enum Column {
     OptStr(Vec<Option<String>>),
     /// Non-null booleans.
     Bool(Vec<bool>),
+    /// Non-null lists of strings (each possibly empty: a list of no modes), written as
+    /// Arrow `List(Utf8)` (Parquet `LIST` of `UTF8`).
+    StrList(Vec<Vec<String>>),
     /// Strings from a few distinct values (mode names, statuses), as indices into
     /// `names` (`u32::MAX` = null, allowed only if `nullable`); written as ordinary
     /// strings, built without a string per row.
@@ -72,6 +75,7 @@ impl Column {
             Column::Str(v) => v.len(),
             Column::OptStr(v) => v.len(),
             Column::Bool(v) => v.len(),
+            Column::StrList(v) => v.len(),
             Column::Cat { codes, .. } => codes.len(),
         }
     }
@@ -179,12 +183,26 @@ pub fn check_writable(path: &Path, arg: &str) -> Result<()> {
     }
 }
 
+/// `metadata` with the key [`SCHEMA_VERSION_KEY`](crate::schema::SCHEMA_VERSION_KEY) set to
+/// [`SCHEMA_VERSION`](crate::schema::SCHEMA_VERSION) unless it has the key already (a merge
+/// of parts keeps the version they were written with): the metadata of every table
+/// written or handed over.
+pub fn with_schema_version(metadata: &[(String, String)]) -> Vec<(String, String)> {
+    use crate::schema::{SCHEMA_VERSION, SCHEMA_VERSION_KEY};
+    let mut kv = metadata.to_vec();
+    if !kv.iter().any(|(k, _)| k == SCHEMA_VERSION_KEY) {
+        kv.push((SCHEMA_VERSION_KEY.into(), SCHEMA_VERSION.to_string()));
+    }
+    kv
+}
+
 /// The Arrow form of tables (feature `arrow`, part of `parquet`): the columns' Arrow types
 /// and record batches with the provenance in the schema metadata, for callers that hand
 /// tables over in memory (the Python module) rather than as files.
 #[cfg(feature = "arrow")]
 mod arrow {
     use super::*;
+    use arrow_array::builder::{ListBuilder, StringBuilder};
     use arrow_array::{ArrayRef, BooleanArray, Float64Array, Int64Array, RecordBatch, StringArray};
     use arrow_schema::{ArrowError, DataType, Field as AField, Schema, SchemaRef};
     use std::collections::HashMap;
@@ -202,6 +220,11 @@ mod arrow {
                 Column::Str(_) => (DataType::Utf8, false),
                 Column::OptStr(_) => (DataType::Utf8, true),
                 Column::Bool(_) => (DataType::Boolean, false),
+                // (the item field as Arrow's builders and pyarrow's `pa.list_` name it)
+                Column::StrList(_) => (
+                    DataType::List(Arc::new(AField::new_list_field(DataType::Utf8, true))),
+                    false,
+                ),
                 Column::Cat { nullable, .. } => (DataType::Utf8, *nullable),
             }
         }
@@ -218,6 +241,20 @@ mod arrow {
                     Arc::new(v.iter().map(Option::as_deref).collect::<StringArray>())
                 }
                 Column::Bool(v) => Arc::new(BooleanArray::from(v.clone())),
+                Column::StrList(v) => {
+                    let items = v.iter().map(Vec::len).sum::<usize>();
+                    let mut b = ListBuilder::with_capacity(
+                        StringBuilder::with_capacity(items, items * 4),
+                        v.len(),
+                    );
+                    for list in v {
+                        for s in list {
+                            b.values().append_value(s);
+                        }
+                        b.append(true);
+                    }
+                    Arc::new(b.finish())
+                }
                 Column::Cat { names, codes, .. } => Arc::new(
                     codes
                         .iter()
@@ -251,11 +288,13 @@ mod arrow {
                 .collect()
         }
 
-        /// The Arrow schema of the table with `metadata` and the key `units` (the
-        /// columns' units as JSON) as its metadata: the key-value metadata a Parquet
-        /// file of the table carries ([`write_parquet`]).
+        /// The Arrow schema of the table with `metadata`, the key `units` (the
+        /// columns' units as JSON) and the schema version ([`with_schema_version`]) as
+        /// its metadata: the key-value metadata a Parquet file of the table carries
+        /// ([`write_parquet`]).
         pub fn arrow_schema(&self, metadata: &[(String, String)]) -> SchemaRef {
-            let mut kv: HashMap<String, String> = metadata.iter().cloned().collect();
+            let mut kv: HashMap<String, String> =
+                with_schema_version(metadata).into_iter().collect();
             kv.insert("units".into(), self.units_json());
             Arc::new(Schema::new_with_metadata(self.arrow_fields(), kv))
         }
@@ -350,9 +389,9 @@ mod sink {
             metadata: &[(String, String)],
             parallel: bool,
         ) -> Result<Self> {
-            let kv: Vec<KeyValue> = metadata
-                .iter()
-                .map(|(k, v)| KeyValue::new(k.clone(), v.clone()))
+            let kv: Vec<KeyValue> = with_schema_version(metadata)
+                .into_iter()
+                .map(|(k, v)| KeyValue::new(k, v))
                 .collect();
             // dictionary encoding only for the string columns (mode names, statuses):
             // for floats it costs hashing every value and rarely pays
@@ -587,5 +626,85 @@ mod tests {
         let mut other = Table::default();
         other.push("x", "1", Column::Str(vec!["a".into(), "b".into()]));
         assert!(other.into_record_batch(&schema).is_err());
+    }
+
+    #[test]
+    fn regress_a_string_list_column_is_written_as_a_list_of_strings() {
+        // the zone tables' mode lists were comma-joined strings ("" for none); they are
+        // Arrow list<string>, the empty list for none, and read back as written
+        use arrow_array::Array;
+        use arrow_array::cast::AsArray;
+        use arrow_schema::DataType;
+        let dir = std::env::temp_dir().join(format!("kirchhoff-list-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("t.parquet");
+        let lists: Vec<Vec<String>> = vec![
+            vec!["T_b".into()],
+            vec![],
+            vec!["T_a".into(), "F_bc".into(), "T_c".into()],
+        ];
+        let mut t = Table::default();
+        t.push("modes", "", Column::StrList(lists.clone()));
+        let (ty, nullable) = t.fields[0].data.arrow_type();
+        assert!(!nullable);
+        let DataType::List(item) = &ty else {
+            panic!("{ty:?}")
+        };
+        assert_eq!(item.data_type(), &DataType::Utf8);
+        write_parquet(&path, &t, &[]).unwrap();
+        let f = File::open(&path).unwrap();
+        let reader = parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder::try_new(f)
+            .unwrap()
+            .build()
+            .unwrap();
+        let batches: Vec<_> = reader.map(|b| b.unwrap()).collect();
+        assert_eq!(batches[0].schema().field(0).data_type(), &ty);
+        let col = batches[0].column(0).as_list::<i32>();
+        let back: Vec<Vec<String>> = (0..col.len())
+            .map(|k| {
+                let v = col.value(k);
+                v.as_string::<i32>()
+                    .iter()
+                    .map(|s| s.unwrap().to_string())
+                    .collect()
+            })
+            .collect();
+        assert_eq!(back, lists);
+        assert_eq!(col.null_count(), 0);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[test]
+    fn invariant_every_table_carries_the_schema_version() {
+        use crate::schema::{SCHEMA_VERSION, SCHEMA_VERSION_KEY};
+        use parquet::file::reader::{FileReader, SerializedFileReader};
+        let dir = std::env::temp_dir().join(format!("kirchhoff-version-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let mut t = Table::default();
+        t.push("x", "", Column::F64(vec![1.0]));
+        let version = |path: &Path| -> Vec<String> {
+            let r = SerializedFileReader::new(File::open(path).unwrap()).unwrap();
+            let kv = r.metadata().file_metadata().key_value_metadata().unwrap();
+            kv.iter()
+                .filter(|k| k.key == SCHEMA_VERSION_KEY)
+                .map(|k| k.value.clone().unwrap())
+                .collect()
+        };
+        // a file written by the sink, whatever metadata its writer gives
+        let path = dir.join("t.parquet");
+        write_parquet(&path, &t, &[("k".into(), "v".into())]).unwrap();
+        assert_eq!(version(&path), [SCHEMA_VERSION.to_string()]);
+        // a merge of parts passes their metadata on: the key once, the parts' version
+        let merged = dir.join("m.parquet");
+        let kv = [(SCHEMA_VERSION_KEY.to_string(), "1".to_string())];
+        write_parquet(&merged, &t, &kv).unwrap();
+        assert_eq!(version(&merged), ["1"]);
+        // the Arrow schema of a table handed over in memory (the Python module)
+        let schema = t.arrow_schema(&[]);
+        assert_eq!(
+            schema.metadata()[SCHEMA_VERSION_KEY],
+            SCHEMA_VERSION.to_string()
+        );
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 }

@@ -270,7 +270,7 @@ fn fault_an_atlas_body_with_failed_points_is_partial_with_warnings_and_no_class(
     }
     // and the zones table says which modes are unknown where
     match column(&tables[0][1], "modes_unknown") {
-        Column::Str(v) => assert!(v.iter().any(|s| s.contains("T_c")), "{v:?}"),
+        Column::StrList(v) => assert!(v.iter().any(|s| s.join(",").contains("T_c")), "{v:?}"),
         c => panic!("{c:?}"),
     }
 }

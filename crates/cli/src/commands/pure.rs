@@ -86,10 +86,10 @@ pub fn run(args: Args) -> Result<()> {
         println!(
             "{}",
             serde_json::json!({
-                "axis": args.axis, "ratio": ratio, "p": p,
+                "axis": args.axis, "l_over_p": ratio, "p": p,
                 "eigenvalues": r.eigenvalues, "numeric_eigenvalues": r.numeric_eigenvalues,
                 "max_re_lambda": r.max_re_lambda, "stable": r.stable,
-                "closed_vs_numeric": r.closed_vs_numeric, "critical_ratio": crit,
+                "closed_vs_numeric": r.closed_vs_numeric, "critical_l_over_p": crit,
             })
         );
     } else {

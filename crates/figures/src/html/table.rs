@@ -26,7 +26,9 @@ impl Kind {
         match c {
             Column::F64(_) | Column::OptF64(_) => Kind::Number,
             Column::I64(_) | Column::OptI64(_) => Kind::Integer,
-            Column::Str(_) | Column::OptStr(_) | Column::Cat { .. } => Kind::Text,
+            Column::Str(_) | Column::OptStr(_) | Column::Cat { .. } | Column::StrList(_) => {
+                Kind::Text
+            }
             Column::Bool(_) => Kind::Bool,
         }
     }
@@ -67,6 +69,18 @@ enum Cell<'a> {
     I(i64),
     S(&'a str),
     B(bool),
+    /// A list of strings: shown comma separated, the empty list as `none`.
+    L(&'a [String]),
+}
+
+/// The text of a list cell: `T_a, F_bc`, or `none` for the empty list (a blank cell
+/// would read as a missing value).
+fn list_text(v: &[String]) -> String {
+    if v.is_empty() {
+        "none".into()
+    } else {
+        v.join(", ")
+    }
 }
 
 fn cell(c: &Column, i: usize) -> Cell<'_> {
@@ -78,6 +92,7 @@ fn cell(c: &Column, i: usize) -> Cell<'_> {
         Column::Str(v) => Cell::S(&v[i]),
         Column::OptStr(v) => v[i].as_deref().map_or(Cell::Null, Cell::S),
         Column::Bool(v) => Cell::B(v[i]),
+        Column::StrList(v) => Cell::L(&v[i]),
         Column::Cat { names, codes, .. } => names
             .get(codes[i] as usize)
             .map_or(Cell::Null, |s| Cell::S(s)),
@@ -200,7 +215,8 @@ impl Table {
     }
 
     /// The table as JSON: `{"id", "caption", "columns": [{"name", "unit", "type"}],
-    /// "rows": [[…], …]}` (row-major; numbers as JSON numbers, null for missing), and
+    /// "rows": [[…], …]}` (row-major; numbers as JSON numbers, lists as arrays, null for
+    /// missing), and
     /// `"non_finite": [[row, column name, "inf" | "-inf" | "NaN"], …]` when a float is not
     /// finite (JSON has none; those cells are null).
     pub fn to_json(&self) -> serde_json::Value {
@@ -230,6 +246,7 @@ impl Table {
                             Cell::I(v) => v.into(),
                             Cell::S(s) => s.into(),
                             Cell::B(b) => b.into(),
+                            Cell::L(v) => v.into(),
                         })
                         .collect(),
                 )
@@ -301,6 +318,11 @@ impl Table {
                     Cell::S(s) => {
                         out.push_str("<td>");
                         push_text(out, s);
+                        out.push_str("</td>");
+                    }
+                    Cell::L(v) => {
+                        out.push_str("<td>");
+                        push_text(out, &list_text(v));
                         out.push_str("</td>");
                     }
                 }
@@ -412,5 +434,26 @@ mod tests {
         assert_eq!(v["columns"][1]["name"], "a");
         assert_eq!(v["rows"], serde_json::json!([["x", 1.0], ["y", 2.0]]));
         assert_eq!(t.rows(), 2);
+    }
+
+    #[test]
+    fn regress_a_mode_list_shows_its_modes_and_the_empty_list_none() {
+        // zones.parquet's modes_unstable is a list; a zone with no unstable mode has the
+        // empty list, which a report must show as "none", not as a blank cell
+        let t = Table::new("z", "Z").column(
+            "modes_unstable",
+            "",
+            Column::StrList(vec![vec![], vec!["T_a".into(), "F_bc".into()]]),
+        );
+        let mut html = String::new();
+        t.write_html(&mut html);
+        assert!(html.contains("<tr><td>none</td></tr>"), "{html}");
+        assert!(html.contains("<tr><td>T_a, F_bc</td></tr>"), "{html}");
+        assert!(
+            html.contains("data-type=\"text\">modes_unstable</th>"),
+            "{html}"
+        );
+        let v = t.to_json();
+        assert_eq!(v["rows"], serde_json::json!([[[]], [["T_a", "F_bc"]]]));
     }
 }

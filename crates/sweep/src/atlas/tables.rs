@@ -55,6 +55,7 @@ fn append(into: &mut Table, other: Table) {
             (Column::Str(x), Column::Str(y)) => x.extend(y),
             (Column::OptStr(x), Column::OptStr(y)) => x.extend(y),
             (Column::Bool(x), Column::Bool(y)) => x.extend(y),
+            (Column::StrList(x), Column::StrList(y)) => x.extend(y),
             (x, y) => unreachable!(
                 "atlas tables: column {} changed type: {x:?} / {y:?}",
                 a.name
