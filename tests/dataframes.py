@@ -142,16 +142,21 @@ def main():
                        "WHERE NOT fine_window ORDER BY r_lo").fetchall()
         check(len(z) == 11, f"eleven zones, got {len(z)}")
         check(z[0] == ("1", ["T_b"]), f"zone 1 {z[0]}")
-        # the list functions on the list columns: the zones where T_b is unstable, and
-        # (the paper's zone 5) a zone with no unstable mode, whose list is empty
+        # the list functions on the list columns: the zones where T_b is unstable, and the
+        # zones with no unstable mode, whose list is empty (zones 4 and 11; the zone table
+        # `kirchhoff zones` prints for the paper's body)
         tb = duckdb.sql(f"SELECT zone FROM read_parquet('{d / 'zones.parquet'}') "
                         "WHERE NOT fine_window AND list_contains(modes_unstable, 'T_b') "
                         "ORDER BY r_lo").fetchall()
-        check([r[0] for r in tb] == ["1", "2", "3", "4"], f"zones where T_b is unstable: {tb}")
-        none = duckdb.sql(f"SELECT count(*) FROM read_parquet('{d / 'zones.parquet'}') "
+        check([r[0] for r in tb] == ["1", "2", "7"], f"zones where T_b is unstable: {tb}")
+        none = duckdb.sql(f"SELECT list(zone ORDER BY r_lo) FROM read_parquet('{d / 'zones.parquet'}') "
                           "WHERE len(modes_unstable) = 0 AND len(modes_present) > 0"
                           ).fetchall()[0][0]
-        check(none >= 1, f"zones with no unstable mode: {none}")
+        check(none == ["4", "11"], f"zones with no unstable mode: {none}")
+        # polars reads the lists as lists
+        zl = pl.read_parquet(d / "zones.parquet").filter(pl.col("modes_unstable").list.contains("T_b"))
+        check(zl.filter(~pl.col("fine_window"))["zone"].to_list() == ["1", "2", "7"],
+              f"polars: zones where T_b is unstable {zl['zone'].to_list()}")
         # every point of the paper's body evaluates: no mode's stability is unknown
         u = duckdb.sql(f"SELECT count(*) FROM read_parquet('{d / 'zones.parquet'}') "
                        "WHERE len(modes_unknown) > 0").fetchall()[0][0]
