@@ -367,3 +367,27 @@ def test_ctrl_c_stops_a_long_sweep():
     assert elapsed < 1.5, f"the sweep ran on for {elapsed:.2f} s after Ctrl-C"
     # the module works on afterwards
     assert kirchhoff.zones(threads=1).zones.num_rows == 19
+
+
+def test_tables_have_mode_lists_body_columns_and_the_schema_version():
+    # issue 25, "Tables" (CHANGELOG.md, schema version 2): mode lists are list<string>,
+    # the empty list for none; a body-grid sweep's rows carry their bodies
+    zm = kirchhoff.zones()
+    z = pa.table(zm.zones)
+    for name in ["modes_present", "modes_unstable", "modes_unknown"]:
+        assert z.schema.field(name).type == pa.list_(pa.string()), name
+    # zone 1 of the paper's body: T_b unstable (the zone table `kirchhoff zones` prints)
+    assert z["modes_unstable"].to_pylist()[0] == ["T_b"]
+    assert [] in z["modes_unstable"].to_pylist()
+    for t in [zm.zones, zm.boundaries, zm.stability]:
+        assert t.metadata["schema_version"] == "2"
+    st = pa.table(kirchhoff.sweep({
+        "modes": ["T_c"], "body": {"b": {"values": [0.7, 0.9]}}, "ratio": {"values": [1.0]},
+    }))
+    assert st["body_index"].to_pylist() == [0, 1]
+    assert st["b"].to_pylist() == [0.7, 0.9]
+    assert st["a"].to_pylist() == [1.0, 1.0] and st["c"].to_pylist() == [0.6, 0.6]
+    for k, b in enumerate([0.7, 0.9]):
+        body = kirchhoff.Body(b=b)
+        m = [body.m[j][j] for j in range(3)]
+        assert [st[n][k].as_py() for n in ["m_a", "m_b", "m_c"]] == m
