@@ -26,22 +26,26 @@ print(f"{sweep.height} points, {sweep.width} columns; units: r = P·P/E, lambda 
 
 ok = sweep.filter(pl.col("status") == "ok")
 summary = (
-    ok.group_by("body_index", "mode")
+    ok.group_by("c", "mode")
     .agg(
         unstable_share=(pl.col("stability") != "stable").mean(),
         max_mu=pl.col("mu").max(),
         r_of_max_mu=pl.col("r").sort_by("mu").last(),
     )
-    .sort("body_index", "mode")
+    .sort("c", "mode")
 )
 with pl.Config(tbl_rows=-1, tbl_hide_dataframe_shape=True):
     print(summary)
 
-# the body whose modes are stable over the largest share of their ranges
+# the body whose modes are stable over the largest share of their ranges (every row
+# carries its body's a, b, c, rho_s, rho_f and tensors: no join with the metadata)
 best = (
-    ok.group_by("body_index")
+    ok.group_by("body_index", "c")
     .agg(stable_share=(pl.col("stability") == "stable").mean())
     .sort("stable_share", descending=True)
     .row(0, named=True)
 )
-print(f"most stable body: index {best['body_index']} ({best['stable_share']:.1%} of the points stable)")
+print(
+    f"most stable body: index {best['body_index']}, c = {best['c']} "
+    f"({best['stable_share']:.1%} of the points stable)"
+)

@@ -108,6 +108,17 @@ fn atlas_writes_its_tables_and_figures_identically_for_one_and_two_threads() {
     // the density family's middle station is the paper's body: its sequence of §3.3
     let zones = batches(&d.path().join("one/atlas-zones.parquet"));
     assert!(zones[0].schema().field_with_name("modes_unstable").is_ok());
+    // mode lists are list<string> (schema version 2), in the events as in the zones
+    let events = batches(&d.path().join("one/atlas-events.parquet"));
+    for (b, name) in [(&zones[0], "modes_unstable"), (&events[0], "modes")] {
+        let f = b.schema().field_with_name(name).unwrap().clone();
+        assert!(
+            matches!(f.data_type(), arrow_schema::DataType::List(i)
+                if i.data_type() == &arrow_schema::DataType::Utf8),
+            "{name}: {:?}",
+            f.data_type()
+        );
+    }
 }
 
 #[test]

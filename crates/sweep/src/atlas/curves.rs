@@ -184,8 +184,8 @@ pub struct TracedEvent {
     pub r: Option<f64>,
     /// Curve ids, comma separated.
     pub curves: String,
-    /// Modes, comma separated.
-    pub modes: String,
+    /// The modes' names.
+    pub modes: Vec<String>,
     /// Detail.
     pub detail: String,
 }
@@ -212,7 +212,7 @@ impl TracedFamily {
                     p: e.p,
                     r: e.r,
                     curves: join(e.curves.iter().map(|c| c.to_string()).collect()),
-                    modes: join(e.modes.iter().map(|m| m.to_string()).collect()),
+                    modes: e.modes.iter().map(|m| m.to_string()).collect(),
                     detail: e.detail.clone(),
                 })
                 .collect(),
@@ -262,8 +262,8 @@ pub fn traced_events_table(all: &[TracedFamily]) -> Table {
     );
     t.push(
         "modes",
-        "comma separated",
-        Column::Str(rows.iter().map(|r| r.1.modes.clone()).collect()),
+        "list of mode names",
+        Column::StrList(rows.iter().map(|r| r.1.modes.clone()).collect()),
     );
     t.push(
         "detail",
