@@ -155,7 +155,7 @@ mod tests {
             .into();
         assert_eq!(
             message(&e),
-            "--plot: 'out/fig.jpg' must end in .svg or .png"
+            "--plot: 'out/fig.jpg' must end in .svg, .png or .pdf"
         );
         assert!(is_usage(&e));
         let e = anyhow::Error::new(FigureError::Plot("backend failed".into()));

@@ -526,7 +526,7 @@ fn fault_paths_that_are_not_regular_writable_files_are_not_replaced() {
         (traj("tc.png", Some("./tc.png")), "is the same file as"),
         (
             traj("t.parquet", Some("link.parquet")),
-            "must end in .svg or .png",
+            "must end in .svg, .png or .pdf",
         ),
         (traj("hard.png", Some("tc.png")), "is the same file as"),
         (traj("t.png", Some("sub/../t.png")), "is the same file as"),

@@ -13,7 +13,7 @@ pub enum FigureError {
     #[error("{0}")]
     Present(String),
     /// A figure's path does not end in a format the crate draws (bad input).
-    #[error("{arg}: '{}' must end in .svg or .png", path.display())]
+    #[error("{arg}: '{}' must end in .svg, .png or .pdf", path.display())]
     Format {
         /// The argument or key that named the path.
         arg: String,

@@ -56,12 +56,13 @@ impl Format {
     }
 }
 
-/// `svg` or `png` from the extension (the formats of a path given as `--plot`); the error
-/// names the argument.
+/// `svg`, `png` or `pdf` from the extension (the formats of a path given as `--plot`); the
+/// error names the argument.
 pub fn format_of(path: &Path, arg: &str) -> Result<Format> {
     match path.extension().and_then(|e| e.to_str()) {
         Some("svg") => Ok(Format::Svg),
         Some("png") => Ok(Format::Png),
+        Some("pdf") => Ok(Format::Pdf),
         _ => Err(FigureError::Format {
             arg: arg.to_string(),
             path: path.to_path_buf(),
@@ -77,8 +78,8 @@ pub trait Figure {
         DB::ErrorType: 'static;
 }
 
-/// Renders `fig` at `size` pixels as the bytes of an `.svg` or `.png` file (the format
-/// from `path`'s extension), in memory: writing them is the caller's job (the CLI's output
+/// Renders `fig` at `size` pixels as the bytes of an `.svg`, `.png` or `.pdf` file (the
+/// format from `path`'s extension), in memory: writing them is the caller's job (the CLI's output
 /// set, so that a full disk is reported like any other write, naming the file).
 pub fn render_bytes(path: &Path, size: (u32, u32), fig: &impl Figure) -> Result<Vec<u8>> {
     render_format(format_of(path, "plot path")?, size, fig)
@@ -164,12 +165,13 @@ mod tests {
     fn regress_format_of_extension() {
         assert_eq!(format_of(Path::new("a/b.svg"), "x").unwrap(), Format::Svg);
         assert_eq!(format_of(Path::new("b.png"), "x").unwrap(), Format::Png);
-        for bad in ["b.jpg", "b", "b.SVG", "b.pdf"] {
+        assert_eq!(format_of(Path::new("b.pdf"), "x").unwrap(), Format::Pdf);
+        for bad in ["b.jpg", "b", "b.SVG", "b.PDF"] {
             let e = format_of(Path::new(bad), "--plot").unwrap_err();
             assert!(e.is_usage(), "{bad}");
             assert_eq!(
                 e.to_string(),
-                format!("--plot: '{bad}' must end in .svg or .png")
+                format!("--plot: '{bad}' must end in .svg, .png or .pdf")
             );
         }
     }

@@ -30,7 +30,7 @@ pub struct Args {
     /// Worker threads.
     #[command(flatten)]
     pub threads: crate::args::ThreadsArg,
-    /// Figure format of the overlay plot: png, svg, or none (not with --shards:
+    /// Figure format of the overlay plot: png, svg, pdf (vector, fonts embedded), or none (not with --shards:
     /// `kirchhoff merge` draws the overlay).
     #[arg(long = "plot-format", default_value = "png", conflicts_with = "shards")]
     pub plot_format: String,
@@ -50,11 +50,11 @@ pub fn run(args: Args) -> Result<()> {
     let spec = parse_spec(&args.spec, &text)?;
     spec.validate(&args.spec, &text)?;
     let format = match args.plot_format.as_str() {
-        "png" | "svg" => Some(args.plot_format.clone()),
+        "png" | "svg" | "pdf" => Some(args.plot_format.clone()),
         "none" => None,
         f => {
             return Err(usage(format!(
-                "--plot-format: expected png, svg or none, got '{f}'"
+                "--plot-format: expected png, svg, pdf or none, got '{f}'"
             )));
         }
     };

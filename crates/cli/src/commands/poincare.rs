@@ -37,7 +37,7 @@ pub struct Args {
     /// Output Parquet file of the crossings.
     #[arg(long)]
     pub out: PathBuf,
-    /// Scatter plot (.svg or .png).
+    /// Scatter plot (.svg, .png or .pdf: vector, fonts embedded).
     #[arg(long)]
     pub plot: Option<PathBuf>,
     /// The two plotted coordinates X,Y of --plot (default: the other two components of
@@ -53,7 +53,7 @@ pub struct Args {
 pub fn run(args: Args) -> Result<()> {
     if args.axes.is_some() && args.plot.is_none() {
         return Err(usage(
-            "--axes: chooses the coordinates of the --plot figure: give --plot FILE.svg or .png",
+            "--axes: chooses the coordinates of the --plot figure: give --plot FILE.svg, .png or .pdf",
         ));
     }
     let body = args.body.body()?;

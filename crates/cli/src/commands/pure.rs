@@ -27,7 +27,7 @@ pub struct Args {
     /// Output Parquet table of the sweep (with --range).
     #[arg(long)]
     pub out: Option<std::path::PathBuf>,
-    /// Figure of max Re λ against L/P, like the paper's Fig. PmodeB (.svg or .png).
+    /// Figure of max Re λ against L/P, like the paper's Fig. PmodeB (.svg, .png or .pdf).
     #[arg(long)]
     pub plot: Option<std::path::PathBuf>,
     /// Linear momentum P (> 0); eigenvalues scale with it.

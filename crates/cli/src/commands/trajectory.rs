@@ -67,7 +67,7 @@ pub struct Args {
     /// Output Parquet file.
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Figure (.svg or .png): L and P space, time series, motion in space.
+    /// Figure (.svg, .png or .pdf): L and P space, time series, motion in space.
     #[arg(long)]
     pub plot: Option<PathBuf>,
     /// The ellipsoid (defaults: the paper's body).
