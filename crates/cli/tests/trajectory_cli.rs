@@ -318,7 +318,8 @@ fn bad_initial_conditions_exit_2_and_write_nothing() {
             "--out",
             "x.parquet",
             "--plot",
-            "x.pdf",
+            // (a format no figure is drawn in: .pdf is one since --plot draws PDF)
+            "x.gif",
         ],
         "--plot",
     );
