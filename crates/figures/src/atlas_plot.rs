@@ -155,12 +155,19 @@ impl Figure for FamilyFigure<'_> {
         let wanted: Vec<f64> = ends.iter().map(|(_, at)| at.1 as f64 - 7.0).collect();
         let placed = crate::style::spread(&wanted, 16.0, top, bottom - 16.0);
         for ((label, at), y) in ends.iter().zip(placed) {
-            root.draw(&Text::new(
-                label.clone(),
-                (at.0, y.round() as i32),
-                font.clone().color(&BLACK),
+            // on a white ground, so that the dashed limits do not strike through it
+            let at = (at.0, y.round() as i32);
+            let style = font.clone().color(&BLACK);
+            let (w, h) = root.estimate_text_size(label, &style).map_err(e)?;
+            root.draw(&Rectangle::new(
+                [
+                    (at.0 - 2, at.1 - 1),
+                    (at.0 + w as i32 + 2, at.1 + h as i32 + 1),
+                ],
+                WHITE.mix(0.85).filled(),
             ))
             .map_err(e)?;
+            root.draw(&Text::new(label.clone(), at, style)).map_err(e)?;
         }
         // continued curves by mode, solid
         let mut labelled: Vec<String> = vec![];

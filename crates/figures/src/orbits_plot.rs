@@ -55,6 +55,10 @@ fn stability_mark(s: OrbitStability) -> (Marker, RGBColor, &'static str) {
     }
 }
 
+/// Least distance in pixels between two stability marks of one family (closer orbits of
+/// the same stability are drawn as the line alone).
+const MARK_GAP: i32 = 12;
+
 impl Figure for BranchFigure<'_> {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()>
     where
@@ -129,28 +133,54 @@ impl Figure for BranchFigure<'_> {
                     .map_err(e)?;
             }
         }
+        // every family as a line (planar modes in their styles, the switched families
+        // dark grey), then its orbits' stabilities as marks, at least MARK_GAP pixels
+        // apart along the line and wherever the stability changes, so the lines show
+        let branch = RGBColor(80, 80, 80);
+        let mut branch_labelled = false;
         for (f, fam) in &ok {
-            if f.parent.is_none()
-                && let Ok(mode) = Mode::parse(&f.name, self.body)
-            {
-                let st = mode_style(mode.label(self.body));
-                let pts = fam.points.iter().map(|p| (p.r, p.period));
-                let line = st.color.stroke_width(2);
-                if st.dashed {
-                    chart.draw_series(DashedLineSeries::new(pts, DASH.0, DASH.1, line))
-                } else {
-                    chart.draw_series(LineSeries::new(pts, line))
+            let pts = fam.points.iter().map(|p| (p.r, p.period));
+            match Mode::parse(&f.name, self.body) {
+                Ok(mode) if f.parent.is_none() => {
+                    let st = mode_style(mode.label(self.body));
+                    let line = st.color.stroke_width(2);
+                    if st.dashed {
+                        chart.draw_series(DashedLineSeries::new(pts, DASH.0, DASH.1, line))
+                    } else {
+                        chart.draw_series(LineSeries::new(pts, line))
+                    }
+                    .map_err(e)?
+                    .label(f.name.clone())
+                    .legend(move |at| LegendSample::new(at, st, 2).without_marker());
                 }
-                .map_err(e)?
-                .label(f.name.clone())
-                .legend(move |at| LegendSample::new(at, st, 2).without_marker());
+                _ => {
+                    let s = chart
+                        .draw_series(LineSeries::new(pts, branch.stroke_width(1)))
+                        .map_err(e)?;
+                    if !std::mem::replace(&mut branch_labelled, true) {
+                        s.label("switched family").legend(move |(x, y)| {
+                            PathElement::new([(x, y), (x + 24, y)], branch.stroke_width(1))
+                        });
+                    }
+                }
             }
-            chart
-                .draw_series(fam.points.iter().map(|p| {
-                    let (m, c, _) = stability_mark(p.multipliers.stability);
-                    Mark::new((p.r, p.period), m, 2, c)
-                }))
-                .map_err(e)?;
+            let mut last: Option<((i32, i32), &'static str)> = None;
+            let mut marks = Vec::new();
+            for p in &fam.points {
+                let (m, c, name) = stability_mark(p.multipliers.stability);
+                let at = chart.backend_coord(&(p.r, p.period));
+                let keep = match last {
+                    None => true,
+                    Some((q, n)) => {
+                        n != name || (at.0 - q.0).pow(2) + (at.1 - q.1).pow(2) >= MARK_GAP.pow(2)
+                    }
+                };
+                if keep {
+                    last = Some((at, name));
+                    marks.push(Mark::new((p.r, p.period), m, 3, c));
+                }
+            }
+            chart.draw_series(marks).map_err(e)?;
         }
         // the key of the orbits' marks: the stabilities that occur, in a fixed order
         let mut seen: Vec<&'static str> = Vec::new();
@@ -178,7 +208,8 @@ impl Figure for BranchFigure<'_> {
         }
         chart
             .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
+            // below the zone numbers (which run along the top)
+            .position(SeriesLabelPosition::Coordinate(10, 30))
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
             .label_font((FONT, 16))

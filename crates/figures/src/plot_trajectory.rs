@@ -433,22 +433,7 @@ impl Figure for EnsembleFigure {
             .enumerate()
             .map(|(n, (_, c))| (c.as_slice(), member_ink(n)))
             .collect();
-        let names = ["L_a", "L_b", "L_c"];
-        panel_3d(&cells[0], "L space (oblique)", names, &curves, true)?;
-        for (cell, (i, j)) in cells[1..].iter().zip([(0, 1), (0, 2), (1, 2)]) {
-            let proj: Vec<(Vec<(f64, f64)>, Ink)> = curves
-                .iter()
-                .map(|(c, ink)| (c.iter().map(|p| (p[i], p[j])).collect(), *ink))
-                .collect();
-            panel_2d(
-                cell,
-                &format!("{}–{}", names[i], names[j]),
-                names[i],
-                names[j],
-                &proj,
-                false,
-            )?;
-        }
+        space_row(&cells, "L", ["L_a", "L_b", "L_c"], &curves)?;
         // legend: a line sample in each member's colour and style, the label in black,
         // each label shrunk or shortened to the column
         let (kw, kh) = key.dim_in_pixel();

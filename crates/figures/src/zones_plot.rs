@@ -199,13 +199,16 @@ impl Figure for ZoneFigure<'_> {
                 }
                 let series = if st.dashed {
                     chart.draw_series(DashedLineSeries::new(
-                        pts.clone(),
+                        pts.iter().copied(),
                         DASH.0,
                         DASH.1,
                         st.color.stroke_width(2),
                     ))
                 } else {
-                    chart.draw_series(LineSeries::new(pts.clone(), st.color.stroke_width(2)))
+                    chart.draw_series(LineSeries::new(
+                        pts.iter().copied(),
+                        st.color.stroke_width(2),
+                    ))
                 }
                 .map_err(e)?;
                 if !labelled {
