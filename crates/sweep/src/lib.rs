@@ -10,6 +10,7 @@
 //! - [`zones`]: the stability diagram — boundaries by root finding, zones and windows.
 //! - [`atlas`]: the zone diagrams of grids and families of bodies over shape and density;
 //!   [`continuation`] the boundary curves of 1-parameter families and their codimension-2 points.
+//!   [`structure`] the event curves in a plane of bodies where the zone structure changes.
 //! - [`ensemble`]: families of trajectories on the constraint manifold, with Lyapunov
 //!   exponents; [`ic`] and [`trajectory`] the pieces they share with the command line.
 //! - [`schema`]: every output table's columns; [`table`] the Parquet sink (feature
@@ -46,6 +47,7 @@ pub mod provenance;
 pub mod schema;
 pub mod shard;
 pub mod spec;
+pub mod structure;
 pub mod table;
 pub mod trajectory;
 pub mod zones;

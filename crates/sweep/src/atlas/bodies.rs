@@ -86,6 +86,133 @@ pub struct AtlasPlan {
     pub families: Vec<FamilyDef>,
     /// Which intervals are fine windows.
     pub rule: WindowRule,
+    /// The structure diagram's plane and resolution (`[atlas.structure]`).
+    pub structure: Option<StructureDef>,
+}
+
+/// `[atlas.structure]`, checked: the plane (the grid's ranges of its two axes, the base
+/// body's other parameters) and the discovery lines.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StructureDef {
+    /// The plane.
+    pub plane: crate::structure::Plane,
+    /// Discovery lines per axis.
+    pub lines: usize,
+    /// Columns of each line's discovery grid.
+    pub discovery_p: usize,
+}
+
+/// `[atlas.structure]` of `spec` on the checked `grid`.
+fn structure_def(
+    spec: &SpecFile,
+    s: &super::spec::StructureSpec,
+    base: &Ellipsoid,
+    grid: &AtlasGrid,
+) -> crate::Result<StructureDef> {
+    use crate::structure::{Axis, Plane};
+    let table = Some("atlas.structure");
+    let AtlasGrid::Shape {
+        b_over_a,
+        c_over_b,
+        density_ratio,
+    } = grid
+    else {
+        return Err(spec.error_at(
+            table,
+            "axes",
+            "the structure is traced in the plane of the shape grid: give b_over_a, \
+             c_over_b or density_ratio grids in [atlas]",
+        ));
+    };
+    let values = |a: Axis| match a {
+        Axis::BOverA => b_over_a,
+        Axis::COverB => c_over_b,
+        Axis::DensityRatio => density_ratio,
+    };
+    let all = [Axis::BOverA, Axis::COverB, Axis::DensityRatio];
+    let varied: Vec<Axis> = all.into_iter().filter(|&a| values(a).len() > 1).collect();
+    let axes: Vec<Axis> = match &s.axes {
+        None => varied.clone(),
+        Some(names) => names
+            .iter()
+            .map(|n| {
+                Axis::parse(n).ok_or_else(|| {
+                    spec.error_at(
+                        table,
+                        "axes",
+                        format!("'{n}': allowed \"b_over_a\", \"c_over_b\", \"density_ratio\""),
+                    )
+                })
+            })
+            .collect::<crate::Result<_>>()?,
+    };
+    if axes.len() != 2 || axes[0] == axes[1] {
+        return Err(spec.error_at(
+            table,
+            "axes",
+            format!(
+                "{}: the plane needs two different axes, each a grid of the atlas",
+                if s.axes.is_some() {
+                    "as given".to_string()
+                } else {
+                    format!("the grid varies {} axes", varied.len())
+                }
+            ),
+        ));
+    }
+    if let Some(a) = axes.iter().find(|a| values(**a).len() < 2) {
+        return Err(spec.error_at(
+            table,
+            "axes",
+            format!(
+                "{} is not a grid of the atlas: give it a linspace or logspace in [atlas]",
+                a.as_str()
+            ),
+        ));
+    }
+    if let Some(a) = varied.iter().find(|a| !axes.contains(a)) {
+        return Err(spec.error_at(
+            table,
+            "axes",
+            format!(
+                "the grid also varies {}: the structure is traced in a plane (fix it to one value)",
+                a.as_str()
+            ),
+        ));
+    }
+    let range = |a: Axis| {
+        let v = values(a);
+        (
+            v.iter().copied().fold(f64::INFINITY, f64::min),
+            v.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        )
+    };
+    // the axes not in the plane keep the grid's one value
+    let mut body = *base;
+    let (dr, rb, rc) = (density_ratio[0], b_over_a[0], c_over_b[0]);
+    body.b = body.a * rb;
+    body.c = body.b * rc;
+    body.rho_s = body.rho_f * dr;
+    let plane = Plane {
+        base: body,
+        axes: [axes[0], axes[1]],
+        ranges: [range(axes[0]), range(axes[1])],
+    };
+    plane
+        .validate()
+        .map_err(|e| spec.error_at(table, "axes", e.to_string()))?;
+    let count = |key: &str, v: Option<u64>, def: u64, max: u64| -> crate::Result<usize> {
+        let n = v.unwrap_or(def);
+        if !(1..=max).contains(&n) {
+            return Err(spec.error_at(table, key, format!("{n}: allowed 1 ..= {max}")));
+        }
+        Ok(n as usize)
+    };
+    Ok(StructureDef {
+        plane,
+        lines: count("lines", s.lines, 4, 64)?,
+        discovery_p: count("discovery_p", s.discovery_p, 32, 100_000)?.max(2),
+    })
 }
 
 fn grid_key_count(d: &Option<Dim>) -> u64 {
@@ -212,12 +339,17 @@ impl AtlasPlan {
                 format!("{total} bodies: at most {MAX_BODIES}"),
             ));
         }
+        let structure = match &atlas.structure {
+            Some(st) => Some(structure_def(spec, st, &base, &grid)?),
+            None => None,
+        };
         let plan = AtlasPlan {
             template,
             base,
             grid,
             families,
             rule,
+            structure,
         };
         // every family station and the grid's corners must make a body
         if let AtlasGrid::Shape {

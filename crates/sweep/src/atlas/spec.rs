@@ -42,6 +42,27 @@ pub struct AtlasSpec {
     /// 1-parameter families through the base body, by name.
     #[serde(default)]
     pub families: BTreeMap<String, FamilySpec>,
+    /// The structure diagram of the grid's plane: where the zone structure changes.
+    pub structure: Option<StructureSpec>,
+}
+
+/// `[atlas.structure]`: the event curves of the grid's plane (`kirchhoff_sweep::structure`).
+///
+/// ```toml
+/// [atlas.structure]
+/// axes = ["b_over_a", "c_over_b"]   # default: the grid's two axes with more than one value
+/// lines = 4                         # discovery lines per axis
+/// discovery_p = 32                  # columns of each line's discovery grid
+/// ```
+#[derive(Clone, Debug, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StructureSpec {
+    /// The plane's axes, two of `b_over_a`, `c_over_b`, `density_ratio`.
+    pub axes: Option<Vec<String>>,
+    /// Discovery lines per axis (default 4).
+    pub lines: Option<u64>,
+    /// Columns of each discovery line's grid (default 32).
+    pub discovery_p: Option<u64>,
 }
 
 /// `[atlas.tensors]`: the diagonals of `M` and `I`, each a number or a grid.

@@ -52,15 +52,22 @@ impl UnitBodies<'_> {
     }
 }
 
+/// The unit body of `b` (see [`UnitBodies`]): `(M/m, I/i, S/√(m i))` and its scales.
+pub fn unit_body(b: &Body) -> Result<(Body, BodyScales), DynamicsError> {
+    let s = BodyScales::of(b);
+    let div = |t: &[[f64; 3]; 3], d: f64| t.map(|row| row.map(|v| v / d));
+    let unit = Body::from_tensors(
+        div(b.m(), s.mass),
+        div(b.i(), s.inertia),
+        div(b.s(), (s.mass * s.inertia).sqrt()),
+    )?;
+    Ok((unit, s))
+}
+
 impl BodyFamily for UnitBodies<'_> {
     fn body(&self, p: f64) -> Result<Body, DynamicsError> {
-        let (b, s) = self.scales(p)?;
-        let div = |t: &[[f64; 3]; 3], d: f64| t.map(|row| row.map(|v| v / d));
-        Body::from_tensors(
-            div(b.m(), s.mass),
-            div(b.i(), s.inertia),
-            div(b.s(), (s.mass * s.inertia).sqrt()),
-        )
+        let (b, _) = self.scales(p)?;
+        Ok(unit_body(&b)?.0)
     }
 
     fn range(&self) -> (f64, f64) {

@@ -30,7 +30,7 @@ pub mod touch;
 pub mod trace;
 mod unit;
 
-pub use family::{BodyFamily, EllipsoidFamily, EndLimit, FamilyParam, UnitBodies};
+pub use family::{BodyFamily, EllipsoidFamily, EndLimit, FamilyParam, UnitBodies, unit_body};
 
 use crate::plan::RTol;
 use crate::progress::{Progress, check};
