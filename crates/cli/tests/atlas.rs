@@ -174,3 +174,211 @@ fn bad_atlas_specs_exit_2_with_one_located_line_and_write_nothing() {
         assert!(!d.path().join(&out).exists(), "case {k} wrote its folder");
     }
 }
+
+/// A 3 × 3 shape grid around the paper's body with its structure diagram (one discovery
+/// line per axis, both through the paper's body).
+const STRUCTURE: &str = "name = \"structure\"\nmodes = \"all\"\n[body]\na = 1.0\nb = 0.8\n\
+c = 0.6\nrho_s = 1.0\nrho_f = 1.0\n[ratio]\nexistence = 150\nend_points = 150\n\
+end_min = 1e-10\n[atlas]\nb_over_a = { values = [0.7, 0.8, 0.9] }\n\
+c_over_b = { values = [0.6, 0.75, 0.9] }\n[atlas.structure]\nlines = 1\ndiscovery_p = 16\n";
+
+fn strings(b: &[arrow_array::RecordBatch], name: &str) -> Vec<Option<String>> {
+    use arrow_array::Array;
+    use arrow_array::cast::AsArray;
+    b.iter()
+        .flat_map(|b| {
+            let c = b.column_by_name(name).unwrap();
+            let c = c.as_string::<i32>();
+            (0..c.len())
+                .map(|k| (!c.is_null(k)).then(|| c.value(k).to_string()))
+                .collect::<Vec<_>>()
+        })
+        .collect()
+}
+
+fn floats(b: &[arrow_array::RecordBatch], name: &str) -> Vec<Option<f64>> {
+    use arrow_array::Array;
+    use arrow_array::cast::AsArray;
+    use arrow_array::types::Float64Type;
+    b.iter()
+        .flat_map(|b| {
+            let c = b.column_by_name(name).unwrap();
+            let c = c.as_primitive::<Float64Type>();
+            (0..c.len())
+                .map(|k| (!c.is_null(k)).then(|| c.value(k)))
+                .collect::<Vec<_>>()
+        })
+        .collect()
+}
+
+/// Whether the segments `p1 p2` and `q1 q2` cross (properly).
+fn segments_cross(p1: [f64; 2], p2: [f64; 2], q1: [f64; 2], q2: [f64; 2]) -> bool {
+    let o = |a: [f64; 2], b: [f64; 2], c: [f64; 2]| {
+        (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+    };
+    o(p1, p2, q1) * o(p1, p2, q2) < 0.0 && o(q1, q2, p1) * o(q1, q2, p2) < 0.0
+}
+
+/// The structure diagram end to end: `atlas-structure.parquet` with its columns, points
+/// satisfying both equations to 1e-9 in `r`, the figure and the report's table; and the
+/// acceptance on this grid: every two neighbouring grid bodies whose canonical zone
+/// sequences differ are separated by at least one traced curve.
+#[test]
+fn atlas_structure_separates_every_two_neighbours_that_differ() {
+    let d = TempDir::new("atlas-structure");
+    std::fs::write(d.path().join("s.toml"), STRUCTURE).unwrap();
+    let o = run(d.path(), &["atlas", "s.toml", "--out", "out"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{err}");
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        stdout.contains("structure of the b_over_a x c_over_b plane"),
+        "{stdout}"
+    );
+    let out = d.path().join("out");
+    for f in ["atlas-structure.svg", "atlas-structure.png"] {
+        assert!(out.join(f).is_file(), "{f}");
+    }
+    let report = std::fs::read_to_string(out.join("report.html")).unwrap();
+    assert!(report.contains("Event curves of the structure diagram"));
+    let s = batches(&out.join("atlas-structure.parquet"));
+    assert!(!s.is_empty());
+    let schema = s[0].schema();
+    for (name, ty) in [
+        ("curve", "Int64"),
+        ("kind", "Utf8"),
+        ("b_over_a", "Float64"),
+        ("c_over_b", "Float64"),
+        ("r", "Float64"),
+        ("residual_r", "Float64"),
+    ] {
+        let f = schema.field_with_name(name).unwrap();
+        assert_eq!(format!("{:?}", f.data_type()), ty, "{name}");
+    }
+    assert!(matches!(
+        schema.field_with_name("modes").unwrap().data_type(),
+        arrow_schema::DataType::List(_)
+    ));
+    let kinds = strings(&s, "kind");
+    assert!(kinds.iter().any(|k| k.as_deref() == Some("crossing")));
+    assert!(kinds.iter().any(|k| k.as_deref() == Some("limit")));
+    // both equations hold at every point (the paper's body's scale of r is 1)
+    for name in ["residual_r", "residual_r_other"] {
+        for v in floats(&s, name).into_iter().flatten() {
+            assert!(v <= 1e-9, "{name} = {v:e}");
+        }
+    }
+    for v in floats(&s, "residual_q").into_iter().flatten() {
+        assert!(v <= 1e-9, "residual_q = {v:e}");
+    }
+    // the curves' polylines
+    let ids: Vec<i64> = s
+        .iter()
+        .flat_map(|b| {
+            use arrow_array::cast::AsArray;
+            b.column_by_name("curve")
+                .unwrap()
+                .as_primitive::<arrow_array::types::Int64Type>()
+                .values()
+                .to_vec()
+        })
+        .collect();
+    let (x, y) = (floats(&s, "b_over_a"), floats(&s, "c_over_b"));
+    let pts: Vec<(i64, [f64; 2])> = ids
+        .iter()
+        .zip(x.iter().zip(&y))
+        .map(|(&c, (x, y))| (c, [x.unwrap(), y.unwrap()]))
+        .collect();
+    let crossed = |a: [f64; 2], b: [f64; 2]| {
+        pts.windows(2)
+            .any(|w| w[0].0 == w[1].0 && segments_cross(a, b, w[0].1, w[1].1))
+    };
+    // the grid bodies and their canonical sequences
+    let bodies = batches(&out.join("atlas-bodies.parquet"));
+    let (bx, by) = (floats(&bodies, "b_over_a"), floats(&bodies, "c_over_b"));
+    let seq = strings(&bodies, "canonical_sequence");
+    let body: Vec<([f64; 2], String)> = (0..seq.len())
+        .map(|k| ([bx[k].unwrap(), by[k].unwrap()], seq[k].clone().unwrap()))
+        .collect();
+    assert_eq!(body.len(), 9);
+    let mut differing = 0;
+    for (i, (p, s1)) in body.iter().enumerate() {
+        for (q, s2) in &body[i + 1..] {
+            let neighbours = ((p[0] - q[0]).abs() < 0.11 && p[1] == q[1])
+                || ((p[1] - q[1]).abs() < 0.16 && p[0] == q[0]);
+            if neighbours && s1 != s2 {
+                differing += 1;
+                assert!(
+                    crossed(*p, *q),
+                    "{p:?} and {q:?} differ with no curve between them"
+                );
+            }
+        }
+    }
+    assert!(differing >= 4, "{differing} differing neighbours");
+}
+
+#[test]
+fn bad_structure_specs_exit_2_with_one_located_line_and_write_nothing() {
+    let d = TempDir::new("atlas-structure-bad");
+    let head = "modes = \"all\"\n[ratio]\nexistence = 20\n[atlas]\n";
+    let grid = "b_over_a = { values = [0.7, 0.9] }\nc_over_b = { values = [0.6, 0.9] }\n";
+    let cases: &[(&str, &str)] = &[
+        (
+            "b_over_a = { values = [0.7, 0.9] }\n[atlas.structure]\n",
+            "key `atlas.structure.axes`: the grid varies 1 axes",
+        ),
+        (
+            "[atlas.structure]\naxes = [\"b_over_a\", \"b_over_a\"]\n",
+            "key `atlas.structure.axes`: as given: the plane needs two different axes",
+        ),
+        (
+            "[atlas.structure]\naxes = [\"b_over_a\", \"rho\"]\n",
+            "key `atlas.structure.axes`: 'rho': allowed",
+        ),
+        (
+            "[atlas.structure]\naxes = [\"b_over_a\", \"density_ratio\"]\n",
+            "key `atlas.structure.axes`: density_ratio is not a grid of the atlas",
+        ),
+        (
+            "[atlas.structure]\nlines = 0\n",
+            "key `atlas.structure.lines`: 0: allowed 1 ..= 64",
+        ),
+        ("[atlas.structure]\nline = 2\n", "key `line`"),
+    ];
+    for (k, (body, want)) in cases.iter().enumerate() {
+        let grid = if body.starts_with("b_over_a") {
+            ""
+        } else {
+            grid
+        };
+        let (spec, text) = (format!("bad{k}.toml"), format!("{head}{grid}{body}"));
+        std::fs::write(d.path().join(&spec), &text).unwrap();
+        let out = format!("out{k}");
+        let o = run(d.path(), &["atlas", &spec, "--out", &out]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "case {k}: {err}");
+        assert_eq!(err.lines().count(), 1, "case {k}: {err}");
+        assert!(err.contains(want), "case {k}: want {want:?}, got {err}");
+        assert!(!d.path().join(&out).exists(), "case {k} wrote its folder");
+    }
+    // a sharded run does not trace the structure: refused before anything is written
+    std::fs::write(
+        d.path().join("s.toml"),
+        format!("{head}{grid}[atlas.structure]\n"),
+    )
+    .unwrap();
+    let o = run(
+        d.path(),
+        &[
+            "atlas", "s.toml", "--out", "run", "--shards", "2", "--shard", "0",
+        ],
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("key `atlas.structure`: a sharded atlas does not trace"),
+        "{err}"
+    );
+    assert!(!d.path().join("run").exists());
+}

@@ -28,6 +28,7 @@ pub mod orbits_report;
 pub mod plot;
 pub mod plot_trajectory;
 pub mod pure_plot;
+pub mod structure_plot;
 pub mod style;
 pub mod zones_plot;
 pub mod zones_report;

@@ -69,6 +69,49 @@ fn trace(
     Ok(curves)
 }
 
+/// Traces the structure diagram of `[atlas.structure]` (the event curves of the grid's
+/// plane), printing a summary, its warnings and the untraced events.
+fn structure(
+    plan: &AtlasPlan,
+    sd: &kirchhoff_sweep::atlas::StructureDef,
+    threads: usize,
+) -> std::result::Result<kirchhoff_sweep::structure::Structure, kirchhoff_sweep::SweepError> {
+    use kirchhoff_sweep::structure::{CurveKind, StructureOptions, trace_structure};
+    let started = std::time::Instant::now();
+    let mut opts = StructureOptions {
+        lines: sd.lines,
+        ..StructureOptions::default()
+    };
+    opts.curve = kirchhoff_sweep::atlas::curves::template_curve_options(plan);
+    opts.curve.discovery_p = sd.discovery_p;
+    let modes = kirchhoff_dynamics::planar::Mode::ALL;
+    let s = with_threads(threads, || {
+        trace_structure(&sd.plane, &modes, &opts, &Bar::new())
+    })??;
+    for w in &s.warnings {
+        eprintln!("warning: structure: {w}");
+    }
+    for (what, n) in &s.untraced {
+        eprintln!("note: structure: {n} events not traced ({what})");
+    }
+    let count = |k: CurveKind| s.curves.iter().filter(|c| c.spec.kind == k).count();
+    println!(
+        "structure of the {} x {} plane: {} event curves ({} folds, {} crossings, {} limit \
+         crossings, {} range ends), {} points, from {} discovery lines, in {:.1} s",
+        sd.plane.axes[0].as_str(),
+        sd.plane.axes[1].as_str(),
+        s.curves.len(),
+        count(CurveKind::Fold),
+        count(CurveKind::Crossing),
+        count(CurveKind::Limit),
+        count(CurveKind::End),
+        s.curves.iter().map(|c| c.points.len()).sum::<usize>(),
+        2 * sd.lines,
+        started.elapsed().as_secs_f64()
+    );
+    Ok(s)
+}
+
 /// Runs `kirchhoff atlas`.
 pub fn run(args: Args) -> Result<()> {
     crate::signals::graceful();
@@ -109,11 +152,33 @@ pub fn run(args: Args) -> Result<()> {
     })?;
     set.write_table(h.tables[3], &curves_table(&curves), &meta)?;
     set.write_table(h.tables[4], &events_table(&curves), &meta)?;
+    let structure = match &plan.structure {
+        Some(sd) => {
+            let s = structure(&plan, sd, args.threads.threads)
+                .map_err(|e| set.write_error(h.tables[5], e))?;
+            set.write_table(
+                h.tables[5],
+                &kirchhoff_sweep::structure::structure_table(&sd.plane, &s),
+                &meta,
+            )?;
+            Some(s)
+        }
+        None => None,
+    };
     let traced: Vec<TracedFamily> = curves
         .iter()
         .map(|(n, fc)| TracedFamily::new(n, fc))
         .collect();
-    figures_and_report(&set, &h, &plan, &summary, &traced, &spec, &meta)?;
+    figures_and_report(
+        &set,
+        &h,
+        &plan,
+        &summary,
+        &traced,
+        structure.as_ref(),
+        &spec,
+        &meta,
+    )?;
     crate::args::commit_outputs(set)?;
     let secs = started.elapsed().as_secs_f64();
     println!(
@@ -136,6 +201,7 @@ pub fn run(args: Args) -> Result<()> {
 /// run folder (see [`kirchhoff_sweep::atlas::shard`]).
 fn run_shards(args: &Args, spec: &SpecFile, plan: &AtlasPlan, k: usize, sel: &str) -> Result<()> {
     check_shard_count(k)?;
+    plan.check_shardable(spec)?;
     let selected = parse_shards(sel, k)?;
     let info = kirchhoff_sweep::atlas::shard::run_info(plan, &spec.text, k);
     let run = plan.template.out_dir.clone();

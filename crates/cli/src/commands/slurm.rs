@@ -346,6 +346,7 @@ fn target(args: &Args) -> Result<Target> {
         "atlas" => {
             let spec = SpecFile::parse(&args.spec, text)?;
             let plan = AtlasPlan::from_spec(&spec, args.out.clone())?;
+            plan.check_shardable(&spec)?;
             let info = kirchhoff_sweep::atlas::shard::run_info(&plan, &spec.text, 1);
             Ok(Target {
                 command: "atlas",

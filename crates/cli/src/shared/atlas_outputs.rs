@@ -21,14 +21,20 @@ pub const TABLES: [&str; 5] = [
     "atlas-events.parquet",
 ];
 
+/// The structure diagram's table, written after [`TABLES`] by an atlas with
+/// `[atlas.structure]`.
+pub const STRUCTURE_TABLE: &str = "atlas-structure.parquet";
+
 /// The handles of an atlas's output set.
 pub struct Handles {
-    /// The tables, in the order of [`TABLES`].
+    /// The tables, in the order of [`TABLES`], then [`STRUCTURE_TABLE`] if traced.
     pub tables: Vec<usize>,
     /// The figures: the `.svg` and `.png` files and what they hold.
     pub figures: Vec<(usize, usize, Fig)>,
     /// `report.html`.
     pub report: usize,
+    /// `atlas-structure.svg` and `.png` (with `[atlas.structure]`, unless `--no-plot`).
+    pub structure_figure: Option<(usize, usize)>,
 }
 
 /// Declares the atlas's tables, figures and report in `dir`.
@@ -40,10 +46,13 @@ pub fn declare(
     command: &str,
 ) -> Result<(OutputPlan, Handles)> {
     let mut outputs = OutputPlan::new(command);
-    let tables: Vec<usize> = TABLES
+    let mut tables: Vec<usize> = TABLES
         .iter()
         .map(|t| outputs.file_in(dir, t, out_arg))
         .collect::<Result<_, _>>()?;
+    if plan.structure.is_some() {
+        tables.push(outputs.file_in(dir, STRUCTURE_TABLE, out_arg)?);
+    }
     let figures = if no_plot {
         vec![]
     } else {
@@ -58,6 +67,14 @@ pub fn declare(
             })
             .collect::<Result<Vec<_>>>()?
     };
+    let structure_figure = if no_plot || plan.structure.is_none() {
+        None
+    } else {
+        Some((
+            outputs.file_in(dir, "atlas-structure.svg", out_arg)?,
+            outputs.file_in(dir, "atlas-structure.png", out_arg)?,
+        ))
+    };
     let report = outputs.file_in(dir, "report.html", out_arg)?;
     Ok((
         outputs,
@@ -65,6 +82,7 @@ pub fn declare(
             tables,
             figures,
             report,
+            structure_figure,
         },
     ))
 }
@@ -85,6 +103,7 @@ pub fn figures_and_report(
     plan: &AtlasPlan,
     summary: &AtlasSummary,
     traced: &[TracedFamily],
+    structure: Option<&kirchhoff_sweep::structure::Structure>,
     spec: &SpecFile,
     meta: &[(String, String)],
 ) -> Result<()> {
@@ -92,10 +111,51 @@ pub fn figures_and_report(
     for (svg, png, fig) in &h.figures {
         inline.push(draw(set, plan, summary, traced, *svg, *png, fig)?);
     }
-    let extra = vec![(
+    let mut extra = vec![(
         "Codimension-2 events".to_string(),
         kirchhoff_sweep::atlas::curves::traced_events_table(traced),
     )];
+    if let (Some(s), Some(sd)) = (structure, &plan.structure) {
+        if let Some((svg, png)) = h.structure_figure {
+            // the spec's base body (the plane's own base holds the grid's other values)
+            let b = plan.base;
+            let base = [
+                ("b_over_a", b.b / b.a),
+                ("c_over_b", b.c / b.b),
+                ("density_ratio", b.rho_s / b.rho_f),
+            ];
+            let at = |k: usize| {
+                base.iter()
+                    .find(|x| x.0 == sd.plane.axes[k].as_str())
+                    .map_or(f64::NAN, |x| x.1)
+            };
+            let fig = kirchhoff_figures::structure_plot::StructureFigure {
+                plane: &sd.plane,
+                curves: &s.curves,
+                mark: Some([at(0), at(1)]).filter(|m| m.iter().all(|v| v.is_finite())),
+            };
+            let size = (1300, 900);
+            crate::plot::render(set, svg, size, &fig)?;
+            crate::plot::render(set, png, size, &fig)?;
+            inline.push((
+                format!(
+                    "The structure of the {} × {} plane: the event curves where the zone \
+                     structure changes, one colour per set of equations (solid: two modes' \
+                     boundaries cross; dashed: a boundary meets another mode's limit 2M_i; \
+                     dotted: a window opens or closes), traced from the events of {} \
+                     discovery lines; the base body marked.",
+                    sd.plane.axes[0].as_str(),
+                    sd.plane.axes[1].as_str(),
+                    2 * sd.lines
+                ),
+                Svg::render(size, &fig)?,
+            ));
+        }
+        extra.push((
+            "Event curves of the structure diagram".to_string(),
+            kirchhoff_sweep::structure::curves_summary_table(s),
+        ));
+    }
     let report =
         kirchhoff_figures::atlas_report::atlas_report(plan, summary, spec, meta, inline, extra);
     set.write_file(h.report, report.to_html().as_bytes())?;
@@ -158,7 +218,16 @@ pub fn merge(
         .filter(|(k, _)| !SHARD_KEYS.contains(&k.as_str()) && k != "units")
         .collect();
     meta.extend(merge_meta);
-    figures_and_report(&set, &h, &plan, &side.summary, &side.families, &spec, &meta)?;
+    figures_and_report(
+        &set,
+        &h,
+        &plan,
+        &side.summary,
+        &side.families,
+        None,
+        &spec,
+        &meta,
+    )?;
     crate::args::commit_outputs(set)?;
     println!(
         "merged {} shards: {} bodies, {} zone rows, {} boundary rows, {} curve points, {} \

@@ -90,8 +90,9 @@ pub struct AtlasPlan {
     pub structure: Option<StructureDef>,
 }
 
-/// `[atlas.structure]`, checked: the plane (the grid's ranges of its two axes, the base
-/// body's other parameters) and the discovery lines.
+/// `[atlas.structure]`, checked: the plane (the grid's cells along its two axes, half a
+/// spacing beyond the outer bodies; the grid's one value of the third) and the discovery
+/// lines.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StructureDef {
     /// The plane.
@@ -180,12 +181,24 @@ fn structure_def(
             ),
         ));
     }
+    // the grid's cells: half a spacing beyond the outer bodies (in ln for the density
+    // ratio), short of the spheroids b = a, c = b by SHAPE_MARGIN, so that the curves
+    // between the outer bodies and their neighbours are inside the plane
     let range = |a: Axis| {
-        let v = values(a);
-        (
-            v.iter().copied().fold(f64::INFINITY, f64::min),
-            v.iter().copied().fold(f64::NEG_INFINITY, f64::max),
-        )
+        let mut v: Vec<f64> = values(a).clone();
+        v.sort_by(f64::total_cmp);
+        let n = v.len();
+        let log = a == Axis::DensityRatio;
+        let t = |x: f64| if log { x.ln() } else { x };
+        let inv = |x: f64| if log { x.exp() } else { x };
+        let lo = inv(t(v[0]) - 0.5 * (t(v[1]) - t(v[0])));
+        let hi = inv(t(v[n - 1]) + 0.5 * (t(v[n - 1]) - t(v[n - 2])));
+        let m = crate::continuation::family::SHAPE_MARGIN;
+        if log {
+            (lo, hi)
+        } else {
+            (lo.max(m), hi.min(1.0 - m))
+        }
     };
     // the axes not in the plane keep the grid's one value
     let mut body = *base;
@@ -223,6 +236,20 @@ fn grid_key_count(d: &Option<Dim>) -> u64 {
 }
 
 impl AtlasPlan {
+    /// Refuses a sharded run (`--shards`, `kirchhoff slurm`) of a plan with
+    /// `[atlas.structure]`: the structure is traced by an unsharded run only.
+    pub fn check_shardable(&self, spec: &SpecFile) -> crate::Result<()> {
+        if self.structure.is_some() {
+            return Err(spec.error_at(
+                Some("atlas"),
+                "structure",
+                "a sharded atlas does not trace the structure: run `kirchhoff atlas` \
+                 unsharded, or remove [atlas.structure]",
+            ));
+        }
+        Ok(())
+    }
+
     /// Checks the spec's `[atlas]` (and the per-body keys) into a plan; errors are
     /// located in the file. `out` overrides `[output] dir`.
     pub fn from_spec(spec: &SpecFile, out: Option<PathBuf>) -> crate::Result<Self> {

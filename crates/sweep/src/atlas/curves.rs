@@ -29,9 +29,16 @@ pub fn ellipsoid_family(plan: &AtlasPlan, f: &FamilyDef) -> EllipsoidFamily {
 /// The continuation's options from the atlas's per-body settings: the same sampling in
 /// `r` (`existence`, `end_points`, `end_min`) and tolerances as each body's zone map.
 pub fn curve_options(plan: &AtlasPlan, f: &FamilyDef) -> CurveOptions {
+    CurveOptions {
+        discovery_p: f.discovery_p,
+        ..template_curve_options(plan)
+    }
+}
+
+/// [`curve_options`] without a family: the default columns in `p`.
+pub fn template_curve_options(plan: &AtlasPlan) -> CurveOptions {
     let t = &plan.template;
     let mut o = CurveOptions {
-        discovery_p: f.discovery_p,
         rtol: t.rtol,
         boundary_rtol: t.boundary_rtol,
         boundary_r_tol: t.boundary_r_tol,

@@ -33,7 +33,7 @@ pub mod shard;
 pub mod spec;
 pub mod tables;
 
-pub use bodies::{AtlasBody, AtlasGrid, AtlasPlan};
+pub use bodies::{AtlasBody, AtlasGrid, AtlasPlan, StructureDef};
 pub use memory::{atlas_blocks, atlas_curves, block_tables, for_each_block};
 #[cfg(feature = "parquet")]
 pub use run::run_atlas_range;

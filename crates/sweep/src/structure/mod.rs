@@ -36,6 +36,7 @@ pub mod plane;
 
 pub use plane::{Axis, Plane};
 
+use crate::continuation::discovery::RangeMap;
 use crate::continuation::trace::{Stop, TraceOptions, Z, correct, node, trace};
 use crate::continuation::{
     BodyFamily, CurveOptions, EventKind, FamilyCurves, trace_family, unit_body,
@@ -57,15 +58,19 @@ pub enum CurveKind {
     Crossing,
     /// A boundary meets the limit `2M_i` of another mode (`g_m(2M_i) = 0`).
     Limit,
+    /// A boundary leaves its own mode's range at an existence limit (`r → 0`, the steady
+    /// rotation, or `2M_k`): `g_m = 0` at `end_min` from the end, as the zone maps sample.
+    End,
 }
 
 impl CurveKind {
-    /// `fold`, `crossing`, `limit`.
+    /// `fold`, `crossing`, `limit`, `end`.
     pub fn as_str(&self) -> &'static str {
         match self {
             CurveKind::Fold => "fold",
             CurveKind::Crossing => "crossing",
             CurveKind::Limit => "limit",
+            CurveKind::End => "end",
         }
     }
 }
@@ -84,6 +89,9 @@ pub struct EventSpec {
     pub other: Option<(Mode, f64)>,
     /// A limit's axis `i` (the limit is `r = 2M_i`).
     pub limit: Option<usize>,
+    /// An end curve's end (`true`: the upper end of the range) and the relative distance
+    /// `end_min` from it at which `g` is evaluated.
+    pub end: Option<(bool, f64)>,
 }
 
 impl EventSpec {
@@ -93,6 +101,7 @@ impl EventSpec {
             && self.level == o.level
             && self.other == o.other
             && self.limit == o.limit
+            && self.end == o.end
     }
 }
 
@@ -244,6 +253,9 @@ fn near_end(body: &Body, mode: Mode, r: f64) -> bool {
 /// modes' ranges (a curve ends there: the windows and crossings accumulate).
 pub fn inner(spec: &EventSpec, body: &Body, r0: f64, fo: &FloquetOptions) -> Option<Inner> {
     let out = inner_raw(spec, body, r0, fo)?;
+    if spec.kind == CurveKind::End {
+        return Some(out);
+    }
     let modes = [Some(spec.mode), spec.other.map(|o| o.0)];
     if modes.iter().flatten().any(|&m| near_end(body, m, out.r)) {
         return None;
@@ -284,6 +296,33 @@ fn inner_raw(spec: &EventSpec, body: &Body, r0: f64, fo: &FloquetOptions) -> Opt
                 res_b: None,
             })
         }
+        CurveKind::End => {
+            let (upper, end_min) = spec.end?;
+            let range = RangeMap {
+                n: 2,
+                end_points: 2,
+                end_min,
+            };
+            let r = range
+                .r(spec.mode.existence(body), if upper { 1.0 } else { 0.0 })
+                .0;
+            let h = g(body, spec.mode, spec.level, r, fo)?;
+            // the slope over 1e-7 of the range inward (next to r -> 0, a step relative
+            // to r itself would be below the noise of Tr C)
+            let (lo, hi) = spec.mode.existence(body);
+            let d = 1e-7 * (hi - lo) * if upper { -1.0 } else { 1.0 };
+            let slope = (g(body, spec.mode, spec.level, r + d, fo)? - h) / d;
+            Some(Inner {
+                h,
+                r,
+                res_a: if slope != 0.0 && slope.is_finite() {
+                    (h / slope).abs()
+                } else {
+                    f64::INFINITY
+                },
+                res_b: None,
+            })
+        }
     }
 }
 
@@ -308,7 +347,9 @@ impl Default for StructureOptions {
                 h0: 2e-3,
                 h_min: 1e-7,
                 h_max: 0.01,
-                max_steps: 1500,
+                max_steps: 800,
+                // a stalled corrector is accepted only at the noise of h itself
+                noise: 1e-10,
                 ..TraceOptions::default()
             },
         }
@@ -422,19 +463,30 @@ pub const ACCUMULATION: f64 = 1e-6;
 
 const LIMIT_NAMES: [&str; 3] = ["2M_a", "2M_b", "2M_c"];
 
+/// One more untraced event of kind `what`.
+fn count(untraced: &mut Vec<(String, usize)>, what: String) {
+    match untraced.iter_mut().find(|u| u.0 == what) {
+        Some(u) => u.1 += 1,
+        None => untraced.push((what, 1)),
+    }
+}
+
 /// The seeds from one discovery line's events.
-fn seeds_of(line: &Line<'_>, fc: &FamilyCurves, untraced: &mut Vec<(String, usize)>) -> Vec<Seed> {
+fn seeds_of(
+    line: &Line<'_>,
+    fc: &FamilyCurves,
+    end_min: f64,
+    untraced: &mut Vec<(String, usize)>,
+) -> Vec<Seed> {
     let mut out = vec![];
     for e in &fc.events {
         let kind = match e.kind {
             EventKind::WindowClosing => CurveKind::Fold,
             EventKind::ModeCrossing => CurveKind::Crossing,
             EventKind::LimitCrossing => CurveKind::Limit,
+            EventKind::ExistenceLimit => CurveKind::End,
             EventKind::Pinch => {
-                match untraced.iter_mut().find(|u| u.0 == e.kind.as_str()) {
-                    Some(u) => u.1 += 1,
-                    None => untraced.push((e.kind.as_str().to_string(), 1)),
-                }
+                count(untraced, e.kind.as_str().to_string());
                 continue;
             }
             _ => continue,
@@ -445,19 +497,27 @@ fn seeds_of(line: &Line<'_>, fc: &FamilyCurves, untraced: &mut Vec<(String, usiz
             continue;
         };
         let r_unit = r / scales.mass;
-        let c = &fc.curves[e.curves[0]];
+        let Some(c) = e.curves.first().and_then(|&i| fc.curves.get(i)) else {
+            // a touch of a limit: the line is tangent there to a curve it does not cross
+            count(
+                untraced,
+                format!("{} without a curve (a touch)", e.kind.as_str()),
+            );
+            continue;
+        };
         // next to an end of a mode's range, windows and crossings accumulate (the
         // paper's 9a-10d): such events are counted, not traced (as zone maps stop at
         // end_min)
-        if e.curves
-            .iter()
-            .any(|&id| near_end(&unit, fc.curves[id].mode, r_unit))
+        if kind != CurveKind::End
+            && e.curves
+                .iter()
+                .filter_map(|&id| fc.curves.get(id))
+                .any(|c| near_end(&unit, c.mode, r_unit))
         {
-            let what = format!("{} within {ACCUMULATION:e} of a range end", e.kind.as_str());
-            match untraced.iter_mut().find(|u| u.0 == what) {
-                Some(u) => u.1 += 1,
-                None => untraced.push((what, 1)),
-            }
+            count(
+                untraced,
+                format!("{} within {ACCUMULATION:e} of a range end", e.kind.as_str()),
+            );
             continue;
         }
         let mut spec = EventSpec {
@@ -466,13 +526,15 @@ fn seeds_of(line: &Line<'_>, fc: &FamilyCurves, untraced: &mut Vec<(String, usiz
             level: c.level,
             other: None,
             limit: None,
+            end: None,
         };
         let mut modes = vec![c.mode_name];
         let mut limit_name = None;
         match kind {
             CurveKind::Crossing => {
-                let Some(&id) = e.curves.get(1) else { continue };
-                let d = &fc.curves[id];
+                let Some(d) = e.curves.get(1).and_then(|&i| fc.curves.get(i)) else {
+                    continue;
+                };
                 // a canonical order: the smaller (mode, level) first
                 let (x, y) = (
                     (c.mode, c.level, c.mode_name),
@@ -500,6 +562,26 @@ fn seeds_of(line: &Line<'_>, fc: &FamilyCurves, untraced: &mut Vec<(String, usiz
                     .unwrap_or(0);
                 spec.limit = Some(i);
                 limit_name = Some(LIMIT_NAMES[i]);
+            }
+            CurveKind::End => {
+                let (lo, hi) = c.mode.existence(&unit);
+                let upper = (hi - r_unit).abs() < (r_unit - lo).abs();
+                if upper || lo > 0.0 {
+                    // at end_min from 2M_k, Tr C is not resolved well enough to trace
+                    count(
+                        untraced,
+                        "existence limit at 2M_k (Tr C unresolved at end_min)".into(),
+                    );
+                    continue;
+                }
+                spec.end = Some((upper, end_min));
+                let at = if upper { hi } else { lo };
+                let m = unit.m_diag();
+                limit_name = Some(
+                    (0..3)
+                        .find(|&i| 2.0 * m[i] == at)
+                        .map_or("r -> 0", |i| LIMIT_NAMES[i]),
+                );
             }
             CurveKind::Fold => {}
         }
@@ -666,7 +748,7 @@ pub fn trace_structure(
         for w in fc.warnings.iter().chain(&fc.notes) {
             notes.push(format!("line {}: {w}", line.label()));
         }
-        seeds.extend(seeds_of(line, &fc, &mut untraced));
+        seeds.extend(seeds_of(line, &fc, opts.curve.end_min, &mut untraced));
     }
     // groups of one spec, in the order of first appearance
     let mut groups: Vec<Vec<Seed>> = vec![];
@@ -693,6 +775,17 @@ pub fn trace_structure(
                     continue;
                 }
                 match trace_seed(plane, seed, opts) {
+                    Ok(c) if c.points.len() < 3 => warnings.push(format!(
+                        "{} of {} from the event at {} on line {}: not traced (the tracer \
+                         stopped within {} points: {} / {})",
+                        seed.spec.kind.as_str(),
+                        seed.modes.join(" & "),
+                        fmt_q(plane, plane.q(seed.z)),
+                        seed.line,
+                        c.points.len(),
+                        c.start,
+                        c.end
+                    )),
                     Ok(c) => {
                         zs.push(c.points.iter().map(|p| plane.z(p.q)).collect());
                         curves.push(c);
@@ -725,6 +818,7 @@ pub fn trace_structure(
                 c.spec.level.to_bits(),
                 c.spec.other.map(|o| (o.0, o.1.to_bits())),
                 c.spec.limit,
+                c.spec.end.map(|e| e.0),
             )
         };
         key(a).cmp(&key(b))
@@ -839,6 +933,80 @@ pub fn structure_table(plane: &Plane, s: &Structure) -> crate::table::Table {
         "residual_q",
         "distance to the curve in the plane's unit square (|h|/|grad h|)",
         Column::OptF64(rows.iter().map(|r| finite(r.1.res_q)).collect()),
+    );
+    t
+}
+
+/// One row per event curve (the report's table): its equations, points, ends and
+/// largest residuals.
+pub fn curves_summary_table(s: &Structure) -> crate::table::Table {
+    use crate::table::{Column, Table};
+    let c = &s.curves;
+    let worst = |f: &dyn Fn(&StructurePoint) -> Option<f64>| -> Vec<Option<f64>> {
+        c.iter()
+            .map(|c| {
+                c.points
+                    .iter()
+                    .filter_map(f)
+                    .filter(|v| v.is_finite())
+                    .reduce(f64::max)
+            })
+            .collect()
+    };
+    let mut t = Table::default();
+    t.push(
+        "curve",
+        "",
+        Column::I64(c.iter().map(|c| c.id as i64).collect()),
+    );
+    t.push(
+        "kind",
+        "",
+        Column::Str(c.iter().map(|c| c.spec.kind.as_str().into()).collect()),
+    );
+    t.push(
+        "modes",
+        "",
+        Column::StrList(
+            c.iter()
+                .map(|c| c.modes.iter().map(|m| m.to_string()).collect())
+                .collect(),
+        ),
+    );
+    t.push(
+        "limit",
+        "",
+        Column::OptStr(c.iter().map(|c| c.limit_name.map(str::to_string)).collect()),
+    );
+    t.push(
+        "points",
+        "",
+        Column::I64(c.iter().map(|c| c.points.len() as i64).collect()),
+    );
+    t.push(
+        "seeds",
+        "events of the discovery lines on the curve",
+        Column::I64(c.iter().map(|c| c.seeds as i64).collect()),
+    );
+    t.push(
+        "start",
+        "",
+        Column::Str(c.iter().map(|c| c.start.clone()).collect()),
+    );
+    t.push(
+        "end",
+        "",
+        Column::Str(c.iter().map(|c| c.end.clone()).collect()),
+    );
+    t.push(
+        "max_residual_r",
+        "largest distance in r to either condition's root",
+        Column::OptF64(worst(&|p| Some(p.res_a.max(p.res_b.unwrap_or(0.0))))),
+    );
+    t.push(
+        "max_residual_q",
+        "largest distance to the curve in the unit square",
+        Column::OptF64(worst(&|p| Some(p.res_q))),
     );
     t
 }

@@ -54,7 +54,9 @@ fn bisect(body: &Body, mode: Mode, level: f64, mut lo: f64, mut hi: f64) -> f64 
     let flo = f(lo);
     assert!(
         flo.signum() != f(hi).signum(),
-        "no sign change in [{lo}, {hi}]"
+        "no sign change in [{lo}, {hi}]: {flo:e} {:e} {:e} ({mode:?} {level})",
+        f(0.5 * (lo + hi)),
+        f(hi)
     );
     for _ in 0..200 {
         let mid = 0.5 * (lo + hi);
@@ -127,7 +129,9 @@ fn invariant_curve_points_satisfy_both_equations() {
 /// At 50 points spread over the curves, bisection in `r` on the physical body (a method
 /// the tracer does not use) finds the first condition's root at the point's `r` to 1e-8
 /// relative, and the second condition independently: a crossing's other mode has its
-/// root there too; a limit's `2M_i` is that root.
+/// root there too; a limit's `2M_i` is that root; an end curve's point is `end_min` from
+/// `r = 0` (`end_min·2M_k`) and the root is within 1e-9 of the body's scale of `r` of it
+/// (absolute: next to `r = 0` a relative accuracy means nothing).
 #[test]
 fn independent_bisection_agrees_with_curve_points() {
     let s = paper_structure();
@@ -143,7 +147,30 @@ fn independent_bisection_agrees_with_curve_points() {
     for k in 0..picks {
         let (c, p) = all[k * (all.len() - 1) / (picks - 1)];
         let body = plane.body(p.q).unwrap();
-        let w = 1e-6 * p.r;
+        let m = kirchhoff_floquet::orbit::BodyScales::of(&body).mass;
+        if c.spec.kind == CurveKind::End {
+            let (_, end_min) = c.spec.end.unwrap();
+            let (lo, hi) = c.spec.mode.existence(&body);
+            assert_eq!(lo, 0.0);
+            let end = end_min * hi;
+            assert!(
+                (end - p.r).abs() <= 1e-12 * end,
+                "curve {}: {end} vs {}",
+                c.id,
+                p.r
+            );
+            let root = bisect(&body, c.spec.mode, c.spec.level, 0.5 * p.r, p.r + 1e-9 * m);
+            assert!(
+                (root - p.r).abs() <= 1e-9 * m,
+                "curve {}: {root} vs {}",
+                c.id,
+                p.r
+            );
+            continue;
+        }
+        // a sign change within 1e-8 relative (thin windows, next to an accumulation,
+        // can be narrower than 1e-6)
+        let w = 1e-8 * p.r;
         let root = bisect(&body, c.spec.mode, c.spec.level, p.r - w, p.r + w);
         assert!(
             (root - p.r).abs() <= 1e-8 * p.r,
@@ -171,7 +198,7 @@ fn independent_bisection_agrees_with_curve_points() {
                     c.id
                 );
             }
-            CurveKind::Fold => unreachable!(),
+            CurveKind::End | CurveKind::Fold => unreachable!(),
         }
     }
 }
