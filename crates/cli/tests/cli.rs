@@ -603,3 +603,43 @@ fn regress_missing_argument_is_named() {
     assert_bad(&["floquet", "--ratio", "1"], "--mode");
     assert_bad(&["pure", "--axis", "a"], "--ratio");
 }
+
+/// One name per quantity (issue 25): the JSON of `floquet`, `ic` and `orbit find` names
+/// `P·P/E` `r` (and `r / M_s` `r_over_ms`), as every table does; the old keys `ratio`,
+/// `ratio_over_ms` stay beside them with the same values.
+#[test]
+fn json_names_p_dot_p_over_e_r_beside_the_old_key() {
+    let j = run_json(&["floquet", "--mode", "T_c", "--ratio", "3.9231", "--json"]);
+    assert_eq!(j["r"], 3.9231);
+    assert_eq!(j["r"], j["ratio"]);
+    assert_eq!(j["r_over_ms"], j["ratio_over_ms"]);
+    assert!(j["r_over_ms"].as_f64().unwrap() > 0.0);
+    let j = run_json(&["floquet", "--mode", "F_ac", "--ratio", "2", "--json"]);
+    assert_eq!(j["exists"], false);
+    assert_eq!(j["r"], 2.0);
+    assert_eq!(j["r"], j["ratio"]);
+    // the README's example (Fig. 5's caption); `ic` prints its JSON over several lines
+    let dir = TempDir::new("ic-json");
+    let j: Value = serde_json::from_str(&run_ok(
+        dir.path(),
+        &[
+            "ic",
+            "--pp",
+            "446.3902",
+            "--energy",
+            "85.6795",
+            "--lp",
+            "0",
+            "--p",
+            "0,-?,0",
+            "--l",
+            "+?,0,0.02",
+        ],
+    ))
+    .unwrap();
+    let inv = &j["solutions"][0]["invariants"];
+    let r = inv["p_dot_p"].as_f64().unwrap() / inv["energy"].as_f64().unwrap();
+    assert_eq!(inv["r"].as_f64().unwrap(), r);
+    assert_eq!(inv["r"], inv["ratio"]);
+    assert_eq!(inv["r_over_ms"], inv["ratio_over_ms"]);
+}

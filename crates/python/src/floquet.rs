@@ -27,10 +27,10 @@ pub struct PyFloquetResult {
     /// The mode's name (``T_a`` … ``F_ac``).
     #[pyo3(get)]
     mode: &'static str,
-    /// ``r = P·P/E``.
+    /// ``r = P·P/E`` (the old name of :attr:`r`, kept).
     #[pyo3(get)]
     ratio: f64,
-    /// ``r / M_s`` (``None`` for a body from tensors).
+    /// ``r / M_s`` (the old name of :attr:`r_over_ms`, kept).
     #[pyo3(get)]
     ratio_over_ms: Option<f64>,
     /// The energy ``E``.
@@ -109,6 +109,18 @@ fn json3(z: &[[f64; 2]; 3]) -> Vec<[serde_json::Value; 2]> {
 
 #[pymethods]
 impl PyFloquetResult {
+    /// ``r = P·P/E``, the name every table and command uses (also ``ratio``).
+    #[getter]
+    fn r(&self) -> f64 {
+        self.ratio
+    }
+
+    /// ``r / M_s`` (``None`` for a body from tensors; also ``ratio_over_ms``).
+    #[getter]
+    fn r_over_ms(&self) -> Option<f64> {
+        self.ratio_over_ms
+    }
+
     /// Whether the mode exists at ``ratio`` (``ratio`` inside ``exists_for``). When it
     /// does not, as ``kirchhoff floquet`` answers ``exists: false``, only ``mode``,
     /// ``ratio``, ``ratio_over_ms``, ``energy``, ``exists_for``, ``family`` and ``rtol``
@@ -140,7 +152,7 @@ impl PyFloquetResult {
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let (Some(multipliers), Some(cubic_roots)) = (&self.multipliers, &self.cubic_roots) else {
             let o = serde_json::json!({
-                "mode": self.mode, "ratio": self.ratio, "energy": self.energy,
+                "mode": self.mode, "r": self.ratio, "ratio": self.ratio, "energy": self.energy,
                 "exists": false, "family": self.family,
                 "exists_for": [self.exists_for.0, self.exists_for.1],
             });
@@ -148,7 +160,8 @@ impl PyFloquetResult {
         };
         let num = |v: Option<f64>| v.map_or(serde_json::Value::Null, jnum);
         let o = serde_json::json!({
-            "mode": self.mode, "ratio": self.ratio, "ratio_over_ms": self.ratio_over_ms,
+            "mode": self.mode, "r": self.ratio, "r_over_ms": self.ratio_over_ms,
+            "ratio": self.ratio, "ratio_over_ms": self.ratio_over_ms,
             "energy": self.energy, "exists": true,
             "exists_for": [self.exists_for.0, self.exists_for.1],
             "family": self.family, "k": self.k, "m": self.m, "period": self.period,

@@ -158,6 +158,8 @@ def test_regress_floquet_absent_mode_equals_cli(cli, mode, ratio):
     assert res.to_dict() == want
     assert res.exists is False and res.exists_for == tuple(want["exists_for"])
     assert (res.mode, res.ratio, res.energy, res.family) == (mode, ratio, 1.0, want["family"])
+    # one name per quantity: r (and the old ratio, kept)
+    assert res.r == res.ratio == want["r"] == want["ratio"]
     assert res.stability is None and res.trace is None and res.multipliers is None
     assert "exists=False" in repr(res)
 

@@ -134,6 +134,7 @@ pub fn report(body: &Body, problem: &IcProblem, sols: &[IcSolution]) -> serde_js
                     .collect::<serde_json::Map<_, _>>(),
                 "invariants": {
                     "energy": i.energy, "p_dot_p": i.p_dot_p, "l_dot_p": i.l_dot_p,
+                    "r": jnum(ratio), "r_over_ms": ms.map(|m| jnum(ratio / m)),
                     "ratio": jnum(ratio), "ratio_over_ms": ms.map(|m| jnum(ratio / m)),
                 },
                 "residuals": s.residuals.iter()

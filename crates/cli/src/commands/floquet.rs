@@ -46,7 +46,7 @@ pub fn run(args: Args) -> Result<()> {
             println!(
                 "{}",
                 serde_json::json!({
-                    "mode": name, "ratio": ratio, "energy": energy, "exists": false,
+                    "mode": name, "r": ratio, "ratio": ratio, "energy": energy, "exists": false,
                     "family": mode.family.as_str(), "exists_for": [lo, hi],
                 })
             );
@@ -75,7 +75,8 @@ pub fn run(args: Args) -> Result<()> {
             .collect();
         let mut f = |key: &str, v: f64| n.num(key, v, "not a finite number");
         let mut o_json = serde_json::json!({
-            "mode": name, "ratio": ratio, "ratio_over_ms": ms.map(|m| ratio / m),
+            "mode": name, "r": ratio, "r_over_ms": ms.map(|m| ratio / m),
+            "ratio": ratio, "ratio_over_ms": ms.map(|m| ratio / m),
             "energy": energy, "exists": true, "exists_for": [lo, hi],
             "family": mode.family.as_str(), "k": f("k", o.k()), "m": f("m", o.m),
             "period": f("period", o.period), "multipliers": mults, "cubic_roots": cubic,

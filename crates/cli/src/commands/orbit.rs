@@ -181,6 +181,7 @@ pub fn orbit_json(o: &PeriodicOrbit, section: &str, preset: Option<&str>) -> ser
             "p_dot_p": o.invariants.p_dot_p,
             "energy": o.invariants.energy,
             "l_dot_p": o.invariants.l_dot_p,
+            "r": o.invariants.p_dot_p / o.invariants.energy,
             "ratio": o.invariants.p_dot_p / o.invariants.energy,
         },
         "residual": {

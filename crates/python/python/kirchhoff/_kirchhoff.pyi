@@ -77,6 +77,10 @@ class FloquetResult:
     @property
     def mode(self) -> str: ...
     @property
+    def r(self) -> float: ...
+    @property
+    def r_over_ms(self) -> float | None: ...
+    @property
     def ratio(self) -> float: ...
     @property
     def ratio_over_ms(self) -> float | None: ...
@@ -336,8 +340,11 @@ class _IcInvariants(TypedDict):
     energy: float
     p_dot_p: float
     l_dot_p: float
-    ratio: float | None
+    r: float | None
     """``r = P·P/E`` (not the paper's axis label ``P·P/(E·M_s)``)."""
+    r_over_ms: float | None
+    ratio: float | None
+    """The old name of ``r``, kept."""
     ratio_over_ms: float | None
 
 class _IcSolution(TypedDict):
