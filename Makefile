@@ -126,7 +126,8 @@ slurm-check: build $(VENV)/.stamp
 ## exceptions, no network request, figures drawn, no two texts of a figure overlapping and
 ## none outside it, tables with the Parquet tables' rows, sorting by every numeric column
 ## (tests/browser/check_report.py); the same figure checks on every SVG figure of zones,
-## orbits, a small atlas, trajectory, pure --range, poincare and ensemble; then the
+## orbits, a small atlas, the structure diagram around the paper's body
+## (sweeps/structure-paper.toml), trajectory, pure --range, poincare and ensemble; then the
 ## checker must find every kind of failure in a deliberately broken report and figure.
 .PHONY: browser-check
 BROWSER_OUT := $(TARGET)/browser-check
@@ -144,6 +145,7 @@ browser-check: build $(VENV)/.stamp
 	$(BIN) atlas tests/browser/atlas.toml --out $(BROWSER_OUT)/atlas > /dev/null; \
 	$(VPY) tests/browser/check_report.py $(BROWSER_OUT)/atlas/report.html --figures 2 --tables 2 \
 		--rows t-bodies=$(BROWSER_OUT)/atlas/atlas-bodies.parquet; \
+	$(BIN) atlas sweeps/structure-paper.toml --out $(BROWSER_OUT)/structure > /dev/null 2>&1; \
 	$(BIN) trajectory --figure tcflipreg --t-end 100 --samples 2001 \
 		--out $(BROWSER_OUT)/trajectory.parquet --plot $(BROWSER_OUT)/trajectory.svg > /dev/null; \
 	$(BIN) pure --axis all --range -3,3,61 --out $(BROWSER_OUT)/pure.parquet \
@@ -151,7 +153,7 @@ browser-check: build $(VENV)/.stamp
 	$(BIN) poincare --figure zone7fol:darkgrey --t-end 500 --plane l_a=0 \
 		--out $(BROWSER_OUT)/poincare.parquet --plot $(BROWSER_OUT)/poincare.svg > /dev/null; \
 	$(BIN) ensemble sweeps/ensemble-zone7.toml --out $(BROWSER_OUT) --plot-format svg > /dev/null; \
-	for f in $(BROWSER_OUT)/*.svg $(BROWSER_OUT)/atlas/*.svg; do \
+	for f in $(BROWSER_OUT)/*.svg $(BROWSER_OUT)/atlas/*.svg $(BROWSER_OUT)/structure/*.svg; do \
 		$(VPY) tests/browser/check_report.py $$f --figures 1; \
 	done; \
 	$(VPY) tests/browser/check_report.py tests/browser/broken-report.html \
