@@ -2,7 +2,7 @@
 //! same for any thread count, and bad atlas specs refused with one located line.
 
 mod common;
-use common::{TempDir, run};
+use common::{TempDir, floats, run};
 use std::path::Path;
 
 /// A small atlas: a 3 × 2 shape grid and a 3-station density family.
@@ -191,21 +191,6 @@ fn strings(b: &[arrow_array::RecordBatch], name: &str) -> Vec<Option<String>> {
             let c = c.as_string::<i32>();
             (0..c.len())
                 .map(|k| (!c.is_null(k)).then(|| c.value(k).to_string()))
-                .collect::<Vec<_>>()
-        })
-        .collect()
-}
-
-fn floats(b: &[arrow_array::RecordBatch], name: &str) -> Vec<Option<f64>> {
-    use arrow_array::Array;
-    use arrow_array::cast::AsArray;
-    use arrow_array::types::Float64Type;
-    b.iter()
-        .flat_map(|b| {
-            let c = b.column_by_name(name).unwrap();
-            let c = c.as_primitive::<Float64Type>();
-            (0..c.len())
-                .map(|k| (!c.is_null(k)).then(|| c.value(k)))
                 .collect::<Vec<_>>()
         })
         .collect()

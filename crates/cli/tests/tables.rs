@@ -5,10 +5,10 @@
 
 mod common;
 use arrow_array::cast::AsArray;
-use arrow_array::types::{Float64Type, Int64Type};
+use arrow_array::types::Int64Type;
 use arrow_array::{Array, RecordBatch};
 use arrow_schema::DataType;
-use common::{TempDir, ok};
+use common::{TempDir, floats, ok};
 use kirchhoff_dynamics::{Body, Ellipsoid};
 use kirchhoff_sweep::schema::{SCHEMA_VERSION, SCHEMA_VERSION_KEY};
 use std::path::{Path, PathBuf};
@@ -43,19 +43,6 @@ fn lists(path: &Path, name: &str) -> Vec<Vec<String>> {
         }
     }
     out
-}
-
-/// A float column (nulls as `None`).
-fn floats(b: &[RecordBatch], name: &str) -> Vec<Option<f64>> {
-    b.iter()
-        .flat_map(|b| {
-            let c = b.column_by_name(name).unwrap();
-            let c = c.as_primitive::<Float64Type>();
-            (0..c.len())
-                .map(|k| (!c.is_null(k)).then(|| c.value(k)))
-                .collect::<Vec<_>>()
-        })
-        .collect()
 }
 
 #[test]

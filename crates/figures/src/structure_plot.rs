@@ -153,16 +153,11 @@ impl Figure for StructureFigure<'_> {
                 .draw_series(std::iter::once(Cross::new(at, 7, BLACK.stroke_width(2))))
                 .map_err(e)?;
             chart
-                .draw_series(std::iter::once(Text::new(
-                    "base body",
-                    at,
-                    (FONT, 14).into_font().color(&BLACK).pos(
-                        plotters::style::text_anchor::Pos::new(
-                            plotters::style::text_anchor::HPos::Left,
-                            plotters::style::text_anchor::VPos::Bottom,
-                        ),
-                    ),
-                )))
+                // the label 9 px right of and above the cross, clear of its arms
+                .draw_series(std::iter::once(
+                    EmptyElement::at(at)
+                        + Text::new("base body", (9, -22), (FONT, 14).into_font().color(&BLACK)),
+                ))
                 .map_err(e)?;
         }
         // the legend column: one line per set of equations

@@ -97,3 +97,19 @@ pub fn usage_error(dir: &Path, args: &[&str], arg: &str) -> Output {
     assert!(err.contains(arg), "{args:?}: {err}");
     out
 }
+
+/// A float column of record batches (nulls as `None`).
+pub fn floats(b: &[arrow_array::RecordBatch], name: &str) -> Vec<Option<f64>> {
+    use arrow_array::Array;
+    use arrow_array::cast::AsArray;
+    use arrow_array::types::Float64Type;
+    b.iter()
+        .flat_map(|b| {
+            let c = b.column_by_name(name).unwrap();
+            let c = c.as_primitive::<Float64Type>();
+            (0..c.len())
+                .map(|k| (!c.is_null(k)).then(|| c.value(k)))
+                .collect::<Vec<_>>()
+        })
+        .collect()
+}
